@@ -1,0 +1,71 @@
+cmake_minimum_required(VERSION 3.20)
+project(aevsim VERSION 0.1.0 LANGUAGES C)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(AEV_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(AEV_BUILD_TESTS "Build the test suite" ON)
+
+add_compile_options(-Wall -Wextra -Werror -Wshadow -Wstrict-prototypes)
+if(AEV_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBXML2 REQUIRED IMPORTED_TARGET libxml-2.0)
+pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
+
+# ---- the pure model: no I/O, no allocation, no dependencies but libm ----
+add_library(aev_model STATIC
+  src/status.c
+  src/model/limits.c
+  src/model/driver.c
+  src/model/motor.c
+  src/model/transmission.c
+  src/model/body.c
+  src/model/battery.c
+  src/model/powertrain.c)
+target_include_directories(aev_model PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(aev_model PUBLIC m)
+set_target_properties(aev_model PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# ---- libaev: model + I/O edges + run drivers ----
+add_library(aev STATIC
+  src/io/vehicle_xml.c
+  src/io/cycle.c
+  src/io/cycle_data.c
+  src/io/trace_csv.c
+  src/app/run.c
+  src/app/paper.c)
+target_include_directories(aev PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(aev PUBLIC aev_model PRIVATE PkgConfig::LIBXML2)
+
+# ---- the command-line tool: a client of the public API only ----
+add_executable(aevsim
+  src/cli/main.c
+  src/cli/cli_common.c
+  src/cli/cmd_cycle.c
+  src/cli/cmd_perf.c
+  src/cli/cmd_paper.c)
+target_link_libraries(aevsim PRIVATE aev PkgConfig::JANSSON)
+target_compile_definitions(aevsim PRIVATE
+  AEV_DEFAULT_VEHICLE="${PROJECT_SOURCE_DIR}/vehicles/paper-aev.xml")
+
+# ---- benchmarks (never part of ctest) ----
+add_executable(bench_step bench/bench_step.c)
+target_link_libraries(bench_step PRIVATE aev)
+
+if(AEV_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,55 @@
+/* aev/cycle.h - drive cycles: built-in schedules and CSV files, resampled to
+ * the simulation step. A cycle is an opaque handle owning its arrays. */
+#ifndef AEV_CYCLE_H
+#define AEV_CYCLE_H
+
+#include <stddef.h>
+
+#include "aev/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct aev_cycle aev_cycle;
+
+typedef enum { AEV_UNIT_MPS, AEV_UNIT_KMH, AEV_UNIT_MPH } aev_speed_unit;
+
+/* Built-in names: "udds", "hwfet", "us06", "wltc3b" (also "wltc_3b"),
+ * "nedc". Case-insensitive. Returns NULL after the last one. */
+const char *aev_cycle_builtin_name(int index);
+
+/* Builds a built-in cycle resampled to dt_s (linear interpolation). */
+aev_status aev_cycle_builtin(const char *name, double dt_s, aev_cycle **out,
+                             aev_error *err);
+
+/* Loads a CSV with a time column (s) and a speed column (in unit), and an
+ * optional grade column (rise/run). A header line is optional; columns are
+ * found by name (time/t/cycSecs..., speed/v/cycMps..., grade/cycGrade) or
+ * taken as the first two. Separators ',', ';' or tab. Times must start at
+ * >= 0 and strictly increase; speeds must be finite and >= 0. */
+aev_status aev_cycle_load_csv(const char *path, aev_speed_unit unit,
+                              double dt_s, aev_cycle **out, aev_error *err);
+
+/* Builds from arrays (time strictly increasing). */
+aev_status aev_cycle_from_samples(const char *name, const double *time_s,
+                                  const double *speed_mps, const double *grade,
+                                  size_t n, double dt_s, aev_cycle **out,
+                                  aev_error *err);
+
+/* Frees and nulls *c; accepts NULL and *c == NULL. */
+void aev_cycle_free(aev_cycle **c);
+
+const char *aev_cycle_name(const aev_cycle *c);
+size_t aev_cycle_length(const aev_cycle *c); /* samples, incl. t = 0 */
+double aev_cycle_dt_s(const aev_cycle *c);
+double aev_cycle_duration_s(const aev_cycle *c);       /* (length - 1) * dt */
+const double *aev_cycle_speed_mps(const aev_cycle *c); /* length values */
+const double *aev_cycle_grade(const aev_cycle *c);     /* length values */
+double aev_cycle_distance_m(const aev_cycle *c);       /* trapezoidal */
+double aev_cycle_max_speed_mps(const aev_cycle *c);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

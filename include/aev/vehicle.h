@@ -1,0 +1,42 @@
+/* aev/vehicle.h - vehicle definition files (XML, read with libxml2).
+ *
+ * A vehicle file holds the powertrain parameters and the driver gains. Every
+ * parameter is validated once, here: a missing, non-numeric, negative or
+ * out-of-range value fails the load with a message naming the file, line,
+ * element and attribute. The file format is described in
+ * docs/vehicle-format.md. */
+#ifndef AEV_VEHICLE_H
+#define AEV_VEHICLE_H
+
+#include "aev/model.h"
+#include "aev/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define AEV_ID_SIZE 64
+
+typedef struct {
+  char id[AEV_ID_SIZE];
+  aev_powertrain_params pt;
+  aev_driver_params driver;
+} aev_vehicle;
+
+/* Loads and validates path into *out. On failure *out is unspecified and
+ * err says what and where ("FILE:LINE: <element> attribute 'x': ..."). */
+aev_status aev_vehicle_load(const char *path, aev_vehicle *out, aev_error *err);
+
+/* The same from a string in memory; name is used in messages. */
+aev_status aev_vehicle_load_string(const char *xml, const char *name,
+                                   aev_vehicle *out, aev_error *err);
+
+/* Cross-field checks (also run by the loaders): e.g. soc_min < soc_max,
+ * fade_low <= fade_high, map axes increasing. name is used in messages. */
+aev_status aev_vehicle_validate(const aev_vehicle *v, const char *name,
+                                aev_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,701 @@
+/* io/cycle.c - drive cycles: the built-in schedules, CSV files and sample
+ * arrays, each resampled to the simulation step.
+ *
+ * Resampling. A source is the piecewise-linear trace through its samples.
+ * Speed and grade are interpolated linearly at t = 0, dt, 2 dt, ... up to and
+ * including the last multiple of dt that is not after the last source time
+ * (with a relative tolerance of 1e-9, so that 1369 s at 0.1 s gives 13691
+ * samples despite rounding). A source whose first time t0 is > 0 is shifted
+ * to start at 0: the cycle begins at its first sample, rather than inventing
+ * a speed for [0, t0). A negative first time is rejected. Because the
+ * interpolation is linear, the trapezoidal distance of the resampled cycle
+ * equals that of the source whenever the source times fall on multiples of
+ * dt. A dt longer than the whole cycle is rejected (it would leave a single
+ * sample).
+ *
+ * NEDC is not a data file: it is built at 1 s from the phase table of its
+ * regulation (below) and then resampled like the others.
+ *
+ * CSV. Blank lines and lines starting with '#' are skipped, "\r\n" and a
+ * UTF-8 byte order mark are tolerated. The first remaining line sets the
+ * separator (tab if it has one, else ';', else ',') and is a header when its
+ * first field is not a number. Header names (trimmed, unquoted, any case) pick
+ * the time, speed and grade columns; a role not named falls back to the first
+ * two columns (time, then speed), and without a header there is no grade.
+ * The unit argument, not the column name, says how speed is read.
+ *
+ * Errors name what the user must fix: "FILE:LINE: column 'speed': ..." for
+ * CSV files (the column as named in the header, else its role) and "NAME:
+ * sample I: column 'time_s': ..." for arrays. Statuses: AEV_ERR_IO (open or
+ * read), AEV_ERR_PARSE (not a number; fewer than 2 rows), AEV_ERR_MISSING (a
+ * row without the column), AEV_ERR_RANGE (bad time order, negative or
+ * non-finite values, grade outside [-1, 1]), AEV_ERR_ARGUMENT (dt_s, NULLs,
+ * fewer than 2 array samples). Numbers are read with strtod, so the C locale's
+ * decimal point is expected. */
+#include "aev/cycle.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cycle_impl.h"
+
+struct aev_cycle {
+  char *name;
+  size_t n; /* samples, including t = 0 */
+  double dt_s;
+  double *speed_mps;
+  double *grade;
+  double distance_m;
+  double max_speed_mps;
+};
+
+/* A sanity bound on the resampled length, far above any real use; it keeps
+ * the size computations away from overflow when dt_s is absurdly small. */
+#define CYCLE_MAX_SAMPLES 1e8
+
+#define MPS_PER_MPH 0.44704 /* exact: 1609.344 m / 3600 s */
+#define KMH_PER_MPS 3.6
+
+/* ---- small helpers ---- */
+
+static int lower(int c) {
+  return (c >= 'A' && c <= 'Z') ? c - 'A' + 'a' : c;
+}
+
+static int str_ieq(const char *a, const char *b) {
+  for (; *a != '\0' && *b != '\0'; a++, b++) {
+    if (lower((unsigned char)*a) != lower((unsigned char)*b)) return 0;
+  }
+  return *a == *b;
+}
+
+static char *str_dup(const char *s) {
+  size_t len = strlen(s) + 1;
+  char *copy = malloc(len);
+  if (copy != NULL) memcpy(copy, s, len);
+  return copy;
+}
+
+static aev_status check_dt(const char *who, double dt_s, aev_error *err) {
+  if (!(isfinite(dt_s) && dt_s > 0.0))
+    return aev_error_set(err, AEV_ERR_ARGUMENT,
+                         "%s: dt_s must be finite and > 0, got %g", who, dt_s);
+  return AEV_OK;
+}
+
+/* Checks one source sample. `where` locates it ("FILE:LINE" or "NAME: sample
+ * I"), col[] names the time, speed and grade columns, prev_t is NULL for the
+ * first sample. Speed is checked in the unit it was given in. */
+static aev_status check_sample(const char *where, const char *const col[3],
+                               double t, const double *prev_t, double v,
+                               double g, aev_error *err) {
+  if (!isfinite(t))
+    return aev_error_set(err, AEV_ERR_RANGE,
+                         "%s: column '%s': time %g is not a finite number",
+                         where, col[0], t);
+  if (t < 0.0)
+    return aev_error_set(err, AEV_ERR_RANGE,
+                         "%s: column '%s': time %.10g is negative", where,
+                         col[0], t);
+  if (prev_t != NULL && !(t > *prev_t))
+    return aev_error_set(
+        err, AEV_ERR_RANGE,
+        "%s: column '%s': time %.10g is not after the previous %.10g", where,
+        col[0], t, *prev_t);
+  if (!isfinite(v))
+    return aev_error_set(err, AEV_ERR_RANGE,
+                         "%s: column '%s': speed %g is not a finite number",
+                         where, col[1], v);
+  if (v < 0.0)
+    return aev_error_set(err, AEV_ERR_RANGE,
+                         "%s: column '%s': speed %.10g is negative", where,
+                         col[1], v);
+  if (!(g >= -1.0 && g <= 1.0))
+    return aev_error_set(err, AEV_ERR_RANGE,
+                         "%s: column '%s': grade %.10g is outside [-1, 1]",
+                         where, col[2], g);
+  return AEV_OK;
+}
+
+/* ---- resampling: the one place a cycle is made ---- */
+
+/* Builds a cycle from validated samples (n >= 2, time strictly increasing
+ * from t[0] >= 0, speeds >= 0, grade NULL or in [-1, 1]). */
+static aev_status cycle_build(const char *name, const double *t,
+                              const double *v, const double *g, size_t n,
+                              double dt_s, aev_cycle **out, aev_error *err) {
+  const double span = t[n - 1] - t[0];
+  const double ratio = span / dt_s;
+  if (!(ratio <= CYCLE_MAX_SAMPLES))
+    return aev_error_set(err, AEV_ERR_ARGUMENT,
+                         "%s: dt_s = %g s is too small for a %g s cycle "
+                         "(more than %.0f samples)",
+                         name, dt_s, span, CYCLE_MAX_SAMPLES);
+  const size_t steps = (size_t)floor(ratio + 1e-9 * fmax(1.0, ratio));
+  if (steps < 1)
+    return aev_error_set(err, AEV_ERR_ARGUMENT,
+                         "%s: dt_s = %g s is longer than the cycle (%g s)",
+                         name, dt_s, span);
+
+  aev_cycle *c = calloc(1, sizeof *c);
+  if (c == NULL)
+    return aev_error_set(err, AEV_ERR_NOMEM, "%s: out of memory", name);
+  c->n = steps + 1;
+  c->dt_s = dt_s;
+  c->name = str_dup(name);
+  c->speed_mps = malloc(c->n * sizeof *c->speed_mps);
+  c->grade = malloc(c->n * sizeof *c->grade);
+  if (c->name == NULL || c->speed_mps == NULL || c->grade == NULL) {
+    aev_cycle_free(&c);
+    return aev_error_set(err, AEV_ERR_NOMEM,
+                         "%s: out of memory for %zu samples", name, steps + 1);
+  }
+
+  double distance = 0.0; /* trapezoidal */
+  double vmax = 0.0;     /* speeds are >= 0 */
+  size_t j = 0;          /* source interval [j, j + 1] holding tk */
+  for (size_t k = 0; k < c->n; k++) {
+    double tk = (double)k * dt_s;
+    if (tk > span) tk = span; /* the last sample, within the tolerance */
+    while (j + 2 < n && t[j + 1] - t[0] <= tk)
+      j++;
+    const double a = t[j] - t[0];
+    const double b = t[j + 1] - t[0];
+    double f = (tk - a) / (b - a);
+    f = f < 0.0 ? 0.0 : (f > 1.0 ? 1.0 : f);
+    /* Convex weights: exact at the ends, never negative. */
+    c->speed_mps[k] = (1.0 - f) * v[j] + f * v[j + 1];
+    c->grade[k] = g != NULL ? (1.0 - f) * g[j] + f * g[j + 1] : 0.0;
+    if (k > 0) distance += 0.5 * (c->speed_mps[k - 1] + c->speed_mps[k]) * dt_s;
+    if (c->speed_mps[k] > vmax) vmax = c->speed_mps[k];
+  }
+
+  c->distance_m = distance;
+  c->max_speed_mps = vmax;
+  *out = c;
+  return AEV_OK;
+}
+
+aev_status aev_cycle_from_samples(const char *name, const double *time_s,
+                                  const double *speed_mps, const double *grade,
+                                  size_t n, double dt_s, aev_cycle **out,
+                                  aev_error *err) {
+  static const char *const col[3] = {"time_s", "speed_mps", "grade"};
+  const char *label = name != NULL ? name : "samples";
+  if (out == NULL)
+    return aev_error_set(err, AEV_ERR_ARGUMENT, "%s: out must not be NULL",
+                         label);
+  *out = NULL;
+  aev_status st = check_dt(label, dt_s, err);
+  if (st != AEV_OK) return st;
+  if (time_s == NULL || speed_mps == NULL)
+    return aev_error_set(err, AEV_ERR_ARGUMENT,
+                         "%s: time_s and speed_mps must not be NULL", label);
+  if (n < 2)
+    return aev_error_set(err, AEV_ERR_ARGUMENT,
+                         "%s: a cycle needs at least 2 samples, got %zu", label,
+                         n);
+  for (size_t i = 0; i < n; i++) {
+    char where[256];
+    snprintf(where, sizeof where, "%s: sample %zu", label, i);
+    st = check_sample(where, col, time_s[i], i > 0 ? &time_s[i - 1] : NULL,
+                      speed_mps[i], grade != NULL ? grade[i] : 0.0, err);
+    if (st != AEV_OK) return st;
+  }
+  return cycle_build(label, time_s, speed_mps, grade, n, dt_s, out, err);
+}
+
+/* ---- NEDC from its regulation ---- */
+
+/* One operation of a regulation test cycle: the speed goes linearly from the
+ * end speed of the previous operation to end_kmh in duration_s (the same
+ * speed for idling, steady speed and most gear changes). */
+typedef struct {
+  int duration_s;
+  double end_kmh;
+} cycle_phase;
+
+/* NEDC = 4 x ECE-15 + EUDC, as defined for the Type I test by UN Regulation
+ * No. 83 (emissions), Annex 4a, Appendix 1, and used unchanged by Regulation
+ * No. 101 (CO2 and energy consumption). Operation numbers are those of the
+ * regulation's tables; the comments give its nominal accelerations.
+ *
+ * Part One, the elementary urban cycle (ECE-15): 195 s, nominally 1.013 km. */
+static const cycle_phase nedc_ece15[] = {
+    {11, 0},  /*  1 idling */
+    {4, 15},  /*  2 acceleration, 1.04 m/s2 */
+    {8, 15},  /*  3 steady speed */
+    {2, 10},  /*  4 deceleration, -0.69 m/s2 */
+    {3, 0},   /*  5 deceleration, clutch disengaged, -0.92 m/s2 */
+    {21, 0},  /*  6 idling */
+    {5, 15},  /*  7 acceleration, 0.83 m/s2 */
+    {2, 15},  /*  8 gear change */
+    {5, 32},  /*  9 acceleration, 0.94 m/s2 */
+    {24, 32}, /* 10 steady speed */
+    {8, 10},  /* 11 deceleration, -0.75 m/s2 */
+    {3, 0},   /* 12 deceleration, clutch disengaged, -0.92 m/s2 */
+    {21, 0},  /* 13 idling */
+    {5, 15},  /* 14 acceleration, 0.83 m/s2 */
+    {2, 15},  /* 15 gear change */
+    {9, 35},  /* 16 acceleration, 0.62 m/s2 */
+    {2, 35},  /* 17 gear change */
+    {8, 50},  /* 18 acceleration, 0.52 m/s2 */
+    {12, 50}, /* 19 steady speed */
+    {8, 35},  /* 20 deceleration, -0.52 m/s2 */
+    {13, 35}, /* 21 steady speed */
+    {2, 32},  /* 22 gear change (35 -> 32 km/h on the way down) */
+    {7, 10},  /* 23 deceleration, -0.86 m/s2 */
+    {3, 0},   /* 24 deceleration, clutch disengaged, -0.92 m/s2 */
+    {7, 0},   /* 25 idling */
+};
+
+/* Part Two, the extra-urban cycle (EUDC): 400 s, nominally 6.955 km, the
+ * 120 km/h version. */
+static const cycle_phase nedc_eudc[] = {
+    {20, 0},   /*  1 idling */
+    {5, 15},   /*  2 acceleration, 0.83 m/s2 */
+    {2, 15},   /*  3 gear change */
+    {9, 35},   /*  4 acceleration, 0.62 m/s2 */
+    {2, 35},   /*  5 gear change */
+    {8, 50},   /*  6 acceleration, 0.52 m/s2 */
+    {2, 50},   /*  7 gear change */
+    {13, 70},  /*  8 acceleration, 0.43 m/s2 */
+    {50, 70},  /*  9 steady speed */
+    {8, 50},   /* 10 deceleration, -0.69 m/s2 */
+    {69, 50},  /* 11 steady speed */
+    {13, 70},  /* 12 acceleration, 0.43 m/s2 */
+    {50, 70},  /* 13 steady speed */
+    {35, 100}, /* 14 acceleration, 0.24 m/s2 */
+    {30, 100}, /* 15 steady speed */
+    {20, 120}, /* 16 acceleration, 0.28 m/s2 */
+    {10, 120}, /* 17 steady speed */
+    {16, 80},  /* 18 deceleration, -0.69 m/s2 */
+    {8, 50},   /* 19 deceleration, -1.04 m/s2 */
+    {10, 0},   /* 20 deceleration, clutch disengaged, -1.39 m/s2 */
+    {20, 0},   /* 21 idling */
+};
+
+#define NEDC_ECE15_REPEATS 4
+#define NEDC_DURATION_S 1180 /* 4 x 195 + 400 */
+
+/* Appends the phases to v_kmh (1 s samples; v_kmh[*at] is the start). */
+static int phases_append(const cycle_phase *p, size_t np, double *v_kmh,
+                         size_t cap, size_t *at) {
+  for (size_t i = 0; i < np; i++) {
+    const double from = v_kmh[*at];
+    const int d = p[i].duration_s;
+    if (d <= 0 || *at + (size_t)d >= cap) return 0;
+    for (int s = 1; s <= d; s++)
+      v_kmh[*at + (size_t)s] = from + (p[i].end_kmh - from) * s / d;
+    *at += (size_t)d;
+  }
+  return 1;
+}
+
+static aev_status nedc_build(double dt_s, aev_cycle **out, aev_error *err) {
+  enum { N = NEDC_DURATION_S + 1 };
+  double t[N], v[N];
+  size_t at = 0;
+  v[0] = 0.0;
+  int ok = 1;
+  for (int r = 0; r < NEDC_ECE15_REPEATS; r++)
+    ok = ok && phases_append(nedc_ece15, sizeof nedc_ece15 / sizeof *nedc_ece15,
+                             v, N, &at);
+  ok = ok && phases_append(nedc_eudc, sizeof nedc_eudc / sizeof *nedc_eudc, v,
+                           N, &at);
+  if (!ok || at != N - 1)
+    return aev_error_set(err, AEV_ERR_ARGUMENT,
+                         "nedc: phase table does not add up to %d s",
+                         NEDC_DURATION_S);
+  for (size_t i = 0; i < N; i++) {
+    t[i] = (double)i;
+    v[i] /= KMH_PER_MPS;
+  }
+  return aev_cycle_from_samples("nedc", t, v, NULL, N, dt_s, out, err);
+}
+
+/* ---- built-ins ---- */
+
+static const char *const builtin_names[] = {"udds", "hwfet", "us06", "wltc3b",
+                                            "nedc"};
+#define BUILTIN_COUNT (sizeof builtin_names / sizeof builtin_names[0])
+
+const char *aev_cycle_builtin_name(int index) {
+  if (index < 0 || (size_t)index >= BUILTIN_COUNT) return NULL;
+  return builtin_names[index];
+}
+
+static aev_status unknown_cycle(const char *name, aev_error *err) {
+  char valid[128] = "";
+  for (size_t i = 0; i < BUILTIN_COUNT; i++) {
+    if (i > 0) strncat(valid, ", ", sizeof valid - strlen(valid) - 1);
+    strncat(valid, builtin_names[i], sizeof valid - strlen(valid) - 1);
+  }
+  return aev_error_set(err, AEV_ERR_UNKNOWN_CYCLE,
+                       "unknown drive cycle '%s' (valid names: %s)", name,
+                       valid);
+}
+
+aev_status aev_cycle_builtin(const char *name, double dt_s, aev_cycle **out,
+                             aev_error *err) {
+  if (out == NULL)
+    return aev_error_set(err, AEV_ERR_ARGUMENT,
+                         "aev_cycle_builtin: out must not be NULL");
+  *out = NULL;
+  if (name == NULL)
+    return aev_error_set(err, AEV_ERR_ARGUMENT,
+                         "aev_cycle_builtin: name must not be NULL");
+  const char *canonical = NULL;
+  for (size_t i = 0; i < BUILTIN_COUNT; i++) {
+    if (str_ieq(name, builtin_names[i])) canonical = builtin_names[i];
+  }
+  if (str_ieq(name, "wltc_3b")) canonical = "wltc3b";
+  if (canonical == NULL) return unknown_cycle(name, err);
+  aev_status st = check_dt(canonical, dt_s, err);
+  if (st != AEV_OK) return st;
+
+  if (strcmp(canonical, "nedc") == 0) return nedc_build(dt_s, out, err);
+  for (size_t i = 0; i < aev__cycle_table_count; i++) {
+    const aev__cycle_table *tab = &aev__cycle_tables[i];
+    if (strcmp(tab->name, canonical) == 0)
+      return aev_cycle_from_samples(canonical, tab->time_s, tab->speed_mps,
+                                    tab->grade, tab->n, dt_s, out, err);
+  }
+  return unknown_cycle(name, err); /* listed but not embedded */
+}
+
+/* ---- CSV ---- */
+
+typedef struct {
+  FILE *fp;
+  const char *path;
+  char *buf;
+  size_t cap;
+  size_t line; /* number of the line in buf, from 1 */
+  char **fields;
+  size_t nfields;
+  size_t fields_cap;
+  aev_status status; /* of the last failed read */
+} csv_reader;
+
+/* Reads the next line into r->buf without its "\n" or "\r\n". Returns 1 on a
+ * line, 0 at the end of the file, -1 on an error (err is set). */
+static int csv_read_line(csv_reader *r, aev_error *err) {
+  size_t len = 0;
+  for (;;) {
+    if (r->cap - len < 2) {
+      size_t cap = r->cap != 0 ? 2 * r->cap : 256;
+      char *buf = cap > r->cap ? realloc(r->buf, cap) : NULL;
+      if (buf == NULL) {
+        r->status = aev_error_set(err, AEV_ERR_NOMEM, "%s:%zu: out of memory",
+                                  r->path, r->line + 1);
+        return -1;
+      }
+      r->buf = buf;
+      r->cap = cap;
+    }
+    size_t room = r->cap - len;
+    if (room > 1u << 30) room = 1u << 30;
+    if (fgets(r->buf + len, (int)room, r->fp) == NULL) {
+      if (ferror(r->fp)) {
+        r->status = aev_error_set(err, AEV_ERR_IO, "%s:%zu: read error: %s",
+                                  r->path, r->line + 1, strerror(errno));
+        return -1;
+      }
+      if (len == 0) return 0;
+      break; /* last line without a newline */
+    }
+    len += strlen(r->buf + len);
+    if (len > 0 && r->buf[len - 1] == '\n') break;
+  }
+  if (len > 0 && r->buf[len - 1] == '\n') r->buf[--len] = '\0';
+  if (len > 0 && r->buf[len - 1] == '\r') r->buf[--len] = '\0';
+  r->line++;
+  if (r->line == 1 && strncmp(r->buf, "\xEF\xBB\xBF", 3) == 0)
+    memmove(r->buf, r->buf + 3, len - 2); /* a UTF-8 byte order mark */
+  return 1;
+}
+
+static char *trim(char *s) {
+  while (*s == ' ' || *s == '\t')
+    s++;
+  char *end = s + strlen(s);
+  while (end > s && (end[-1] == ' ' || end[-1] == '\t'))
+    *--end = '\0';
+  if (end - s >= 2 && s[0] == '"' && end[-1] == '"') {
+    *--end = '\0';
+    s++;
+  }
+  return s;
+}
+
+/* Splits r->buf in place at sep into trimmed fields. */
+static aev_status csv_split(csv_reader *r, char sep, aev_error *err) {
+  r->nfields = 0;
+  char *s = r->buf;
+  for (;;) {
+    char *end = strchr(s, sep);
+    if (end != NULL) *end = '\0';
+    if (r->nfields == r->fields_cap) {
+      size_t cap = r->fields_cap != 0 ? 2 * r->fields_cap : 8;
+      char **fields = realloc(r->fields, cap * sizeof *fields);
+      if (fields == NULL)
+        return aev_error_set(err, AEV_ERR_NOMEM, "%s:%zu: out of memory",
+                             r->path, r->line);
+      r->fields = fields;
+      r->fields_cap = cap;
+    }
+    r->fields[r->nfields++] = trim(s);
+    if (end == NULL) return AEV_OK;
+    s = end + 1;
+  }
+}
+
+static int is_content(const char *line) {
+  while (*line == ' ' || *line == '\t')
+    line++;
+  return *line != '\0' && *line != '#';
+}
+
+static int parse_number(const char *s, double *x) {
+  if (*s == '\0') return 0;
+  char *end;
+  *x = strtod(s, &end);
+  return end != s && *end == '\0';
+}
+
+static int name_in(const char *name, const char *const *list) {
+  for (; *list != NULL; list++) {
+    if (str_ieq(name, *list)) return 1;
+  }
+  return 0;
+}
+
+/* The column of each role (time, speed, grade) and its name for messages. */
+typedef struct {
+  size_t index[3];
+  int present[3];
+  char name[3][64];
+} csv_columns;
+
+static void csv_find_columns(const csv_reader *r, int header,
+                             csv_columns *cols) {
+  static const char *const names_time[] = {"time", "t", "time_s", "cycSecs",
+                                           "secs", "s", NULL};
+  static const char *const names_speed[] = {
+      "speed",  "v",   "speed_mps", "speed_kmh", "speed_mph",
+      "cycMps", "mps", "kmh",       "mph",       NULL};
+  static const char *const names_grade[] = {"grade", "cycGrade", NULL};
+  static const char *const *const names[3] = {names_time, names_speed,
+                                              names_grade};
+  static const char *const roles[3] = {"time", "speed", "grade"};
+
+  memset(cols, 0, sizeof *cols);
+  for (size_t i = 0; header && i < r->nfields; i++) {
+    for (int role = 0; role < 3; role++) {
+      if (!cols->present[role] && name_in(r->fields[i], names[role])) {
+        cols->index[role] = i;
+        cols->present[role] = 1;
+        break;
+      }
+    }
+  }
+  /* Otherwise the first two columns: time, then speed. */
+  if (!cols->present[0]) {
+    cols->index[0] = (cols->present[1] && cols->index[1] == 0) ? 1 : 0;
+    cols->present[0] = 1;
+  }
+  if (!cols->present[1]) {
+    cols->index[1] = cols->index[0] == 0 ? 1 : 0;
+    cols->present[1] = 1;
+  }
+  for (int role = 0; role < 3; role++) {
+    const char *name = roles[role];
+    if (header && cols->present[role] && cols->index[role] < r->nfields &&
+        r->fields[cols->index[role]][0] != '\0')
+      name = r->fields[cols->index[role]];
+    snprintf(cols->name[role], sizeof cols->name[role], "%s", name);
+  }
+}
+
+/* Growable sample arrays. */
+typedef struct {
+  double *t, *v, *g;
+  size_t n, cap;
+} sample_buf;
+
+static int samples_push(sample_buf *s, double t, double v, double g) {
+  if (s->n == s->cap) {
+    size_t cap = s->cap != 0 ? 2 * s->cap : 1024;
+    double *nt = realloc(s->t, cap * sizeof *nt);
+    if (nt == NULL) return 0;
+    s->t = nt;
+    double *nv = realloc(s->v, cap * sizeof *nv);
+    if (nv == NULL) return 0;
+    s->v = nv;
+    double *ng = realloc(s->g, cap * sizeof *ng);
+    if (ng == NULL) return 0;
+    s->g = ng;
+    s->cap = cap;
+  }
+  s->t[s->n] = t;
+  s->v[s->n] = v;
+  s->g[s->n] = g;
+  s->n++;
+  return 1;
+}
+
+/* Reads one field of the current row as a number. */
+static aev_status csv_field(const csv_reader *r, const csv_columns *cols,
+                            int role, double *x, aev_error *err) {
+  const size_t i = cols->index[role];
+  if (i >= r->nfields || r->fields[i][0] == '\0')
+    return aev_error_set(
+        err, AEV_ERR_MISSING,
+        "%s:%zu: column '%s': missing value (the row has %zu field%s)", r->path,
+        r->line, cols->name[role], r->nfields, r->nfields == 1 ? "" : "s");
+  if (!parse_number(r->fields[i], x))
+    return aev_error_set(err, AEV_ERR_PARSE,
+                         "%s:%zu: column '%s': expected a number, got '%.40s'",
+                         r->path, r->line, cols->name[role], r->fields[i]);
+  return AEV_OK;
+}
+
+static aev_status csv_read_samples(csv_reader *r, sample_buf *s,
+                                   aev_error *err) {
+  int rc;
+  while ((rc = csv_read_line(r, err)) == 1 && !is_content(r->buf)) {
+  }
+  if (rc < 0) return r->status;
+  if (rc == 0)
+    return aev_error_set(err, AEV_ERR_PARSE,
+                         "%s: no samples (a cycle needs at least 2)", r->path);
+
+  /* The separator is taken from the first line: tab, else ';', else ','. */
+  const char sep =
+      strchr(r->buf, '\t') ? '\t' : (strchr(r->buf, ';') ? ';' : ',');
+  aev_status st = csv_split(r, sep, err);
+  if (st != AEV_OK) return st;
+  double x;
+  const int header = !parse_number(r->fields[0], &x);
+  csv_columns cols;
+  csv_find_columns(r, header, &cols);
+  const char *const col_names[3] = {cols.name[0], cols.name[1], cols.name[2]};
+
+  /* Without a header the first line, already split, is the first row. */
+  int split = !header;
+  for (rc = split ? 1 : csv_read_line(r, err); rc == 1;
+       rc = csv_read_line(r, err), split = 0) {
+    if (!split) {
+      if (!is_content(r->buf)) continue;
+      if ((st = csv_split(r, sep, err)) != AEV_OK) return st;
+    }
+    double t, v, g = 0.0;
+    if ((st = csv_field(r, &cols, 0, &t, err)) != AEV_OK ||
+        (st = csv_field(r, &cols, 1, &v, err)) != AEV_OK ||
+        (cols.present[2] && (st = csv_field(r, &cols, 2, &g, err)) != AEV_OK))
+      return st;
+    char where[300];
+    snprintf(where, sizeof where, "%s:%zu", r->path, r->line);
+    st = check_sample(where, col_names, t, s->n > 0 ? &s->t[s->n - 1] : NULL, v,
+                      g, err);
+    if (st != AEV_OK) return st;
+    if (!samples_push(s, t, v, g))
+      return aev_error_set(err, AEV_ERR_NOMEM, "%s:%zu: out of memory", r->path,
+                           r->line);
+  }
+  if (rc < 0) return r->status;
+  if (s->n < 2)
+    return aev_error_set(err, AEV_ERR_PARSE,
+                         "%s: a cycle needs at least 2 samples, found %zu",
+                         r->path, s->n);
+  return AEV_OK;
+}
+
+aev_status aev_cycle_load_csv(const char *path, aev_speed_unit unit,
+                              double dt_s, aev_cycle **out, aev_error *err) {
+  if (out == NULL)
+    return aev_error_set(err, AEV_ERR_ARGUMENT,
+                         "aev_cycle_load_csv: out must not be NULL");
+  *out = NULL;
+  if (path == NULL)
+    return aev_error_set(err, AEV_ERR_ARGUMENT,
+                         "aev_cycle_load_csv: path must not be NULL");
+  if (unit != AEV_UNIT_MPS && unit != AEV_UNIT_KMH && unit != AEV_UNIT_MPH)
+    return aev_error_set(err, AEV_ERR_ARGUMENT, "%s: unknown speed unit %d",
+                         path, (int)unit);
+  aev_status st = check_dt(path, dt_s, err);
+  if (st != AEV_OK) return st;
+
+  csv_reader r = {0};
+  r.path = path;
+  r.fp = fopen(path, "r");
+  if (r.fp == NULL)
+    return aev_error_set(err, AEV_ERR_IO, "%s: cannot open cycle file: %s",
+                         path, strerror(errno));
+  sample_buf s = {0};
+  st = csv_read_samples(&r, &s, err);
+  fclose(r.fp);
+  free(r.buf);
+  free(r.fields);
+
+  if (st == AEV_OK) {
+    for (size_t i = 0; i < s.n; i++) {
+      if (unit == AEV_UNIT_KMH)
+        s.v[i] /= KMH_PER_MPS;
+      else if (unit == AEV_UNIT_MPH)
+        s.v[i] *= MPS_PER_MPH;
+    }
+    st = cycle_build(path, s.t, s.v, s.g, s.n, dt_s, out, err);
+  }
+  free(s.t);
+  free(s.v);
+  free(s.g);
+  return st;
+}
+
+/* ---- the handle ---- */
+
+void aev_cycle_free(aev_cycle **c) {
+  if (c == NULL || *c == NULL) return;
+  free((*c)->name);
+  free((*c)->speed_mps);
+  free((*c)->grade);
+  free(*c);
+  *c = NULL;
+}
+
+const char *aev_cycle_name(const aev_cycle *c) {
+  return c != NULL ? c->name : NULL;
+}
+
+size_t aev_cycle_length(const aev_cycle *c) {
+  return c != NULL ? c->n : 0;
+}
+
+double aev_cycle_dt_s(const aev_cycle *c) {
+  return c != NULL ? c->dt_s : 0.0;
+}
+
+double aev_cycle_duration_s(const aev_cycle *c) {
+  return c != NULL ? (double)(c->n - 1) * c->dt_s : 0.0;
+}
+
+const double *aev_cycle_speed_mps(const aev_cycle *c) {
+  return c != NULL ? c->speed_mps : NULL;
+}
+
+const double *aev_cycle_grade(const aev_cycle *c) {
+  return c != NULL ? c->grade : NULL;
+}
+
+double aev_cycle_distance_m(const aev_cycle *c) {
+  return c != NULL ? c->distance_m : 0.0;
+}
+
+double aev_cycle_max_speed_mps(const aev_cycle *c) {
+  return c != NULL ? c->max_speed_mps : 0.0;
+}

@@ -1,0 +1,86 @@
+/* trace_csv.c - one CSV row per step of a drive-cycle run. A row is built in
+ * a buffer and written with one call, so a trace cut short still ends on a
+ * whole line. */
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "aev/trace.h"
+
+struct aev_trace {
+  FILE *fp;
+  int owns_fp;
+  int failed;
+  char path[256];
+};
+
+static const char header[] =
+    "time_s,target_speed_mps,speed_mps,accel_mps2,pedal,grade,"
+    "motor_torque_nm,motor_speed_radps,motor_mech_power_w,"
+    "motor_elec_power_w,motor_current_a,battery_current_a,battery_voltage_v,"
+    "battery_power_w,soc,regen_power_w,friction_force_n,wheel_force_n,"
+    "distance_m,limits\n";
+
+aev_status aev_trace_open(const char *path, aev_trace **out, aev_error *err) {
+  aev_trace *t = calloc(1, sizeof *t);
+  *out = NULL;
+  if (!t) return aev_error_set(err, AEV_ERR_NOMEM, "%s: out of memory", path);
+  snprintf(t->path, sizeof t->path, "%s", path);
+  if (strcmp(path, "-") == 0) {
+    t->fp = stdout;
+  } else {
+    t->fp = fopen(path, "w");
+    t->owns_fp = 1;
+  }
+  if (!t->fp) {
+    int e = errno;
+    free(t);
+    return aev_error_set(err, AEV_ERR_IO, "%s: cannot write trace: %s", path,
+                         strerror(e));
+  }
+  if (fputs(header, t->fp) < 0) t->failed = 1;
+  *out = t;
+  return AEV_OK;
+}
+
+aev_status aev_trace_write(aev_trace *t, const aev_step_record *rec,
+                           aev_error *err) {
+  const aev_powertrain_output *o = rec->out;
+  char flags[160], row[768];
+  aev_limit_format(o->flags, flags, sizeof flags);
+  int n = snprintf(
+      row, sizeof row,
+      "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.1f,%.1f,%.3f,%.3f,%.3f,%.1f,"
+      "%.7f,%.1f,%.2f,%.2f,%.3f,%s\n",
+      rec->time_s, rec->target_speed_mps, o->speed_mps, o->accel_mps2,
+      rec->pedal, rec->grade, o->motor_torque_nm, o->motor_speed_radps,
+      o->motor_mech_power_w, o->motor_elec_power_w, o->motor_current_a,
+      o->battery.current_a, o->battery.voltage_v, o->battery.power_w,
+      rec->state->battery.soc, o->regen_power_w, o->friction_force_n,
+      o->wheel_force_n, rec->state->distance_m, flags);
+  if (t->failed || n < 0 || fwrite(row, 1, (size_t)n, t->fp) != (size_t)n) {
+    t->failed = 1;
+    return aev_error_set(err, AEV_ERR_IO, "%s: write failed: %s", t->path,
+                         strerror(errno));
+  }
+  return AEV_OK;
+}
+
+int aev_trace_step_fn(void *user, const aev_step_record *rec) {
+  return aev_trace_write((aev_trace *)user, rec, NULL) != AEV_OK;
+}
+
+aev_status aev_trace_close(aev_trace **tp, aev_error *err) {
+  aev_trace *t = tp ? *tp : NULL;
+  aev_status st = AEV_OK;
+  if (!t) return AEV_OK;
+  if (fflush(t->fp) != 0) t->failed = 1;
+  if (t->owns_fp && fclose(t->fp) != 0) t->failed = 1;
+  if (t->failed)
+    st =
+        aev_error_set(err, AEV_ERR_IO, "%s: writing the trace failed", t->path);
+  free(t);
+  *tp = NULL;
+  return st;
+}

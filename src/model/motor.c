@@ -1,0 +1,59 @@
+/* motor.c - peak torque-speed envelope (constant torque to the base speed,
+ * constant power above it, nothing at or beyond the maximum speed), and the
+ * efficiency that turns mechanical into electrical power, eq. (5)-(6). */
+#include <math.h>
+
+#include "aev/model.h"
+
+double aev_motor_base_speed_radps(const aev_motor_params *p) {
+  return p->max_power_w / p->max_torque_nm;
+}
+
+double aev_motor_max_torque_nm(const aev_motor_params *p, double speed_radps) {
+  double w = fabs(speed_radps);
+  if (w >= p->max_speed_radps) return 0.0;
+  if (w * p->max_torque_nm <= p->max_power_w) return p->max_torque_nm;
+  return p->max_power_w / w;
+}
+
+/* Index i such that axis[i] <= x < axis[i+1], clamped to the table; *frac
+ * is the position inside that cell in [0, 1]. */
+static int map_cell(const double *axis, int n, double x, double *frac) {
+  int lo = 0, hi = n - 1;
+  if (x <= axis[0]) {
+    *frac = 0.0;
+    return 0;
+  }
+  if (x >= axis[n - 1]) {
+    *frac = 1.0;
+    return n - 2;
+  }
+  while (hi - lo > 1) {
+    int mid = (lo + hi) / 2;
+    if (axis[mid] <= x)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  *frac = (x - axis[lo]) / (axis[lo + 1] - axis[lo]);
+  return lo;
+}
+
+double aev_motor_efficiency(const aev_motor_params *p, double torque_nm,
+                            double speed_radps) {
+  const aev_efficiency_map *m = &p->map;
+  double ft, fw;
+  if (m->n_speed < 2 || m->n_torque < 2) return p->efficiency;
+  int it = map_cell(m->torque_nm, m->n_torque, fabs(torque_nm), &ft);
+  int iw = map_cell(m->speed_radps, m->n_speed, fabs(speed_radps), &fw);
+  double e00 = m->eff[it][iw], e01 = m->eff[it][iw + 1];
+  double e10 = m->eff[it + 1][iw], e11 = m->eff[it + 1][iw + 1];
+  return (1.0 - ft) * ((1.0 - fw) * e00 + fw * e01) +
+         ft * ((1.0 - fw) * e10 + fw * e11);
+}
+
+double aev_motor_electrical_power_w(const aev_motor_params *p, double torque_nm,
+                                    double speed_radps, double mech_power_w) {
+  double eta = aev_motor_efficiency(p, torque_nm, speed_radps);
+  return mech_power_w >= 0.0 ? mech_power_w / eta : mech_power_w * eta;
+}

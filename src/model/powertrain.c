@@ -1,0 +1,339 @@
+/* powertrain.c - one step of the whole vehicle: demand -> wheel force within
+ * the motor, battery, regen and friction limits -> acceleration -> speed,
+ * distance, powers and SoC.
+ *
+ * Forces are held over the step and every work term is taken at the
+ * step-average speed v_avg = (v0 + v1) / 2. Then m (v1^2 - v0^2) / 2 equals
+ * the net force times v_avg dt exactly, so the energy bookkeeping closes to
+ * rounding. Power limits are imposed on F * v_avg(F), which is quadratic in
+ * F and solved in closed form. */
+#include <math.h>
+#include <stddef.h>
+
+#include "aev/model.h"
+
+/* Largest F >= 0 with F * (v0 + slope * (F - f_off)) <= power_w, where
+ * slope = dt / (2 m) is how the step-average speed grows with F. */
+static double force_for_power(double power_w, double v0, double slope,
+                              double f_off) {
+  if (isinf(power_w)) return INFINITY;
+  if (power_w <= 0.0) return 0.0;
+  double b = v0 - slope * f_off;
+  double disc = b * b + 4.0 * slope * power_w;
+  return 2.0 * power_w / (b + sqrt(disc));
+}
+
+/* Regen fades linearly from full at fade_high to none at fade_low. */
+static double regen_fade(const aev_brake_params *b, double speed_mps) {
+  if (speed_mps <= 0.0) return 0.0;
+  if (speed_mps >= b->regen_fade_high_mps) return 1.0;
+  if (speed_mps <= b->regen_fade_low_mps) return 0.0;
+  return (speed_mps - b->regen_fade_low_mps) /
+         (b->regen_fade_high_mps - b->regen_fade_low_mps);
+}
+
+typedef struct {
+  double m_eff, slope, v0, w0;
+  double wheel_per_motor_torque; /* G eta_t / r, motoring */
+  double max_discharge_w, max_charge_w;
+  uint32_t discharge_flag; /* which battery limit sets max_discharge_w */
+} step_ctx;
+
+/* Traction force limit at the wheels and the flag of the binding limit. */
+static double traction_limit(const aev_powertrain_params *p, const step_ctx *c,
+                             double f_res, double dt_s, double demand_n,
+                             uint32_t *flag) {
+  const aev_motor_params *m = &p->motor;
+  double eta_t = p->transmission.efficiency;
+  double bus_w = c->max_discharge_w - p->auxiliary_power_w;
+  double f = demand_n;
+  *flag = 0;
+  if (c->w0 >= m->max_speed_radps) {
+    *flag = AEV_LIMIT_MOTOR_SPEED;
+    return 0.0;
+  }
+  /* Do not cross the maximum motor speed within the step. */
+  double v_max =
+      m->max_speed_radps * p->body.wheel_radius_m / p->transmission.gear_ratio;
+  double f_speed = f_res + c->m_eff * (v_max - c->v0) / dt_s;
+  if (f_speed < f) {
+    f = f_speed;
+    *flag = AEV_LIMIT_MOTOR_SPEED;
+  }
+  double f_torque = m->max_torque_nm * c->wheel_per_motor_torque;
+  if (f_torque < f) {
+    f = f_torque;
+    *flag = AEV_LIMIT_TORQUE;
+  }
+  double f_power =
+      force_for_power(m->max_power_w * eta_t, c->v0, c->slope, f_res);
+  if (f_power < f) {
+    f = f_power;
+    *flag = AEV_LIMIT_MOTOR_POWER;
+  }
+  if (bus_w <= 0.0) {
+    *flag = c->discharge_flag;
+    return 0.0;
+  }
+  /* Battery: F v_avg <= bus * eta_m * eta_t, with eta_m at the operating
+   * point; a map makes it a fixed point, which converges in a few steps. */
+  for (int it = 0; it < 4; it++) {
+    double v_avg = c->v0 + c->slope * (f - f_res);
+    double torque = f / c->wheel_per_motor_torque;
+    double w = v_avg * p->transmission.gear_ratio / p->body.wheel_radius_m;
+    double eta_m = aev_motor_efficiency(m, torque, w);
+    double elec = f * v_avg / (eta_t * eta_m);
+    if (elec <= bus_w * (1.0 + 1e-12)) break;
+    f = force_for_power(bus_w * eta_m * eta_t, c->v0, c->slope, f_res);
+    *flag = c->discharge_flag;
+    if (m->map.n_speed < 2) break;
+  }
+  return f < 0.0 ? 0.0 : f;
+}
+
+/* Regenerative force limit (magnitude at the wheels) at step-average speed
+ * v_avg, and its flag. */
+static double regen_limit(const aev_powertrain_params *p, const step_ctx *c,
+                          double v_avg, uint32_t *flag) {
+  const aev_motor_params *m = &p->motor;
+  double eta_t = p->transmission.efficiency;
+  double gr = p->transmission.gear_ratio / p->body.wheel_radius_m;
+  double w = v_avg * gr;
+  *flag = AEV_LIMIT_REGEN;
+  if (c->w0 >= m->max_speed_radps || v_avg <= 0.0) return 0.0;
+  /* Generating: motor torque = wheel torque * eta_t / G. */
+  double f_torque = m->regen_max_torque_nm * gr / eta_t;
+  double f_power = m->regen_max_power_w / (eta_t * v_avg);
+  double f = f_torque < f_power ? f_torque : f_power;
+  /* Bus acceptance: the battery's charge limit plus what the auxiliaries
+   * draw directly. */
+  double accept_w = c->max_charge_w + p->auxiliary_power_w;
+  double eta_m = aev_motor_efficiency(m, f * eta_t / gr, w);
+  double f_batt = accept_w / (eta_t * eta_m * v_avg);
+  if (f_batt < f) f = f_batt;
+  return f > 0.0 ? f : 0.0;
+}
+
+static void finish_step(const aev_powertrain_params *p, aev_powertrain_state *s,
+                        const step_ctx *c, double drive_n, double friction_n,
+                        aev_road_load road, double dt_s,
+                        aev_powertrain_output *o) {
+  double f_res = road.rolling_n + road.aero_n + road.grade_n;
+  double net = drive_n - friction_n - f_res;
+  double a = net / c->m_eff;
+  double v1 = c->v0 + a * dt_s;
+  if (v1 < 0.0) {
+    /* The vehicle stops within the step and is held: the brakes, then the
+     * regen, then the (static) road load give back what would reverse it. */
+    double excess = c->m_eff * c->v0 / dt_s + net; /* < 0 */
+    double give = friction_n < -excess ? friction_n : -excess;
+    friction_n -= give;
+    excess += give;
+    if (excess < 0.0 && drive_n < 0.0) {
+      give = -drive_n < -excess ? -drive_n : -excess;
+      drive_n += give;
+      excess += give;
+    }
+    if (excess < 0.0 && f_res > 0.0) {
+      double k = (f_res + excess) / f_res;
+      road.rolling_n *= k;
+      road.aero_n *= k;
+      road.grade_n *= k;
+      f_res = road.rolling_n + road.aero_n + road.grade_n;
+    }
+    v1 = 0.0;
+    a = -c->v0 / dt_s;
+  }
+  double v_avg = 0.5 * (c->v0 + v1);
+  const aev_motor_params *m = &p->motor;
+  double gr = p->transmission.gear_ratio / p->body.wheel_radius_m;
+  double w_avg = v_avg * gr;
+  double wheel_torque = drive_n * p->body.wheel_radius_m;
+  double torque =
+      aev_transmission_motor_torque_nm(&p->transmission, wheel_torque);
+  double p_wheel = drive_n * v_avg;
+  double p_mech = torque * w_avg;
+  double eta_m = aev_motor_efficiency(m, torque, w_avg);
+  double p_elec = p_mech >= 0.0 ? p_mech / eta_m : p_mech * eta_m;
+  /* Auxiliaries get what the battery can still give beside the motor. */
+  double aux = p->auxiliary_power_w;
+  if (p_elec + aux > c->max_discharge_w) {
+    aux = c->max_discharge_w - (p_elec > 0.0 ? p_elec : 0.0);
+    if (aux < 0.0) aux = 0.0;
+  }
+  aev_battery_step(&p->battery, &s->battery, p_elec + aux, dt_s, &o->battery);
+
+  o->accel_mps2 = a;
+  o->speed_mps = v1;
+  o->wheel_force_n = drive_n;
+  o->friction_force_n = friction_n;
+  o->road = road;
+  o->motor_torque_nm = torque;
+  o->motor_speed_radps = w_avg;
+  o->motor_mech_power_w = p_mech;
+  o->motor_elec_power_w = p_elec;
+  o->motor_efficiency = eta_m;
+  o->motor_loss_w = p_elec - p_mech;
+  o->transmission_loss_w = p_mech - p_wheel;
+  o->wheel_power_w = p_wheel;
+  o->friction_power_w = friction_n * v_avg;
+  o->road_power_w = f_res * v_avg;
+  o->aux_power_w = aux;
+  o->regen_power_w = p_elec < 0.0 ? -p_elec : 0.0;
+  o->motor_current_a =
+      o->battery.voltage_v > 0.0 ? p_elec / o->battery.voltage_v : 0.0;
+  o->flags |= o->battery.flags;
+
+  s->time_s += dt_s;
+  s->speed_mps = v1;
+  s->distance_m += v_avg * dt_s;
+}
+
+static void init_ctx(const aev_powertrain_params *p,
+                     const aev_powertrain_state *s, double dt_s, step_ctx *c) {
+  c->m_eff = aev_body_inertial_mass_kg(&p->body);
+  c->slope = dt_s / (2.0 * c->m_eff);
+  c->v0 = s->speed_mps > 0.0 ? s->speed_mps : 0.0;
+  c->w0 = c->v0 * p->transmission.gear_ratio / p->body.wheel_radius_m;
+  c->wheel_per_motor_torque = p->transmission.gear_ratio *
+                              p->transmission.efficiency /
+                              p->body.wheel_radius_m;
+  aev_battery_power_limits(&p->battery, &s->battery, dt_s, &c->max_discharge_w,
+                           &c->max_charge_w, &c->discharge_flag, NULL);
+}
+
+/* Splits a braking demand (magnitude at the wheels) between regen and
+ * friction. Regen takes the share that returns regen_efficiency of the
+ * braking work to the bus, or more when the friction brake cannot cover the
+ * rest; friction makes up what regen cannot. */
+static void split_braking(const aev_powertrain_params *p, const step_ctx *c,
+                          double brake_n, double f_res, double *regen_n,
+                          double *friction_n, uint32_t *flags) {
+  const aev_brake_params *b = &p->brakes;
+  double f_max = b->max_friction_force_n;
+  double share = 0.0;
+  double r = 0.0, f = 0.0;
+  int regen_limited = 0;
+  uint32_t lim_flag = 0;
+  if (b->regen_enabled && c->v0 > 0.0) {
+    double gr = p->transmission.gear_ratio / p->body.wheel_radius_m;
+    double guess_torque = brake_n * p->transmission.efficiency / gr;
+    double eta_m = aev_motor_efficiency(&p->motor, guess_torque, c->w0);
+    share = b->regen_efficiency / (p->transmission.efficiency * eta_m);
+    if (share > 1.0) share = 1.0;
+    share *= regen_fade(b, c->v0);
+  }
+  if (c->v0 <= 0.0) {
+    /* Standing: the brakes only hold the vehicle; nothing is unmet. */
+    *regen_n = 0.0;
+    *friction_n = brake_n < f_max ? brake_n : f_max;
+    return;
+  }
+  double v_avg = c->v0 - c->slope * (brake_n + f_res);
+  for (int it = 0; it < 3; it++) {
+    if (v_avg < 0.0) v_avg = 0.5 * c->v0; /* stops within the step */
+    double want = share * brake_n;
+    if (share > 0.0 && brake_n - want > f_max) want = brake_n - f_max;
+    if (share > 0.0) {
+      double lim = regen_limit(p, c, v_avg, &lim_flag);
+      regen_limited = want > lim;
+      r = regen_limited ? lim : want;
+    }
+    f = brake_n - r;
+    if (f > f_max) f = f_max;
+    v_avg = c->v0 - c->slope * (r + f + f_res);
+  }
+  if (regen_limited) *flags |= lim_flag;
+  if (r + f < brake_n * (1.0 - 1e-9)) *flags |= AEV_LIMIT_FRICTION;
+  *regen_n = r;
+  *friction_n = f;
+}
+
+void aev_powertrain_step(const aev_powertrain_params *p,
+                         aev_powertrain_state *s,
+                         const aev_powertrain_input *in, double dt_s,
+                         aev_powertrain_output *out) {
+  step_ctx c;
+  init_ctx(p, s, dt_s, &c);
+  aev_road_load road = aev_body_road_load(&p->body, c.v0, in->grade);
+  double f_res = road.rolling_n + road.aero_n + road.grade_n;
+  double drive = 0.0, friction = 0.0, demand;
+  uint32_t flags = 0;
+
+  if (in->mode == AEV_DEMAND_PEDAL) {
+    double u = in->pedal > 1.0 ? 1.0 : (in->pedal < -1.0 ? -1.0 : in->pedal);
+    if (u > 0.0) {
+      double t_env = aev_motor_max_torque_nm(&p->motor, c.w0);
+      demand = u * t_env * c.wheel_per_motor_torque;
+      if (c.w0 >= p->motor.max_speed_radps) flags |= AEV_LIMIT_MOTOR_SPEED;
+    } else {
+      demand = u * p->body.mass_kg * p->brakes.full_pedal_decel_mps2;
+    }
+  } else if (c.v0 <= 0.0 && in->accel_mps2 <= 0.0) {
+    /* Standing and asked to stay: the road load is static; the brakes
+     * hold the vehicle against a downhill pull. */
+    demand = f_res < 0.0 ? f_res : 0.0;
+  } else {
+    demand = c.m_eff * in->accel_mps2 + f_res;
+  }
+
+  if (demand > 0.0) {
+    uint32_t flag = 0;
+    if (in->traction_cut) {
+      drive = 0.0;
+      flag = AEV_LIMIT_SOC;
+    } else {
+      drive = traction_limit(p, &c, f_res, dt_s, demand, &flag);
+    }
+    if (drive < demand * (1.0 - 1e-9)) flags |= flag;
+  } else if (demand < 0.0) {
+    double regen;
+    split_braking(p, &c, -demand, f_res, &regen, &friction, &flags);
+    drive = -regen;
+  }
+  out->flags = flags;
+  out->demand_force_n = demand;
+  finish_step(p, s, &c, drive, friction, road, dt_s, out);
+  if (in->mode == AEV_DEMAND_ACCEL && (flags & AEV_LIMIT_ANY))
+    out->flags |= AEV_LIMIT_TRACKING;
+}
+
+void aev_powertrain_accel_limits(const aev_powertrain_params *p,
+                                 const aev_powertrain_state *s, double grade,
+                                 double dt_s, int traction_cut,
+                                 double *max_accel_mps2,
+                                 double *max_decel_mps2) {
+  step_ctx c;
+  uint32_t flag;
+  init_ctx(p, s, dt_s, &c);
+  aev_road_load road = aev_body_road_load(&p->body, c.v0, grade);
+  double f_res = road.rolling_n + road.aero_n + road.grade_n;
+  double drive =
+      traction_cut ? 0.0 : traction_limit(p, &c, f_res, dt_s, INFINITY, &flag);
+  double a = (drive - f_res) / c.m_eff;
+  *max_accel_mps2 = a > 0.0 ? a : 0.0;
+  double regen = 0.0;
+  if (p->brakes.regen_enabled && c.v0 > 0.0) {
+    regen = regen_limit(p, &c, c.v0, &flag) * regen_fade(&p->brakes, c.v0);
+  }
+  double d = (regen + p->brakes.max_friction_force_n + f_res) / c.m_eff;
+  *max_decel_mps2 = d > 0.0 ? d : 0.0;
+}
+
+double aev_powertrain_top_speed_mps(const aev_powertrain_params *p) {
+  double gr = p->transmission.gear_ratio / p->body.wheel_radius_m;
+  double k = gr * p->transmission.efficiency;
+  double v_hi = p->motor.max_speed_radps / gr, v_lo = 0.0;
+  /* Surplus force is positive at 0 and falls with speed: bisect. */
+  for (int it = 0; it < 100; it++) {
+    double v = 0.5 * (v_lo + v_hi);
+    aev_road_load r = aev_body_road_load(&p->body, v, 0.0);
+    double surplus = aev_motor_max_torque_nm(&p->motor, v * gr) * k -
+                     (r.rolling_n + r.aero_n);
+    if (surplus > 0.0)
+      v_lo = v;
+    else
+      v_hi = v;
+  }
+  return v_lo;
+}

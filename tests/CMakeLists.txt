@@ -1,0 +1,25 @@
+# Unit and integration tests (cmocka). Benchmarks live in bench/, not here.
+pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
+
+set(AEV_SOURCE_DIR ${PROJECT_SOURCE_DIR})
+
+function(aev_add_test name)
+  add_executable(${name} ${name}.c)
+  target_link_libraries(${name} PRIVATE aev PkgConfig::CMOCKA m)
+  target_compile_definitions(${name} PRIVATE
+    AEV_SOURCE_DIR="${AEV_SOURCE_DIR}"
+    AEV_TEST_TMPDIR="${CMAKE_CURRENT_BINARY_DIR}")
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout")
+endfunction()
+
+aev_add_test(test_model)
+aev_add_test(test_energy)
+aev_add_test(test_vehicle)
+aev_add_test(test_cycle)
+
+# The CLI end to end: exit codes, messages, JSON, traces.
+add_test(NAME test_cli
+  COMMAND ${CMAKE_COMMAND} -E env AEVSIM=$<TARGET_FILE:aevsim>
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh ${AEV_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/cli)

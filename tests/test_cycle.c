@@ -1,0 +1,700 @@
+/* test_cycle.c - drive cycles: the built-in schedules against their published
+ * durations and distances, NEDC against its regulation, resampling, the CSV
+ * loader (units, separators, headers) and one test per input error. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h> /* after the four above, which it needs */
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "aev/cycle.h"
+
+#define KMH 3.6
+
+/* ---- helpers ---- */
+
+static void assert_rel(double got, double want, double rel) {
+  if (!(fabs(got - want) <= rel * fabs(want))) {
+    print_error("got %.9g, want %.9g (relative tolerance %g)\n", got, want,
+                rel);
+    fail();
+  }
+}
+
+static void assert_contains(const char *haystack, const char *needle) {
+  if (strstr(haystack, needle) == NULL) {
+    print_error("message \"%s\" does not contain \"%s\"\n", haystack, needle);
+    fail();
+  }
+}
+
+static double trapezoid(const double *v, size_t from, size_t to, double dt) {
+  double d = 0.0;
+  for (size_t k = from; k < to; k++)
+    d += 0.5 * (v[k] + v[k + 1]) * dt;
+  return d;
+}
+
+static aev_cycle *builtin(const char *name, double dt_s) {
+  aev_cycle *c = NULL;
+  aev_error err = {0};
+  aev_status st = aev_cycle_builtin(name, dt_s, &c, &err);
+  if (st != AEV_OK) {
+    print_error("%s: %s\n", name, err.message);
+    fail();
+  }
+  assert_non_null(c);
+  return c;
+}
+
+static void tmp_path(char *buf, size_t size, const char *name) {
+  snprintf(buf, size, "%s/test_cycle_%s.csv", AEV_TEST_TMPDIR, name);
+}
+
+static void write_file(const char *path, const char *text) {
+  FILE *fp = fopen(path, "wb");
+  assert_non_null(fp);
+  assert_int_equal(fputs(text, fp) >= 0, 1);
+  assert_int_equal(fclose(fp), 0);
+}
+
+/* Writes text to a temp file named after the test and loads it at 1 s. */
+static aev_status load_text(const char *name, const char *text,
+                            aev_speed_unit unit, aev_cycle **c, aev_error *err,
+                            char *path, size_t path_size) {
+  tmp_path(path, path_size, name);
+  write_file(path, text);
+  aev_status st = aev_cycle_load_csv(path, unit, 1.0, c, err);
+  remove(path);
+  return st;
+}
+
+static aev_cycle *load_ok(const char *name, const char *text,
+                          aev_speed_unit unit) {
+  char path[512];
+  aev_cycle *c = NULL;
+  aev_error err = {0};
+  aev_status st = load_text(name, text, unit, &c, &err, path, sizeof path);
+  if (st != AEV_OK) {
+    print_error("%s\n", err.message);
+    fail();
+  }
+  assert_non_null(c);
+  return c;
+}
+
+/* The load fails with want, and the message names the file, the line (0: no
+ * line) and the column (NULL: none). */
+static void expect_csv_error(const char *name, const char *text,
+                             aev_status want, int line, const char *column) {
+  char path[512], needle[600];
+  aev_cycle *c = (aev_cycle *)&c; /* must be reset to NULL */
+  aev_error err = {0};
+  aev_status st =
+      load_text(name, text, AEV_UNIT_MPS, &c, &err, path, sizeof path);
+  assert_int_equal(st, want);
+  assert_int_equal(err.status, want);
+  assert_null(c);
+  assert_contains(err.message, path);
+  if (line > 0) {
+    snprintf(needle, sizeof needle, "%s:%d:", path, line);
+    assert_contains(err.message, needle);
+  }
+  if (column != NULL) {
+    snprintf(needle, sizeof needle, "column '%s'", column);
+    assert_contains(err.message, needle);
+  }
+}
+
+/* ---- built-in cycles ---- */
+
+static void test_builtin_names(void **state) {
+  (void)state;
+  const char *want[] = {"udds", "hwfet", "us06", "wltc3b", "nedc"};
+  for (int i = 0; i < 5; i++)
+    assert_string_equal(aev_cycle_builtin_name(i), want[i]);
+  assert_null(aev_cycle_builtin_name(5));
+  assert_null(aev_cycle_builtin_name(-1));
+}
+
+/* Published figures (shared/README.md), to 0.1 %. */
+static void check_published(const char *name, double duration_s,
+                            double distance_km) {
+  aev_cycle *c = builtin(name, 1.0);
+  assert_string_equal(aev_cycle_name(c), name);
+  assert_rel(aev_cycle_duration_s(c), duration_s, 1e-12);
+  assert_int_equal(aev_cycle_length(c), (size_t)duration_s + 1);
+  assert_rel(aev_cycle_dt_s(c), 1.0, 0.0);
+  assert_rel(aev_cycle_distance_m(c), distance_km * 1000.0, 1e-3);
+  /* the accessor agrees with the samples */
+  assert_rel(aev_cycle_distance_m(c),
+             trapezoid(aev_cycle_speed_mps(c), 0, aev_cycle_length(c) - 1, 1.0),
+             1e-12);
+  const double *v = aev_cycle_speed_mps(c);
+  const double *g = aev_cycle_grade(c);
+  double vmax = 0.0;
+  for (size_t k = 0; k < aev_cycle_length(c); k++) {
+    assert_true(v[k] >= 0.0);
+    assert_true(g[k] == 0.0); /* the published schedules are flat */
+    vmax = fmax(vmax, v[k]);
+  }
+  assert_rel(aev_cycle_max_speed_mps(c), vmax, 0.0);
+  assert_rel(v[0], 0.0, 0.0);
+  assert_rel(v[aev_cycle_length(c) - 1], 0.0, 0.0);
+  aev_cycle_free(&c);
+  assert_null(c);
+}
+
+static void test_builtin_udds(void **state) {
+  (void)state;
+  check_published("udds", 1369.0, 11.990);
+}
+
+static void test_builtin_hwfet(void **state) {
+  (void)state;
+  check_published("hwfet", 765.0, 16.507);
+}
+
+static void test_builtin_us06(void **state) {
+  (void)state;
+  check_published("us06", 600.0, 12.888);
+}
+
+static void test_builtin_wltc3b(void **state) {
+  (void)state;
+  check_published("wltc3b", 1800.0, 23.266);
+}
+
+static void test_builtin_case_and_alias(void **state) {
+  (void)state;
+  const char *names[] = {"UDDS", "Hwfet", "uS06", "wltc_3b", "WLTC3B", "NEDC"};
+  const char *canonical[] = {"udds",   "hwfet",  "us06",
+                             "wltc3b", "wltc3b", "nedc"};
+  for (int i = 0; i < 6; i++) {
+    aev_cycle *c = builtin(names[i], 1.0);
+    assert_string_equal(aev_cycle_name(c), canonical[i]);
+    aev_cycle_free(&c);
+  }
+}
+
+static void test_builtin_unknown(void **state) {
+  (void)state;
+  aev_cycle *c = (aev_cycle *)&c;
+  aev_error err = {0};
+  assert_int_equal(aev_cycle_builtin("ftp75", 1.0, &c, &err),
+                   AEV_ERR_UNKNOWN_CYCLE);
+  assert_int_equal(err.status, AEV_ERR_UNKNOWN_CYCLE);
+  assert_null(c);
+  assert_contains(err.message, "'ftp75'");
+  for (int i = 0; aev_cycle_builtin_name(i) != NULL; i++)
+    assert_contains(err.message, aev_cycle_builtin_name(i));
+
+  assert_int_equal(aev_cycle_builtin(NULL, 1.0, &c, &err), AEV_ERR_ARGUMENT);
+  assert_int_equal(aev_cycle_builtin("udds", 1.0, NULL, &err),
+                   AEV_ERR_ARGUMENT);
+  /* a NULL error record is allowed */
+  assert_int_equal(aev_cycle_builtin("wltc 3b", 1.0, &c, NULL),
+                   AEV_ERR_UNKNOWN_CYCLE);
+}
+
+/* The embedded tables are the committed CSV files, number for number. */
+static void test_builtin_matches_csv(void **state) {
+  (void)state;
+  const char *names[] = {"udds", "hwfet", "us06", "wltc3b"};
+  const char *files[] = {"udds", "hwfet", "us06", "wltc_3b"};
+  for (int i = 0; i < 4; i++) {
+    char path[512];
+    snprintf(path, sizeof path, "%s/data/cycles/%s.csv", AEV_SOURCE_DIR,
+             files[i]);
+    aev_cycle *file = NULL;
+    aev_error err = {0};
+    if (aev_cycle_load_csv(path, AEV_UNIT_MPS, 1.0, &file, &err) != AEV_OK) {
+      print_error("%s\n", err.message);
+      fail();
+    }
+    aev_cycle *embedded = builtin(names[i], 1.0);
+    assert_int_equal(aev_cycle_length(file), aev_cycle_length(embedded));
+    assert_memory_equal(aev_cycle_speed_mps(file),
+                        aev_cycle_speed_mps(embedded),
+                        aev_cycle_length(file) * sizeof(double));
+    assert_memory_equal(aev_cycle_grade(file), aev_cycle_grade(embedded),
+                        aev_cycle_length(file) * sizeof(double));
+    assert_string_equal(aev_cycle_name(file), path);
+    aev_cycle_free(&file);
+    aev_cycle_free(&embedded);
+  }
+}
+
+/* ---- NEDC, built from UN R83 ---- */
+
+static void test_nedc_totals(void **state) {
+  (void)state;
+  aev_cycle *c = builtin("nedc", 1.0);
+  assert_int_equal(aev_cycle_length(c), 1181);
+  assert_rel(aev_cycle_duration_s(c), 1180.0, 1e-12);
+  assert_rel(aev_cycle_distance_m(c), 11020.0, 5e-3);
+  assert_rel(aev_cycle_max_speed_mps(c), 120.0 / KMH, 1e-12);
+  const double *v = aev_cycle_speed_mps(c);
+  /* 4 x ECE-15 = 4.052 km, EUDC = 6.955 km (the regulation's figures) */
+  assert_rel(trapezoid(v, 0, 780, 1.0), 4052.0, 5e-3);
+  assert_rel(trapezoid(v, 780, 1180, 1.0), 6955.0, 5e-3);
+  assert_rel(v[1180], 0.0, 0.0);
+  aev_cycle_free(&c);
+}
+
+static void test_nedc_ece15_segment(void **state) {
+  (void)state;
+  aev_cycle *c = builtin("nedc", 1.0);
+  const double *v = aev_cycle_speed_mps(c);
+  /* One ECE-15: 195 s, 1.013 km, max 50 km/h, ending at rest after 188 s. */
+  assert_rel(trapezoid(v, 0, 195, 1.0), 1013.0, 5e-3);
+  for (size_t k = 188; k <= 195; k++)
+    assert_rel(v[k], 0.0, 0.0);
+  double vmax = 0.0;
+  for (size_t k = 0; k <= 195; k++)
+    vmax = fmax(vmax, v[k]);
+  assert_rel(vmax, 50.0 / KMH, 1e-12);
+  /* The phase table: 0-15-32-50 km/h plateaus at the published times. */
+  assert_rel(v[11], 0.0, 0.0);
+  assert_rel(v[15] * KMH, 15.0, 1e-12);
+  assert_rel(v[61] * KMH, 32.0, 1e-12);
+  assert_rel(v[143] * KMH, 50.0, 1e-12);
+  assert_rel(v[176] * KMH, 35.0, 1e-12);
+  /* repeated four times */
+  for (size_t k = 0; k <= 195; k++) {
+    for (size_t r = 1; r < 4; r++)
+      assert_rel(v[k + 195 * r], v[k], 1e-12);
+  }
+  /* the EUDC reaches 120 km/h only between 336 s and 346 s of its 400 */
+  assert_rel(v[780 + 336] * KMH, 120.0, 1e-12);
+  assert_rel(v[780 + 346] * KMH, 120.0, 1e-12);
+  assert_true(v[780 + 335] * KMH < 120.0);
+  assert_true(v[780 + 347] * KMH < 120.0);
+  aev_cycle_free(&c);
+}
+
+static void test_nedc_resampled(void **state) {
+  (void)state;
+  aev_cycle *fine = builtin("nedc", 0.1);
+  aev_cycle *coarse = builtin("nedc", 1.0);
+  assert_int_equal(aev_cycle_length(fine), 11801);
+  assert_rel(aev_cycle_distance_m(fine), aev_cycle_distance_m(coarse), 1e-9);
+  /* mid-ramp of the first acceleration, 0 -> 15 km/h over 11..15 s */
+  assert_rel(aev_cycle_speed_mps(fine)[130] * KMH, 7.5, 1e-9);
+  aev_cycle_free(&fine);
+  aev_cycle_free(&coarse);
+}
+
+/* ---- resampling ---- */
+
+static void test_resample_count(void **state) {
+  (void)state;
+  aev_cycle *c = builtin("udds", 0.1);
+  assert_int_equal(aev_cycle_length(c), 10 * 1369 + 1);
+  assert_rel(aev_cycle_duration_s(c), 1369.0, 1e-9);
+  assert_rel(aev_cycle_dt_s(c), 0.1, 0.0);
+  aev_cycle_free(&c);
+}
+
+static void test_resample_midpoint(void **state) {
+  (void)state;
+  const double t[] = {0.0, 1.0, 2.0};
+  const double v[] = {2.0, 5.0, 1.0};
+  const double g[] = {0.0, 0.02, -0.04};
+  aev_cycle *c = NULL;
+  aev_error err = {0};
+  assert_int_equal(aev_cycle_from_samples("mid", t, v, g, 3, 0.5, &c, &err),
+                   AEV_OK);
+  assert_int_equal(aev_cycle_length(c), 5);
+  const double *sv = aev_cycle_speed_mps(c);
+  const double *sg = aev_cycle_grade(c);
+  const double want_v[] = {2.0, 3.5, 5.0, 3.0, 1.0};
+  const double want_g[] = {0.0, 0.01, 0.02, -0.01, -0.04};
+  for (size_t k = 0; k < 5; k++) {
+    assert_true(fabs(sv[k] - want_v[k]) < 1e-12);
+    assert_true(fabs(sg[k] - want_g[k]) < 1e-12);
+  }
+  assert_rel(aev_cycle_max_speed_mps(c), 5.0, 0.0);
+  assert_string_equal(aev_cycle_name(c), "mid");
+  aev_cycle_free(&c);
+}
+
+/* Linear interpolation keeps the trapezoid area: the same distance at any
+ * dt that divides the source step. */
+static void test_resample_distance_preserved(void **state) {
+  (void)state;
+  for (int i = 0; aev_cycle_builtin_name(i) != NULL; i++) {
+    aev_cycle *coarse = builtin(aev_cycle_builtin_name(i), 1.0);
+    aev_cycle *fine = builtin(aev_cycle_builtin_name(i), 0.1);
+    assert_rel(aev_cycle_distance_m(fine), aev_cycle_distance_m(coarse), 1e-9);
+    aev_cycle_free(&coarse);
+    aev_cycle_free(&fine);
+  }
+}
+
+static void test_resample_partial_last_step(void **state) {
+  (void)state;
+  const double t[] = {0.0, 10.0};
+  const double v[] = {0.0, 10.0};
+  aev_cycle *c = NULL;
+  aev_error err = {0};
+  /* 10 / 3 is not an integer: stop at 9 s */
+  assert_int_equal(aev_cycle_from_samples("p", t, v, NULL, 2, 3.0, &c, &err),
+                   AEV_OK);
+  assert_int_equal(aev_cycle_length(c), 4);
+  assert_rel(aev_cycle_duration_s(c), 9.0, 1e-12);
+  assert_rel(aev_cycle_speed_mps(c)[3], 9.0, 1e-12);
+  assert_rel(aev_cycle_grade(c)[3], 0.0, 0.0);
+  aev_cycle_free(&c);
+
+  /* 0.3 / 0.1 = 2.9999999999999996 in binary: still 4 samples, to 0.3 s */
+  const double t2[] = {0.0, 0.3};
+  const double v2[] = {1.0, 4.0};
+  assert_int_equal(aev_cycle_from_samples("q", t2, v2, NULL, 2, 0.1, &c, &err),
+                   AEV_OK);
+  assert_int_equal(aev_cycle_length(c), 4);
+  assert_rel(aev_cycle_speed_mps(c)[3], 4.0, 1e-12);
+  aev_cycle_free(&c);
+}
+
+/* A source starting after 0 s is shifted to start at its first sample. */
+static void test_resample_shifted_start(void **state) {
+  (void)state;
+  const double t[] = {5.0, 6.0, 8.0};
+  const double v[] = {3.0, 4.0, 0.0};
+  aev_cycle *c = NULL;
+  aev_error err = {0};
+  assert_int_equal(aev_cycle_from_samples("s", t, v, NULL, 3, 1.0, &c, &err),
+                   AEV_OK);
+  assert_int_equal(aev_cycle_length(c), 4);
+  assert_rel(aev_cycle_duration_s(c), 3.0, 0.0);
+  const double want[] = {3.0, 4.0, 2.0, 0.0};
+  for (size_t k = 0; k < 4; k++)
+    assert_rel(aev_cycle_speed_mps(c)[k], want[k], 1e-12);
+  assert_rel(aev_cycle_distance_m(c), 3.5 + 3.0 + 1.0, 1e-12);
+  aev_cycle_free(&c);
+}
+
+static void test_resample_bad_dt(void **state) {
+  (void)state;
+  const double bad[] = {0.0, -1.0, NAN, INFINITY, 2000.0};
+  for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+    aev_cycle *c = (aev_cycle *)&c;
+    aev_error err = {0};
+    assert_int_equal(aev_cycle_builtin("udds", bad[i], &c, &err),
+                     AEV_ERR_ARGUMENT);
+    assert_null(c);
+    assert_contains(err.message, "dt_s");
+  }
+  /* also before the file is read */
+  aev_cycle *c = NULL;
+  aev_error err = {0};
+  assert_int_equal(
+      aev_cycle_load_csv("/nonexistent.csv", AEV_UNIT_MPS, 0.0, &c, &err),
+      AEV_ERR_ARGUMENT);
+  assert_contains(err.message, "dt_s");
+  const double t[] = {0.0, 1.0};
+  const double v[] = {0.0, 1.0};
+  assert_int_equal(aev_cycle_from_samples("x", t, v, NULL, 2, -0.1, &c, &err),
+                   AEV_ERR_ARGUMENT);
+  assert_contains(err.message, "dt_s");
+  assert_int_equal(aev_cycle_from_samples("x", t, v, NULL, 2, 1e-12, &c, &err),
+                   AEV_ERR_ARGUMENT);
+  assert_contains(err.message, "dt_s");
+}
+
+/* ---- aev_cycle_from_samples: validation ---- */
+
+static void expect_samples_error(const double *t, const double *v,
+                                 const double *g, size_t n, aev_status want,
+                                 const char *sample, const char *column) {
+  aev_cycle *c = (aev_cycle *)&c;
+  aev_error err = {0};
+  assert_int_equal(aev_cycle_from_samples("arr", t, v, g, n, 1.0, &c, &err),
+                   want);
+  assert_null(c);
+  assert_contains(err.message, "arr");
+  if (sample != NULL) assert_contains(err.message, sample);
+  if (column != NULL) assert_contains(err.message, column);
+}
+
+static void test_samples_errors(void **state) {
+  (void)state;
+  const double t[] = {0.0, 1.0, 2.0};
+  const double v[] = {0.0, 1.0, 2.0};
+  const double g[] = {0.0, 0.0, 0.0};
+  const double t_flat[] = {0.0, 1.0, 1.0};
+  const double t_neg[] = {-1.0, 1.0, 2.0};
+  const double v_neg[] = {0.0, -1.0, 2.0};
+  const double v_nan[] = {0.0, 1.0, NAN};
+  const double g_big[] = {0.0, 1.5, 0.0};
+  expect_samples_error(t, v, g, 1, AEV_ERR_ARGUMENT, NULL, NULL);
+  expect_samples_error(NULL, v, g, 3, AEV_ERR_ARGUMENT, NULL, NULL);
+  expect_samples_error(t, NULL, g, 3, AEV_ERR_ARGUMENT, NULL, NULL);
+  expect_samples_error(t_flat, v, g, 3, AEV_ERR_RANGE, "sample 2", "'time_s'");
+  expect_samples_error(t_neg, v, g, 3, AEV_ERR_RANGE, "sample 0", "'time_s'");
+  expect_samples_error(t, v_neg, g, 3, AEV_ERR_RANGE, "sample 1",
+                       "'speed_mps'");
+  expect_samples_error(t, v_nan, g, 3, AEV_ERR_RANGE, "sample 2",
+                       "'speed_mps'");
+  expect_samples_error(t, v, g_big, 3, AEV_ERR_RANGE, "sample 1", "'grade'");
+  assert_int_equal(aev_cycle_from_samples("x", t, v, g, 3, 1.0, NULL, NULL),
+                   AEV_ERR_ARGUMENT);
+}
+
+/* ---- CSV: units, separators, headers ---- */
+
+static void test_csv_kmh(void **state) {
+  (void)state;
+  aev_cycle *c =
+      load_ok("kmh", "time,speed_kmh\n0,0\n1,36\n2,72\n3,0\n", AEV_UNIT_KMH);
+  const double *v = aev_cycle_speed_mps(c);
+  assert_rel(v[1], 10.0, 1e-15);
+  assert_rel(v[2], 20.0, 1e-15);
+  assert_rel(aev_cycle_max_speed_mps(c), 20.0, 1e-15);
+  assert_rel(aev_cycle_distance_m(c), 5.0 + 15.0 + 10.0, 1e-12);
+  aev_cycle_free(&c);
+}
+
+static void test_csv_mph(void **state) {
+  (void)state;
+  aev_cycle *c = load_ok("mph", "t,mph\n0,0\n1,10\n2,60\n", AEV_UNIT_MPH);
+  const double *v = aev_cycle_speed_mps(c);
+  assert_rel(v[1], 4.4704, 1e-15);
+  assert_rel(v[2], 26.8224, 1e-15);
+  aev_cycle_free(&c);
+}
+
+static void test_csv_mps_fastsim_layout(void **state) {
+  (void)state;
+  /* the FASTSim columns, grade included, with comments, blanks and CRLF */
+  aev_cycle *c = load_ok("fastsim",
+                         "# a comment\r\n"
+                         "\r\n"
+                         "cycSecs,cycMps,cycGrade,cycRoadType\r\n"
+                         "0,0,0,0\r\n"
+                         "  # an indented comment\r\n"
+                         "1,1.5,0.02,0\r\n"
+                         "\r\n"
+                         "2,3.0,-0.01,0",
+                         AEV_UNIT_MPS);
+  assert_int_equal(aev_cycle_length(c), 3);
+  assert_rel(aev_cycle_speed_mps(c)[1], 1.5, 0.0);
+  assert_rel(aev_cycle_speed_mps(c)[2], 3.0, 0.0);
+  assert_rel(aev_cycle_grade(c)[1], 0.02, 0.0);
+  assert_rel(aev_cycle_grade(c)[2], -0.01, 0.0);
+  aev_cycle_free(&c);
+}
+
+static void test_csv_semicolon(void **state) {
+  (void)state;
+  aev_cycle *c = load_ok(
+      "semicolon", "Time;Speed;Grade\n0;0;0\n1;2;0.1\n2;4;0.2\n", AEV_UNIT_MPS);
+  assert_int_equal(aev_cycle_length(c), 3);
+  assert_rel(aev_cycle_speed_mps(c)[2], 4.0, 0.0);
+  assert_rel(aev_cycle_grade(c)[2], 0.2, 0.0);
+  aev_cycle_free(&c);
+}
+
+static void test_csv_tab_headerless(void **state) {
+  (void)state;
+  aev_cycle *c = load_ok("tab", "0\t0\t9\n1\t2\t9\n2\t4\t9\n", AEV_UNIT_MPS);
+  assert_int_equal(aev_cycle_length(c), 3);
+  assert_rel(aev_cycle_speed_mps(c)[1], 2.0, 0.0);
+  assert_rel(aev_cycle_grade(c)[1], 0.0, 0.0); /* no header: no grade */
+  aev_cycle_free(&c);
+}
+
+static void test_csv_comma_headerless(void **state) {
+  (void)state;
+  aev_cycle *c = load_ok("headerless", "0,1\n0.5,2\n1.0,3\n", AEV_UNIT_KMH);
+  assert_int_equal(aev_cycle_length(c), 2);
+  assert_rel(aev_cycle_speed_mps(c)[1], 3.0 / KMH, 1e-15);
+  aev_cycle_free(&c);
+}
+
+static void test_csv_columns_by_name(void **state) {
+  (void)state;
+  /* reordered, quoted, spaced, an unnamed index column (pandas) */
+  aev_cycle *c = load_ok("byname",
+                         ",\"SPEED_MPS\", grade ,TIME_S\n"
+                         "0, 1, 0, 10\n"
+                         "1, 2, 0.5, 11\n"
+                         "2, 3, 0, 12\n",
+                         AEV_UNIT_MPS);
+  assert_int_equal(aev_cycle_length(c), 3);
+  assert_rel(aev_cycle_speed_mps(c)[0], 1.0, 0.0);
+  assert_rel(aev_cycle_speed_mps(c)[2], 3.0, 0.0);
+  assert_rel(aev_cycle_grade(c)[1], 0.5, 0.0);
+  aev_cycle_free(&c);
+
+  /* unknown names: the first two columns */
+  c = load_ok("unnamed", "foo,bar\n0,1\n1,2\n", AEV_UNIT_MPS);
+  assert_rel(aev_cycle_speed_mps(c)[1], 2.0, 0.0);
+  aev_cycle_free(&c);
+}
+
+/* ---- CSV: one test per input error ---- */
+
+static void test_csv_cannot_open(void **state) {
+  (void)state;
+  char path[512];
+  tmp_path(path, sizeof path, "does_not_exist");
+  remove(path);
+  aev_cycle *c = (aev_cycle *)&c;
+  aev_error err = {0};
+  assert_int_equal(aev_cycle_load_csv(path, AEV_UNIT_MPS, 1.0, &c, &err),
+                   AEV_ERR_IO);
+  assert_null(c);
+  assert_contains(err.message, path);
+  assert_contains(err.message, "cannot open cycle file");
+}
+
+static void test_csv_not_a_number(void **state) {
+  (void)state;
+  expect_csv_error("nan_field", "time,speed\n0,0\n1,abc\n2,0\n", AEV_ERR_PARSE,
+                   3, "speed");
+  char path[512];
+  aev_cycle *c = NULL;
+  aev_error err = {0};
+  load_text("nan_field2", "time,speed\n0,0\n1,abc\n", AEV_UNIT_MPS, &c, &err,
+            path, sizeof path);
+  assert_contains(err.message, "expected a number, got 'abc'");
+  /* a number with trailing garbage, in the time column */
+  expect_csv_error("trailing", "time,speed\n0,0\n1s,1\n", AEV_ERR_PARSE, 3,
+                   "time");
+}
+
+static void test_csv_missing_column(void **state) {
+  (void)state;
+  expect_csv_error("missing", "time,speed\n0,0\n1\n2,0\n", AEV_ERR_MISSING, 3,
+                   "speed");
+  expect_csv_error("empty_field", "time;speed;grade\n0;0;0\n1;;0\n",
+                   AEV_ERR_MISSING, 3, "speed");
+  expect_csv_error("missing_grade", "t,v,grade\n0,0,0\n1,1\n", AEV_ERR_MISSING,
+                   3, "grade");
+}
+
+static void test_csv_time_not_increasing(void **state) {
+  (void)state;
+  const char *text = "# header follows\ntime,speed\n11,0\n12,1\n12,2\n";
+  expect_csv_error("flat_time", text, AEV_ERR_RANGE, 5, "time");
+  char path[512];
+  aev_cycle *c = NULL;
+  aev_error err = {0};
+  load_text("flat_time2", text, AEV_UNIT_MPS, &c, &err, path, sizeof path);
+  assert_contains(err.message, "time 12 is not after the previous 12");
+  expect_csv_error("back_time", "0,0\n2,1\n1,2\n", AEV_ERR_RANGE, 3, "time");
+}
+
+static void test_csv_negative_time(void **state) {
+  (void)state;
+  expect_csv_error("neg_time", "cycSecs,cycMps\n-1,0\n0,1\n", AEV_ERR_RANGE, 2,
+                   "cycSecs");
+}
+
+static void test_csv_bad_speed(void **state) {
+  (void)state;
+  expect_csv_error("neg_speed", "time,speed\n0,0\n1,-0.5\n", AEV_ERR_RANGE, 3,
+                   "speed");
+  expect_csv_error("inf_speed", "time,speed\n0,0\n1,inf\n", AEV_ERR_RANGE, 3,
+                   "speed");
+  expect_csv_error("nan_speed", "time\tspeed\n0\tnan\n1\t0\n", AEV_ERR_RANGE, 2,
+                   "speed");
+  expect_csv_error("huge_speed", "0,1e999\n1,0\n", AEV_ERR_RANGE, 1, "speed");
+}
+
+static void test_csv_grade_out_of_range(void **state) {
+  (void)state;
+  expect_csv_error("grade", "time,speed,grade\n0,0,0\n1,1,1.5\n", AEV_ERR_RANGE,
+                   3, "grade");
+  expect_csv_error("grade_neg", "time,speed,cycGrade\n0,0,-1.01\n1,1,0\n",
+                   AEV_ERR_RANGE, 2, "cycGrade");
+}
+
+static void test_csv_too_few_samples(void **state) {
+  (void)state;
+  expect_csv_error("one_row", "time,speed\n0,0\n", AEV_ERR_PARSE, 0, NULL);
+  expect_csv_error("header_only", "time,speed\n", AEV_ERR_PARSE, 0, NULL);
+  expect_csv_error("empty", "", AEV_ERR_PARSE, 0, NULL);
+  expect_csv_error("comments_only", "# nothing\n\n", AEV_ERR_PARSE, 0, NULL);
+}
+
+static void test_csv_bad_arguments(void **state) {
+  (void)state;
+  aev_cycle *c = NULL;
+  aev_error err = {0};
+  assert_int_equal(aev_cycle_load_csv(NULL, AEV_UNIT_MPS, 1.0, &c, &err),
+                   AEV_ERR_ARGUMENT);
+  assert_int_equal(aev_cycle_load_csv("x.csv", AEV_UNIT_MPS, 1.0, NULL, &err),
+                   AEV_ERR_ARGUMENT);
+  assert_int_equal(
+      aev_cycle_load_csv("x.csv", (aev_speed_unit)42, 1.0, &c, &err),
+      AEV_ERR_ARGUMENT);
+  assert_null(c);
+}
+
+/* ---- the handle ---- */
+
+static void test_free_null(void **state) {
+  (void)state;
+  aev_cycle_free(NULL);
+  aev_cycle *c = NULL;
+  aev_cycle_free(&c);
+  assert_null(c);
+  assert_null(aev_cycle_name(NULL));
+  assert_int_equal(aev_cycle_length(NULL), 0);
+  assert_null(aev_cycle_speed_mps(NULL));
+  assert_null(aev_cycle_grade(NULL));
+  assert_rel(aev_cycle_distance_m(NULL), 0.0, 0.0);
+  assert_rel(aev_cycle_duration_s(NULL), 0.0, 0.0);
+  assert_rel(aev_cycle_max_speed_mps(NULL), 0.0, 0.0);
+  assert_rel(aev_cycle_dt_s(NULL), 0.0, 0.0);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_builtin_names),
+      cmocka_unit_test(test_builtin_udds),
+      cmocka_unit_test(test_builtin_hwfet),
+      cmocka_unit_test(test_builtin_us06),
+      cmocka_unit_test(test_builtin_wltc3b),
+      cmocka_unit_test(test_builtin_case_and_alias),
+      cmocka_unit_test(test_builtin_unknown),
+      cmocka_unit_test(test_builtin_matches_csv),
+      cmocka_unit_test(test_nedc_totals),
+      cmocka_unit_test(test_nedc_ece15_segment),
+      cmocka_unit_test(test_nedc_resampled),
+      cmocka_unit_test(test_resample_count),
+      cmocka_unit_test(test_resample_midpoint),
+      cmocka_unit_test(test_resample_distance_preserved),
+      cmocka_unit_test(test_resample_partial_last_step),
+      cmocka_unit_test(test_resample_shifted_start),
+      cmocka_unit_test(test_resample_bad_dt),
+      cmocka_unit_test(test_samples_errors),
+      cmocka_unit_test(test_csv_kmh),
+      cmocka_unit_test(test_csv_mph),
+      cmocka_unit_test(test_csv_mps_fastsim_layout),
+      cmocka_unit_test(test_csv_semicolon),
+      cmocka_unit_test(test_csv_tab_headerless),
+      cmocka_unit_test(test_csv_comma_headerless),
+      cmocka_unit_test(test_csv_columns_by_name),
+      cmocka_unit_test(test_csv_cannot_open),
+      cmocka_unit_test(test_csv_not_a_number),
+      cmocka_unit_test(test_csv_missing_column),
+      cmocka_unit_test(test_csv_time_not_increasing),
+      cmocka_unit_test(test_csv_negative_time),
+      cmocka_unit_test(test_csv_bad_speed),
+      cmocka_unit_test(test_csv_grade_out_of_range),
+      cmocka_unit_test(test_csv_too_few_samples),
+      cmocka_unit_test(test_csv_bad_arguments),
+      cmocka_unit_test(test_free_null),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}

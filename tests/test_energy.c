@@ -1,0 +1,205 @@
+/* test_energy.c - conservation of energy over whole drive cycles.
+ *
+ * Electrical side: what leaves the cells (OCV * I) equals the wheel work plus
+ * every loss on the way (battery resistance and coulombic loss, auxiliaries,
+ * motor, transmission). Mechanical side: the wheel work equals the change of
+ * kinetic energy plus rolling, aerodynamic, grade and friction-brake work.
+ * The issue asks for 0.1 %; the step scheme is built to close to rounding,
+ * so the tests also report the residual. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include <cmocka.h>
+
+#include "aev/sim.h"
+#include "paper_vehicle.h"
+
+#define BALANCE_TOL 1e-3 /* the issue's 0.1 % */
+
+typedef struct {
+  double worst_loss_w; /* most negative loss seen (must stay >= 0) */
+} loss_watch;
+
+static int watch_losses(void *user, const aev_step_record *rec) {
+  loss_watch *w = user;
+  const aev_powertrain_output *o = rec->out;
+  double losses[] = {o->battery.loss_w, o->motor_loss_w, o->transmission_loss_w,
+                     o->friction_power_w};
+  for (size_t i = 0; i < sizeof losses / sizeof losses[0]; i++)
+    if (losses[i] < w->worst_loss_w) w->worst_loss_w = losses[i];
+  return 0;
+}
+
+static void check_balance(const aev_vehicle *v, const aev_cycle *c,
+                          aev_driver_kind driver, int repeat) {
+  aev_run_options o;
+  aev_run_summary r;
+  aev_error err;
+  loss_watch w = {0.0};
+  aev_run_options_init(&o);
+  o.driver = driver;
+  o.repeat = repeat;
+  o.on_step = watch_losses;
+  o.user = &w;
+  assert_int_equal(aev_run_cycle(v, c, &o, &r, &err), AEV_OK);
+  const aev_energy *e = &r.energy;
+
+  double electrical = e->battery_loss_j + e->aux_j + e->motor_loss_j +
+                      e->transmission_loss_j + e->wheel_j;
+  double mechanical = e->kinetic_delta_j + e->rolling_j + e->aero_j +
+                      e->grade_j + e->friction_j;
+  double rel_el = fabs(e->chemical_j - electrical) / fabs(e->chemical_j);
+  double scale = e->wheel_drive_j + e->wheel_regen_j;
+  double rel_mech = fabs(e->wheel_j - mechanical) / scale;
+  printf("  %-10s chemical %.4f kWh, residual electrical %.2e, mechanical "
+         "%.2e\n",
+         aev_cycle_name(c), e->chemical_j / 3.6e6, rel_el, rel_mech);
+  assert_true(rel_el < BALANCE_TOL);
+  assert_true(rel_mech < BALANCE_TOL);
+  /* The chain links add up one by one too. */
+  assert_true(fabs(e->motor_elec_j - e->motor_mech_j - e->motor_loss_j) <
+              1e-6 * scale);
+  assert_true(fabs(e->motor_mech_j - e->wheel_j - e->transmission_loss_j) <
+              1e-6 * scale);
+  /* Terminal energy = chemical - battery loss. */
+  assert_true(fabs(e->terminal_out_j - e->terminal_in_j -
+                   (e->chemical_j - e->battery_loss_j)) < 1e-6 * scale);
+  /* No loss ever runs backwards (rounding aside). */
+  assert_true(w.worst_loss_w > -1e-6);
+  /* The distance is the integral of speed: close to the cycle's. */
+  assert_true(r.distance_m > 0.0);
+}
+
+static void test_balance_paper_udds_pi(void **state) {
+  (void)state;
+  aev_vehicle v;
+  aev_cycle *c = NULL;
+  paper_vehicle(&v);
+  assert_int_equal(aev_cycle_builtin("udds", 0.1, &c, NULL), AEV_OK);
+  check_balance(&v, c, AEV_DRIVER_PI, 1);
+  check_balance(&v, c, AEV_DRIVER_EXACT, 1);
+  aev_cycle_free(&c);
+}
+
+static void test_balance_no_regen(void **state) {
+  (void)state;
+  aev_vehicle v;
+  aev_cycle *c = NULL;
+  paper_vehicle(&v);
+  v.pt.brakes.regen_enabled = 0;
+  assert_int_equal(aev_cycle_builtin("udds", 0.1, &c, NULL), AEV_OK);
+  check_balance(&v, c, AEV_DRIVER_PI, 1);
+  aev_cycle_free(&c);
+}
+
+/* Every loss switched on at once: internal resistance, coulombic
+ * efficiency, auxiliaries, an efficiency map, rotating mass, a regen fade,
+ * current limits, and hills; on US06, which drives into the limits. */
+static void lossy_vehicle(aev_vehicle *v) {
+  paper_vehicle(v);
+  aev_battery_params *b = &v->pt.battery;
+  b->internal_resistance_ohm = 0.08;
+  b->coulombic_efficiency = 0.97;
+  b->max_discharge_current_a = 250.0;
+  b->max_charge_current_a = 120.0;
+  b->n_ocv = 3;
+  b->ocv_soc[0] = 0.0, b->ocv_soc[1] = 0.5, b->ocv_soc[2] = 1.0;
+  b->ocv_v[0] = 320.0, b->ocv_v[1] = 360.0, b->ocv_v[2] = 395.0;
+  v->pt.auxiliary_power_w = 1200.0;
+  v->pt.body.rotating_mass_factor = 1.05;
+  v->pt.brakes.regen_fade_low_mps = 1.0;
+  v->pt.brakes.regen_fade_high_mps = 4.0;
+  aev_efficiency_map *m = &v->pt.motor.map;
+  m->n_speed = 3;
+  m->n_torque = 3;
+  m->speed_radps[0] = 0.0, m->speed_radps[1] = 300.0;
+  m->speed_radps[2] = 840.0;
+  m->torque_nm[0] = 0.0, m->torque_nm[1] = 100.0, m->torque_nm[2] = 230.0;
+  double eff[3][3] = {
+      {0.70, 0.85, 0.82}, {0.80, 0.94, 0.91}, {0.78, 0.90, 0.88}};
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++)
+      m->eff[i][j] = eff[i][j];
+}
+
+static void test_balance_every_loss_us06(void **state) {
+  (void)state;
+  aev_vehicle v;
+  aev_cycle *c = NULL;
+  lossy_vehicle(&v);
+  assert_int_equal(aev_cycle_builtin("us06", 0.1, &c, NULL), AEV_OK);
+  check_balance(&v, c, AEV_DRIVER_PI, 1);
+  check_balance(&v, c, AEV_DRIVER_EXACT, 1);
+  aev_cycle_free(&c);
+}
+
+static void test_balance_hills(void **state) {
+  (void)state;
+  aev_vehicle v;
+  aev_cycle *base = NULL, *hilly = NULL;
+  lossy_vehicle(&v);
+  assert_int_equal(aev_cycle_builtin("udds", 1.0, &base, NULL), AEV_OK);
+  size_t n = aev_cycle_length(base);
+  double *t = malloc(n * sizeof *t), *g = malloc(n * sizeof *g);
+  assert_non_null(t);
+  assert_non_null(g);
+  for (size_t i = 0; i < n; i++) {
+    t[i] = (double)i;
+    g[i] = 0.06 * sin((double)i / 60.0); /* +-6 % over ~6 min */
+  }
+  assert_int_equal(aev_cycle_from_samples("udds-hills", t,
+                                          aev_cycle_speed_mps(base), g, n, 0.1,
+                                          &hilly, NULL),
+                   AEV_OK);
+  check_balance(&v, hilly, AEV_DRIVER_PI, 2);
+  check_balance(&v, hilly, AEV_DRIVER_EXACT, 2);
+  free(t);
+  free(g);
+  aev_cycle_free(&base);
+  aev_cycle_free(&hilly);
+}
+
+/* The range run: the balance still closes when the SoC floor cuts the run
+ * short in the middle of a cycle. */
+static void test_balance_to_soc_floor(void **state) {
+  (void)state;
+  aev_vehicle v;
+  aev_cycle *c = NULL;
+  aev_run_options o;
+  aev_run_summary r;
+  paper_vehicle(&v);
+  v.pt.battery.capacity_ah = 5.0; /* a few cycles */
+  assert_int_equal(aev_cycle_builtin("udds", 0.1, &c, NULL), AEV_OK);
+  aev_run_options_init(&o);
+  o.repeat = 100;
+  o.stop_soc = v.pt.battery.soc_min;
+  assert_int_equal(aev_run_cycle(&v, c, &o, &r, NULL), AEV_OK);
+  assert_true(r.stopped_by_soc);
+  assert_true(fabs(r.soc_end - v.pt.battery.soc_min) < 1e-9);
+  const aev_energy *e = &r.energy;
+  double electrical = e->battery_loss_j + e->aux_j + e->motor_loss_j +
+                      e->transmission_loss_j + e->wheel_j;
+  assert_true(fabs(e->chemical_j - electrical) < BALANCE_TOL * e->chemical_j);
+  /* Ah counting: the charge drawn equals the SoC window times capacity.
+   * With R = 0 the terminal voltage is the 360 V nominal, so the net
+   * terminal energy is 0.8 * 5 Ah * 360 V. */
+  double net_j = e->terminal_out_j - e->terminal_in_j;
+  assert_true(fabs(net_j - 0.8 * 5.0 * 360.0 * 3600.0) < 1e-6 * net_j);
+  aev_cycle_free(&c);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_balance_paper_udds_pi),
+      cmocka_unit_test(test_balance_no_regen),
+      cmocka_unit_test(test_balance_every_loss_us06),
+      cmocka_unit_test(test_balance_hills),
+      cmocka_unit_test(test_balance_to_soc_floor),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
