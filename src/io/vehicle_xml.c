@@ -1,0 +1,1007 @@
+/* io/vehicle_xml.c - vehicle definition files: XML read with libxml2 into an
+ * aev_vehicle, every value validated at load time.
+ *
+ * Each element is described by a table (element_spec) of its numeric
+ * attributes with their range rule, unit conversion and default. The loader
+ * and aev_vehicle_validate walk the same tables, so a vehicle built in code
+ * is held to exactly the rules of a vehicle read from a file. Attributes
+ * carry their unit in the name; rpm becomes rad/s here and nowhere else.
+ * Anything the tables do not name (an element, an attribute, text) is an
+ * error, so that a typo cannot silently leave a default in place.
+ * The format is documented in docs/vehicle-format.md. */
+#include "aev/vehicle.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <libxml/parser.h>
+#include <libxml/tree.h>
+#include <libxml/xmlerror.h>
+#include <libxml/xmlversion.h>
+
+#define COUNT_OF(a) (sizeof(a) / sizeof((a)[0]))
+#define RPM_TO_RADPS (3.14159265358979323846 / 30.0)
+#define MAX_CHILDREN 8
+/* A vehicle file is a few kilobytes; a file this big is the wrong file. */
+#define MAX_FILE_BYTES (16L * 1024 * 1024)
+/* Errors go to the parser context only: libxml2 prints nothing and no global
+ * handler is touched. No network, and line numbers beyond 65535. */
+#define PARSE_OPTIONS                                                          \
+  (XML_PARSE_NONET | XML_PARSE_NOERROR | XML_PARSE_NOWARNING |                 \
+   XML_PARSE_BIG_LINES)
+
+typedef enum {
+  RULE_POSITIVE,   /* > 0 */
+  RULE_NONNEG,     /* >= 0 */
+  RULE_EFFICIENCY, /* (0, 1] */
+  RULE_FRACTION,   /* [0, 1] */
+  RULE_FACTOR,     /* >= 1 */
+  RULE_LIMIT       /* > 0; INFINITY (the default) = unlimited */
+} range_rule;
+
+typedef enum { REQUIRED, OPTIONAL, SAME_AS } presence;
+
+typedef struct {
+  const char *attr;
+  size_t offset; /* of the double inside aev_vehicle */
+  range_rule rule;
+  double to_si; /* file unit -> SI; the rule applies to the file's value */
+  presence presence;
+  double fallback; /* value when absent, or when the whole element is */
+  size_t same_as;  /* SAME_AS: offset of the field that is the default */
+} field_spec;
+
+typedef struct {
+  const char *name; /* file name, for messages */
+  aev_error *err;
+} report;
+
+typedef struct element_spec element_spec;
+struct element_spec {
+  const char *name;
+  int required;
+  const field_spec *fields;
+  size_t n_fields;
+  const char *const *extra_attrs; /* accepted, read by load_extra */
+  size_t n_extra;
+  const element_spec *children; /* each at most once */
+  size_t n_children;
+  int own_children; /* load_extra reads the children (repeated <row>) */
+  aev_status (*load_extra)(const report *r, const xmlNode *el, aev_vehicle *v);
+  /* Cross-field checks; line 0 when called on a struct built in code. */
+  aev_status (*check)(const report *r, long line, const aev_vehicle *v);
+};
+
+/* ---- messages ------------------------------------------------------------ */
+
+#if defined(__GNUC__)
+__attribute__((format(printf, 4, 5)))
+#endif
+static aev_status
+fail(const report *r, long line, aev_status status, const char *fmt, ...) {
+  char msg[AEV_ERROR_MESSAGE_SIZE];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(msg, sizeof msg, fmt, ap);
+  va_end(ap);
+  if (line > 0)
+    return aev_error_set(r->err, status, "%s:%ld: %s", r->name, line, msg);
+  return aev_error_set(r->err, status, "%s: %s", r->name, msg);
+}
+
+static long line_of(const xmlNode *node, long fallback) {
+  long line = xmlGetLineNo(node);
+  return line > 0 ? line : fallback;
+}
+
+static const char *name_of(const xmlNode *node) {
+  return (const char *)node->name;
+}
+
+static void append_name(char *buf, size_t size, const char *name) {
+  size_t n = strlen(buf);
+  if (n + 1 < size) snprintf(buf + n, size - n, "%s%s", n ? ", " : "", name);
+}
+
+/* ---- scalars and lists --------------------------------------------------- */
+
+static const char *skip_space(const char *s) {
+  while (isspace((unsigned char)*s))
+    s++;
+  return s;
+}
+
+/* The text without surrounding whitespace, as start and length (at most 60
+ * characters), so that messages quote what the user meant. */
+static const char *trimmed(const char *s, int *len) {
+  const char *start = skip_space(s);
+  size_t n = strlen(start);
+  while (n > 0 && isspace((unsigned char)start[n - 1]))
+    n--;
+  *len = n > 60 ? 60 : (int)n;
+  return start;
+}
+
+/* strtod alone accepts "inf", "nan" and "1.5kg" (stopping at the unit), so
+ * the whole text must be consumed and the result finite. */
+static int parse_number(const char *text, double *out) {
+  char *end;
+  double x = strtod(text, &end);
+  if (end == text) return 0;
+  if (*skip_space(end) != '\0' || !isfinite(x)) return 0;
+  *out = x;
+  return 1;
+}
+
+static int parse_bool(const char *text, int *out) {
+  int n;
+  const char *s = trimmed(text, &n);
+  if ((n == 4 && !strncmp(s, "true", 4)) || (n == 1 && *s == '1'))
+    *out = 1;
+  else if ((n == 5 && !strncmp(s, "false", 5)) || (n == 1 && *s == '0'))
+    *out = 0;
+  else
+    return 0;
+  return 1;
+}
+
+static int rule_ok(range_rule rule, double x) {
+  switch (rule) {
+  case RULE_POSITIVE:
+  case RULE_LIMIT:
+    return x > 0;
+  case RULE_NONNEG:
+    return x >= 0;
+  case RULE_EFFICIENCY:
+    return x > 0 && x <= 1;
+  case RULE_FRACTION:
+    return x >= 0 && x <= 1;
+  case RULE_FACTOR:
+    return x >= 1;
+  }
+  return 0;
+}
+
+static const char *rule_text(range_rule rule) {
+  switch (rule) {
+  case RULE_POSITIVE:
+  case RULE_LIMIT:
+    return "> 0";
+  case RULE_NONNEG:
+    return ">= 0";
+  case RULE_EFFICIENCY:
+    return "in (0, 1]";
+  case RULE_FRACTION:
+    return "in [0, 1]";
+  case RULE_FACTOR:
+    return ">= 1";
+  }
+  return "valid";
+}
+
+/* Iterates the entries of a list attribute. Entries are separated by
+ * whitespace or by one comma (with optional whitespace around it); an empty
+ * entry ("1,,2", "1,") is returned as such, so that the caller rejects it
+ * rather than silently shortening the list. */
+typedef struct {
+  const char *p;
+  int done;
+} list_iter;
+
+static void list_begin(list_iter *it, const char *s) {
+  it->p = skip_space(s);
+  it->done = *it->p == '\0';
+}
+
+static int list_next(list_iter *it, const char **entry, int *len) {
+  const char *q = it->p;
+  if (it->done) return 0;
+  while (*q && !isspace((unsigned char)*q) && *q != ',')
+    q++;
+  *entry = it->p;
+  *len = (int)(q - it->p);
+  q = skip_space(q);
+  if (*q == ',')
+    q = skip_space(q + 1);
+  else if (*q == '\0')
+    it->done = 1;
+  it->p = q;
+  return 1;
+}
+
+static aev_status parse_entry(const report *r, long line, const char *el,
+                              const char *attr, int index, const char *entry,
+                              int len, range_rule rule, double *out) {
+  char buf[64];
+  if (len < (int)sizeof buf) {
+    memcpy(buf, entry, (size_t)len);
+    buf[len] = '\0';
+  }
+  if (len >= (int)sizeof buf || !parse_number(buf, out))
+    return fail(r, line, AEV_ERR_PARSE,
+                "<%s> attribute '%s' entry %d: expected a number, got '%.*s'",
+                el, attr, index, len > 60 ? 60 : len, entry);
+  if (!rule_ok(rule, *out))
+    return fail(r, line, AEV_ERR_RANGE,
+                "<%s> attribute '%s' entry %d = %s: must be %s", el, attr,
+                index, buf, rule_text(rule));
+  return AEV_OK;
+}
+
+static aev_status parse_list(const report *r, long line, const char *el,
+                             const char *attr, const char *text,
+                             range_rule rule, double *vals, int max,
+                             int *count) {
+  list_iter it;
+  const char *entry;
+  int len, n = 0;
+  list_begin(&it, text);
+  while (list_next(&it, &entry, &len))
+    n++;
+  if (n > max)
+    return fail(r, line, AEV_ERR_RANGE,
+                "<%s> attribute '%s' has %d entries: at most %d allowed", el,
+                attr, n, max);
+  n = 0;
+  list_begin(&it, text);
+  while (list_next(&it, &entry, &len)) {
+    aev_status st =
+        parse_entry(r, line, el, attr, n + 1, entry, len, rule, &vals[n]);
+    if (st != AEV_OK) return st;
+    n++;
+  }
+  *count = n;
+  return AEV_OK;
+}
+
+/* A required list attribute of el: numbers, each passing rule. */
+static aev_status load_list(const report *r, const xmlNode *el,
+                            const char *attr, range_rule rule, double *vals,
+                            int max, int *count) {
+  long line = line_of(el, 0);
+  xmlChar *text = xmlGetNoNsProp(el, BAD_CAST attr);
+  aev_status st;
+  if (!text)
+    return fail(r, line, AEV_ERR_MISSING, "<%s> attribute '%s' is missing",
+                name_of(el), attr);
+  st = parse_list(r, line, name_of(el), attr, (const char *)text, rule, vals,
+                  max, count);
+  xmlFree(text);
+  return st;
+}
+
+/* ---- fields from the tables ---------------------------------------------- */
+
+static double *field_at(aev_vehicle *v, size_t offset) {
+  return (double *)(void *)((char *)v + offset);
+}
+
+static double field_value(const aev_vehicle *v, size_t offset) {
+  return *(const double *)(const void *)((const char *)v + offset);
+}
+
+static double default_value(const field_spec *f, const aev_vehicle *v) {
+  return f->presence == SAME_AS ? field_value(v, f->same_as) : f->fallback;
+}
+
+static aev_status load_field(const report *r, const xmlNode *el,
+                             const field_spec *f, aev_vehicle *v) {
+  long line = line_of(el, 0);
+  xmlChar *text = xmlGetNoNsProp(el, BAD_CAST f->attr);
+  aev_status st = AEV_OK;
+  double x;
+  int len;
+  const char *shown;
+  if (!text) {
+    if (f->presence == REQUIRED)
+      return fail(r, line, AEV_ERR_MISSING, "<%s> attribute '%s' is missing",
+                  name_of(el), f->attr);
+    *field_at(v, f->offset) = default_value(f, v);
+    return AEV_OK;
+  }
+  shown = trimmed((const char *)text, &len);
+  if (!parse_number((const char *)text, &x))
+    st = fail(r, line, AEV_ERR_PARSE,
+              "<%s> attribute '%s': expected a number, got '%.*s'", name_of(el),
+              f->attr, len, shown);
+  else if (!rule_ok(f->rule, x))
+    st = fail(r, line, AEV_ERR_RANGE, "<%s> attribute '%s' = %.*s: must be %s",
+              name_of(el), f->attr, len, shown, rule_text(f->rule));
+  else
+    *field_at(v, f->offset) = x * f->to_si;
+  xmlFree(text);
+  return st;
+}
+
+/* The same rule on a value already in the struct (SI units): NaN fails every
+ * comparison, and only limits may be infinite. */
+static aev_status check_field(const report *r, const element_spec *s,
+                              const field_spec *f, const aev_vehicle *v) {
+  double x = field_value(v, f->offset);
+  int finite_ok = isfinite(x) || (f->rule == RULE_LIMIT && x == INFINITY);
+  if (finite_ok && rule_ok(f->rule, x)) return AEV_OK;
+  return fail(r, 0, AEV_ERR_RANGE, "<%s> attribute '%s' = %g: must be %s%s",
+              s->name, f->attr, x / f->to_si, finite_ok ? "" : "finite and ",
+              rule_text(f->rule));
+}
+
+/* ---- structure: attributes and child elements ---------------------------- */
+
+static int attr_known(const element_spec *s, const xmlAttr *a) {
+  size_t i;
+  if (a->ns) return 0;
+  for (i = 0; i < s->n_fields; i++)
+    if (xmlStrEqual(a->name, BAD_CAST s->fields[i].attr)) return 1;
+  for (i = 0; i < s->n_extra; i++)
+    if (xmlStrEqual(a->name, BAD_CAST s->extra_attrs[i])) return 1;
+  return 0;
+}
+
+static aev_status check_attributes(const report *r, const xmlNode *el,
+                                   const element_spec *s) {
+  const xmlAttr *a;
+  char accepted[320] = "";
+  size_t i;
+  for (a = el->properties; a; a = a->next)
+    if (!attr_known(s, a)) break;
+  if (!a) return AEV_OK;
+  for (i = 0; i < s->n_fields; i++)
+    append_name(accepted, sizeof accepted, s->fields[i].attr);
+  for (i = 0; i < s->n_extra; i++)
+    append_name(accepted, sizeof accepted, s->extra_attrs[i]);
+  return fail(r, line_of(el, 0), AEV_ERR_PARSE,
+              "<%s> has unknown attribute '%s%s%s' (accepted: %s)", s->name,
+              a->ns && a->ns->prefix ? (const char *)a->ns->prefix : "",
+              a->ns && a->ns->prefix ? ":" : "", (const char *)a->name,
+              accepted);
+}
+
+/* Comments and whitespace are layout; text would be a value the loader
+ * ignores, so it is an error like an unknown attribute. */
+static aev_status check_non_element(const report *r, const char *parent,
+                                    const xmlNode *node, long parent_line) {
+  long line = line_of(node, parent_line);
+  int len, cut = 0;
+  const char *text;
+  switch (node->type) {
+  case XML_COMMENT_NODE:
+  case XML_PI_NODE:
+    return AEV_OK;
+  case XML_TEXT_NODE:
+  case XML_CDATA_SECTION_NODE:
+    if (xmlIsBlankNode(node)) return AEV_OK;
+    text = trimmed((const char *)node->content, &len);
+    while (cut < len && cut < 20 && text[cut] != '\n')
+      cut++;
+    return fail(r, line, AEV_ERR_PARSE,
+                "<%s> contains text '%.*s': values go in attributes", parent,
+                cut, text);
+  default:
+    return fail(r, line, AEV_ERR_PARSE, "<%s> has unexpected content", parent);
+  }
+}
+
+static aev_status unknown_element(const report *r, const element_spec *s,
+                                  const xmlNode *child) {
+  char accepted[160] = "";
+  size_t i;
+  if (s->n_children == 0)
+    return fail(r, line_of(child, 0), AEV_ERR_PARSE,
+                "<%s> has unknown element <%s> (it takes no child elements)",
+                s->name, name_of(child));
+  for (i = 0; i < s->n_children; i++)
+    append_name(accepted, sizeof accepted, s->children[i].name);
+  return fail(r, line_of(child, 0), AEV_ERR_PARSE,
+              "<%s> has unknown element <%s> (accepted: %s)", s->name,
+              name_of(child), accepted);
+}
+
+/* Sorts the child elements into slots[i] by s->children[i]. */
+static aev_status collect_children(const report *r, const xmlNode *el,
+                                   const element_spec *s,
+                                   const xmlNode **slots) {
+  const xmlNode *c;
+  size_t i;
+  for (c = el->children; c; c = c->next) {
+    if (c->type != XML_ELEMENT_NODE) {
+      aev_status st = check_non_element(r, s->name, c, line_of(el, 0));
+      if (st != AEV_OK) return st;
+      continue;
+    }
+    for (i = 0; i < s->n_children; i++)
+      if (xmlStrEqual(c->name, BAD_CAST s->children[i].name)) break;
+    if (i == s->n_children) return unknown_element(r, s, c);
+    if (slots[i])
+      return fail(r, line_of(c, 0), AEV_ERR_PARSE,
+                  "<%s> has a second <%s> element (the first is on line %ld)",
+                  s->name, name_of(c), line_of(slots[i], 0));
+    slots[i] = c;
+  }
+  for (i = 0; i < s->n_children; i++)
+    if (!slots[i] && s->children[i].required)
+      return fail(r, line_of(el, 0), AEV_ERR_MISSING,
+                  "<%s> has no <%s> element", s->name, s->children[i].name);
+  return AEV_OK;
+}
+
+/* ---- cross-field checks (shared by the loader and aev_vehicle_validate) -- */
+
+/* Fails unless a < b (strict) or a <= b; values are shown in file units. */
+static aev_status check_order(const report *r, long line, const char *el,
+                              const char *a_attr, double a, const char *b_attr,
+                              double b, int strict, double to_file) {
+  if (strict ? a < b : a <= b) return AEV_OK;
+  return fail(r, line, AEV_ERR_RANGE,
+              "<%s> attribute '%s' = %g: must be %s %s = %g", el, a_attr,
+              a * to_file, strict ? "<" : "<=", b_attr, b * to_file);
+}
+
+/* Entries of a table axis: within [lo, hi] and strictly increasing. */
+static aev_status check_axis(const report *r, long line, const char *el,
+                             const char *attr, const double *x, int n, int max,
+                             double lo, double hi, double to_file) {
+  int i;
+  if (n < 2 || n > max)
+    return fail(r, line, AEV_ERR_RANGE,
+                "<%s> attribute '%s' has %d entries: 2 to %d needed", el, attr,
+                n, max);
+  for (i = 0; i < n; i++) {
+    if (!(x[i] >= lo && x[i] <= hi)) {
+      if (isfinite(hi))
+        return fail(r, line, AEV_ERR_RANGE,
+                    "<%s> attribute '%s' entry %d = %g: must be in [%g, %g]",
+                    el, attr, i + 1, x[i] * to_file, lo * to_file,
+                    hi * to_file);
+      return fail(r, line, AEV_ERR_RANGE,
+                  "<%s> attribute '%s' entry %d = %g: must be >= %g", el, attr,
+                  i + 1, x[i] * to_file, lo * to_file);
+    }
+    if (i > 0 && !(x[i] > x[i - 1]))
+      return fail(r, line, AEV_ERR_RANGE,
+                  "<%s> attribute '%s' must be strictly increasing: entry %d "
+                  "= %g follows %g",
+                  el, attr, i + 1, x[i] * to_file, x[i - 1] * to_file);
+  }
+  return AEV_OK;
+}
+
+static aev_status check_id(const report *r, long line, const aev_vehicle *v) {
+  if (!memchr(v->id, '\0', sizeof v->id))
+    return fail(r, line, AEV_ERR_RANGE,
+                "<aev-vehicle> attribute 'id' is not terminated within %d "
+                "characters",
+                AEV_ID_SIZE);
+  if (v->id[0] == '\0')
+    return fail(r, line, AEV_ERR_RANGE,
+                "<aev-vehicle> attribute 'id' is empty");
+  return AEV_OK;
+}
+
+static aev_status check_motor(const report *r, long line,
+                              const aev_vehicle *v) {
+  const aev_motor_params *m = &v->pt.motor;
+  aev_status st =
+      check_order(r, line, "motor", "rated_speed_rpm", m->rated_speed_radps,
+                  "max_speed_rpm", m->max_speed_radps, 1, 1 / RPM_TO_RADPS);
+  if (st == AEV_OK)
+    st = check_order(r, line, "motor", "rated_torque_nm", m->rated_torque_nm,
+                     "max_torque_nm", m->max_torque_nm, 0, 1);
+  if (st == AEV_OK)
+    st = check_order(r, line, "motor", "rated_power_w", m->rated_power_w,
+                     "max_power_w", m->max_power_w, 0, 1);
+  return st;
+}
+
+static aev_status check_map(const report *r, long line, const aev_vehicle *v) {
+  const aev_efficiency_map *m = &v->pt.motor.map;
+  aev_status st;
+  int i, j;
+  if (m->n_speed == 0 && m->n_torque == 0) return AEV_OK;
+  st = check_axis(r, line, "efficiency_map", "speeds_rpm", m->speed_radps,
+                  m->n_speed, AEV_MAP_MAX, 0, INFINITY, 1 / RPM_TO_RADPS);
+  if (st == AEV_OK)
+    st = check_axis(r, line, "efficiency_map", "torques_nm", m->torque_nm,
+                    m->n_torque, AEV_MAP_MAX, 0, INFINITY, 1);
+  for (i = 0; st == AEV_OK && i < m->n_torque; i++)
+    for (j = 0; st == AEV_OK && j < m->n_speed; j++)
+      if (!rule_ok(RULE_EFFICIENCY, m->eff[i][j]))
+        st = fail(r, line, AEV_ERR_RANGE,
+                  "<efficiency_map> <row> %d attribute 'efficiency' entry %d "
+                  "= %g: must be in (0, 1]",
+                  i + 1, j + 1, m->eff[i][j]);
+  return st;
+}
+
+static aev_status check_battery(const report *r, long line,
+                                const aev_vehicle *v) {
+  const aev_battery_params *b = &v->pt.battery;
+  aev_status st = check_order(r, line, "battery", "soc_min", b->soc_min,
+                              "soc_max", b->soc_max, 1, 1);
+  if (st == AEV_OK &&
+      !(b->soc_initial >= b->soc_min && b->soc_initial <= b->soc_max))
+    st = fail(r, line, AEV_ERR_RANGE,
+              "<battery> attribute 'soc_initial' = %g: must be within "
+              "[soc_min, soc_max] = [%g, %g]",
+              b->soc_initial, b->soc_min, b->soc_max);
+  /* 0 means "no limit", so the order only matters when both are set. */
+  if (st == AEV_OK && b->min_voltage_v > 0 && b->max_voltage_v > 0)
+    st = check_order(r, line, "battery", "min_voltage_v", b->min_voltage_v,
+                     "max_voltage_v", b->max_voltage_v, 1, 1);
+  return st;
+}
+
+static aev_status check_ocv(const report *r, long line, const aev_vehicle *v) {
+  const aev_battery_params *b = &v->pt.battery;
+  aev_status st;
+  int i;
+  if (b->n_ocv == 0) return AEV_OK;
+  st = check_axis(r, line, "ocv", "soc", b->ocv_soc, b->n_ocv, AEV_OCV_MAX, 0,
+                  1, 1);
+  for (i = 0; st == AEV_OK && i < b->n_ocv; i++)
+    if (!(isfinite(b->ocv_v[i]) && b->ocv_v[i] > 0))
+      st = fail(r, line, AEV_ERR_RANGE,
+                "<ocv> attribute 'voltage_v' entry %d = %g: must be > 0", i + 1,
+                b->ocv_v[i]);
+  return st;
+}
+
+static aev_status check_brakes(const report *r, long line,
+                               const aev_vehicle *v) {
+  const aev_brake_params *k = &v->pt.brakes;
+  if (k->regen_enabled != 0 && k->regen_enabled != 1)
+    return fail(r, line, AEV_ERR_RANGE,
+                "<brakes> attribute 'regen' = %d: must be 0 or 1",
+                k->regen_enabled);
+  return check_order(r, line, "brakes", "regen_fade_low_mps",
+                     k->regen_fade_low_mps, "regen_fade_high_mps",
+                     k->regen_fade_high_mps, 0, 1);
+}
+
+/* ---- values that are not plain numbers ----------------------------------- */
+
+static aev_status load_id(const report *r, const xmlNode *el, aev_vehicle *v) {
+  long line = line_of(el, 0);
+  xmlChar *id = xmlGetNoNsProp(el, BAD_CAST "id");
+  aev_status st = AEV_OK;
+  size_t n;
+  if (!id)
+    return fail(r, line, AEV_ERR_MISSING,
+                "<aev-vehicle> attribute 'id' is missing");
+  n = strlen((const char *)id);
+  if (n == 0)
+    st = fail(r, line, AEV_ERR_RANGE, "<aev-vehicle> attribute 'id' is empty");
+  else if (n >= AEV_ID_SIZE)
+    st = fail(r, line, AEV_ERR_RANGE,
+              "<aev-vehicle> attribute 'id' is %zu characters long: at most "
+              "%d allowed",
+              n, AEV_ID_SIZE - 1);
+  else
+    memcpy(v->id, id, n + 1);
+  xmlFree(id);
+  return st;
+}
+
+static aev_status load_regen(const report *r, const xmlNode *el,
+                             aev_vehicle *v) {
+  xmlChar *text = xmlGetNoNsProp(el, BAD_CAST "regen");
+  aev_status st = AEV_OK;
+  int len;
+  const char *shown;
+  v->pt.brakes.regen_enabled = 1;
+  if (!text) return AEV_OK;
+  if (!parse_bool((const char *)text, &v->pt.brakes.regen_enabled)) {
+    shown = trimmed((const char *)text, &len);
+    st = fail(r, line_of(el, 0), AEV_ERR_PARSE,
+              "<brakes> attribute 'regen': expected true, false, 1 or 0, got "
+              "'%.*s'",
+              len, shown);
+  }
+  xmlFree(text);
+  return st;
+}
+
+static const char *const ROW_ATTRS[] = {"efficiency"};
+static const element_spec ROW_SPEC = {
+    .name = "row", .extra_attrs = ROW_ATTRS, .n_extra = COUNT_OF(ROW_ATTRS)};
+
+/* One <row> per torque, in order, one efficiency per speed; counted here
+ * because only here are the rows' own line numbers known. */
+static aev_status load_rows(const report *r, const xmlNode *el,
+                            aev_efficiency_map *m) {
+  const xmlNode *c;
+  int n_rows = 0, n = 0;
+  aev_status st = AEV_OK;
+  long line = line_of(el, 0);
+  for (c = el->children; c && st == AEV_OK; c = c->next) {
+    if (c->type != XML_ELEMENT_NODE) {
+      st = check_non_element(r, "efficiency_map", c, line);
+      continue;
+    }
+    if (!xmlStrEqual(c->name, BAD_CAST "row"))
+      return fail(r, line_of(c, 0), AEV_ERR_PARSE,
+                  "<efficiency_map> has unknown element <%s> (accepted: row)",
+                  name_of(c));
+    if (n_rows == m->n_torque)
+      return fail(r, line_of(c, 0), AEV_ERR_RANGE,
+                  "<efficiency_map> has more <row> elements than "
+                  "'torques_nm' has entries (%d)",
+                  m->n_torque);
+    st = check_attributes(r, c, &ROW_SPEC);
+    if (st == AEV_OK)
+      st = load_list(r, c, "efficiency", RULE_EFFICIENCY, m->eff[n_rows],
+                     AEV_MAP_MAX, &n);
+    if (st == AEV_OK && n != m->n_speed)
+      st = fail(r, line_of(c, 0), AEV_ERR_RANGE,
+                "<row> attribute 'efficiency' has %d entries, expected %d "
+                "(one per entry of 'speeds_rpm')",
+                n, m->n_speed);
+    n_rows++;
+  }
+  if (st == AEV_OK && n_rows != m->n_torque)
+    st = fail(r, line, AEV_ERR_RANGE,
+              "<efficiency_map> has %d <row> elements, expected %d (one per "
+              "entry of 'torques_nm')",
+              n_rows, m->n_torque);
+  return st;
+}
+
+static aev_status load_map(const report *r, const xmlNode *el, aev_vehicle *v) {
+  aev_efficiency_map *m = &v->pt.motor.map;
+  int i;
+  aev_status st = load_list(r, el, "speeds_rpm", RULE_NONNEG, m->speed_radps,
+                            AEV_MAP_MAX, &m->n_speed);
+  if (st != AEV_OK) return st;
+  for (i = 0; i < m->n_speed; i++)
+    m->speed_radps[i] *= RPM_TO_RADPS;
+  st = load_list(r, el, "torques_nm", RULE_NONNEG, m->torque_nm, AEV_MAP_MAX,
+                 &m->n_torque);
+  if (st != AEV_OK) return st;
+  return load_rows(r, el, m);
+}
+
+static aev_status load_ocv(const report *r, const xmlNode *el, aev_vehicle *v) {
+  aev_battery_params *b = &v->pt.battery;
+  int n_soc, n_v;
+  aev_status st =
+      load_list(r, el, "soc", RULE_FRACTION, b->ocv_soc, AEV_OCV_MAX, &n_soc);
+  if (st == AEV_OK)
+    st = load_list(r, el, "voltage_v", RULE_POSITIVE, b->ocv_v, AEV_OCV_MAX,
+                   &n_v);
+  if (st == AEV_OK && n_soc != n_v)
+    st = fail(r, line_of(el, 0), AEV_ERR_RANGE,
+              "<ocv> attributes 'soc' and 'voltage_v' have %d and %d "
+              "entries: they must have the same number",
+              n_soc, n_v);
+  if (st == AEV_OK) b->n_ocv = n_soc;
+  return st;
+}
+
+/* ---- the format, as tables ----------------------------------------------- */
+
+#define AT(member) offsetof(aev_vehicle, member)
+/* Required attribute; def is used only when its (optional) element is
+ * absent. */
+#define REQ(attr, member, rule, def)                                           \
+  { attr, AT(member), rule, 1.0, REQUIRED, def, 0 }
+#define OPT(attr, member, rule, def)                                           \
+  { attr, AT(member), rule, 1.0, OPTIONAL, def, 0 }
+#define RPM(attr, member)                                                      \
+  { attr, AT(member), RULE_POSITIVE, RPM_TO_RADPS, REQUIRED, 0.0, 0 }
+#define SAME(attr, member, rule, other)                                        \
+  { attr, AT(member), rule, 1.0, SAME_AS, 0.0, AT(other) }
+
+static const field_spec BODY_FIELDS[] = {
+    REQ("mass_kg", pt.body.mass_kg, RULE_POSITIVE, 0),
+    REQ("wheel_radius_m", pt.body.wheel_radius_m, RULE_POSITIVE, 0),
+    REQ("frontal_area_m2", pt.body.frontal_area_m2, RULE_POSITIVE, 0),
+    REQ("drag_coefficient", pt.body.drag_coefficient, RULE_NONNEG, 0),
+    REQ("rolling_f0", pt.body.rolling_f0, RULE_NONNEG, 0),
+    REQ("rolling_f1", pt.body.rolling_f1, RULE_NONNEG, 0),
+    REQ("rolling_f4", pt.body.rolling_f4, RULE_NONNEG, 0),
+    OPT("air_density_kg_m3", pt.body.air_density_kg_m3, RULE_POSITIVE, 1.2255),
+    OPT("rotating_mass_factor", pt.body.rotating_mass_factor, RULE_FACTOR, 1),
+    OPT("gravity_mps2", pt.body.gravity_mps2, RULE_POSITIVE, AEV_GRAVITY_MPS2),
+};
+
+static const field_spec TRANSMISSION_FIELDS[] = {
+    REQ("gear_ratio", pt.transmission.gear_ratio, RULE_POSITIVE, 0),
+    REQ("efficiency", pt.transmission.efficiency, RULE_EFFICIENCY, 0),
+};
+
+/* max_* come before regen_*: the regen limits default to them. */
+static const field_spec MOTOR_FIELDS[] = {
+    REQ("max_torque_nm", pt.motor.max_torque_nm, RULE_POSITIVE, 0),
+    REQ("rated_torque_nm", pt.motor.rated_torque_nm, RULE_POSITIVE, 0),
+    REQ("max_power_w", pt.motor.max_power_w, RULE_POSITIVE, 0),
+    REQ("rated_power_w", pt.motor.rated_power_w, RULE_POSITIVE, 0),
+    RPM("rated_speed_rpm", pt.motor.rated_speed_radps),
+    RPM("max_speed_rpm", pt.motor.max_speed_radps),
+    REQ("efficiency", pt.motor.efficiency, RULE_EFFICIENCY, 0),
+    SAME("regen_max_torque_nm", pt.motor.regen_max_torque_nm, RULE_POSITIVE,
+         pt.motor.max_torque_nm),
+    SAME("regen_max_power_w", pt.motor.regen_max_power_w, RULE_POSITIVE,
+         pt.motor.max_power_w),
+};
+
+static const field_spec BATTERY_FIELDS[] = {
+    REQ("capacity_ah", pt.battery.capacity_ah, RULE_POSITIVE, 0),
+    REQ("nominal_voltage_v", pt.battery.nominal_voltage_v, RULE_POSITIVE, 0),
+    REQ("internal_resistance_ohm", pt.battery.internal_resistance_ohm,
+        RULE_NONNEG, 0),
+    REQ("soc_initial", pt.battery.soc_initial, RULE_FRACTION, 0),
+    REQ("soc_min", pt.battery.soc_min, RULE_FRACTION, 0),
+    OPT("soc_max", pt.battery.soc_max, RULE_FRACTION, 1),
+    OPT("coulombic_efficiency", pt.battery.coulombic_efficiency,
+        RULE_EFFICIENCY, 1),
+    OPT("max_discharge_current_a", pt.battery.max_discharge_current_a,
+        RULE_LIMIT, INFINITY),
+    OPT("max_charge_current_a", pt.battery.max_charge_current_a, RULE_LIMIT,
+        INFINITY),
+    OPT("min_voltage_v", pt.battery.min_voltage_v, RULE_NONNEG, 0),
+    OPT("max_voltage_v", pt.battery.max_voltage_v, RULE_NONNEG, 0),
+};
+
+static const field_spec BRAKE_FIELDS[] = {
+    REQ("max_friction_force_n", pt.brakes.max_friction_force_n, RULE_NONNEG, 0),
+    REQ("regen_efficiency", pt.brakes.regen_efficiency, RULE_FRACTION, 0),
+    OPT("regen_fade_low_mps", pt.brakes.regen_fade_low_mps, RULE_NONNEG, 0),
+    OPT("regen_fade_high_mps", pt.brakes.regen_fade_high_mps, RULE_NONNEG, 0),
+    OPT("full_pedal_decel_mps2", pt.brakes.full_pedal_decel_mps2, RULE_POSITIVE,
+        3),
+};
+
+static const field_spec AUX_FIELDS[] = {
+    REQ("power_w", pt.auxiliary_power_w, RULE_NONNEG, 0),
+};
+
+static const field_spec DRIVER_FIELDS[] = {
+    REQ("kp_per_mps", driver.kp_per_mps, RULE_NONNEG, 1.0),
+    REQ("ki_per_m", driver.ki_per_m, RULE_NONNEG, 0.1),
+    OPT("ff_pedal_per_mps2", driver.ff_pedal_per_mps2, RULE_NONNEG, 0),
+};
+
+static const char *const MAP_ATTRS[] = {"speeds_rpm", "torques_nm"};
+static const element_spec MAP_SPEC = {.name = "efficiency_map",
+                                      .extra_attrs = MAP_ATTRS,
+                                      .n_extra = COUNT_OF(MAP_ATTRS),
+                                      .own_children = 1,
+                                      .load_extra = load_map,
+                                      .check = check_map};
+
+static const char *const OCV_ATTRS[] = {"soc", "voltage_v"};
+static const element_spec OCV_SPEC = {.name = "ocv",
+                                      .extra_attrs = OCV_ATTRS,
+                                      .n_extra = COUNT_OF(OCV_ATTRS),
+                                      .load_extra = load_ocv,
+                                      .check = check_ocv};
+
+static const char *const BRAKE_ATTRS[] = {"regen"};
+
+#define FIELDS(table) .fields = table, .n_fields = COUNT_OF(table)
+static const element_spec VEHICLE_CHILDREN[] = {
+    {.name = "body", .required = 1, FIELDS(BODY_FIELDS)},
+    {.name = "transmission", .required = 1, FIELDS(TRANSMISSION_FIELDS)},
+    {.name = "motor",
+     .required = 1,
+     FIELDS(MOTOR_FIELDS),
+     .children = &MAP_SPEC,
+     .n_children = 1,
+     .check = check_motor},
+    {.name = "battery",
+     .required = 1,
+     FIELDS(BATTERY_FIELDS),
+     .children = &OCV_SPEC,
+     .n_children = 1,
+     .check = check_battery},
+    {.name = "brakes",
+     .required = 1,
+     FIELDS(BRAKE_FIELDS),
+     .extra_attrs = BRAKE_ATTRS,
+     .n_extra = COUNT_OF(BRAKE_ATTRS),
+     .load_extra = load_regen,
+     .check = check_brakes},
+    {.name = "auxiliary", FIELDS(AUX_FIELDS)},
+    {.name = "driver", FIELDS(DRIVER_FIELDS)},
+};
+_Static_assert(COUNT_OF(VEHICLE_CHILDREN) <= MAX_CHILDREN,
+               "MAX_CHILDREN too small");
+
+static const char *const ROOT_ATTRS[] = {"id"};
+static const element_spec ROOT_SPEC = {.name = "aev-vehicle",
+                                       .required = 1,
+                                       .extra_attrs = ROOT_ATTRS,
+                                       .n_extra = COUNT_OF(ROOT_ATTRS),
+                                       .children = VEHICLE_CHILDREN,
+                                       .n_children = COUNT_OF(VEHICLE_CHILDREN),
+                                       .load_extra = load_id,
+                                       .check = check_id};
+
+/* ---- walking the tables -------------------------------------------------- */
+
+static void apply_defaults(const element_spec *s, aev_vehicle *v) {
+  size_t i;
+  for (i = 0; i < s->n_fields; i++)
+    *field_at(v, s->fields[i].offset) = default_value(&s->fields[i], v);
+  for (i = 0; i < s->n_children; i++)
+    apply_defaults(&s->children[i], v);
+}
+
+/* el == NULL: an absent optional element, which leaves its defaults. */
+static aev_status load_element(const report *r, const xmlNode *el,
+                               const element_spec *s, aev_vehicle *v) {
+  const xmlNode *slots[MAX_CHILDREN] = {NULL};
+  aev_status st;
+  size_t i;
+  if (!el) {
+    apply_defaults(s, v);
+    return AEV_OK;
+  }
+  st = check_attributes(r, el, s);
+  if (st == AEV_OK && !s->own_children) st = collect_children(r, el, s, slots);
+  for (i = 0; st == AEV_OK && i < s->n_fields; i++)
+    st = load_field(r, el, &s->fields[i], v);
+  if (st == AEV_OK && s->load_extra) st = s->load_extra(r, el, v);
+  for (i = 0; st == AEV_OK && i < s->n_children; i++)
+    st = load_element(r, slots[i], &s->children[i], v);
+  if (st == AEV_OK && s->check) st = s->check(r, line_of(el, 0), v);
+  return st;
+}
+
+static aev_status validate_element(const report *r, const element_spec *s,
+                                   const aev_vehicle *v) {
+  aev_status st = AEV_OK;
+  size_t i;
+  for (i = 0; st == AEV_OK && i < s->n_fields; i++)
+    st = check_field(r, s, &s->fields[i], v);
+  for (i = 0; st == AEV_OK && i < s->n_children; i++)
+    st = validate_element(r, &s->children[i], v);
+  if (st == AEV_OK && s->check) st = s->check(r, 0, v);
+  return st;
+}
+
+/* ---- documents, files and the public functions --------------------------- */
+
+static aev_status load_document(const report *r, const xmlDoc *doc,
+                                aev_vehicle *v) {
+  const xmlNode *root = xmlDocGetRootElement(doc);
+  aev_status st;
+  if (!root) return fail(r, 0, AEV_ERR_PARSE, "the document has no element");
+  if (!xmlStrEqual(root->name, BAD_CAST ROOT_SPEC.name))
+    return fail(r, line_of(root, 0), AEV_ERR_PARSE,
+                "root element is <%s>, expected <%s>", name_of(root),
+                ROOT_SPEC.name);
+  memset(v, 0, sizeof *v);
+  st = load_element(r, root, &ROOT_SPEC, v);
+  /* Every check already ran with line numbers; this keeps the loader from
+   * ever returning a vehicle that aev_vehicle_validate would reject. */
+  if (st == AEV_OK) st = validate_element(r, &ROOT_SPEC, v);
+  return st;
+}
+
+static aev_status xml_error(const report *r, xmlParserCtxt *ctxt) {
+  const xmlError *e = xmlCtxtGetLastError(ctxt);
+  size_t n;
+  if (!e || !e->message)
+    return fail(r, 0, AEV_ERR_PARSE, "XML error: the document was rejected");
+  n = strlen(e->message);
+  while (n > 0 && isspace((unsigned char)e->message[n - 1]))
+    n--;
+  return fail(r, e->line, AEV_ERR_PARSE, "XML error: %.*s", (int)n, e->message);
+}
+
+/* libxml2 keeps only its last error, and after a fatal one it reads on and
+ * usually ends with "Premature end of data", far from the real mistake. This
+ * per-context handler (no global state) stops the parser at the first fatal
+ * error, so that the context's last error is the first one. */
+#if LIBXML_VERSION >= 21200
+typedef const xmlError *xml_error_arg;
+#else
+typedef xmlError *xml_error_arg;
+#endif
+static void stop_at_fatal_error(void *ctxt, xml_error_arg e) {
+  if (e && e->level == XML_ERR_FATAL) xmlStopParser((xmlParserCtxt *)ctxt);
+}
+
+static aev_status load_buffer(const char *data, size_t size, const char *name,
+                              aev_vehicle *out, aev_error *err) {
+  const report r = {name, err};
+  xmlParserCtxt *ctxt;
+  xmlDoc *doc;
+  aev_status st;
+  if (size > INT_MAX)
+    return fail(&r, 0, AEV_ERR_IO, "vehicle file is too large");
+  ctxt = xmlNewParserCtxt();
+  if (!ctxt || !ctxt->sax) {
+    xmlFreeParserCtxt(ctxt);
+    return fail(&r, 0, AEV_ERR_NOMEM, "out of memory creating the parser");
+  }
+  /* The SAX2 handlers are passed ctxt->userData, which is the context. */
+  ctxt->sax->serror = stop_at_fatal_error;
+  doc = xmlCtxtReadMemory(ctxt, data, (int)size, name, NULL, PARSE_OPTIONS);
+  /* A stopped parse may leave a partial tree: trust only well-formed ones. */
+  if (doc && ctxt->wellFormed)
+    st = load_document(&r, doc, out);
+  else
+    st = xml_error(&r, ctxt);
+  xmlFreeDoc(doc);
+  xmlFreeParserCtxt(ctxt);
+  return st;
+}
+
+/* Reads the whole stream, so that an unreadable file (or a directory) gets a
+ * plain strerror message rather than libxml2's wording. */
+static aev_status read_stream(FILE *f, const char *path, char **data,
+                              size_t *size, aev_error *err) {
+  size_t cap = 4096, n = 0;
+  char *buf = malloc(cap), *grown;
+  while (buf) {
+    n += fread(buf + n, 1, cap - n, f);
+    if (n < cap || n > (size_t)MAX_FILE_BYTES) break;
+    grown = realloc(buf, cap * 2);
+    if (!grown) free(buf);
+    buf = grown;
+    cap *= 2;
+  }
+  if (!buf) return aev_error_set(err, AEV_ERR_NOMEM, "%s: out of memory", path);
+  if (ferror(f)) {
+    int read_errno = errno;
+    free(buf);
+    return aev_error_set(err, AEV_ERR_IO, "%s: cannot read vehicle file: %s",
+                         path, strerror(read_errno));
+  }
+  if (n > (size_t)MAX_FILE_BYTES) {
+    free(buf);
+    return aev_error_set(err, AEV_ERR_IO,
+                         "%s: vehicle file is larger than %ld bytes", path,
+                         MAX_FILE_BYTES);
+  }
+  *data = buf;
+  *size = n;
+  return AEV_OK;
+}
+
+aev_status aev_vehicle_load(const char *path, aev_vehicle *out,
+                            aev_error *err) {
+  FILE *f;
+  char *data = NULL;
+  size_t size = 0;
+  aev_status st;
+  if (!path || !out)
+    return aev_error_set(err, AEV_ERR_ARGUMENT,
+                         "aev_vehicle_load: path and out must not be NULL");
+  f = fopen(path, "rb");
+  if (!f)
+    return aev_error_set(err, AEV_ERR_IO, "%s: cannot open vehicle file: %s",
+                         path, strerror(errno));
+  st = read_stream(f, path, &data, &size, err);
+  fclose(f);
+  if (st != AEV_OK) return st;
+  st = load_buffer(data, size, path, out, err);
+  free(data);
+  return st;
+}
+
+aev_status aev_vehicle_load_string(const char *xml, const char *name,
+                                   aev_vehicle *out, aev_error *err) {
+  if (!xml || !out)
+    return aev_error_set(err, AEV_ERR_ARGUMENT,
+                         "aev_vehicle_load_string: xml and out must not be "
+                         "NULL");
+  return load_buffer(xml, strlen(xml), name ? name : "(string)", out, err);
+}
+
+aev_status aev_vehicle_validate(const aev_vehicle *v, const char *name,
+                                aev_error *err) {
+  const report r = {name ? name : "(vehicle)", err};
+  if (!v)
+    return aev_error_set(err, AEV_ERR_ARGUMENT,
+                         "aev_vehicle_validate: v must not be NULL");
+  return validate_element(&r, &ROOT_SPEC, v);
+}

@@ -1,0 +1,1079 @@
+/* test_vehicle.c - vehicle XML files: every field and default of a good file,
+ * the efficiency map and OCV table, one test per input error (status, and a
+ * message naming file, line, element and attribute), and
+ * aev_vehicle_validate on structs built in code.
+ *
+ * Most documents are the seven-line BASE below with one line replaced or one
+ * inserted, so that each test knows the line its error is on. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+/* cmocka.h needs the four headers above first. */
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "aev/vehicle.h"
+
+#ifndef AEV_TEST_TMPDIR
+#define AEV_TEST_TMPDIR "/tmp"
+#endif
+
+#define PI 3.14159265358979323846
+#define RPM (PI / 30.0)
+
+/* Parenthesised pieces are single lines split for width. */
+static const char *const BASE[] = {
+    /* 1 */ "<aev-vehicle id=\"test-car\">",
+    /* 2 */
+    ("  <body mass_kg=\"1549\" wheel_radius_m=\"0.284\" "
+     "frontal_area_m2=\"1.87\""
+     " drag_coefficient=\"0.42\" rolling_f0=\"0.021\" rolling_f1=\"0\""
+     " rolling_f4=\"0\"/>"),
+    /* 3 */ "  <transmission gear_ratio=\"4.5\" efficiency=\"0.9\"/>",
+    /* 4 */
+    ("  <motor max_torque_nm=\"230\" rated_torque_nm=\"95.5\""
+     " max_power_w=\"75000\" rated_power_w=\"30000\" rated_speed_rpm=\"3000\""
+     " max_speed_rpm=\"8000\" efficiency=\"0.9\"/>"),
+    /* 5 */
+    ("  <battery capacity_ah=\"216\" nominal_voltage_v=\"360\""
+     " internal_resistance_ohm=\"0\" soc_initial=\"0.9\" soc_min=\"0.1\"/>"),
+    /* 6 */ "  <brakes max_friction_force_n=\"800\" regen_efficiency=\"0.5\"/>",
+    /* 7 */ "</aev-vehicle>",
+};
+#define BASE_LINES ((int)(sizeof BASE / sizeof BASE[0]))
+
+/* Line 4 of BASE as an opening tag, for a motor with an efficiency map. */
+#define MOTOR_OPEN                                                             \
+  "  <motor max_torque_nm=\"230\" rated_torque_nm=\"95.5\""                    \
+  " max_power_w=\"75000\" rated_power_w=\"30000\" rated_speed_rpm=\"3000\""    \
+  " max_speed_rpm=\"8000\" efficiency=\"0.9\">\n"
+/* Line 5 of BASE as an opening tag, for a battery with an OCV table. */
+#define BATTERY_OPEN                                                           \
+  "  <battery capacity_ah=\"216\" nominal_voltage_v=\"360\""                   \
+  " internal_resistance_ohm=\"0\" soc_initial=\"0.9\" soc_min=\"0.1\">\n"
+
+/* ---- helpers --------------------------------------------------------------
+ */
+
+/* BASE with line `line` replaced by text (insert == 0) or with text added as
+ * new lines after it (insert == 1). text may span several lines. */
+static void build(char *buf, size_t size, int line, const char *text,
+                  int insert) {
+  size_t n = 0;
+  int i;
+  buf[0] = '\0';
+  for (i = 1; i <= BASE_LINES; i++) {
+    const char *own = (i == line && !insert) ? text : BASE[i - 1];
+    n += (size_t)snprintf(buf + n, size - n, "%s\n", own);
+    if (i == line && insert)
+      n += (size_t)snprintf(buf + n, size - n, "%s\n", text);
+    assert_true(n < size);
+  }
+}
+
+static aev_status load_replaced(int line, const char *text, aev_vehicle *v,
+                                aev_error *err) {
+  char xml[8192];
+  build(xml, sizeof xml, line, text, 0);
+  return aev_vehicle_load_string(xml, "t.xml", v, err);
+}
+
+static aev_status load_inserted(int after, const char *text, aev_vehicle *v,
+                                aev_error *err) {
+  char xml[8192];
+  build(xml, sizeof xml, after, text, 1);
+  return aev_vehicle_load_string(xml, "t.xml", v, err);
+}
+
+static void expect_error_(aev_status got, aev_status want, const aev_error *err,
+                          const char *const *parts, const char *file,
+                          int line) {
+  if (got != want) {
+    print_error("%s:%d: status %s, expected %s; message: %s\n", file, line,
+                aev_status_name(got), aev_status_name(want),
+                got == AEV_OK ? "(none)" : err->message);
+    _fail(file, line);
+  }
+  if (err->status != want) {
+    print_error("%s:%d: err.status %s, expected %s\n", file, line,
+                aev_status_name(err->status), aev_status_name(want));
+    _fail(file, line);
+  }
+  for (; *parts; parts++)
+    if (!strstr(err->message, *parts)) {
+      print_error("%s:%d: message \"%s\" lacks \"%s\"\n", file, line,
+                  err->message, *parts);
+      _fail(file, line);
+    }
+}
+/* Checks the status and that the message contains every given string. */
+#define expect_error(got, want, err, ...)                                      \
+  expect_error_((got), (want), (err),                                          \
+                (const char *const[]){__VA_ARGS__, NULL}, __FILE__, __LINE__)
+
+static void near_(double got, double want, const char *what, const char *file,
+                  int line) {
+  if (fabs(got - want) <= 1e-12 * fmax(1.0, fabs(want))) return;
+  print_error("%s:%d: %s = %.17g, expected %.17g\n", file, line, what, got,
+              want);
+  _fail(file, line);
+}
+#define assert_near(got, want) near_((got), (want), #got, __FILE__, __LINE__)
+
+static void assert_ok_(aev_status st, const aev_error *err, const char *file,
+                       int line) {
+  if (st == AEV_OK) return;
+  print_error("%s:%d: %s: %s\n", file, line, aev_status_name(st), err->message);
+  _fail(file, line);
+}
+#define assert_ok(st, err) assert_ok_((st), (err), __FILE__, __LINE__)
+
+/* ---- good files ------------------------------------------------------------
+ */
+
+static void test_base_fields_and_defaults(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  assert_ok(load_replaced(0, NULL, &v, &err), &err);
+  assert_string_equal(v.id, "test-car");
+
+  assert_near(v.pt.body.mass_kg, 1549);
+  assert_near(v.pt.body.wheel_radius_m, 0.284);
+  assert_near(v.pt.body.frontal_area_m2, 1.87);
+  assert_near(v.pt.body.drag_coefficient, 0.42);
+  assert_near(v.pt.body.rolling_f0, 0.021);
+  assert_near(v.pt.body.rolling_f1, 0);
+  assert_near(v.pt.body.rolling_f4, 0);
+  assert_near(v.pt.body.air_density_kg_m3, 1.2255);
+  assert_near(v.pt.body.rotating_mass_factor, 1.0);
+  assert_near(v.pt.body.gravity_mps2, 9.80665);
+
+  assert_near(v.pt.transmission.gear_ratio, 4.5);
+  assert_near(v.pt.transmission.efficiency, 0.9);
+
+  assert_near(v.pt.motor.max_torque_nm, 230);
+  assert_near(v.pt.motor.rated_torque_nm, 95.5);
+  assert_near(v.pt.motor.max_power_w, 75000);
+  assert_near(v.pt.motor.rated_power_w, 30000);
+  assert_near(v.pt.motor.rated_speed_radps, 3000 * RPM);
+  assert_true(fabs(v.pt.motor.rated_speed_radps - 314.159) < 1e-3);
+  assert_near(v.pt.motor.max_speed_radps, 8000 * RPM);
+  assert_near(v.pt.motor.efficiency, 0.9);
+  assert_near(v.pt.motor.regen_max_torque_nm, 230);
+  assert_near(v.pt.motor.regen_max_power_w, 75000);
+  assert_int_equal(v.pt.motor.map.n_speed, 0);
+  assert_int_equal(v.pt.motor.map.n_torque, 0);
+
+  assert_near(v.pt.battery.capacity_ah, 216);
+  assert_near(v.pt.battery.nominal_voltage_v, 360);
+  assert_near(v.pt.battery.internal_resistance_ohm, 0);
+  assert_near(v.pt.battery.soc_initial, 0.9);
+  assert_near(v.pt.battery.soc_min, 0.1);
+  assert_near(v.pt.battery.soc_max, 1.0);
+  assert_near(v.pt.battery.coulombic_efficiency, 1.0);
+  assert_true(isinf(v.pt.battery.max_discharge_current_a) &&
+              v.pt.battery.max_discharge_current_a > 0);
+  assert_true(isinf(v.pt.battery.max_charge_current_a) &&
+              v.pt.battery.max_charge_current_a > 0);
+  assert_near(v.pt.battery.min_voltage_v, 0);
+  assert_near(v.pt.battery.max_voltage_v, 0);
+  assert_int_equal(v.pt.battery.n_ocv, 0);
+
+  assert_near(v.pt.brakes.max_friction_force_n, 800);
+  assert_near(v.pt.brakes.regen_efficiency, 0.5);
+  assert_int_equal(v.pt.brakes.regen_enabled, 1);
+  assert_near(v.pt.brakes.regen_fade_low_mps, 0);
+  assert_near(v.pt.brakes.regen_fade_high_mps, 0);
+  assert_near(v.pt.brakes.full_pedal_decel_mps2, 3.0);
+
+  assert_near(v.pt.auxiliary_power_w, 0);
+  assert_near(v.driver.kp_per_mps, 1.0);
+  assert_near(v.driver.ki_per_m, 0.1);
+  assert_near(v.driver.ff_pedal_per_mps2, 0);
+
+  assert_ok(aev_vehicle_validate(&v, "base", &err), &err);
+}
+
+/* Every optional attribute and element given, none at its default. */
+static const char FULL[] =
+    "<?xml version=\"1.0\"?>\n"
+    "<!-- a comment before the root -->\n"
+    "<aev-vehicle id=\"full\">\n"
+    "  <body mass_kg=\"1200.5\" wheel_radius_m=\"0.3\" frontal_area_m2=\"2\"\n"
+    "        drag_coefficient=\"0.3\" rolling_f0=\"0.01\" "
+    "rolling_f1=\"0.002\"\n"
+    "        rolling_f4=\"0.0004\" air_density_kg_m3=\"1.2\"\n"
+    "        rotating_mass_factor=\"1.05\" gravity_mps2=\"9.81\"/>\n"
+    "  <transmission gear_ratio=\"7.9\" efficiency=\"0.97\"/>\n"
+    "  <!-- motor -->\n"
+    "  <motor max_torque_nm=\"300\" rated_torque_nm=\"150\" "
+    "max_power_w=\"1.2e5\"\n"
+    "         rated_power_w=\"60000\" rated_speed_rpm=\"4500\"\n"
+    "         max_speed_rpm=\" 12000 \" efficiency=\"0.92\"\n"
+    "         regen_max_torque_nm=\"200\" regen_max_power_w=\"50000\"/>\n"
+    "  <battery capacity_ah=\"60\" nominal_voltage_v=\"400\"\n"
+    "           internal_resistance_ohm=\"0.05\" soc_initial=\"0.8\"\n"
+    "           soc_min=\"0.2\" soc_max=\"0.95\" "
+    "coulombic_efficiency=\"0.98\"\n"
+    "           max_discharge_current_a=\"300\" max_charge_current_a=\"120\"\n"
+    "           min_voltage_v=\"280\" max_voltage_v=\"420\"/>\n"
+    "  <brakes max_friction_force_n=\"5000\" regen_efficiency=\"0.7\"\n"
+    "          regen=\"false\" regen_fade_low_mps=\"1\"\n"
+    "          regen_fade_high_mps=\"3\" full_pedal_decel_mps2=\"8\"/>\n"
+    "  <auxiliary power_w=\"350\"/>\n"
+    "  <driver kp_per_mps=\"2\" ki_per_m=\"0.3\" ff_pedal_per_mps2=\"0.1\"/>\n"
+    "</aev-vehicle>\n";
+
+static void test_full_optional_values(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  assert_ok(aev_vehicle_load_string(FULL, "full.xml", &v, &err), &err);
+  assert_string_equal(v.id, "full");
+  assert_near(v.pt.body.mass_kg, 1200.5);
+  assert_near(v.pt.body.wheel_radius_m, 0.3);
+  assert_near(v.pt.body.frontal_area_m2, 2);
+  assert_near(v.pt.body.drag_coefficient, 0.3);
+  assert_near(v.pt.body.rolling_f0, 0.01);
+  assert_near(v.pt.body.rolling_f1, 0.002);
+  assert_near(v.pt.body.rolling_f4, 0.0004);
+  assert_near(v.pt.body.air_density_kg_m3, 1.2);
+  assert_near(v.pt.body.rotating_mass_factor, 1.05);
+  assert_near(v.pt.body.gravity_mps2, 9.81);
+  assert_near(v.pt.transmission.gear_ratio, 7.9);
+  assert_near(v.pt.transmission.efficiency, 0.97);
+  assert_near(v.pt.motor.max_torque_nm, 300);
+  assert_near(v.pt.motor.rated_torque_nm, 150);
+  assert_near(v.pt.motor.max_power_w, 120000);
+  assert_near(v.pt.motor.rated_power_w, 60000);
+  assert_near(v.pt.motor.rated_speed_radps, 4500 * RPM);
+  assert_near(v.pt.motor.max_speed_radps, 12000 * RPM);
+  assert_near(v.pt.motor.efficiency, 0.92);
+  assert_near(v.pt.motor.regen_max_torque_nm, 200);
+  assert_near(v.pt.motor.regen_max_power_w, 50000);
+  assert_near(v.pt.battery.capacity_ah, 60);
+  assert_near(v.pt.battery.nominal_voltage_v, 400);
+  assert_near(v.pt.battery.internal_resistance_ohm, 0.05);
+  assert_near(v.pt.battery.soc_initial, 0.8);
+  assert_near(v.pt.battery.soc_min, 0.2);
+  assert_near(v.pt.battery.soc_max, 0.95);
+  assert_near(v.pt.battery.coulombic_efficiency, 0.98);
+  assert_near(v.pt.battery.max_discharge_current_a, 300);
+  assert_near(v.pt.battery.max_charge_current_a, 120);
+  assert_near(v.pt.battery.min_voltage_v, 280);
+  assert_near(v.pt.battery.max_voltage_v, 420);
+  assert_near(v.pt.brakes.max_friction_force_n, 5000);
+  assert_near(v.pt.brakes.regen_efficiency, 0.7);
+  assert_int_equal(v.pt.brakes.regen_enabled, 0);
+  assert_near(v.pt.brakes.regen_fade_low_mps, 1);
+  assert_near(v.pt.brakes.regen_fade_high_mps, 3);
+  assert_near(v.pt.brakes.full_pedal_decel_mps2, 8);
+  assert_near(v.pt.auxiliary_power_w, 350);
+  assert_near(v.driver.kp_per_mps, 2);
+  assert_near(v.driver.ki_per_m, 0.3);
+  assert_near(v.driver.ff_pedal_per_mps2, 0.1);
+}
+
+static void test_regen_booleans(void **state) {
+  static const struct {
+    const char *text;
+    int want;
+  } cases[] = {{"true", 1}, {"1", 1}, {"false", 0}, {"0", 0}, {" true ", 1}};
+  char line[200];
+  aev_vehicle v;
+  aev_error err;
+  size_t i;
+  (void)state;
+  for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+    snprintf(line, sizeof line,
+             "  <brakes max_friction_force_n=\"800\" regen_efficiency=\"0.5\""
+             " regen=\"%s\"/>",
+             cases[i].text);
+    assert_ok(load_replaced(6, line, &v, &err), &err);
+    assert_int_equal(v.pt.brakes.regen_enabled, cases[i].want);
+  }
+}
+
+static void test_paper_file(void **state) {
+  const char *path = AEV_SOURCE_DIR "/vehicles/paper-aev.xml";
+  FILE *f = fopen(path, "r");
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  if (!f) skip();
+  fclose(f);
+  assert_ok(aev_vehicle_load(path, &v, &err), &err);
+  assert_string_equal(v.id, "paper-aev");
+  /* Tables 2 and 3 of the paper. */
+  assert_near(v.pt.body.mass_kg, 1549);
+  assert_near(v.pt.transmission.gear_ratio, 4.5);
+  assert_near(v.pt.motor.max_torque_nm, 230);
+  assert_near(v.pt.motor.rated_speed_radps, 3000 * RPM);
+  assert_near(v.pt.battery.capacity_ah, 216);
+  assert_ok(aev_vehicle_validate(&v, path, &err), &err);
+}
+
+static void test_efficiency_map(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  assert_ok(load_replaced(4,
+                          MOTOR_OPEN
+                          "    <efficiency_map speeds_rpm=\"0 2000 4000 8000\""
+                          " torques_nm=\"0, 100, 230\">\n"
+                          "      <row efficiency=\"0.80 0.85 0.88 0.86\"/>\n"
+                          "      <!-- commas work too -->\n"
+                          "      <row efficiency=\"0.82,0.90 , 0.93,0.91\"/>\n"
+                          "      <row efficiency=\"0.81 0.89 0.92 1\"/>\n"
+                          "    </efficiency_map>\n"
+                          "  </motor>",
+                          &v, &err),
+            &err);
+  const aev_efficiency_map *m = &v.pt.motor.map;
+  assert_int_equal(m->n_speed, 4);
+  assert_int_equal(m->n_torque, 3);
+  assert_near(m->speed_radps[0], 0);
+  assert_near(m->speed_radps[1], 2000 * RPM);
+  assert_near(m->speed_radps[2], 4000 * RPM);
+  assert_near(m->speed_radps[3], 8000 * RPM);
+  assert_near(m->torque_nm[0], 0);
+  assert_near(m->torque_nm[1], 100);
+  assert_near(m->torque_nm[2], 230);
+  assert_near(m->eff[0][0], 0.80);
+  assert_near(m->eff[0][3], 0.86);
+  assert_near(m->eff[1][1], 0.90);
+  assert_near(m->eff[1][2], 0.93);
+  assert_near(m->eff[2][0], 0.81);
+  assert_near(m->eff[2][3], 1.0);
+}
+
+static void test_ocv_table(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  assert_ok(load_replaced(5,
+                          BATTERY_OPEN "    <ocv soc=\"0 0.1 0.5 0.9 1\""
+                                       " voltage_v=\"300 330 360 380 400\"/>\n"
+                                       "  </battery>",
+                          &v, &err),
+            &err);
+  assert_int_equal(v.pt.battery.n_ocv, 5);
+  assert_near(v.pt.battery.ocv_soc[0], 0);
+  assert_near(v.pt.battery.ocv_soc[2], 0.5);
+  assert_near(v.pt.battery.ocv_soc[4], 1);
+  assert_near(v.pt.battery.ocv_v[0], 300);
+  assert_near(v.pt.battery.ocv_v[3], 380);
+  assert_near(v.pt.battery.ocv_v[4], 400);
+}
+
+/* ---- errors: files and XML -------------------------------------------------
+ */
+
+static void test_missing_file(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(
+      aev_vehicle_load("/nonexistent/dir/car.xml", &v, &err), AEV_ERR_IO, &err,
+      "/nonexistent/dir/car.xml:", "cannot open vehicle file", "No such file");
+}
+
+static void test_directory_is_not_a_file(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(aev_vehicle_load(AEV_TEST_TMPDIR, &v, &err), AEV_ERR_IO, &err,
+               AEV_TEST_TMPDIR ":", "vehicle file");
+}
+
+/* The path, not a made-up name, appears in messages of aev_vehicle_load. */
+static void test_file_error_names_path(void **state) {
+  const char *path = AEV_TEST_TMPDIR "/test_vehicle_bad.xml";
+  char xml[8192];
+  FILE *f;
+  aev_vehicle v;
+  aev_error err;
+  aev_status st;
+  (void)state;
+  build(xml, sizeof xml, 3,
+        "  <transmission gear_ratio=\"0\" efficiency=\"0.9\"/>", 0);
+  f = fopen(path, "w");
+  assert_non_null(f);
+  fputs(xml, f);
+  fclose(f);
+  st = aev_vehicle_load(path, &v, &err);
+  remove(path);
+  expect_error(st, AEV_ERR_RANGE, &err,
+               AEV_TEST_TMPDIR "/test_vehicle_bad.xml:3:", "<transmission>",
+               "'gear_ratio'");
+}
+
+static void test_malformed_unclosed_tag(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  /* <transmission> opened on line 3 is never closed: the parser finds out
+   * at </aev-vehicle> on line 7 and names the open tag and its line. */
+  expect_error(
+      load_replaced(3, "  <transmission gear_ratio=\"4.5\" efficiency=\"0.9\">",
+                    &v, &err),
+      AEV_ERR_PARSE, &err, "t.xml:7:", "XML error", "transmission line 3");
+  assert_null(strchr(err.message, '\n'));
+}
+
+static void test_malformed_attribute(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(
+      load_replaced(3, "  <transmission gear_ratio=4.5 efficiency=\"0.9\"/>",
+                    &v, &err),
+      AEV_ERR_PARSE, &err, "t.xml:3:", "XML error");
+}
+
+static void test_empty_document(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(aev_vehicle_load_string("", "empty.xml", &v, &err),
+               AEV_ERR_PARSE, &err, "empty.xml:", "XML error");
+}
+
+static void test_wrong_root(void **state) {
+  char xml[8192];
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  build(xml, sizeof xml, 1, "<vehicle id=\"x\">", 0);
+  strcpy(strstr(xml, "</aev-vehicle>"), "</vehicle>\n");
+  expect_error(aev_vehicle_load_string(xml, "t.xml", &v, &err), AEV_ERR_PARSE,
+               &err, "t.xml:1:", "<vehicle>", "<aev-vehicle>");
+}
+
+/* ---- errors: structure -----------------------------------------------------
+ */
+
+static void test_missing_element(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(load_replaced(4, "", &v, &err), AEV_ERR_MISSING, &err,
+               "t.xml:1:", "<aev-vehicle> has no <motor> element");
+}
+
+static void test_duplicate_element(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(
+      load_inserted(3, "  <transmission gear_ratio=\"4\" efficiency=\"1\"/>",
+                    &v, &err),
+      AEV_ERR_PARSE, &err, "t.xml:4:", "<transmission>", "line 3");
+}
+
+static void test_unknown_element(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(load_inserted(3, "  <gearbox ratio=\"4\"/>", &v, &err),
+               AEV_ERR_PARSE, &err, "t.xml:4:", "<aev-vehicle>", "<gearbox>",
+               "accepted: body, transmission, motor");
+}
+
+static void test_unknown_child_of_leaf(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(load_replaced(3,
+                             "  <transmission gear_ratio=\"4.5\""
+                             " efficiency=\"0.9\">\n"
+                             "    <gear n=\"1\"/>\n"
+                             "  </transmission>",
+                             &v, &err),
+               AEV_ERR_PARSE, &err, "t.xml:4:", "<transmission>", "<gear>");
+}
+
+static void test_text_content(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(load_replaced(3,
+                             "  <transmission gear_ratio=\"4.5\""
+                             " efficiency=\"0.9\">4.5</transmission>",
+                             &v, &err),
+               AEV_ERR_PARSE, &err, "t.xml:3:", "<transmission>", "'4.5'");
+}
+
+static void test_unknown_attribute(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(
+      load_replaced(2,
+                    "  <body mas_kg=\"1549\" wheel_radius_m=\"0.284\""
+                    " frontal_area_m2=\"1.87\" drag_coefficient=\"0.42\""
+                    " rolling_f0=\"0.021\" rolling_f1=\"0\""
+                    " rolling_f4=\"0\"/>",
+                    &v, &err),
+      AEV_ERR_PARSE, &err, "t.xml:2:", "<body> has unknown attribute 'mas_kg'",
+      "accepted: mass_kg");
+}
+
+static void test_unknown_attribute_optional_element(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(
+      load_inserted(6, "  <driver kp_per_mps=\"1\" ki=\"0.1\"/>", &v, &err),
+      AEV_ERR_PARSE, &err, "t.xml:7:", "<driver>", "'ki'");
+}
+
+/* ---- errors: attributes ----------------------------------------------------
+ */
+
+static void test_missing_attribute(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(
+      load_replaced(2,
+                    "  <body wheel_radius_m=\"0.284\""
+                    " frontal_area_m2=\"1.87\" drag_coefficient=\"0.42\""
+                    " rolling_f0=\"0.021\" rolling_f1=\"0\""
+                    " rolling_f4=\"0\"/>",
+                    &v, &err),
+      AEV_ERR_MISSING, &err,
+      "t.xml:2:", "<body> attribute 'mass_kg' is missing");
+}
+
+static void test_missing_attribute_of_optional_element(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(load_inserted(6, "  <auxiliary/>", &v, &err), AEV_ERR_MISSING,
+               &err, "t.xml:7:", "<auxiliary>", "'power_w'");
+}
+
+static void test_missing_id(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(load_replaced(1, "<aev-vehicle>", &v, &err), AEV_ERR_MISSING,
+               &err, "t.xml:1:", "<aev-vehicle>", "'id'");
+  expect_error(load_replaced(1, "<aev-vehicle id=\"\">", &v, &err),
+               AEV_ERR_RANGE, &err, "t.xml:1:", "'id'", "empty");
+  expect_error(load_replaced(1,
+                             "<aev-vehicle id=\"0123456789012345678901234567"
+                             "890123456789012345678901234567890123\">",
+                             &v, &err),
+               AEV_ERR_RANGE, &err, "t.xml:1:", "'id'", "at most 63");
+}
+
+static void test_non_numeric(void **state) {
+  static const char *const bad[] = {"abc",  "",      " ",   "nan",   "inf",
+                                    "-inf", "1.5kg", "1,5", "1e999", "12 13"};
+  char line[300], quoted[40];
+  aev_vehicle v;
+  aev_error err;
+  size_t i;
+  (void)state;
+  for (i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+    snprintf(line, sizeof line,
+             "  <body mass_kg=\"%s\" wheel_radius_m=\"0.284\""
+             " frontal_area_m2=\"1.87\" drag_coefficient=\"0.42\""
+             " rolling_f0=\"0.021\" rolling_f1=\"0\" rolling_f4=\"0\"/>",
+             bad[i]);
+    snprintf(quoted, sizeof quoted, "got '%s'", bad[i][0] == ' ' ? "" : bad[i]);
+    expect_error(load_replaced(2, line, &v, &err), AEV_ERR_PARSE, &err,
+                 "t.xml:2:", "<body> attribute 'mass_kg': expected a number",
+                 quoted);
+  }
+}
+
+static void test_negative_mass(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(
+      load_replaced(2,
+                    "  <body mass_kg=\"-5\" wheel_radius_m=\"0.284\""
+                    " frontal_area_m2=\"1.87\" drag_coefficient=\"0.42\""
+                    " rolling_f0=\"0.021\" rolling_f1=\"0\""
+                    " rolling_f4=\"0\"/>",
+                    &v, &err),
+      AEV_ERR_RANGE, &err,
+      "t.xml:2: <body> attribute 'mass_kg' = -5: must be > 0");
+}
+
+static void test_zero_gear_ratio(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(
+      load_replaced(3, "  <transmission gear_ratio=\"0\" efficiency=\"0.9\"/>",
+                    &v, &err),
+      AEV_ERR_RANGE, &err, "t.xml:3:", "<transmission>", "'gear_ratio' = 0",
+      "> 0");
+}
+
+static void test_efficiency_above_one(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(load_replaced(
+                   3, "  <transmission gear_ratio=\"4.5\" efficiency=\"1.1\"/>",
+                   &v, &err),
+               AEV_ERR_RANGE, &err, "t.xml:3:", "<transmission>",
+               "'efficiency' = 1.1", "(0, 1]");
+  expect_error(
+      load_replaced(3, "  <transmission gear_ratio=\"4.5\" efficiency=\"0\"/>",
+                    &v, &err),
+      AEV_ERR_RANGE, &err, "t.xml:3:", "'efficiency' = 0");
+}
+
+static void test_regen_efficiency_above_one(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(load_replaced(6,
+                             "  <brakes max_friction_force_n=\"800\""
+                             " regen_efficiency=\"1.5\"/>",
+                             &v, &err),
+               AEV_ERR_RANGE, &err, "t.xml:6:", "<brakes>",
+               "'regen_efficiency' = 1.5", "[0, 1]");
+}
+
+static void test_rotating_mass_factor_below_one(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(
+      load_replaced(2,
+                    "  <body mass_kg=\"1549\" wheel_radius_m=\"0.284\""
+                    " frontal_area_m2=\"1.87\" drag_coefficient=\"0.42\""
+                    " rolling_f0=\"0.021\" rolling_f1=\"0\""
+                    " rolling_f4=\"0\" rotating_mass_factor=\"0.9\"/>",
+                    &v, &err),
+      AEV_ERR_RANGE, &err, "t.xml:2:", "'rotating_mass_factor'", ">= 1");
+}
+
+static void test_bad_boolean(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(load_replaced(6,
+                             "  <brakes max_friction_force_n=\"800\""
+                             " regen_efficiency=\"0.5\" regen=\"yes\"/>",
+                             &v, &err),
+               AEV_ERR_PARSE, &err, "t.xml:6:", "<brakes>", "'regen'",
+               "got 'yes'");
+}
+
+/* ---- errors: cross-field ----------------------------------------------------
+ */
+
+static void test_soc_min_not_below_soc_max(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(
+      load_replaced(5,
+                    "  <battery capacity_ah=\"216\""
+                    " nominal_voltage_v=\"360\""
+                    " internal_resistance_ohm=\"0\" soc_initial=\"0.9\""
+                    " soc_min=\"0.9\" soc_max=\"0.9\"/>",
+                    &v, &err),
+      AEV_ERR_RANGE, &err, "t.xml:5:", "<battery>", "'soc_min' = 0.9",
+      "soc_max = 0.9");
+}
+
+static void test_soc_initial_outside_window(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(
+      load_replaced(5,
+                    "  <battery capacity_ah=\"216\""
+                    " nominal_voltage_v=\"360\""
+                    " internal_resistance_ohm=\"0\" soc_initial=\"0.05\""
+                    " soc_min=\"0.1\"/>",
+                    &v, &err),
+      AEV_ERR_RANGE, &err, "t.xml:5:", "<battery>", "'soc_initial' = 0.05",
+      "[0.1, 1]");
+  expect_error(
+      load_replaced(5,
+                    "  <battery capacity_ah=\"216\""
+                    " nominal_voltage_v=\"360\""
+                    " internal_resistance_ohm=\"0\" soc_initial=\"0.95\""
+                    " soc_min=\"0.1\" soc_max=\"0.9\"/>",
+                    &v, &err),
+      AEV_ERR_RANGE, &err, "t.xml:5:", "'soc_initial' = 0.95");
+}
+
+static void test_voltage_limits_order(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(
+      load_replaced(5,
+                    "  <battery capacity_ah=\"216\""
+                    " nominal_voltage_v=\"360\""
+                    " internal_resistance_ohm=\"0\" soc_initial=\"0.9\""
+                    " soc_min=\"0.1\" min_voltage_v=\"400\""
+                    " max_voltage_v=\"300\"/>",
+                    &v, &err),
+      AEV_ERR_RANGE, &err, "t.xml:5:", "'min_voltage_v' = 400",
+      "max_voltage_v = 300");
+  /* Only one limit set: 0 means "none", no order to check. */
+  assert_ok(load_replaced(5,
+                          "  <battery capacity_ah=\"216\""
+                          " nominal_voltage_v=\"360\""
+                          " internal_resistance_ohm=\"0\" soc_initial=\"0.9\""
+                          " soc_min=\"0.1\" min_voltage_v=\"400\"/>",
+                          &v, &err),
+            &err);
+}
+
+static void test_rated_speed_not_below_max(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(load_replaced(4,
+                             "  <motor max_torque_nm=\"230\""
+                             " rated_torque_nm=\"95.5\" max_power_w=\"75000\""
+                             " rated_power_w=\"30000\" rated_speed_rpm=\"8000\""
+                             " max_speed_rpm=\"8000\" efficiency=\"0.9\"/>",
+                             &v, &err),
+               AEV_ERR_RANGE, &err, "t.xml:4:", "<motor>",
+               "'rated_speed_rpm' = 8000", "max_speed_rpm = 8000");
+}
+
+static void test_rated_torque_above_max(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(load_replaced(4,
+                             "  <motor max_torque_nm=\"230\""
+                             " rated_torque_nm=\"240\" max_power_w=\"75000\""
+                             " rated_power_w=\"30000\" rated_speed_rpm=\"3000\""
+                             " max_speed_rpm=\"8000\" efficiency=\"0.9\"/>",
+                             &v, &err),
+               AEV_ERR_RANGE, &err, "t.xml:4:", "<motor>",
+               "'rated_torque_nm' = 240", "max_torque_nm = 230");
+}
+
+static void test_fade_speeds_order(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(
+      load_replaced(6,
+                    "  <brakes max_friction_force_n=\"800\""
+                    " regen_efficiency=\"0.5\" regen_fade_low_mps=\"3\""
+                    " regen_fade_high_mps=\"1\"/>",
+                    &v, &err),
+      AEV_ERR_RANGE, &err, "t.xml:6:", "'regen_fade_low_mps' = 3",
+      "regen_fade_high_mps = 1");
+}
+
+/* ---- errors: lists, the map and the OCV table
+ * -------------------------------- */
+
+static aev_status load_map(const char *axes, const char *rows, aev_vehicle *v,
+                           aev_error *err) {
+  char text[4096];
+  snprintf(text, sizeof text,
+           MOTOR_OPEN "    <efficiency_map %s>\n%s    </efficiency_map>\n"
+                      "  </motor>",
+           axes, rows);
+  return load_replaced(4, text, v, err);
+}
+
+#define AXES "speeds_rpm=\"0 2000 4000 8000\" torques_nm=\"0 100 230\""
+#define ROW "      <row efficiency=\"0.80 0.85 0.88 0.86\"/>\n"
+
+static void test_map_row_wrong_count(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  /* Line 5 is <efficiency_map>, rows start on line 6. */
+  expect_error(load_map(AXES,
+                        "      <row efficiency=\"0.80 0.85 0.88\"/>\n" ROW ROW,
+                        &v, &err),
+               AEV_ERR_RANGE, &err, "t.xml:6:", "<row>", "'efficiency'",
+               "3 entries, expected 4");
+}
+
+static void test_map_row_count(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(load_map(AXES, ROW ROW, &v, &err), AEV_ERR_RANGE, &err,
+               "t.xml:5:", "<efficiency_map>", "2 <row> elements, expected 3");
+  expect_error(load_map(AXES, ROW ROW ROW ROW, &v, &err), AEV_ERR_RANGE, &err,
+               "t.xml:9:", "<efficiency_map>", "more <row> elements");
+}
+
+static void test_map_value_out_of_range(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(load_map(AXES,
+                        ROW "      <row efficiency=\"0.8 1.2 0.9 0.9\"/>\n" ROW,
+                        &v, &err),
+               AEV_ERR_RANGE, &err, "t.xml:7:", "<row>", "'efficiency'",
+               "entry 2 = 1.2", "(0, 1]");
+  expect_error(
+      load_map(AXES, ROW "      <row efficiency=\"0.8 x 0.9 0.9\"/>\n" ROW, &v,
+               &err),
+      AEV_ERR_PARSE, &err, "t.xml:7:", "'efficiency' entry 2", "got 'x'");
+  expect_error(load_map(AXES,
+                        ROW "      <row efficiency=\"0.8,,0.9 0.9\"/>\n" ROW,
+                        &v, &err),
+               AEV_ERR_PARSE, &err, "t.xml:7:", "entry 2", "got ''");
+}
+
+static void test_map_axis_not_increasing(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(
+      load_map("speeds_rpm=\"0 4000 2000 8000\" torques_nm=\"0 100 230\"",
+               ROW ROW ROW, &v, &err),
+      AEV_ERR_RANGE, &err, "t.xml:5:", "<efficiency_map>", "'speeds_rpm'",
+      "strictly increasing", "entry 3 = 2000");
+  expect_error(
+      load_map("speeds_rpm=\"0 2000 4000 8000\" torques_nm=\"0 100 100\"",
+               ROW ROW ROW, &v, &err),
+      AEV_ERR_RANGE, &err, "t.xml:5:", "'torques_nm'", "strictly increasing");
+  expect_error(load_map("speeds_rpm=\"-1 2000 4000 8000\" torques_nm=\"0 1 2\"",
+                        ROW ROW ROW, &v, &err),
+               AEV_ERR_RANGE, &err, "t.xml:5:", "'speeds_rpm' entry 1 = -1",
+               ">= 0");
+}
+
+static void test_map_axis_too_short(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(load_map("speeds_rpm=\"1000\" torques_nm=\"0 100 230\"",
+                        "      <row efficiency=\"0.9\"/>\n"
+                        "      <row efficiency=\"0.9\"/>\n"
+                        "      <row efficiency=\"0.9\"/>\n",
+                        &v, &err),
+               AEV_ERR_RANGE, &err, "t.xml:5:", "'speeds_rpm' has 1 entries",
+               "2 to 24");
+  expect_error(load_map("torques_nm=\"0 100 230\"", ROW ROW ROW, &v, &err),
+               AEV_ERR_MISSING, &err, "t.xml:5:", "<efficiency_map>",
+               "'speeds_rpm' is missing");
+}
+
+static void test_too_many_list_entries(void **state) {
+  char axes[512];
+  aev_vehicle v;
+  aev_error err;
+  int i, n;
+  (void)state;
+  n = snprintf(axes, sizeof axes, "torques_nm=\"0 100 230\" speeds_rpm=\"");
+  for (i = 0; i <= AEV_MAP_MAX; i++)
+    n += snprintf(axes + n, sizeof axes - (size_t)n, "%d ", i * 100);
+  snprintf(axes + n, sizeof axes - (size_t)n, "\"");
+  expect_error(load_map(axes, ROW ROW ROW, &v, &err), AEV_ERR_RANGE, &err,
+               "t.xml:5:", "<efficiency_map>", "'speeds_rpm' has 25 entries",
+               "at most 24");
+}
+
+static void test_ocv_counts_differ(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(load_replaced(5,
+                             BATTERY_OPEN "    <ocv soc=\"0 0.5 1\""
+                                          " voltage_v=\"300 400\"/>\n"
+                                          "  </battery>",
+                             &v, &err),
+               AEV_ERR_RANGE, &err, "t.xml:6:", "<ocv>", "'soc'", "'voltage_v'",
+               "3 and 2");
+}
+
+static void test_ocv_soc_invalid(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(load_replaced(5,
+                             BATTERY_OPEN "    <ocv soc=\"0 0.5 1.2\""
+                                          " voltage_v=\"300 350 400\"/>\n"
+                                          "  </battery>",
+                             &v, &err),
+               AEV_ERR_RANGE, &err, "t.xml:6:", "<ocv>", "'soc' entry 3 = 1.2");
+  expect_error(load_replaced(5,
+                             BATTERY_OPEN "    <ocv soc=\"0 0.6 0.5\""
+                                          " voltage_v=\"300 350 400\"/>\n"
+                                          "  </battery>",
+                             &v, &err),
+               AEV_ERR_RANGE, &err, "t.xml:6:", "'soc'", "strictly increasing");
+  expect_error(load_replaced(5,
+                             BATTERY_OPEN "    <ocv soc=\"0 0.5 1\""
+                                          " voltage_v=\"300 0 400\"/>\n"
+                                          "  </battery>",
+                             &v, &err),
+               AEV_ERR_RANGE, &err, "t.xml:6:", "'voltage_v' entry 2 = 0");
+}
+
+static void test_null_arguments(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  assert_int_equal(aev_vehicle_load(NULL, &v, &err), AEV_ERR_ARGUMENT);
+  assert_int_equal(aev_vehicle_load_string(NULL, "x", &v, &err),
+                   AEV_ERR_ARGUMENT);
+  assert_int_equal(aev_vehicle_validate(NULL, "x", &err), AEV_ERR_ARGUMENT);
+  /* A NULL error record is allowed: the status alone is returned. */
+  assert_int_equal(load_replaced(4, "", &v, NULL), AEV_ERR_MISSING);
+}
+
+/* ---- aev_vehicle_validate on structs built in code -------------------------
+ */
+
+static void base_vehicle(aev_vehicle *v) {
+  aev_error err;
+  assert_ok(load_replaced(0, NULL, v, &err), &err);
+}
+
+static void test_validate_cross_field(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  base_vehicle(&v);
+  v.pt.battery.soc_min = 0.95;
+  v.pt.battery.soc_max = 0.9;
+  expect_error(aev_vehicle_validate(&v, "code", &err), AEV_ERR_RANGE, &err,
+               "code: <battery> attribute 'soc_min' = 0.95", "soc_max = 0.9");
+
+  base_vehicle(&v);
+  v.pt.motor.rated_speed_radps = v.pt.motor.max_speed_radps;
+  expect_error(aev_vehicle_validate(&v, "code", &err), AEV_ERR_RANGE, &err,
+               "code: <motor> attribute 'rated_speed_rpm' = 8000",
+               "max_speed_rpm = 8000");
+
+  base_vehicle(&v);
+  v.pt.brakes.regen_fade_low_mps = 5;
+  expect_error(aev_vehicle_validate(&v, NULL, &err), AEV_ERR_RANGE, &err,
+               "'regen_fade_low_mps' = 5");
+}
+
+static void test_validate_single_fields(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  base_vehicle(&v);
+  v.pt.body.mass_kg = NAN;
+  expect_error(aev_vehicle_validate(&v, "code", &err), AEV_ERR_RANGE, &err,
+               "code: <body> attribute 'mass_kg'", "must be finite and > 0");
+
+  base_vehicle(&v);
+  v.pt.battery.max_charge_current_a = -INFINITY;
+  expect_error(aev_vehicle_validate(&v, "code", &err), AEV_ERR_RANGE, &err,
+               "'max_charge_current_a'");
+
+  base_vehicle(&v);
+  v.pt.brakes.regen_enabled = 2;
+  expect_error(aev_vehicle_validate(&v, "code", &err), AEV_ERR_RANGE, &err,
+               "'regen'");
+
+  base_vehicle(&v);
+  v.id[0] = '\0';
+  expect_error(aev_vehicle_validate(&v, "code", &err), AEV_ERR_RANGE, &err,
+               "'id' is empty");
+}
+
+static void test_validate_tables(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  int i, j;
+  (void)state;
+  base_vehicle(&v);
+  v.pt.motor.map.n_speed = 3;
+  v.pt.motor.map.n_torque = 2;
+  for (j = 0; j < 3; j++)
+    v.pt.motor.map.speed_radps[j] = 100.0 * j;
+  v.pt.motor.map.torque_nm[0] = 0;
+  v.pt.motor.map.torque_nm[1] = 200;
+  for (i = 0; i < 2; i++)
+    for (j = 0; j < 3; j++)
+      v.pt.motor.map.eff[i][j] = 0.9;
+  assert_ok(aev_vehicle_validate(&v, "code", &err), &err);
+  v.pt.motor.map.eff[1][2] = 0;
+  expect_error(aev_vehicle_validate(&v, "code", &err), AEV_ERR_RANGE, &err,
+               "<efficiency_map>", "row> 2", "entry 3");
+  v.pt.motor.map.eff[1][2] = 0.9;
+  v.pt.motor.map.n_torque = 0;
+  expect_error(aev_vehicle_validate(&v, "code", &err), AEV_ERR_RANGE, &err,
+               "'torques_nm' has 0 entries");
+
+  base_vehicle(&v);
+  v.pt.battery.n_ocv = 1;
+  v.pt.battery.ocv_soc[0] = 0.5;
+  v.pt.battery.ocv_v[0] = 360;
+  expect_error(aev_vehicle_validate(&v, "code", &err), AEV_ERR_RANGE, &err,
+               "<ocv>", "'soc' has 1 entries");
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_base_fields_and_defaults),
+      cmocka_unit_test(test_full_optional_values),
+      cmocka_unit_test(test_regen_booleans),
+      cmocka_unit_test(test_paper_file),
+      cmocka_unit_test(test_efficiency_map),
+      cmocka_unit_test(test_ocv_table),
+      cmocka_unit_test(test_missing_file),
+      cmocka_unit_test(test_directory_is_not_a_file),
+      cmocka_unit_test(test_file_error_names_path),
+      cmocka_unit_test(test_malformed_unclosed_tag),
+      cmocka_unit_test(test_malformed_attribute),
+      cmocka_unit_test(test_empty_document),
+      cmocka_unit_test(test_wrong_root),
+      cmocka_unit_test(test_missing_element),
+      cmocka_unit_test(test_duplicate_element),
+      cmocka_unit_test(test_unknown_element),
+      cmocka_unit_test(test_unknown_child_of_leaf),
+      cmocka_unit_test(test_text_content),
+      cmocka_unit_test(test_unknown_attribute),
+      cmocka_unit_test(test_unknown_attribute_optional_element),
+      cmocka_unit_test(test_missing_attribute),
+      cmocka_unit_test(test_missing_attribute_of_optional_element),
+      cmocka_unit_test(test_missing_id),
+      cmocka_unit_test(test_non_numeric),
+      cmocka_unit_test(test_negative_mass),
+      cmocka_unit_test(test_zero_gear_ratio),
+      cmocka_unit_test(test_efficiency_above_one),
+      cmocka_unit_test(test_regen_efficiency_above_one),
+      cmocka_unit_test(test_rotating_mass_factor_below_one),
+      cmocka_unit_test(test_bad_boolean),
+      cmocka_unit_test(test_soc_min_not_below_soc_max),
+      cmocka_unit_test(test_soc_initial_outside_window),
+      cmocka_unit_test(test_voltage_limits_order),
+      cmocka_unit_test(test_rated_speed_not_below_max),
+      cmocka_unit_test(test_rated_torque_above_max),
+      cmocka_unit_test(test_fade_speeds_order),
+      cmocka_unit_test(test_map_row_wrong_count),
+      cmocka_unit_test(test_map_row_count),
+      cmocka_unit_test(test_map_value_out_of_range),
+      cmocka_unit_test(test_map_axis_not_increasing),
+      cmocka_unit_test(test_map_axis_too_short),
+      cmocka_unit_test(test_too_many_list_entries),
+      cmocka_unit_test(test_ocv_counts_differ),
+      cmocka_unit_test(test_ocv_soc_invalid),
+      cmocka_unit_test(test_null_arguments),
+      cmocka_unit_test(test_validate_cross_field),
+      cmocka_unit_test(test_validate_single_fields),
+      cmocka_unit_test(test_validate_tables),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
