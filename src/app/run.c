@@ -2,6 +2,7 @@
  * driver), full-throttle acceleration and top speed, with the summary and
  * energy bookkeeping of each run. */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "aev/sim.h"
@@ -71,18 +72,29 @@ static void limits_add(aev_run_summary *r, uint32_t flags, double dt_s) {
   if (flags & AEV_LIMIT_ANY) r->limited_time_s += dt_s;
 }
 
-/* Is speed inside the EPA trace band around sample k: the target's min and
- * max over +-1 s, widened by 2 mph? */
-static int epa_inside(const double *target, size_t n, size_t k, size_t w,
-                      double speed_mps) {
-  size_t lo = k > w ? k - w : 0, hi = k + w < n ? k + w : n - 1;
-  double vmin = target[lo], vmax = target[lo];
-  for (size_t j = lo + 1; j <= hi; j++) {
-    if (target[j] < vmin) vmin = target[j];
-    if (target[j] > vmax) vmax = target[j];
+/* The EPA trace band around every sample: the schedule's min and max over
+ * +-1 s, widened by 2 mph. Built once per run (n values each). */
+static int epa_band(const double *target, size_t n, double dt_s, double **lo,
+                    double **hi) {
+  size_t w = (size_t)lround(EPA_TIME_TOL_S / dt_s);
+  *lo = malloc(n * sizeof **lo);
+  *hi = malloc(n * sizeof **hi);
+  if (!*lo || !*hi) {
+    free(*lo);
+    free(*hi);
+    return -1;
   }
-  return speed_mps >= vmin - EPA_SPEED_TOL_MPS &&
-         speed_mps <= vmax + EPA_SPEED_TOL_MPS;
+  for (size_t k = 0; k < n; k++) {
+    size_t a = k > w ? k - w : 0, b = k + w < n ? k + w : n - 1;
+    double vmin = target[a], vmax = target[a];
+    for (size_t j = a + 1; j <= b; j++) {
+      if (target[j] < vmin) vmin = target[j];
+      if (target[j] > vmax) vmax = target[j];
+    }
+    (*lo)[k] = vmin - EPA_SPEED_TOL_MPS;
+    (*hi)[k] = vmax + EPA_SPEED_TOL_MPS;
+  }
+  return 0;
 }
 
 static void summary_finish(const aev_vehicle *v, const aev_powertrain_state *s,
@@ -115,7 +127,7 @@ aev_status aev_run_cycle(const aev_vehicle *v, const aev_cycle *c,
   double dt = aev_cycle_dt_s(c);
   const double *target = aev_cycle_speed_mps(c);
   const double *grade = aev_cycle_grade(c);
-  size_t w = (size_t)lround(EPA_TIME_TOL_S / dt);
+  double *band_lo, *band_hi;
   aev_powertrain_state s;
   aev_driver_state ds = {0.0};
   aev_powertrain_output out;
@@ -125,6 +137,8 @@ aev_status aev_run_cycle(const aev_vehicle *v, const aev_cycle *c,
   long steps = 0;
   int outside = 0, stop = 0;
 
+  if (epa_band(target, n, dt, &band_lo, &band_hi) != 0)
+    return aev_error_set(err, AEV_ERR_NOMEM, "run: out of memory");
   r->soc_start = r->soc_min = s.battery.soc;
   r->cycle_max_speed_mps = aev_cycle_max_speed_mps(c);
   r->completed = 1;
@@ -155,7 +169,7 @@ aev_status aev_run_cycle(const aev_vehicle *v, const aev_cycle *c,
       steps++;
       if (s.speed_mps > r->max_speed_mps) r->max_speed_mps = s.speed_mps;
       if (s.battery.soc < r->soc_min) r->soc_min = s.battery.soc;
-      if (!epa_inside(target, n, k + 1, w, s.speed_mps)) {
+      if (s.speed_mps < band_lo[k + 1] || s.speed_mps > band_hi[k + 1]) {
         if (!outside) r->epa_violations++;
         outside = 1;
         r->epa_time_outside_s += dt;
@@ -179,6 +193,8 @@ aev_status aev_run_cycle(const aev_vehicle *v, const aev_cycle *c,
       }
     }
   }
+  free(band_lo);
+  free(band_hi);
   summary_finish(v, &s, v_start, sq_err, steps, r);
   if (!r->completed)
     return aev_error_set(err, AEV_ERR_INCOMPLETE,

@@ -100,10 +100,13 @@ void aev_battery_step(const aev_battery_params *p, aev_battery_state *s,
   double current_a;
   /* I = 2P / (OCV + sqrt(OCV^2 - 4 R P)): the stable form of the root. */
   double disc = ocv * ocv - 4.0 * r * power_w;
-  current_a = disc > 0.0 ? 2.0 * power_w / (ocv + sqrt(disc)) : ocv / (2 * r);
+  if (r == 0.0)
+    current_a = power_w / ocv;
+  else
+    current_a = disc > 0.0 ? 2.0 * power_w / (ocv + sqrt(disc)) : ocv / (2 * r);
   if (power_w > 0.0) {
     double i_max = max_discharge_current(p, s->soc, ocv, dt_s, &flag);
-    if (disc <= 0.0 || current_a > i_max) {
+    if (disc < 0.0 || current_a > i_max) {
       current_a = i_max;
       flags |= flag;
     }

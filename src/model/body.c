@@ -12,8 +12,11 @@ aev_road_load aev_body_road_load(const aev_body_params *p, double speed_mps,
   double v = fabs(speed_mps);
   double x = v * 3.6 / 100.0; /* eq. (9) works in km/h / 100 */
   double x2 = x * x;
-  double cos_t = 1.0 / sqrt(1.0 + grade * grade);
-  double sin_t = grade * cos_t;
+  double cos_t = 1.0, sin_t = 0.0;
+  if (grade != 0.0) { /* the level road is the common case: skip the sqrt */
+    cos_t = 1.0 / sqrt(1.0 + grade * grade);
+    sin_t = grade * cos_t;
+  }
   double weight_n = p->mass_kg * p->gravity_mps2;
   double coeff = p->rolling_f0 + p->rolling_f1 * x + p->rolling_f4 * x2 * x2;
   r.rolling_n = weight_n * cos_t * coeff;

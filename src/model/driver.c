@@ -11,14 +11,11 @@ double aev_driver_step(const aev_driver_params *p, aev_driver_state *s,
   double integral_m = s->integral_m + error_mps * dt_s;
   double raw = ff + p->kp_per_mps * error_mps + p->ki_per_m * integral_m;
   int sat = raw > 1.0 || raw < -1.0;
-  /* Freeze the integral while saturated and the error drives it further
-   * into saturation; integrating would only wind it up. */
-  if (!(sat &&
-        ((raw > 1.0 && error_mps > 0.0) || (raw < -1.0 && error_mps < 0.0)))) {
+  /* Conditional integration: keep the new integral unless the output is
+   * saturated and the error drives it further into saturation; integrating
+   * then would only wind it up. The output is the clamped raw value. */
+  if (!((raw > 1.0 && error_mps > 0.0) || (raw < -1.0 && error_mps < 0.0)))
     s->integral_m = integral_m;
-  } else {
-    raw = ff + p->kp_per_mps * error_mps + p->ki_per_m * s->integral_m;
-  }
   if (clamped) *clamped = sat;
   if (raw > 1.0) return 1.0;
   if (raw < -1.0) return -1.0;

@@ -65,10 +65,10 @@ static double traction_limit(const aev_powertrain_params *p, const step_ctx *c,
     f = f_torque;
     *flag = AEV_LIMIT_TORQUE;
   }
-  double f_power =
-      force_for_power(m->max_power_w * eta_t, c->v0, c->slope, f_res);
-  if (f_power < f) {
-    f = f_power;
+  /* Solve for the power limit only when the candidate breaks it. */
+  double p_max_wheel = m->max_power_w * eta_t;
+  if (f * (c->v0 + c->slope * (f - f_res)) > p_max_wheel) {
+    f = force_for_power(p_max_wheel, c->v0, c->slope, f_res);
     *flag = AEV_LIMIT_MOTOR_POWER;
   }
   if (bus_w <= 0.0) {
@@ -211,30 +211,30 @@ static void split_braking(const aev_powertrain_params *p, const step_ctx *c,
                           double *friction_n, uint32_t *flags) {
   const aev_brake_params *b = &p->brakes;
   double f_max = b->max_friction_force_n;
-  double share = 0.0;
   double r = 0.0, f = 0.0;
   int regen_limited = 0;
   uint32_t lim_flag = 0;
-  if (b->regen_enabled && c->v0 > 0.0) {
-    double gr = p->transmission.gear_ratio / p->body.wheel_radius_m;
-    double guess_torque = brake_n * p->transmission.efficiency / gr;
-    double eta_m = aev_motor_efficiency(&p->motor, guess_torque, c->w0);
-    share = b->regen_efficiency / (p->transmission.efficiency * eta_m);
-    if (share > 1.0) share = 1.0;
-    share *= regen_fade(b, c->v0);
-  }
+  double gr = p->transmission.gear_ratio / p->body.wheel_radius_m;
+  double eta_t = p->transmission.efficiency;
   if (c->v0 <= 0.0) {
     /* Standing: the brakes only hold the vehicle; nothing is unmet. */
     *regen_n = 0.0;
     *friction_n = brake_n < f_max ? brake_n : f_max;
     return;
   }
+  double fade = b->regen_enabled ? regen_fade(b, c->v0) : 0.0;
   double v_avg = c->v0 - c->slope * (brake_n + f_res);
   for (int it = 0; it < 3; it++) {
     if (v_avg < 0.0) v_avg = 0.5 * c->v0; /* stops within the step */
-    double want = share * brake_n;
-    if (share > 0.0 && brake_n - want > f_max) want = brake_n - f_max;
-    if (share > 0.0) {
+    if (fade > 0.0) {
+      /* The share that returns regen_efficiency of the braking work to the
+       * bus, with the motor efficiency at the regen operating point. */
+      double torque = (r > 0.0 ? r : brake_n) * eta_t / gr;
+      double eta_m = aev_motor_efficiency(&p->motor, torque, v_avg * gr);
+      double share = b->regen_efficiency / (eta_t * eta_m);
+      share = (share > 1.0 ? 1.0 : share) * fade;
+      double want = share * brake_n;
+      if (brake_n - want > f_max) want = brake_n - f_max;
       double lim = regen_limit(p, c, v_avg, &lim_flag);
       regen_limited = want > lim;
       r = regen_limited ? lim : want;
@@ -262,7 +262,11 @@ void aev_powertrain_step(const aev_powertrain_params *p,
 
   if (in->mode == AEV_DEMAND_PEDAL) {
     double u = in->pedal > 1.0 ? 1.0 : (in->pedal < -1.0 ? -1.0 : in->pedal);
-    if (u > 0.0) {
+    if (u >= 1.0) {
+      /* Full pedal asks for all there is, so that whichever limit binds
+       * (torque, power, speed, battery) is the one reported. */
+      demand = INFINITY;
+    } else if (u > 0.0) {
       double t_env = aev_motor_max_torque_nm(&p->motor, c.w0);
       demand = u * t_env * c.wheel_per_motor_torque;
       if (c.w0 >= p->motor.max_speed_radps) flags |= AEV_LIMIT_MOTOR_SPEED;
@@ -286,6 +290,7 @@ void aev_powertrain_step(const aev_powertrain_params *p,
       drive = traction_limit(p, &c, f_res, dt_s, demand, &flag);
     }
     if (drive < demand * (1.0 - 1e-9)) flags |= flag;
+    if (isinf(demand)) demand = drive; /* full pedal: report what it got */
   } else if (demand < 0.0) {
     double regen;
     split_braking(p, &c, -demand, f_res, &regen, &friction, &flags);

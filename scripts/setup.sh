@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# setup.sh - the README's two quick-start commands, on a fresh Debian machine:
+#   scripts/setup.sh run    install what is missing, build, run the paper's
+#                           experiments and write a UDDS trace to out/
+#   scripts/setup.sh test   install what is missing, build, run the tests
+# Works as root or through sudo; never asks questions (CI has no stdin).
+set -euo pipefail
+
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+mode=${1:-run}
+build=${AEV_BUILD_DIR:-$here/build}
+packages=(build-essential cmake pkg-config libxml2-dev libjansson-dev
+          libcmocka-dev python3)
+
+case "$mode" in
+  run | test) ;;
+  *) echo "usage: scripts/setup.sh run|test" >&2; exit 2 ;;
+esac
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" ||
+    missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "setup: installing ${missing[*]}" >&2
+  sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  $sudo env DEBIAN_FRONTEND=noninteractive apt-get update -q
+  $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -q "${missing[@]}"
+fi
+
+cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+cmake --build "$build" -j"$(nproc)"
+
+if [ "$mode" = test ]; then
+  ctest --test-dir "$build" --output-on-failure
+else
+  mkdir -p "$here/out"
+  "$build/aevsim" paper
+  "$build/aevsim" cycle --vehicle "$here/vehicles/paper-aev.xml" --cycle udds \
+    --trace "$here/out/udds-trace.csv"
+  echo "UDDS trace: $here/out/udds-trace.csv"
+fi

@@ -1,0 +1,1125 @@
+/* test_model.c - the model's physics against analytic expectations: the PI
+ * driver (eq. 1), the motor envelope and efficiency map (eq. 5-6), the gear
+ * (eq. 7), the road load (eq. 9-10), the battery (eq. 2-4) with its limits,
+ * a closed-form coast-down, the constant-torque launch, the exact driver,
+ * the regen/friction split, SoC-window behaviour over UDDS, the powertrain's
+ * acceleration limits and top speed, and the limit-flag names.
+ *
+ * Tolerances: where the expectation is the same arithmetic in another order,
+ * the tolerance is "rounding" (1e-12 relative, about 4 orders above the
+ * ~1e-16 of a double after a few dozen operations). Where the model is a
+ * discretisation of an ODE, the tolerance comes from the explicit-Euler
+ * error bound stated at the test. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h> /* after the four above, which it needs */
+
+#include <float.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "aev/cycle.h"
+#include "aev/model.h"
+#include "aev/sim.h"
+#include "paper_vehicle.h"
+
+#define KMH (1.0 / 3.6) /* m/s per km/h */
+#define ROUNDING 1e-12  /* relative: same arithmetic, other order */
+
+/* ---- helpers ---- */
+
+#define ASSERT_NEAR(got, want, tol)                                            \
+  do {                                                                         \
+    double g_ = (got), w_ = (want), t_ = (tol);                                \
+    if (!(fabs(g_ - w_) <= t_)) {                                              \
+      print_error("%s = %.17g, want %.17g (abs tol %g, diff %g)\n", #got, g_,  \
+                  w_, t_, g_ - w_);                                            \
+      fail();                                                                  \
+    }                                                                          \
+  } while (0)
+
+#define ASSERT_REL(got, want, rel)                                             \
+  do {                                                                         \
+    double g_ = (got), w_ = (want), r_ = (rel);                                \
+    if (!(fabs(g_ - w_) <= r_ * fabs(w_))) {                                   \
+      print_error("%s = %.17g, want %.17g (rel tol %g, rel diff %g)\n", #got,  \
+                  g_, w_, r_, (g_ - w_) / w_);                                 \
+      fail();                                                                  \
+    }                                                                          \
+  } while (0)
+
+#define ASSERT_FLAGS_SET(flags, bits)                                          \
+  do {                                                                         \
+    uint32_t f_ = (flags), b_ = (bits);                                        \
+    if ((f_ & b_) != b_) {                                                     \
+      char s_[160];                                                            \
+      print_error("flags %s = 0x%x (%s) lack 0x%x\n", #flags, f_,              \
+                  aev_limit_format(f_, s_, sizeof s_), b_);                    \
+      fail();                                                                  \
+    }                                                                          \
+  } while (0)
+
+#define ASSERT_FLAGS_CLEAR(flags, bits)                                        \
+  do {                                                                         \
+    uint32_t f_ = (flags), b_ = (bits);                                        \
+    if ((f_ & b_) != 0) {                                                      \
+      char s_[160];                                                            \
+      print_error("flags %s = 0x%x (%s) should not contain 0x%x\n", #flags,    \
+                  f_, aev_limit_format(f_, s_, sizeof s_), b_);                \
+      fail();                                                                  \
+    }                                                                          \
+  } while (0)
+
+/* The paper's body quantities, derived here from the parameters. */
+static double weight_n(const aev_vehicle *v) {
+  return v->pt.body.mass_kg * v->pt.body.gravity_mps2;
+}
+
+static double rolling0_n(const aev_vehicle *v) {
+  return weight_n(v) * v->pt.body.rolling_f0;
+}
+
+/* 0.5 rho Cd A: aero force per (m/s)^2 */
+static double aero_k(const aev_vehicle *v) {
+  const aev_body_params *b = &v->pt.body;
+  return 0.5 * b->air_density_kg_m3 * b->drag_coefficient * b->frontal_area_m2;
+}
+
+/* Level road load with f1 = f4 = 0. */
+static double road_n(const aev_vehicle *v, double speed_mps) {
+  return rolling0_n(v) + aero_k(v) * speed_mps * speed_mps;
+}
+
+/* Peak traction force in the constant-torque region: T G eta / r. */
+static double f_torque_n(const aev_vehicle *v) {
+  const aev_powertrain_params *p = &v->pt;
+  return p->motor.max_torque_nm * p->transmission.gear_ratio *
+         p->transmission.efficiency / p->body.wheel_radius_m;
+}
+
+static void state_at(const aev_vehicle *v, double speed_mps,
+                     aev_powertrain_state *s) {
+  memset(s, 0, sizeof *s);
+  s->speed_mps = speed_mps;
+  s->battery.soc = v->pt.battery.soc_initial;
+}
+
+static aev_powertrain_input pedal_input(double pedal) {
+  aev_powertrain_input in;
+  memset(&in, 0, sizeof in);
+  in.mode = AEV_DEMAND_PEDAL;
+  in.pedal = pedal;
+  return in;
+}
+
+static aev_powertrain_input accel_input(double accel_mps2) {
+  aev_powertrain_input in;
+  memset(&in, 0, sizeof in);
+  in.mode = AEV_DEMAND_ACCEL;
+  in.accel_mps2 = accel_mps2;
+  return in;
+}
+
+static aev_cycle *udds(double dt_s) {
+  aev_cycle *c = NULL;
+  aev_error err = {0};
+  if (aev_cycle_builtin("udds", dt_s, &c, &err) != AEV_OK) {
+    print_error("udds: %s\n", err.message);
+    fail();
+  }
+  assert_non_null(c);
+  return c;
+}
+
+/* ==== 1. driver, eq. (1) ================================================= */
+
+static void test_driver_proportional(void **state) {
+  (void)state;
+  aev_driver_params p = {3.0, 0.0, 0.0};
+  aev_driver_state s = {0.0};
+  int clamped = -1;
+  /* error 0.1 m/s -> 3 * 0.1; the same two operations: rounding only */
+  double u = aev_driver_step(&p, &s, 10.0, 9.9, 0.0, 0.1, &clamped);
+  ASSERT_NEAR(u, 3.0 * (10.0 - 9.9), 1e-15);
+  assert_int_equal(clamped, 0);
+  u = aev_driver_step(&p, &s, 5.0, 5.25, 0.0, 0.1, &clamped);
+  ASSERT_NEAR(u, -0.75, 1e-15); /* 0.25 is exact in binary */
+  assert_int_equal(clamped, 0);
+}
+
+static void test_driver_integral(void **state) {
+  (void)state;
+  aev_driver_params p = {0.0, 0.3, 0.0};
+  aev_driver_state s = {0.0};
+  int clamped = -1;
+  /* error 0.5 m/s for k steps of 0.1 s: integral 0.05 k m, output 0.3 * it.
+   * Five additions of 0.05: rounding < 5 ulp(0.25) ~ 3e-16. */
+  for (int k = 1; k <= 5; k++) {
+    double u = aev_driver_step(&p, &s, 1.5, 1.0, 0.0, 0.1, &clamped);
+    ASSERT_NEAR(s.integral_m, 0.05 * k, 1e-15);
+    ASSERT_NEAR(u, 0.3 * 0.05 * k, 1e-15);
+    assert_int_equal(clamped, 0);
+  }
+  /* a negative error integrates back down */
+  aev_driver_step(&p, &s, 1.0, 1.5, 0.0, 0.1, &clamped);
+  ASSERT_NEAR(s.integral_m, 0.2, 1e-15);
+}
+
+static void test_driver_clamp(void **state) {
+  (void)state;
+  aev_driver_params p = {3.0, 0.0, 0.0};
+  aev_driver_state s = {0.0};
+  int clamped = 0;
+  /* raw 3 * 1 = 3 -> 1; raw -3 -> -1 */
+  assert_true(aev_driver_step(&p, &s, 11.0, 10.0, 0.0, 0.1, &clamped) == 1.0);
+  assert_int_equal(clamped, 1);
+  clamped = 0;
+  assert_true(aev_driver_step(&p, &s, 9.0, 10.0, 0.0, 0.1, &clamped) == -1.0);
+  assert_int_equal(clamped, 1);
+  /* NULL is allowed for clamped */
+  assert_true(aev_driver_step(&p, &s, 20.0, 10.0, 0.0, 0.1, NULL) == 1.0);
+}
+
+static void test_driver_antiwindup(void **state) {
+  (void)state;
+  aev_driver_params p = {3.0, 0.3, 0.0};
+  aev_driver_state s = {0.0};
+  int clamped = 0;
+  /* error +2: raw 6 + 0.3 * 0.2 > 1, the error pushes further: frozen */
+  for (int k = 0; k < 50; k++) {
+    double before = s.integral_m;
+    assert_true(aev_driver_step(&p, &s, 12.0, 10.0, 0.0, 0.1, &clamped) == 1.0);
+    assert_int_equal(clamped, 1);
+    assert_true(s.integral_m == before);
+  }
+  assert_true(s.integral_m == 0.0);
+  /* the same below: error -2 at -1 */
+  for (int k = 0; k < 50; k++) {
+    double before = s.integral_m;
+    assert_true(aev_driver_step(&p, &s, 8.0, 10.0, 0.0, 0.1, &clamped) == -1.0);
+    assert_true(s.integral_m == before);
+  }
+  /* Saturated high by a wound-up integral while the error is negative: the
+   * integral must unwind (raw 3 * -0.1 + 0.3 * 9.99 = 2.697 > 1). */
+  s.integral_m = 10.0;
+  assert_true(aev_driver_step(&p, &s, 9.9, 10.0, 0.0, 0.1, &clamped) == 1.0);
+  assert_int_equal(clamped, 1);
+  ASSERT_NEAR(s.integral_m, 10.0 - 0.1 * 0.1, 1e-14);
+}
+
+/* The step in which the output first crosses the limit. model.h: "the
+ * integral is frozen while the output is saturated and the error would push
+ * it further". Here integrating would take the raw output past 1 with the
+ * error still positive, so the controller is saturated: the pedal is 1 and
+ * the integral stays. A persistent positive error must never leave a PI
+ * controller parked below full pedal. */
+static void test_driver_antiwindup_edge(void **state) {
+  (void)state;
+  /* pure I: integral 0.95 m, error 1 m/s, dt 0.1 s: raw 0.95 + 0.1 = 1.05 */
+  aev_driver_params p = {0.0, 1.0, 0.0};
+  aev_driver_state s = {0.95};
+  int clamped = 0;
+  for (int k = 0; k < 5; k++) {
+    double u = aev_driver_step(&p, &s, 1.0, 0.0, 0.0, 0.1, &clamped);
+    assert_int_equal(clamped, 1);
+    assert_true(s.integral_m <= 0.95 + 0.1);
+    ASSERT_NEAR(u, 1.0, 0.0);
+  }
+  /* the paper's gains: 3 * 0.33 + 0.3 * (0.03 + 0.033) = 1.0089 > 1 */
+  aev_driver_params pp = {3.0, 0.3, 0.0};
+  aev_driver_state ps = {0.03};
+  double u = aev_driver_step(&pp, &ps, 10.33, 10.0, 0.0, 0.1, &clamped);
+  assert_int_equal(clamped, 1);
+  ASSERT_NEAR(u, 1.0, 0.0);
+}
+
+static void test_driver_feedforward(void **state) {
+  (void)state;
+  aev_driver_params p = {3.0, 0.0, 0.2};
+  aev_driver_state s = {0.0};
+  int clamped = -1;
+  /* 0.2 * 2 + 3 * 0.05 = 0.55 (0.05 is the rounded 10.05 - 10) */
+  double u = aev_driver_step(&p, &s, 10.05, 10.0, 2.0, 0.1, &clamped);
+  ASSERT_NEAR(u, 0.2 * 2.0 + 3.0 * (10.05 - 10.0), 1e-15);
+  assert_int_equal(clamped, 0);
+  /* with no error only the feed-forward remains */
+  u = aev_driver_step(&p, &s, 10.0, 10.0, -1.5, 0.1, &clamped);
+  ASSERT_NEAR(u, 0.2 * -1.5, 1e-15);
+}
+
+/* ==== 2. motor envelope ================================================== */
+
+static void test_motor_envelope(void **state) {
+  (void)state;
+  aev_vehicle v;
+  paper_vehicle(&v);
+  const aev_motor_params *m = &v.pt.motor;
+  double base = 75000.0 / 230.0; /* 326.087 rad/s */
+  ASSERT_REL(aev_motor_base_speed_radps(m), base, ROUNDING);
+  ASSERT_NEAR(base / RPM_RADPS, 3113.9, 0.1); /* 3114 rpm */
+  ASSERT_REL(aev_motor_max_torque_nm(m, 0.0), 230.0, ROUNDING);
+  ASSERT_REL(aev_motor_max_torque_nm(m, 0.5 * base), 230.0, ROUNDING);
+  /* at the corner both branches give 230 up to rounding of base * 230 */
+  ASSERT_REL(aev_motor_max_torque_nm(m, base), 230.0, ROUNDING);
+  ASSERT_REL(aev_motor_max_torque_nm(m, 1.5 * base), 75000.0 / (1.5 * base),
+             ROUNDING);
+  double w7999 = 7999.0 * RPM_RADPS;
+  ASSERT_REL(aev_motor_max_torque_nm(m, w7999), 75000.0 / w7999, ROUNDING);
+  assert_true(aev_motor_max_torque_nm(m, 8000.0 * RPM_RADPS) == 0.0);
+  assert_true(aev_motor_max_torque_nm(m, 9000.0 * RPM_RADPS) == 0.0);
+  /* the envelope depends on |speed| */
+  ASSERT_REL(aev_motor_max_torque_nm(m, -1.5 * base), 75000.0 / (1.5 * base),
+             ROUNDING);
+  ASSERT_REL(aev_motor_max_torque_nm(m, -100.0), 230.0, ROUNDING);
+  assert_true(aev_motor_max_torque_nm(m, -8000.0 * RPM_RADPS) == 0.0);
+}
+
+/* ==== 3. efficiency map ================================================== */
+
+/* speed axis 50, 150, 250 rad/s; torque axis 20, 60, 100 N m */
+static void map_motor(aev_motor_params *m) {
+  static const double eff[3][3] = {
+      {0.60, 0.70, 0.80}, {0.75, 0.90, 0.85}, {0.65, 0.88, 0.92}};
+  memset(m, 0, sizeof *m);
+  m->efficiency = 0.5; /* must not be used while the map is present */
+  m->map.n_speed = 3;
+  m->map.n_torque = 3;
+  for (int i = 0; i < 3; i++) {
+    m->map.speed_radps[i] = 50.0 + 100.0 * i;
+    m->map.torque_nm[i] = 20.0 + 40.0 * i;
+    for (int j = 0; j < 3; j++)
+      m->map.eff[i][j] = eff[i][j];
+  }
+}
+
+static void test_efficiency_map(void **state) {
+  (void)state;
+  aev_motor_params m;
+  map_motor(&m);
+  /* every node exactly (fractions 0 or 1) */
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++)
+      ASSERT_NEAR(
+          aev_motor_efficiency(&m, m.map.torque_nm[i], m.map.speed_radps[j]),
+          m.map.eff[i][j], 1e-15);
+  /* cell centres: the mean of the four corners */
+  ASSERT_NEAR(aev_motor_efficiency(&m, 40.0, 100.0),
+              (0.60 + 0.70 + 0.75 + 0.90) / 4.0, 1e-15);
+  ASSERT_NEAR(aev_motor_efficiency(&m, 80.0, 200.0),
+              (0.90 + 0.85 + 0.88 + 0.92) / 4.0, 1e-15);
+  ASSERT_NEAR(aev_motor_efficiency(&m, 40.0, 200.0),
+              (0.70 + 0.80 + 0.90 + 0.85) / 4.0, 1e-15);
+  /* an off-centre point: torque fraction 0.25 in [20, 60], speed fraction
+   * 0.3 in [150, 250] */
+  double ft = 0.25, fw = 0.3;
+  ASSERT_NEAR(aev_motor_efficiency(&m, 30.0, 180.0),
+              (1 - ft) * ((1 - fw) * 0.70 + fw * 0.80) +
+                  ft * ((1 - fw) * 0.90 + fw * 0.85),
+              1e-15);
+  /* |torque| and |speed|: generating uses the same table */
+  ASSERT_NEAR(aev_motor_efficiency(&m, -40.0, -100.0),
+              aev_motor_efficiency(&m, 40.0, 100.0), 0.0);
+  /* outside the table: clamped to the edge */
+  ASSERT_NEAR(aev_motor_efficiency(&m, 0.0, 0.0), 0.60, 0.0);
+  ASSERT_NEAR(aev_motor_efficiency(&m, 1000.0, 1000.0), 0.92, 0.0);
+  ASSERT_NEAR(aev_motor_efficiency(&m, 0.0, 1000.0), 0.80, 0.0);
+  ASSERT_NEAR(aev_motor_efficiency(&m, 1000.0, 0.0), 0.65, 0.0);
+  ASSERT_NEAR(aev_motor_efficiency(&m, 40.0, 1000.0), (0.80 + 0.85) / 2.0,
+              1e-15);
+  ASSERT_NEAR(aev_motor_efficiency(&m, 5.0, 100.0), (0.60 + 0.70) / 2.0, 1e-15);
+  /* electrical power at a node: motoring P / eta, generating P * eta */
+  ASSERT_REL(aev_motor_electrical_power_w(&m, 60.0, 150.0, 9000.0),
+             9000.0 / 0.90, ROUNDING);
+  ASSERT_REL(aev_motor_electrical_power_w(&m, -60.0, 150.0, -9000.0),
+             -9000.0 * 0.90, ROUNDING);
+  /* no map: the constant, whatever the operating point */
+  m.map.n_speed = 0;
+  m.map.n_torque = 0;
+  m.efficiency = 0.9;
+  assert_true(aev_motor_efficiency(&m, 40.0, 100.0) == 0.9);
+  assert_true(aev_motor_efficiency(&m, -500.0, 1e4) == 0.9);
+  ASSERT_REL(aev_motor_electrical_power_w(&m, 100.0, 300.0, 30000.0),
+             30000.0 / 0.9, ROUNDING);
+  ASSERT_REL(aev_motor_electrical_power_w(&m, -100.0, 300.0, -30000.0),
+             -27000.0, ROUNDING);
+  assert_true(aev_motor_electrical_power_w(&m, 0.0, 0.0, 0.0) == 0.0);
+}
+
+/* ==== 4. transmission, eq. (7) ========================================== */
+
+static void test_transmission(void **state) {
+  (void)state;
+  aev_transmission_params t = {4.5, 0.9};
+  ASSERT_REL(aev_transmission_wheel_torque_nm(&t, 100.0), 405.0, ROUNDING);
+  ASSERT_REL(aev_transmission_wheel_torque_nm(&t, -100.0), -500.0, ROUNDING);
+  ASSERT_REL(aev_transmission_motor_torque_nm(&t, 405.0), 100.0, ROUNDING);
+  ASSERT_REL(aev_transmission_motor_torque_nm(&t, -500.0), -100.0, ROUNDING);
+  assert_true(aev_transmission_wheel_torque_nm(&t, 0.0) == 0.0);
+  /* inverse of each other for both signs */
+  for (double T = -230.0; T <= 230.0; T += 11.5) {
+    double w = aev_transmission_wheel_torque_nm(&t, T);
+    ASSERT_NEAR(aev_transmission_motor_torque_nm(&t, w), T, 1e-12 * 230.0);
+    ASSERT_NEAR(aev_transmission_wheel_torque_nm(
+                    &t, aev_transmission_motor_torque_nm(&t, T * 4.5)),
+                T * 4.5, 1e-12 * 1035.0);
+  }
+}
+
+/* ==== 5. body, eq. (9)-(10) ============================================== */
+
+static void test_body_rolling(void **state) {
+  (void)state;
+  aev_vehicle v;
+  paper_vehicle(&v);
+  aev_body_params *b = &v.pt.body;
+  double mg = b->mass_kg * b->gravity_mps2;
+  /* f1 = f4 = 0: m g f0 at every speed */
+  for (double s = 0.0; s <= 60.0; s += 7.5) {
+    aev_road_load r = aev_body_road_load(b, s, 0.0);
+    ASSERT_REL(r.rolling_n, mg * 0.021, ROUNDING);
+    assert_true(r.grade_n == 0.0);
+  }
+  ASSERT_REL(mg * 0.021, 319.0, 1e-3); /* 1549 * 9.80665 * 0.021 = 319.01 */
+  /* the polynomial in x = km/h / 100: x = 1 at 100 km/h, 0.5 at 50 km/h */
+  b->rolling_f1 = 0.01;
+  b->rolling_f4 = 0.002;
+  ASSERT_REL(aev_body_road_load(b, 100.0 * KMH, 0.0).rolling_n,
+             mg * (0.021 + 0.01 + 0.002), ROUNDING);
+  ASSERT_REL(aev_body_road_load(b, 50.0 * KMH, 0.0).rolling_n,
+             mg * (0.021 + 0.01 * 0.5 + 0.002 * 0.0625), ROUNDING);
+  /* reversing: the load opposes motion, its magnitude depends on |v| */
+  ASSERT_REL(aev_body_road_load(b, -100.0 * KMH, 0.0).rolling_n,
+             mg * (0.021 + 0.01 + 0.002), ROUNDING);
+}
+
+static void test_body_aero(void **state) {
+  (void)state;
+  aev_vehicle v;
+  paper_vehicle(&v);
+  const aev_body_params *b = &v.pt.body;
+  /* eq. (10): Cd A n^2 / 21.15 with n in km/h. With rho = 1.2255 the SI form
+   * is Cd A n^2 / (2 * 3.6^2 / 1.2255) = Cd A n^2 / 21.15055: the paper's
+   * constant is that rounded to 4 digits, 2.6e-5 relative -> 0.01 % holds. */
+  aev_road_load r = aev_body_road_load(b, 100.0 * KMH, 0.0);
+  ASSERT_REL(r.aero_n, 0.42 * 1.87 * 100.0 * 100.0 / 21.15, 1e-4);
+  ASSERT_REL(r.aero_n, 0.5 * 1.2255 * 0.42 * 1.87 * pow(100.0 / 3.6, 2),
+             ROUNDING);
+  assert_true(aev_body_road_load(b, 0.0, 0.0).aero_n == 0.0);
+  ASSERT_REL(aev_body_road_load(b, 50.0 * KMH, 0.0).aero_n, r.aero_n / 4.0,
+             ROUNDING);
+}
+
+static void test_body_grade(void **state) {
+  (void)state;
+  aev_vehicle v;
+  paper_vehicle(&v);
+  const aev_body_params *b = &v.pt.body;
+  double mg = b->mass_kg * b->gravity_mps2;
+  /* grade 0.1: sin = 0.1 / sqrt(1.01), cos = 1 / sqrt(1.01) */
+  aev_road_load r = aev_body_road_load(b, 20.0, 0.1);
+  ASSERT_REL(r.grade_n, mg * 0.1 / sqrt(1.01), ROUNDING);
+  ASSERT_REL(r.rolling_n, mg * 0.021 / sqrt(1.01), ROUNDING);
+  ASSERT_REL(r.aero_n, aev_body_road_load(b, 20.0, 0.0).aero_n, ROUNDING);
+  r = aev_body_road_load(b, 20.0, -0.1);
+  ASSERT_REL(r.grade_n, -mg * 0.1 / sqrt(1.01), ROUNDING);
+  ASSERT_REL(r.rolling_n, mg * 0.021 / sqrt(1.01), ROUNDING);
+  /* inertial mass */
+  ASSERT_REL(aev_body_inertial_mass_kg(b), 1549.0, ROUNDING);
+}
+
+/* ==== 6. battery, eq. (2)-(4) ============================================ */
+
+static void plain_battery(aev_battery_params *b) {
+  memset(b, 0, sizeof *b);
+  b->capacity_ah = 216.0;
+  b->nominal_voltage_v = 360.0;
+  b->coulombic_efficiency = 1.0;
+  b->max_discharge_current_a = INFINITY;
+  b->max_charge_current_a = INFINITY;
+  b->soc_initial = 0.9;
+  b->soc_min = 0.1;
+  b->soc_max = 1.0;
+}
+
+static void test_battery_constant_power(void **state) {
+  (void)state;
+  aev_battery_params b;
+  aev_battery_state s = {0.9};
+  aev_battery_output o;
+  plain_battery(&b);
+  /* R = 0, 36 kW at 360 V: I = 2P / (OCV + sqrt(OCV^2)) = 72000 / 720 = 100
+   * with every operand exact (sqrt(129600) = 360 is correctly rounded), so
+   * the current is exactly 100 A. 3600 steps of 1 s: SoC drops by
+   * 100 Ah / 216 Ah; rounding of 3600 subtractions < 3600 * ulp(0.9) / 2 =
+   * 2e-13. */
+  for (int k = 0; k < 3600; k++) {
+    aev_battery_step(&b, &s, 36000.0, 1.0, &o);
+    assert_true(o.current_a == 100.0);
+    assert_true(o.voltage_v == 360.0);
+    assert_true(o.power_w == 36000.0);
+    assert_true(o.loss_w == 0.0);
+    assert_int_equal(o.flags, 0);
+  }
+  ASSERT_NEAR(0.9 - s.soc, 100.0 / 216.0, 1e-12);
+  /* the same hour in 36000 steps of 0.1 s */
+  s.soc = 0.9;
+  for (int k = 0; k < 36000; k++)
+    aev_battery_step(&b, &s, 36000.0, 0.1, &o);
+  ASSERT_NEAR(0.9 - s.soc, 100.0 / 216.0, 1e-11); /* 36000 * 5.6e-17 */
+}
+
+static void test_battery_resistance(void **state) {
+  (void)state;
+  aev_battery_params b;
+  aev_battery_state s = {0.9};
+  aev_battery_output o;
+  plain_battery(&b);
+  b.internal_resistance_ohm = 0.1;
+  aev_battery_step(&b, &s, 36000.0, 1.0, &o);
+  /* R I^2 - OCV I + P = 0, small root: (360 - sqrt(360^2 - 4 * 0.1 * 36000))
+   * / 0.2 = 102.944 A */
+  double i = (360.0 - sqrt(360.0 * 360.0 - 4.0 * 0.1 * 36000.0)) / 0.2;
+  ASSERT_REL(o.current_a, i, 1e-9);
+  ASSERT_REL(o.voltage_v, 360.0 - 0.1 * o.current_a, 1e-9);
+  ASSERT_REL(o.voltage_v * o.current_a, 36000.0, 1e-9);
+  ASSERT_REL(o.power_w, 36000.0, 1e-9);
+  ASSERT_REL(o.ocv_v, 360.0, 0.0);
+  ASSERT_REL(o.loss_w, 0.1 * o.current_a * o.current_a, 1e-9);
+  ASSERT_REL(o.chemical_power_w, o.power_w + o.loss_w, 1e-9);
+  assert_int_equal(o.flags, 0);
+  ASSERT_REL(0.9 - s.soc, o.current_a / (3600.0 * 216.0), 1e-9);
+  /* charging at 36 kW: I = -(sqrt(OCV^2 + 4 R P) - OCV) / 2R, V = OCV + R|I|
+   */
+  aev_battery_step(&b, &s, -36000.0, 1.0, &o);
+  double ic = -(sqrt(360.0 * 360.0 + 4.0 * 0.1 * 36000.0) - 360.0) / 0.2;
+  ASSERT_REL(o.current_a, ic, 1e-9);
+  ASSERT_REL(o.voltage_v * o.current_a, -36000.0, 1e-9);
+  assert_true(o.voltage_v > 360.0);
+}
+
+static void test_battery_power_limit(void **state) {
+  (void)state;
+  aev_battery_params b;
+  aev_battery_state s = {0.9};
+  aev_battery_output o;
+  double max_d, max_c;
+  uint32_t fd = 0, fc = 0;
+  plain_battery(&b);
+  b.internal_resistance_ohm = 0.1;
+  /* unconstrained: the matched-load maximum OCV^2 / 4R = 324 kW at
+   * I = OCV / 2R = 1800 A, V = 180 V */
+  aev_battery_power_limits(&b, &s, 1.0, &max_d, &max_c, &fd, &fc);
+  ASSERT_REL(max_d, 360.0 * 360.0 / 0.4, ROUNDING);
+  assert_int_equal(fd, AEV_LIMIT_BATTERY_POWER);
+  assert_true(max_c > 0.0);
+  /* asking more saturates there */
+  aev_battery_step(&b, &s, 500000.0, 1.0, &o);
+  ASSERT_REL(o.current_a, 1800.0, ROUNDING);
+  ASSERT_REL(o.voltage_v, 180.0, ROUNDING);
+  ASSERT_REL(o.power_w, 324000.0, ROUNDING);
+  ASSERT_FLAGS_SET(o.flags, AEV_LIMIT_BATTERY_POWER);
+  /* NULL flags are allowed */
+  aev_battery_power_limits(&b, &s, 1.0, &max_d, &max_c, NULL, NULL);
+}
+
+static void test_battery_current_limit(void **state) {
+  (void)state;
+  aev_battery_params b;
+  aev_battery_state s = {0.9};
+  aev_battery_output o;
+  double max_d, max_c;
+  uint32_t fd = 0, fc = 0;
+  plain_battery(&b);
+  b.max_discharge_current_a = 200.0;
+  b.max_charge_current_a = 50.0;
+  aev_battery_power_limits(&b, &s, 1.0, &max_d, &max_c, &fd, &fc);
+  ASSERT_REL(max_d, 200.0 * 360.0, ROUNDING);
+  ASSERT_REL(max_c, 50.0 * 360.0, ROUNDING);
+  assert_int_equal(fd, AEV_LIMIT_CURRENT);
+  assert_int_equal(fc, AEV_LIMIT_CURRENT);
+  /* 100 kW would need 277.8 A */
+  aev_battery_step(&b, &s, 100000.0, 1.0, &o);
+  assert_true(o.current_a == 200.0);
+  ASSERT_REL(o.power_w, 72000.0, ROUNDING);
+  ASSERT_FLAGS_SET(o.flags, AEV_LIMIT_CURRENT);
+  /* within the limit: not flagged */
+  aev_battery_step(&b, &s, 36000.0, 1.0, &o);
+  assert_true(o.current_a == 100.0);
+  assert_int_equal(o.flags, 0);
+  /* charging 36 kW would need -100 A */
+  aev_battery_step(&b, &s, -36000.0, 1.0, &o);
+  assert_true(o.current_a == -50.0);
+  ASSERT_FLAGS_SET(o.flags, AEV_LIMIT_CURRENT);
+}
+
+static void test_battery_soc_floor(void **state) {
+  (void)state;
+  aev_battery_params b;
+  aev_battery_output o;
+  plain_battery(&b);
+  /* 1e-4 above the floor, 1 MW for 1 s: only 1e-4 * 3600 * 216 = 77.76 A
+   * may flow; SoC ends on the floor. */
+  aev_battery_state s = {b.soc_min + 1e-4};
+  aev_battery_step(&b, &s, 1e6, 1.0, &o);
+  ASSERT_REL(o.current_a, 1e-4 * 3600.0 * 216.0, 1e-9);
+  ASSERT_FLAGS_SET(o.flags, AEV_LIMIT_SOC);
+  assert_true(s.soc == b.soc_min);
+  /* on the floor: nothing at all */
+  aev_battery_step(&b, &s, 1000.0, 1.0, &o);
+  assert_true(o.current_a == 0.0);
+  assert_true(o.power_w == 0.0);
+  ASSERT_FLAGS_SET(o.flags, AEV_LIMIT_SOC);
+  assert_true(s.soc == b.soc_min);
+  double max_d, max_c;
+  uint32_t fd = 0;
+  aev_battery_power_limits(&b, &s, 1.0, &max_d, &max_c, &fd, NULL);
+  assert_true(max_d == 0.0);
+  assert_int_equal(fd, AEV_LIMIT_SOC);
+  assert_true(max_c > 0.0); /* charging is still possible */
+  /* below the floor (e.g. a run started there): still nothing */
+  s.soc = 0.05;
+  aev_battery_step(&b, &s, 1000.0, 1.0, &o);
+  assert_true(o.current_a == 0.0);
+  assert_true(s.soc == 0.05);
+}
+
+static void test_battery_soc_ceiling(void **state) {
+  (void)state;
+  aev_battery_params b;
+  aev_battery_output o;
+  plain_battery(&b);
+  b.soc_max = 0.95;
+  b.coulombic_efficiency = 0.95;
+  /* 1e-4 below the ceiling: |I| = 1e-4 * 3600 * 216 / 0.95, so that the
+   * charge gained (0.95 |I| dt) is exactly the room left. */
+  aev_battery_state s = {b.soc_max - 1e-4};
+  aev_battery_step(&b, &s, -1e6, 1.0, &o);
+  ASSERT_REL(o.current_a, -1e-4 * 3600.0 * 216.0 / 0.95, 1e-9);
+  ASSERT_FLAGS_SET(o.flags, AEV_LIMIT_SOC);
+  assert_true(s.soc == b.soc_max);
+  aev_battery_step(&b, &s, -1000.0, 1.0, &o);
+  assert_true(o.current_a == 0.0);
+  ASSERT_FLAGS_SET(o.flags, AEV_LIMIT_SOC);
+  assert_true(s.soc == b.soc_max);
+}
+
+static void test_battery_coulombic(void **state) {
+  (void)state;
+  aev_battery_params b;
+  aev_battery_state s = {0.4};
+  aev_battery_output o;
+  plain_battery(&b);
+  b.coulombic_efficiency = 0.95;
+  /* charge 100 A (36 kW at 360 V, R = 0: exact) for 1 h: SoC rises
+   * 0.95 * 100 / 216; rounding as in the discharge test */
+  for (int k = 0; k < 3600; k++) {
+    aev_battery_step(&b, &s, -36000.0, 1.0, &o);
+    assert_true(o.current_a == -100.0);
+  }
+  ASSERT_NEAR(s.soc - 0.4, 0.95 * 100.0 / 216.0, 1e-12);
+  /* the 5 % not stored is a loss: 0.05 * 360 * 100 = 1800 W */
+  ASSERT_REL(o.loss_w, 1800.0, ROUNDING);
+  ASSERT_REL(o.chemical_power_w, -0.95 * 36000.0, ROUNDING);
+  /* discharge is not scaled */
+  double before = s.soc;
+  aev_battery_step(&b, &s, 36000.0, 3600.0, &o);
+  ASSERT_NEAR(before - s.soc, 100.0 / 216.0, 1e-12);
+}
+
+static void test_battery_ocv_table(void **state) {
+  (void)state;
+  aev_battery_params b;
+  plain_battery(&b);
+  assert_true(aev_battery_ocv_v(&b, 0.5) == 360.0); /* empty table */
+  b.n_ocv = 3;
+  b.ocv_soc[0] = 0.1, b.ocv_v[0] = 320.0;
+  b.ocv_soc[1] = 0.5, b.ocv_v[1] = 360.0;
+  b.ocv_soc[2] = 0.9, b.ocv_v[2] = 380.0;
+  /* linear inside, rounding of the fraction only */
+  ASSERT_REL(aev_battery_ocv_v(&b, 0.1), 320.0, ROUNDING);
+  ASSERT_REL(aev_battery_ocv_v(&b, 0.3), 340.0, ROUNDING);
+  ASSERT_REL(aev_battery_ocv_v(&b, 0.5), 360.0, ROUNDING);
+  ASSERT_REL(aev_battery_ocv_v(&b, 0.6), 365.0, ROUNDING);
+  ASSERT_REL(aev_battery_ocv_v(&b, 0.7), 370.0, ROUNDING);
+  ASSERT_REL(aev_battery_ocv_v(&b, 0.9), 380.0, ROUNDING);
+  /* clamped */
+  assert_true(aev_battery_ocv_v(&b, 0.0) == 320.0);
+  assert_true(aev_battery_ocv_v(&b, 0.05) == 320.0);
+  assert_true(aev_battery_ocv_v(&b, 0.95) == 380.0);
+  assert_true(aev_battery_ocv_v(&b, 1.0) == 380.0);
+  /* the step uses it: at SoC 0.7, R = 0, 37 kW -> I = 37000 / 370 = 100 A */
+  aev_battery_state s = {0.7};
+  aev_battery_output o;
+  aev_battery_step(&b, &s, 37000.0, 1.0, &o);
+  ASSERT_REL(o.ocv_v, 370.0, ROUNDING);
+  ASSERT_REL(o.current_a, 100.0, ROUNDING);
+}
+
+/* ==== 7. analytic coast-down ============================================= */
+
+static void test_coastdown(void **state) {
+  (void)state;
+  aev_vehicle v;
+  aev_powertrain_state s;
+  aev_powertrain_output o;
+  paper_vehicle(&v);
+  const double dt = 0.01, v0 = 100.0 * KMH;
+  state_at(&v, v0, &s);
+  aev_powertrain_input in = pedal_input(0.0);
+  /* dv/dt = -(a + b v^2), a = g f0, b = 0.5 rho Cd A / m */
+  double a = v.pt.body.gravity_mps2 * v.pt.body.rolling_f0;
+  double b = aero_k(&v) / v.pt.body.mass_kg;
+  double q = sqrt(a * b), phi0 = atan(v0 * sqrt(b / a));
+  double t_stop = phi0 / q;
+  double x_stop = log(1.0 / cos(phi0)) / b;
+  /* Tolerance: the step is explicit Euler on a contracting ODE
+   * (d/dv of the rhs = -2bv < 0, step factor in (0, 1)), so the global error
+   * is at most t * dt / 2 * max|v''|, v'' = 2 b v (a + b v^2) <= 7.8e-3 at
+   * v0: 2.3e-3 m/s at 60 s, where v = 9.2 m/s -> 2.5e-4 relative. 0.1 % holds
+   * with margin 4. */
+  double vpp_max = 2.0 * b * v0 * (a + b * v0 * v0);
+  const int check_at[] = {1000, 3000, 6000};
+  int next = 0;
+  long k = 0;
+  while (s.speed_mps > 0.0 && k < 200000) {
+    aev_powertrain_step(&v.pt, &s, &in, dt, &o);
+    k++;
+    assert_true(o.wheel_force_n == 0.0);
+    assert_true(o.friction_force_n == 0.0);
+    assert_true(o.battery.power_w == 0.0);
+    if (next < 3 && k == check_at[next]) {
+      double t = k * dt;
+      double want = sqrt(a / b) * tan(phi0 - q * t);
+      ASSERT_REL(s.speed_mps, want, 1e-3);
+      ASSERT_NEAR(s.speed_mps, want, t * dt / 2.0 * vpp_max);
+      next++;
+    }
+  }
+  assert_int_equal(next, 3);
+  /* Stop time: the speed error at the end over the final deceleration a,
+   * plus one step for the step in which it stops. */
+  ASSERT_NEAR(k * dt, t_stop, t_stop * dt / 2.0 * vpp_max / a + dt);
+  /* Distance: the integral of the speed error is below t_stop times the
+   * bound above (0.4 m of 1242 m, 3e-4): 0.2 % holds. */
+  ASSERT_REL(s.distance_m, x_stop, 2e-3);
+  /* and it stays stopped */
+  aev_powertrain_step(&v.pt, &s, &in, dt, &o);
+  assert_true(s.speed_mps == 0.0);
+}
+
+/* ==== 8. full throttle, constant torque ================================== */
+
+static void test_full_throttle_constant_torque(void **state) {
+  (void)state;
+  aev_vehicle v;
+  aev_powertrain_state s;
+  aev_powertrain_output o;
+  paper_vehicle(&v);
+  const double dt = 0.01, m = v.pt.body.mass_kg;
+  double ft = 230.0 * 4.5 * 0.9 / 0.284; /* 3279.9 N */
+  ASSERT_REL(f_torque_n(&v), ft, ROUNDING);
+  state_at(&v, 0.0, &s);
+  aev_powertrain_input in = pedal_input(1.0);
+  double wheel_base_mps = 75000.0 / 230.0 * 0.284 / 4.5; /* 20.6 m/s */
+  for (int k = 0; k < 200; k++) {
+    double v0 = s.speed_mps;
+    aev_powertrain_step(&v.pt, &s, &in, dt, &o);
+    /* road load at the start-of-step speed; the first step has no aero */
+    double want = (ft - rolling0_n(&v) - aero_k(&v) * v0 * v0) / m;
+    if (k == 0)
+      ASSERT_REL(o.accel_mps2, (ft - 1549.0 * 9.80665 * 0.021) / m, 1e-9);
+    ASSERT_REL(o.accel_mps2, want, 1e-9);
+    ASSERT_REL(o.motor_torque_nm, 230.0, 1e-9);
+    ASSERT_REL(o.wheel_force_n, ft, 1e-9);
+    /* Full pedal asks for all the powertrain has; below the base speed the
+     * peak torque is what binds, and that (only that) is reported. */
+    assert_int_equal(o.flags, AEV_LIMIT_TORQUE);
+  }
+  assert_true(s.speed_mps < wheel_base_mps); /* still constant torque */
+  ASSERT_REL(s.speed_mps, 3.8, 0.02);        /* ~1.91 m/s^2 for 2 s */
+}
+
+/* ==== 9. exact driver ==================================================== */
+
+static void test_exact_driver(void **state) {
+  (void)state;
+  aev_vehicle v;
+  aev_powertrain_state s;
+  aev_powertrain_output o;
+  paper_vehicle(&v);
+  const double dt = 0.01, m = v.pt.body.mass_kg;
+  /* within the envelope: delivered exactly (demand = m a + road, then
+   * a = (demand - road) / m: rounding of ~4000 N, 1e-12 of 1 m/s^2 ) */
+  const double reqs[] = {1.0, 0.3, -0.5, -1.0, 1.5};
+  for (size_t i = 0; i < sizeof reqs / sizeof reqs[0]; i++) {
+    state_at(&v, 50.0 * KMH, &s);
+    aev_powertrain_input in = accel_input(reqs[i]);
+    aev_powertrain_step(&v.pt, &s, &in, dt, &o);
+    ASSERT_NEAR(o.accel_mps2, reqs[i], 1e-9);
+    ASSERT_NEAR(s.speed_mps, 50.0 * KMH + reqs[i] * dt, 1e-9);
+    assert_int_equal(o.flags, 0);
+  }
+  /* 6 m/s^2 at 20 km/h needs ~9600 N: torque-limited to F_T */
+  state_at(&v, 20.0 * KMH, &s);
+  aev_powertrain_input in = accel_input(6.0);
+  aev_powertrain_step(&v.pt, &s, &in, dt, &o);
+  ASSERT_REL(o.accel_mps2, (f_torque_n(&v) - road_n(&v, 20.0 * KMH)) / m, 1e-9);
+  ASSERT_FLAGS_SET(o.flags, AEV_LIMIT_TORQUE | AEV_LIMIT_TRACKING);
+  ASSERT_REL(o.motor_torque_nm, 230.0, 1e-9);
+  /* -4 m/s^2 at 50 km/h, regen off: the 800 N friction brake */
+  v.pt.brakes.regen_enabled = 0;
+  state_at(&v, 50.0 * KMH, &s);
+  in = accel_input(-4.0);
+  aev_powertrain_step(&v.pt, &s, &in, dt, &o);
+  ASSERT_REL(o.accel_mps2, -(800.0 + road_n(&v, 50.0 * KMH)) / m, 1e-9);
+  ASSERT_REL(o.friction_force_n, 800.0, ROUNDING);
+  assert_true(o.wheel_force_n == 0.0);
+  ASSERT_FLAGS_SET(o.flags, AEV_LIMIT_FRICTION | AEV_LIMIT_TRACKING);
+  ASSERT_FLAGS_CLEAR(o.flags, AEV_LIMIT_REGEN);
+}
+
+/* ==== 10. regen split ==================================================== */
+
+static void test_regen_split(void **state) {
+  (void)state;
+  aev_vehicle v;
+  aev_powertrain_state s;
+  aev_powertrain_output o;
+  paper_vehicle(&v);
+  v.pt.brakes.regen_fade_low_mps = 1.0;
+  v.pt.brakes.regen_fade_high_mps = 3.0;
+  const double dt = 0.01;
+  /* -1 m/s^2 at 50 km/h: braking 1549 - 412 = 1137 N. Regen share
+   * 0.5 / (0.9 * 0.9) = 0.617 -> 702 N regen, 435 N friction: within both
+   * limits. Electrical return = regen * v_avg * eta_t * eta_m, braking
+   * power = (regen + friction) * v_avg: the ratio is 0.5 by algebra,
+   * rounding only. */
+  state_at(&v, 50.0 * KMH, &s);
+  aev_powertrain_input in = accel_input(-1.0);
+  aev_powertrain_step(&v.pt, &s, &in, dt, &o);
+  assert_int_equal(o.flags, 0);
+  ASSERT_NEAR(o.accel_mps2, -1.0, 1e-9);
+  assert_true(o.friction_force_n > 0.0 && o.friction_force_n < 800.0);
+  assert_true(o.regen_power_w > 0.0);
+  double brake_power = -o.wheel_power_w + o.friction_power_w;
+  ASSERT_REL(o.regen_power_w / brake_power, 0.5, 1e-6);
+  ASSERT_REL(o.regen_power_w, -o.motor_elec_power_w, ROUNDING);
+  double share_full =
+      -o.wheel_force_n / (-o.wheel_force_n + o.friction_force_n);
+  ASSERT_REL(share_full, 0.5 / (0.9 * 0.9), 1e-9);
+  /* at 2 m/s the fade (1 -> 3 m/s) is at one half: half the share. -0.5 m/s^2
+   * there is 775 - 319.5 = 455 N of braking, friction 455 * 0.69 < 800. */
+  state_at(&v, 2.0, &s);
+  in = accel_input(-0.5);
+  aev_powertrain_step(&v.pt, &s, &in, dt, &o);
+  assert_int_equal(o.flags, 0);
+  ASSERT_NEAR(o.accel_mps2, -0.5, 1e-9);
+  double share_half =
+      -o.wheel_force_n / (-o.wheel_force_n + o.friction_force_n);
+  ASSERT_REL(share_half, 0.5 * share_full, 1e-9);
+  ASSERT_REL(o.regen_power_w / (-o.wheel_power_w + o.friction_power_w), 0.25,
+             1e-6);
+  /* at fade_low: friction only (-0.5 m/s^2 is 455 N of braking there; a
+   * gentler request would be met by the road load alone) */
+  state_at(&v, 1.0, &s);
+  aev_powertrain_step(&v.pt, &s, &in, dt, &o);
+  assert_true(o.wheel_force_n == 0.0);
+  assert_true(o.regen_power_w == 0.0);
+  assert_true(o.friction_force_n > 0.0);
+}
+
+/* ==== 11. regen off over UDDS ============================================ */
+
+typedef struct {
+  double prev_soc;
+  int increases;
+  int steps;
+  double min_soc;
+  uint32_t flags_seen;
+} soc_watch;
+
+static int watch_soc(void *user, const aev_step_record *rec) {
+  soc_watch *w = user;
+  double soc = rec->state->battery.soc;
+  if (w->steps > 0 && soc > w->prev_soc) w->increases++;
+  if (w->steps == 0 || soc < w->min_soc) w->min_soc = soc;
+  w->prev_soc = soc;
+  w->steps++;
+  w->flags_seen |= rec->out->flags;
+  return 0;
+}
+
+static soc_watch run_udds(const aev_vehicle *v, aev_run_summary *r) {
+  aev_cycle *c = udds(0.1);
+  aev_run_options o;
+  aev_error err = {0};
+  soc_watch w = {0};
+  aev_run_options_init(&o);
+  o.on_step = watch_soc;
+  o.user = &w;
+  aev_status st = aev_run_cycle(v, c, &o, r, &err);
+  if (st != AEV_OK) print_error("run: %s\n", err.message);
+  assert_int_equal(st, AEV_OK);
+  assert_int_equal(w.steps, (int)aev_cycle_length(c) - 1);
+  aev_cycle_free(&c);
+  assert_null(c);
+  return w;
+}
+
+static void test_udds_regen_off_soc_monotone(void **state) {
+  (void)state;
+  aev_vehicle v;
+  aev_run_summary r;
+  paper_vehicle(&v);
+  v.pt.brakes.regen_enabled = 0;
+  soc_watch w = run_udds(&v, &r);
+  assert_int_equal(w.increases, 0);
+  assert_true(r.soc_end < r.soc_start);
+  assert_true(r.energy.wheel_regen_j == 0.0);
+  assert_true(r.energy.terminal_in_j == 0.0);
+  /* with regen the SoC rises in braking steps */
+  v.pt.brakes.regen_enabled = 1;
+  w = run_udds(&v, &r);
+  assert_true(w.increases > 0);
+  assert_true(r.energy.terminal_in_j > 0.0);
+}
+
+/* ==== 12. SoC floor over UDDS; traction cut ============================== */
+
+static void test_udds_tiny_battery(void **state) {
+  (void)state;
+  aev_vehicle v;
+  aev_run_summary r;
+  paper_vehicle(&v);
+  /* 0.5 Ah * 0.8 window * 360 V = 144 Wh: far less than one UDDS */
+  v.pt.battery.capacity_ah = 0.5;
+  soc_watch w = run_udds(&v, &r);
+  assert_true(w.min_soc >= v.pt.battery.soc_min); /* exact: never below */
+  assert_true(r.soc_min >= v.pt.battery.soc_min);
+  ASSERT_FLAGS_SET(w.flags_seen, AEV_LIMIT_SOC);
+  assert_true(r.limit_time_s[6] > 0.0); /* bit 6 = AEV_LIMIT_SOC */
+  ASSERT_NEAR(w.min_soc, v.pt.battery.soc_min, 1e-12); /* it got there */
+}
+
+static void test_traction_cut(void **state) {
+  (void)state;
+  aev_vehicle v;
+  aev_powertrain_state s;
+  aev_powertrain_output o;
+  paper_vehicle(&v);
+  v.pt.battery.capacity_ah = 0.5;
+  const double dt = 0.01, m = v.pt.body.mass_kg;
+  /* full battery, pedal 1 with traction cut: no drive force, no power */
+  state_at(&v, 10.0, &s);
+  aev_powertrain_input in = pedal_input(1.0);
+  in.traction_cut = 1;
+  aev_powertrain_step(&v.pt, &s, &in, dt, &o);
+  assert_true(o.wheel_force_n == 0.0);
+  assert_true(o.battery.power_w == 0.0);
+  ASSERT_REL(o.accel_mps2, -road_n(&v, 10.0) / m, ROUNDING);
+  ASSERT_FLAGS_SET(o.flags, AEV_LIMIT_SOC);
+  /* braking still works: pedal -0.5 asks 0.5 * 3 * m = 2323.5 N; regen
+   * takes 2323.5 - 800 N (friction saturated), all of it delivered */
+  in = pedal_input(-0.5);
+  in.traction_cut = 1;
+  state_at(&v, 10.0, &s);
+  aev_powertrain_step(&v.pt, &s, &in, dt, &o);
+  ASSERT_REL(o.accel_mps2, -(0.5 * 3.0 * m + road_n(&v, 10.0)) / m, 1e-9);
+  assert_true(o.wheel_force_n < 0.0);
+  assert_true(o.battery.power_w < 0.0);
+  ASSERT_REL(o.friction_force_n, 800.0, 1e-9);
+  /* the same on the SoC floor without a traction cut: the battery itself
+   * gives no power, so no drive force, flagged SOC; braking still charges */
+  s.battery.soc = v.pt.battery.soc_min;
+  s.speed_mps = 10.0;
+  in = pedal_input(1.0);
+  aev_powertrain_step(&v.pt, &s, &in, dt, &o);
+  assert_true(o.wheel_force_n == 0.0);
+  assert_true(s.battery.soc == v.pt.battery.soc_min);
+  ASSERT_FLAGS_SET(o.flags, AEV_LIMIT_SOC);
+  in = pedal_input(-0.5);
+  aev_powertrain_step(&v.pt, &s, &in, dt, &o);
+  assert_true(o.wheel_force_n < 0.0);
+  assert_true(s.battery.soc > v.pt.battery.soc_min);
+}
+
+/* ==== 13. acceleration limits ============================================ */
+
+static void test_accel_limits(void **state) {
+  (void)state;
+  aev_vehicle v;
+  aev_powertrain_state s;
+  paper_vehicle(&v);
+  const double dt = 0.01, m = v.pt.body.mass_kg;
+  double amax, dmax;
+  /* standstill: the torque envelope less the rolling load (no aero) */
+  state_at(&v, 0.0, &s);
+  aev_powertrain_accel_limits(&v.pt, &s, 0.0, dt, 0, &amax, &dmax);
+  ASSERT_REL(amax, (f_torque_n(&v) - rolling0_n(&v)) / m, 1e-6);
+  ASSERT_REL(amax, (f_torque_n(&v) - rolling0_n(&v)) / m, ROUNDING);
+  /* 150 km/h (motor 660 rad/s > base 326): power-limited. The step holds
+   * F v_avg = 75 kW * 0.9 with v_avg = v0 + dt/(2m) (F - road): the
+   * positive root of slope F^2 + (v0 - slope road) F - P = 0. Cancellation
+   * in the textbook root loses ~v0 / (sqrt(disc) - bq) ~ 4e3 ulp: 1e-9. */
+  double v150 = 150.0 * KMH, road = road_n(&v, v150);
+  state_at(&v, v150, &s);
+  aev_powertrain_accel_limits(&v.pt, &s, 0.0, dt, 0, &amax, &dmax);
+  double slope = dt / (2.0 * m), bq = v150 - slope * road, pw = 75000.0 * 0.9;
+  double f = (-bq + sqrt(bq * bq + 4.0 * slope * pw)) / (2.0 * slope);
+  ASSERT_REL(amax, (f - road) / m, 1e-9);
+  assert_true(amax < (f_torque_n(&v) - road) / m);
+  ASSERT_REL(amax, (pw / v150 - road) / m, 1e-3); /* ~ P / v */
+  /* maximum deceleration, regen off: friction plus road load */
+  v.pt.brakes.regen_enabled = 0;
+  state_at(&v, 50.0 * KMH, &s);
+  aev_powertrain_accel_limits(&v.pt, &s, 0.0, dt, 0, &amax, &dmax);
+  ASSERT_REL(dmax, (800.0 + road_n(&v, 50.0 * KMH)) / m, ROUNDING);
+  /* traction cut: no acceleration at all */
+  aev_powertrain_accel_limits(&v.pt, &s, 0.0, dt, 1, &amax, &dmax);
+  assert_true(amax == 0.0);
+}
+
+/* ==== 14. top speed ====================================================== */
+
+static void test_top_speed(void **state) {
+  (void)state;
+  aev_vehicle v;
+  aev_error err = {0};
+  aev_topspeed_result r;
+  paper_vehicle(&v);
+  double gr = 4.5 / 0.284;
+  double vt = aev_powertrain_top_speed_mps(&v.pt);
+  /* power-limited: below the maximum motor speed (52.9 m/s) and above base */
+  assert_true(vt < 8000.0 * RPM_RADPS / gr);
+  assert_true(vt * gr > 75000.0 / 230.0);
+  /* balance at the returned speed: envelope force vs road load */
+  aev_road_load rl = aev_body_road_load(&v.pt.body, vt, 0.0);
+  double f_env = aev_motor_max_torque_nm(&v.pt.motor, vt * gr) * gr * 0.9;
+  ASSERT_NEAR(f_env - (rl.rolling_n + rl.aero_n), 0.0, 1.0);
+  /* and the same independently: 75 kW * 0.9 = road(v) * v */
+  ASSERT_NEAR(75000.0 * 0.9 / vt - road_n(&v, vt), 0.0, 1.0);
+  ASSERT_NEAR(vt / KMH, 171.8, 0.2); /* 319 v + 0.4813 v^3 = 67500 */
+  /* the PI driver asked for 200 km/h gets there within 0.5 %: near the top
+   * the surplus falls at 76 N per m/s, time constant 1549 / 76 = 20 s;
+   * 600 s leaves nothing of the approach. */
+  aev_status st =
+      aev_run_topspeed(&v, 200.0 * KMH, 0.1, 600.0, NULL, NULL, &r, &err);
+  if (st != AEV_OK) print_error("topspeed: %s\n", err.message);
+  assert_int_equal(st, AEV_OK);
+  ASSERT_REL(r.top_speed_mps, vt, 5e-3);
+  ASSERT_REL(r.analytic_top_speed_mps, vt, 0.0);
+  assert_true(r.time_to_target_s < 0.0); /* 200 km/h is out of reach */
+  assert_true(r.time_to_top_s > 0.0);
+}
+
+/* ==== 15. limit names ==================================================== */
+
+static void test_limit_format(void **state) {
+  (void)state;
+  char buf[128];
+  assert_string_equal(
+      aev_limit_format(AEV_LIMIT_TORQUE | AEV_LIMIT_SOC, buf, sizeof buf),
+      "torque|soc");
+  assert_true(aev_limit_format(AEV_LIMIT_TORQUE, buf, sizeof buf) == buf);
+  assert_string_equal(aev_limit_format(0, buf, sizeof buf), "");
+  assert_string_equal(aev_limit_format(AEV_LIMIT_PEDAL, buf, sizeof buf),
+                      "pedal");
+  assert_string_equal(aev_limit_format(AEV_LIMIT_TRACKING, buf, sizeof buf),
+                      "tracking");
+  assert_string_equal(aev_limit_format(0x3FFu, buf, sizeof buf),
+                      "pedal|torque|motor_power|motor_speed|battery_power|"
+                      "current|soc|regen|friction|tracking");
+  /* small buffers: never written past size, always terminated */
+  for (int size = 1; size <= 12; size++) {
+    char small[16];
+    memset(small, '#', sizeof small);
+    aev_limit_format(AEV_LIMIT_TORQUE | AEV_LIMIT_SOC, small, size);
+    assert_true(strlen(small) < (size_t)size);
+    for (int i = size; i < (int)sizeof small; i++)
+      assert_int_equal(small[i], '#');
+    /* what is there is a prefix of whole names */
+    assert_true(strncmp(small, "torque|soc", strlen(small)) == 0);
+  }
+  memset(buf, '#', 8);
+  aev_limit_format(AEV_LIMIT_TORQUE | AEV_LIMIT_SOC, buf, 8);
+  assert_string_equal(buf, "torque");
+  memset(buf, '#', 8);
+  aev_limit_format(AEV_LIMIT_TORQUE, buf, 0); /* nothing written */
+  assert_int_equal(buf[0], '#');
+}
+
+/* ==== 16. standstill ===================================================== */
+
+static void test_standstill(void **state) {
+  (void)state;
+  aev_vehicle v;
+  aev_powertrain_state s;
+  aev_powertrain_output o;
+  paper_vehicle(&v);
+  const double pedals[] = {0.0, -0.2, -1.0, -3.0};
+  for (size_t i = 0; i < sizeof pedals / sizeof pedals[0]; i++) {
+    state_at(&v, 0.0, &s);
+    aev_powertrain_input in = pedal_input(pedals[i]);
+    for (int k = 0; k < 10; k++) {
+      aev_powertrain_step(&v.pt, &s, &in, 0.01, &o);
+      assert_true(s.speed_mps == 0.0);
+      assert_true(o.accel_mps2 == 0.0);
+      assert_true(s.distance_m == 0.0);
+      assert_true(o.battery.power_w == 0.0);
+      assert_true(o.battery.current_a == 0.0);
+      assert_true(o.wheel_force_n == 0.0);
+      assert_true(o.friction_power_w == 0.0);
+      assert_true(s.battery.soc == 0.9);
+      ASSERT_FLAGS_CLEAR(o.flags, AEV_LIMIT_FRICTION);
+      assert_int_equal(o.flags, 0);
+    }
+  }
+  /* the exact driver asked to stay */
+  state_at(&v, 0.0, &s);
+  aev_powertrain_input in = accel_input(0.0);
+  aev_powertrain_step(&v.pt, &s, &in, 0.01, &o);
+  assert_true(s.speed_mps == 0.0);
+  assert_true(o.battery.power_w == 0.0);
+  assert_int_equal(o.flags, 0);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_driver_proportional),
+      cmocka_unit_test(test_driver_integral),
+      cmocka_unit_test(test_driver_clamp),
+      cmocka_unit_test(test_driver_antiwindup),
+      cmocka_unit_test(test_driver_antiwindup_edge),
+      cmocka_unit_test(test_driver_feedforward),
+      cmocka_unit_test(test_motor_envelope),
+      cmocka_unit_test(test_efficiency_map),
+      cmocka_unit_test(test_transmission),
+      cmocka_unit_test(test_body_rolling),
+      cmocka_unit_test(test_body_aero),
+      cmocka_unit_test(test_body_grade),
+      cmocka_unit_test(test_battery_constant_power),
+      cmocka_unit_test(test_battery_resistance),
+      cmocka_unit_test(test_battery_power_limit),
+      cmocka_unit_test(test_battery_current_limit),
+      cmocka_unit_test(test_battery_soc_floor),
+      cmocka_unit_test(test_battery_soc_ceiling),
+      cmocka_unit_test(test_battery_coulombic),
+      cmocka_unit_test(test_battery_ocv_table),
+      cmocka_unit_test(test_coastdown),
+      cmocka_unit_test(test_full_throttle_constant_torque),
+      cmocka_unit_test(test_exact_driver),
+      cmocka_unit_test(test_regen_split),
+      cmocka_unit_test(test_udds_regen_off_soc_monotone),
+      cmocka_unit_test(test_udds_tiny_battery),
+      cmocka_unit_test(test_traction_cut),
+      cmocka_unit_test(test_accel_limits),
+      cmocka_unit_test(test_top_speed),
+      cmocka_unit_test(test_limit_format),
+      cmocka_unit_test(test_standstill),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
