@@ -1,0 +1,223 @@
+/* cli/cli.h - private to the aevsim tool: the command table, option parsing
+ * driven by one option list per command (it makes both the getopt_long table
+ * and the --help text), number parsing with range checks, loading with error
+ * printing, and the summary printers shared by the subcommands.
+ *
+ * Every helper that can fail prints its message ("aevsim CMD: ...") itself and
+ * returns the process exit status to use, so a command reads as a sequence
+ * of `if ((rc = step(...)) != 0) return rc;`. */
+#ifndef AEV_CLI_H
+#define AEV_CLI_H
+
+#include <stdint.h>
+#include <stdio.h>
+
+#include <jansson.h>
+
+#include "aev/cycle.h"
+#include "aev/sim.h"
+#include "aev/status.h"
+#include "aev/trace.h"
+#include "aev/vehicle.h"
+
+#define CLI_VERSION "0.1.0"
+
+/* Exit statuses. */
+enum {
+  CLI_EXIT_OK = 0,
+  CLI_EXIT_RUN = 1,   /* the run failed or stopped early */
+  CLI_EXIT_USAGE = 2, /* bad command line */
+  CLI_EXIT_INPUT = 3  /* a vehicle or cycle file failed to load */
+};
+
+/* Option ids (getopt_long return values); 'h' is --help / -h. */
+enum {
+  CLI_OPT_HELP = 'h',
+  CLI_OPT_VEHICLE = 256,
+  CLI_OPT_CYCLE,
+  CLI_OPT_DRIVER,
+  CLI_OPT_REPEAT,
+  CLI_OPT_NO_REGEN,
+  CLI_OPT_DT,
+  CLI_OPT_UNIT,
+  CLI_OPT_SOC_START,
+  CLI_OPT_SOC_END,
+  CLI_OPT_TRACE,
+  CLI_OPT_JSON,
+  CLI_OPT_TO_KMH,
+  CLI_OPT_MAX_TIME,
+  CLI_OPT_TARGET_KMH,
+  CLI_OPT_TIME
+};
+
+typedef struct {
+  const char *name; /* long name without "--" */
+  int id;           /* CLI_OPT_* */
+  const char *arg;  /* metavariable in the help, NULL for a flag */
+  const char *help;
+  const char *def; /* default shown in the help; "required" if none */
+} cli_option;
+
+#define CLI_MAX_OPTIONS 24
+
+typedef struct cli_command cli_command;
+struct cli_command {
+  const char *name;     /* "cycle" */
+  const char *summary;  /* one line for `aevsim --help` */
+  const char *synopsis; /* after "aevsim NAME " in the usage line */
+  const char *description;
+  const cli_option *options; /* ends with a {NULL} entry; no --help needed */
+  const char *example;       /* one or more lines, each a full command */
+  int (*run)(const cli_command *cmd, int argc, char **argv);
+};
+
+extern const cli_command cli_cmd_cycle;
+extern const cli_command cli_cmd_range;
+extern const cli_command cli_cmd_accel;
+extern const cli_command cli_cmd_topspeed;
+extern const cli_command cli_cmd_paper;
+
+/* ---- messages and options ---- */
+
+/* Prints "aevsim CMD: message" on stderr. */
+void cli_error(const cli_command *cmd, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+/* Prints "aevsim CMD: message" and "Try 'aevsim CMD --help'." on stderr and
+ * returns CLI_EXIT_USAGE. */
+int cli_usage_error(const cli_command *cmd, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+/* Writes the command's --help text. */
+void cli_print_help(const cli_command *cmd, FILE *fp);
+
+/* Called once per option given, in order. Returns 0 or an exit status. */
+typedef int (*cli_option_fn)(void *ctx, const cli_command *cmd,
+                             const cli_option *opt, const char *arg);
+
+/* Parses argv[1..] (argv[0] is the command name) against cmd->options.
+ * Returns 0 to go on, -1 after printing --help (exit 0), or an exit status
+ * after printing a usage error. Positional arguments are rejected. */
+int cli_parse(const cli_command *cmd, int argc, char **argv, cli_option_fn fn,
+              void *ctx);
+
+/* Number parsing with full-string and range checks: prints a usage error
+ * naming the option and returns CLI_EXIT_USAGE on failure, 0 on success.
+ * lo_open: the lower bound itself is excluded. */
+int cli_parse_double(const cli_command *cmd, const cli_option *opt,
+                     const char *arg, double lo, int lo_open, double hi,
+                     double *out);
+int cli_parse_int(const cli_command *cmd, const cli_option *opt,
+                  const char *arg, long lo, long hi, int *out);
+/* One of the NULL-terminated words; *out = its index. */
+int cli_parse_word(const cli_command *cmd, const cli_option *opt,
+                   const char *arg, const char *const *words, int *out);
+
+/* ---- options shared by several commands ---- */
+
+#define CLI_DT_DEFAULT_S 0.1
+#define CLI_DT_MAX_S 1.0
+
+/* Table entries of the options below, the same in every command. */
+#define CLI_OPTION_VEHICLE                                                     \
+  {                                                                            \
+    "vehicle", CLI_OPT_VEHICLE, "FILE", "vehicle definition file in XML",      \
+        "required"                                                             \
+  }
+#define CLI_OPTION_DT                                                          \
+  { "dt", CLI_OPT_DT, "S", "time step in seconds, > 0 and <= 1", "0.1" }
+#define CLI_OPTION_TRACE                                                       \
+  {                                                                            \
+    "trace", CLI_OPT_TRACE, "FILE",                                            \
+        "write one CSV row per step to FILE ('-' = stdout, not with --json)",  \
+        "none"                                                                 \
+  }
+#define CLI_OPTION_JSON                                                        \
+  {                                                                            \
+    "json", CLI_OPT_JSON, NULL, "print one JSON object instead of the text",   \
+        "text"                                                                 \
+  }
+
+#define CLI_OPTION_END                                                         \
+  { NULL, 0, NULL, NULL, NULL }
+/* The tail of every run command's table. */
+#define CLI_OPTIONS_OUTPUT CLI_OPTION_TRACE, CLI_OPTION_JSON, CLI_OPTION_END
+
+/* The options common to the run commands, with their parsed values. */
+typedef struct {
+  const char *vehicle; /* path */
+  double dt_s;
+  const char *trace; /* path, "-" = stdout, NULL = none */
+  int json;
+} cli_common_args;
+
+/* Handles CLI_OPT_VEHICLE, _DT, _TRACE and _JSON; *handled says whether id
+ * was one of them. Returns 0 or an exit status. */
+int cli_common_option(cli_common_args *a, const cli_command *cmd,
+                      const cli_option *opt, const char *arg, int *handled);
+/* A cli_option_fn for commands with only these options; ctx is a
+ * cli_common_args. */
+int cli_common_only(void *ctx, const cli_command *cmd, const cli_option *opt,
+                    const char *arg);
+/* Checks --vehicle is given and --trace - does not meet --json. */
+int cli_common_check(const cli_common_args *a, const cli_command *cmd);
+
+/* ---- loading and traces ---- */
+
+/* Load failures print the library's message and return CLI_EXIT_INPUT. */
+int cli_load_vehicle(const cli_command *cmd, const char *path, aev_vehicle *v);
+/* Re-validates a vehicle changed by options; a failure is a usage error. */
+int cli_check_vehicle(const cli_command *cmd, const aev_vehicle *v,
+                      const char *path);
+/* name is a built-in cycle or else a CSV file in unit. */
+int cli_load_cycle(const cli_command *cmd, const char *name,
+                   aev_speed_unit unit, double dt_s, aev_cycle **out);
+
+/* Opens path (NULL: *t = NULL, nothing to do). Returns CLI_EXIT_RUN with a
+ * message naming the path on failure. */
+int cli_trace_open(const cli_command *cmd, const char *path, aev_trace **t);
+/* Closes *t (if any) and reports a failure; returns 0 or CLI_EXIT_RUN. */
+int cli_trace_close(const cli_command *cmd, aev_trace **t);
+
+/* The step callback for an optional trace (NULL when t is NULL); the user
+ * pointer to pass with it is t. */
+aev_step_fn cli_trace_fn(const aev_trace *t);
+
+/* Maps the status of a run to an exit code and prints err if it failed. */
+int cli_run_status(const cli_command *cmd, aev_status st, const aev_error *err);
+
+/* ---- output ---- */
+
+const char *cli_driver_name(aev_driver_kind d); /* "pi" or "exact" */
+
+/* Prints one "  label                    value" line. */
+void cli_line(FILE *fp, const char *label, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
+/* The lines common to cycle and range summaries: energies, consumption,
+ * SoC, speed error, EPA band and limited time. */
+void cli_summary_text(FILE *fp, const aev_run_summary *s);
+/* "limits seen   torque|motor_power" (or "none"). */
+void cli_limits_seen(FILE *fp, uint32_t flags);
+
+/* A JSON number, or null when x is not finite. */
+json_t *cli_json_real(double x);
+/* Every field of a run summary, in the units of the text output. */
+json_t *cli_summary_json(const aev_run_summary *s);
+json_t *cli_accel_json(const aev_accel_result *r, double to_speed_mps);
+json_t *cli_topspeed_json(const aev_topspeed_result *r, double target_mps);
+json_t *cli_flags_json(uint32_t flags);
+/* Adds the members of body (may be NULL) to head, writes head to stdout
+ * (indented) and releases both; returns 0 or CLI_EXIT_RUN. */
+int cli_json_print(const cli_command *cmd, json_t *head, json_t *body);
+
+#endif

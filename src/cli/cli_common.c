@@ -1,0 +1,543 @@
+/* cli_common.c - what the aevsim subcommands share: option parsing from the
+ * command's option list, --help, checked number parsing, loading with error
+ * messages, traces, and the text and JSON forms of the run results. */
+#define _GNU_SOURCE
+#define _POSIX_C_SOURCE 200809L
+
+#include <ctype.h>
+#include <errno.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+
+#define HELP_WIDTH 79
+#define KMH_PER_MPS 3.6
+#define J_PER_KWH 3.6e6
+
+/* ---- messages ---- */
+
+static void verror(const cli_command *cmd, const char *fmt, va_list ap) {
+  fprintf(stderr, "aevsim %s: ", cmd->name);
+  vfprintf(stderr, fmt, ap);
+  fputc('\n', stderr);
+}
+
+void cli_error(const cli_command *cmd, const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  verror(cmd, fmt, ap);
+  va_end(ap);
+}
+
+int cli_usage_error(const cli_command *cmd, const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  verror(cmd, fmt, ap);
+  va_end(ap);
+  fprintf(stderr, "Try 'aevsim %s --help'.\n", cmd->name);
+  return CLI_EXIT_USAGE;
+}
+
+/* ---- help ---- */
+
+/* Writes text word by word from column col, continuing lines at indent. */
+static void print_wrapped(FILE *fp, const char *text, int col, int indent) {
+  const char *p = text;
+  while (*p) {
+    while (*p == ' ')
+      p++;
+    size_t len = strcspn(p, " ");
+    if (len == 0) break;
+    if (col > indent && col + 1 + (int)len > HELP_WIDTH) {
+      fprintf(fp, "\n%*s", indent, "");
+      col = indent;
+    } else if (col > indent) {
+      fputc(' ', fp);
+      col++;
+    }
+    fwrite(p, 1, len, fp);
+    col += (int)len;
+    p += len;
+  }
+  fputc('\n', fp);
+}
+
+static int option_label(const cli_option *o, char *buf, size_t size) {
+  if (o->arg) return snprintf(buf, size, "--%s %s", o->name, o->arg);
+  return snprintf(buf, size, "--%s", o->name);
+}
+
+static int has_option(const cli_command *cmd, int id) {
+  for (const cli_option *o = cmd->options; o->name; o++)
+    if (o->id == id) return 1;
+  return 0;
+}
+
+void cli_print_help(const cli_command *cmd, FILE *fp) {
+  char label[64], text[256];
+  int width = (int)strlen("-h, --help");
+  for (const cli_option *o = cmd->options; o->name; o++) {
+    int n = option_label(o, label, sizeof label);
+    if (n > width) width = n;
+  }
+  int indent = 2 + width + 2;
+  fprintf(fp, "Usage: aevsim %s %s\n\n", cmd->name, cmd->synopsis);
+  print_wrapped(fp, cmd->description, 0, 0);
+  fprintf(fp, "\nOptions:\n");
+  for (const cli_option *o = cmd->options; o->name; o++) {
+    option_label(o, label, sizeof label);
+    if (strcmp(o->def, "required") == 0)
+      snprintf(text, sizeof text, "%s (required)", o->help);
+    else
+      snprintf(text, sizeof text, "%s (default: %s)", o->help, o->def);
+    fprintf(fp, "  %-*s  ", width, label);
+    print_wrapped(fp, text, indent, indent);
+  }
+  fprintf(fp, "  %-*s  ", width, "-h, --help");
+  print_wrapped(fp, "print this help and exit", indent, indent);
+  if (has_option(cmd, CLI_OPT_CYCLE)) {
+    fprintf(fp, "\nBuilt-in cycles:");
+    for (int i = 0; aev_cycle_builtin_name(i); i++)
+      fprintf(fp, "%s %s", i ? "," : "", aev_cycle_builtin_name(i));
+    fprintf(fp, "\n");
+  }
+  fprintf(fp, "\nExit status: 0 ok; 1 the run failed or did not reach its "
+              "goal (what was\ncomputed is still printed); 2 usage error; 3 "
+              "a vehicle or cycle file failed\nto load.\n");
+  fprintf(fp, "\nExample:\n%s\n", cmd->example);
+}
+
+/* ---- option parsing ---- */
+
+static const cli_option *find_option(const cli_command *cmd, int id) {
+  for (const cli_option *o = cmd->options; o->name; o++)
+    if (o->id == id) return o;
+  return NULL;
+}
+
+/* "--d" may be the start of several long names: say which. */
+static int unknown_option(const cli_command *cmd, const char *given) {
+  char names[256] = "";
+  size_t len = strcspn(given + 2, "=");
+  int n = 0;
+  if (strncmp(given, "--", 2) == 0 && len > 0) {
+    for (const cli_option *o = cmd->options; o->name; o++) {
+      if (strncmp(o->name, given + 2, len) != 0) continue;
+      snprintf(names + strlen(names), sizeof names - strlen(names), "%s--%s",
+               n++ ? ", " : "", o->name);
+    }
+  }
+  if (n > 1)
+    return cli_usage_error(cmd, "ambiguous option '%.*s' (could be %s)",
+                           (int)len + 2, given, names);
+  if (strncmp(given, "--", 2) == 0)
+    return cli_usage_error(cmd, "unknown option '%.*s'", (int)len + 2, given);
+  return cli_usage_error(cmd, "unknown option '%s'", given);
+}
+
+int cli_parse(const cli_command *cmd, int argc, char **argv, cli_option_fn fn,
+              void *ctx) {
+  struct option longopts[CLI_MAX_OPTIONS + 2];
+  int n = 0;
+  for (const cli_option *o = cmd->options; o->name && n < CLI_MAX_OPTIONS;
+       o++, n++) {
+    longopts[n].name = o->name;
+    longopts[n].has_arg = o->arg ? required_argument : no_argument;
+    longopts[n].flag = NULL;
+    longopts[n].val = o->id;
+  }
+  longopts[n++] = (struct option){"help", no_argument, NULL, CLI_OPT_HELP};
+  longopts[n] = (struct option){NULL, 0, NULL, 0};
+
+  opterr = 0; /* the messages below replace getopt's */
+  optind = 1;
+  for (;;) {
+    int c = getopt_long(argc, argv, ":h", longopts, NULL);
+    if (c == -1) break;
+    const char *given = argv[optind - 1];
+    const cli_option *o = find_option(cmd, c == ':' || c == '?' ? optopt : c);
+    if (c == CLI_OPT_HELP) {
+      cli_print_help(cmd, stdout);
+      return -1;
+    }
+    if (c == ':')
+      return o ? cli_usage_error(cmd, "option '--%s' needs a value", o->name)
+               : cli_usage_error(cmd, "option '%s' needs a value", given);
+    if (c == '?') {
+      if (o) /* a flag given a value, e.g. --json=1 */
+        return cli_usage_error(cmd, "option '--%s' takes no value", o->name);
+      if (optopt != 0)
+        return cli_usage_error(cmd, "unknown option '-%c'", optopt);
+      return unknown_option(cmd, given);
+    }
+    if (!o) return cli_usage_error(cmd, "unexpected option '%s'", given);
+    int rc = fn(ctx, cmd, o, optarg);
+    if (rc != 0) return rc;
+  }
+  if (optind < argc)
+    return cli_usage_error(cmd, "unexpected argument '%s'", argv[optind]);
+  return 0;
+}
+
+int cli_parse_double(const cli_command *cmd, const cli_option *opt,
+                     const char *arg, double lo, int lo_open, double hi,
+                     double *out) {
+  char *end = NULL;
+  errno = 0;
+  double x = strtod(arg, &end);
+  if (arg[0] == '\0' || isspace((unsigned char)arg[0]) || end == arg ||
+      *end != '\0' || errno == ERANGE || !isfinite(x))
+    return cli_usage_error(cmd, "--%s: '%s' is not a number", opt->name, arg);
+  if ((lo_open ? !(x > lo) : !(x >= lo)) || x > hi)
+    return cli_usage_error(cmd,
+                           "--%s: %s is out of range (must be %s %g and "
+                           "<= %g)",
+                           opt->name, arg, lo_open ? ">" : ">=", lo, hi);
+  *out = x;
+  return 0;
+}
+
+int cli_parse_int(const cli_command *cmd, const cli_option *opt,
+                  const char *arg, long lo, long hi, int *out) {
+  char *end = NULL;
+  errno = 0;
+  long x = strtol(arg, &end, 10);
+  if (arg[0] == '\0' || isspace((unsigned char)arg[0]) || end == arg ||
+      *end != '\0' || errno == ERANGE)
+    return cli_usage_error(cmd, "--%s: '%s' is not a whole number", opt->name,
+                           arg);
+  if (x < lo || x > hi)
+    return cli_usage_error(cmd, "--%s: %s is out of range (must be %ld to %ld)",
+                           opt->name, arg, lo, hi);
+  *out = (int)x;
+  return 0;
+}
+
+int cli_parse_word(const cli_command *cmd, const cli_option *opt,
+                   const char *arg, const char *const *words, int *out) {
+  char valid[128] = "";
+  for (int i = 0; words[i]; i++) {
+    if (strcmp(arg, words[i]) == 0) {
+      *out = i;
+      return 0;
+    }
+    if (i > 0) strncat(valid, ", ", sizeof valid - strlen(valid) - 1);
+    strncat(valid, words[i], sizeof valid - strlen(valid) - 1);
+  }
+  return cli_usage_error(cmd, "--%s: unknown value '%s' (valid: %s)", opt->name,
+                         arg, valid);
+}
+
+int cli_common_option(cli_common_args *a, const cli_command *cmd,
+                      const cli_option *opt, const char *arg, int *handled) {
+  *handled = 1;
+  switch (opt->id) {
+  case CLI_OPT_VEHICLE:
+    a->vehicle = arg;
+    return 0;
+  case CLI_OPT_DT:
+    return cli_parse_double(cmd, opt, arg, 0.0, 1, CLI_DT_MAX_S, &a->dt_s);
+  case CLI_OPT_TRACE:
+    if (arg[0] == '\0') return cli_usage_error(cmd, "--trace: empty path");
+    a->trace = arg;
+    return 0;
+  case CLI_OPT_JSON:
+    a->json = 1;
+    return 0;
+  default:
+    *handled = 0;
+    return 0;
+  }
+}
+
+int cli_common_only(void *ctx, const cli_command *cmd, const cli_option *opt,
+                    const char *arg) {
+  int handled;
+  int rc = cli_common_option(ctx, cmd, opt, arg, &handled);
+  if (handled) return rc;
+  return cli_usage_error(cmd, "option '--%s' is not handled", opt->name);
+}
+
+int cli_common_check(const cli_common_args *a, const cli_command *cmd) {
+  if (!a->vehicle && has_option(cmd, CLI_OPT_VEHICLE) &&
+      strcmp(find_option(cmd, CLI_OPT_VEHICLE)->def, "required") == 0)
+    return cli_usage_error(cmd, "missing required option --vehicle FILE");
+  if (a->trace && a->json && strcmp(a->trace, "-") == 0)
+    return cli_usage_error(cmd, "--trace - and --json would both write to "
+                                "stdout; give --trace a file");
+  return 0;
+}
+
+/* ---- loading and traces ---- */
+
+int cli_load_vehicle(const cli_command *cmd, const char *path, aev_vehicle *v) {
+  aev_error err = {AEV_OK, ""};
+  if (aev_vehicle_load(path, v, &err) == AEV_OK) return 0;
+  cli_error(cmd, "%s", err.message);
+  return CLI_EXIT_INPUT;
+}
+
+int cli_check_vehicle(const cli_command *cmd, const aev_vehicle *v,
+                      const char *path) {
+  aev_error err = {AEV_OK, ""};
+  if (aev_vehicle_validate(v, path, &err) == AEV_OK) return 0;
+  return cli_usage_error(cmd, "with these options: %s", err.message);
+}
+
+int cli_load_cycle(const cli_command *cmd, const char *name,
+                   aev_speed_unit unit, double dt_s, aev_cycle **out) {
+  aev_error err = {AEV_OK, ""}, builtin_err = {AEV_OK, ""};
+  aev_status st = aev_cycle_builtin(name, dt_s, out, &builtin_err);
+  if (st == AEV_OK) return 0;
+  if (st != AEV_ERR_UNKNOWN_CYCLE) {
+    cli_error(cmd, "%s", builtin_err.message);
+    return CLI_EXIT_INPUT;
+  }
+  st = aev_cycle_load_csv(name, unit, dt_s, out, &err);
+  if (st == AEV_OK) return 0;
+  cli_error(cmd, "%s", err.message);
+  /* A file that cannot be opened may have been meant as a built-in name. */
+  if (st == AEV_ERR_IO) cli_error(cmd, "%s", builtin_err.message);
+  return CLI_EXIT_INPUT;
+}
+
+int cli_trace_open(const cli_command *cmd, const char *path, aev_trace **t) {
+  aev_error err = {AEV_OK, ""};
+  *t = NULL;
+  if (!path) return 0;
+  if (aev_trace_open(path, t, &err) == AEV_OK) return 0;
+  cli_error(cmd, "%s", err.message);
+  return CLI_EXIT_RUN;
+}
+
+int cli_trace_close(const cli_command *cmd, aev_trace **t) {
+  aev_error err = {AEV_OK, ""};
+  if (!*t) return 0;
+  if (aev_trace_close(t, &err) == AEV_OK) return 0;
+  cli_error(cmd, "%s", err.message);
+  return CLI_EXIT_RUN;
+}
+
+aev_step_fn cli_trace_fn(const aev_trace *t) {
+  return t ? aev_trace_step_fn : NULL;
+}
+
+int cli_run_status(const cli_command *cmd, aev_status st,
+                   const aev_error *err) {
+  if (st == AEV_OK) return 0;
+  cli_error(cmd, "%s", err->message[0] ? err->message : aev_status_text(st));
+  return CLI_EXIT_RUN;
+}
+
+/* ---- text output ---- */
+
+const char *cli_driver_name(aev_driver_kind d) {
+  return d == AEV_DRIVER_EXACT ? "exact" : "pi";
+}
+
+void cli_line(FILE *fp, const char *label, const char *fmt, ...) {
+  va_list ap;
+  fprintf(fp, "  %-24s ", label);
+  va_start(ap, fmt);
+  vfprintf(fp, fmt, ap);
+  va_end(ap);
+  fputc('\n', fp);
+}
+
+static double percent(double part, double whole) {
+  return whole > 0.0 ? 100.0 * part / whole : 0.0;
+}
+
+static const char *limit_name(int bit, char *buf, int size) {
+  return aev_limit_format(1u << bit, buf, size);
+}
+
+/* "12.3 %", or "<0.1 %" for a share that is not zero but rounds to it. */
+static const char *share_text(double part, double whole, char *buf,
+                              size_t size) {
+  double pct = percent(part, whole);
+  if (pct > 0.0 && pct < 0.05)
+    snprintf(buf, size, "<0.1 %%");
+  else
+    snprintf(buf, size, "%.1f %%", pct);
+  return buf;
+}
+
+/* "time limited  3.2 % (torque 1.0 %, ...)": bit 0 (the driver's pedal) is
+ * not a vehicle limit, so it gets a line of its own. */
+static void limits_text(FILE *fp, const aev_run_summary *s) {
+  char list[512] = "", name[32], pct[16];
+  for (int b = 1; b < AEV_LIMIT_BITS; b++) {
+    if (!(s->limit_time_s[b] > 0.0)) continue;
+    size_t used = strlen(list);
+    snprintf(list + used, sizeof list - used, "%s%s %s", used ? ", " : "",
+             limit_name(b, name, sizeof name),
+             share_text(s->limit_time_s[b], s->duration_s, pct, sizeof pct));
+  }
+  share_text(s->limited_time_s, s->duration_s, pct, sizeof pct);
+  if (list[0])
+    cli_line(fp, "time limited", "%s (%s)", pct, list);
+  else
+    cli_line(fp, "time limited", "%s", pct);
+  if (s->limit_time_s[0] > 0.0)
+    cli_line(fp, "driver pedal saturated", "%s",
+             share_text(s->limit_time_s[0], s->duration_s, pct, sizeof pct));
+}
+
+void cli_summary_text(FILE *fp, const aev_run_summary *s) {
+  double peak_kmh = s->cycle_max_speed_mps * KMH_PER_MPS;
+  cli_line(fp, "battery energy out", "%.3f kWh",
+           s->energy.terminal_out_j / J_PER_KWH);
+  cli_line(fp, "regen energy in", "%.3f kWh",
+           s->energy.terminal_in_j / J_PER_KWH);
+  cli_line(fp, "net consumption", "%.1f Wh/km", s->wh_per_km);
+  cli_line(fp, "SoC", "%.4f -> %.4f (min %.4f)", s->soc_start, s->soc_end,
+           s->soc_min);
+  cli_line(fp, "speed error",
+           "max %.2f km/h (%.2f %% of %.1f km/h peak), RMS %.2f km/h "
+           "(%.2f %%)",
+           s->max_error_mps * KMH_PER_MPS,
+           percent(s->max_error_mps, s->cycle_max_speed_mps), peak_kmh,
+           s->rms_error_mps * KMH_PER_MPS,
+           percent(s->rms_error_mps, s->cycle_max_speed_mps));
+  cli_line(fp, "EPA trace violations",
+           "%d (%.1f s outside the +-2 mph / +-1 s band)", s->epa_violations,
+           s->epa_time_outside_s);
+  limits_text(fp, s);
+}
+
+void cli_limits_seen(FILE *fp, uint32_t flags) {
+  char buf[256];
+  aev_limit_format(flags, buf, sizeof buf);
+  cli_line(fp, "limits seen", "%s", buf[0] ? buf : "none");
+}
+
+/* ---- JSON output ---- */
+
+json_t *cli_json_real(double x) {
+  return isfinite(x) ? json_real(x) : json_null();
+}
+
+static void set_real(json_t *o, const char *key, double x) {
+  json_object_set_new(o, key, cli_json_real(x));
+}
+
+#define AEV_ENERGY_FIELDS(X)                                                   \
+  X(chemical_j)                                                                \
+  X(terminal_out_j)                                                            \
+  X(terminal_in_j)                                                             \
+  X(battery_loss_j)                                                            \
+  X(aux_j)                                                                     \
+  X(motor_elec_j)                                                              \
+  X(motor_loss_j)                                                              \
+  X(motor_mech_j)                                                              \
+  X(transmission_loss_j)                                                       \
+  X(wheel_j)                                                                   \
+  X(wheel_drive_j)                                                             \
+  X(wheel_regen_j)                                                             \
+  X(friction_j)                                                                \
+  X(rolling_j)                                                                 \
+  X(aero_j)                                                                    \
+  X(grade_j)                                                                   \
+  X(kinetic_delta_j)
+
+static json_t *energy_json(const aev_energy *e) {
+  json_t *o = json_object();
+#define ENERGY_SET_(field) set_real(o, #field, e->field);
+  AEV_ENERGY_FIELDS(ENERGY_SET_)
+#undef ENERGY_SET_
+  return o;
+}
+
+json_t *cli_summary_json(const aev_run_summary *s) {
+  json_t *o = json_object();
+  json_t *limits = json_object();
+  char name[32];
+  double peak = s->cycle_max_speed_mps;
+  set_real(o, "distance_km", s->distance_m / 1000.0);
+  set_real(o, "duration_s", s->duration_s);
+  set_real(o, "cycles", s->cycles);
+  set_real(o, "energy_out_kwh", s->energy.terminal_out_j / J_PER_KWH);
+  set_real(o, "regen_in_kwh", s->energy.terminal_in_j / J_PER_KWH);
+  set_real(o, "wh_per_km", s->wh_per_km);
+  set_real(o, "soc_start", s->soc_start);
+  set_real(o, "soc_end", s->soc_end);
+  set_real(o, "soc_min", s->soc_min);
+  set_real(o, "max_error_kmh", s->max_error_mps * KMH_PER_MPS);
+  set_real(o, "max_error_pct", percent(s->max_error_mps, peak));
+  set_real(o, "rms_error_kmh", s->rms_error_mps * KMH_PER_MPS);
+  set_real(o, "rms_error_pct", percent(s->rms_error_mps, peak));
+  set_real(o, "max_speed_kmh", s->max_speed_mps * KMH_PER_MPS);
+  set_real(o, "cycle_max_speed_kmh", peak * KMH_PER_MPS);
+  json_object_set_new(o, "epa_violations", json_integer(s->epa_violations));
+  set_real(o, "epa_time_outside_s", s->epa_time_outside_s);
+  set_real(o, "limited_time_s", s->limited_time_s);
+  set_real(o, "limited_share",
+           s->duration_s > 0.0 ? s->limited_time_s / s->duration_s : 0.0);
+  for (int b = 0; b < AEV_LIMIT_BITS; b++)
+    set_real(limits, limit_name(b, name, sizeof name), s->limit_time_s[b]);
+  json_object_set_new(o, "limit_time_s", limits);
+  json_object_set_new(o, "energy_j", energy_json(&s->energy));
+  json_object_set_new(o, "completed", json_boolean(s->completed));
+  json_object_set_new(o, "stopped_by_soc", json_boolean(s->stopped_by_soc));
+  return o;
+}
+
+json_t *cli_flags_json(uint32_t flags) {
+  json_t *a = json_array();
+  char name[32];
+  for (int b = 0; b < AEV_LIMIT_BITS; b++)
+    if (flags & (1u << b))
+      json_array_append_new(a, json_string(limit_name(b, name, sizeof name)));
+  return a;
+}
+
+json_t *cli_accel_json(const aev_accel_result *r, double to_speed_mps) {
+  json_t *o = json_object();
+  set_real(o, "to_kmh", to_speed_mps * KMH_PER_MPS);
+  json_object_set_new(o, "reached", json_boolean(r->reached));
+  json_object_set_new(o, "time_s",
+                      r->reached ? cli_json_real(r->time_s) : json_null());
+  set_real(o, "distance_m", r->distance_m);
+  set_real(o, "energy_kwh", r->energy_j / J_PER_KWH);
+  json_object_set_new(o, "limits_seen", cli_flags_json(r->flags_seen));
+  return o;
+}
+
+json_t *cli_topspeed_json(const aev_topspeed_result *r, double target_mps) {
+  json_t *o = json_object();
+  int reached = r->time_to_target_s >= 0.0;
+  set_real(o, "target_kmh", target_mps * KMH_PER_MPS);
+  set_real(o, "top_speed_kmh", r->top_speed_mps * KMH_PER_MPS);
+  json_object_set_new(o, "time_to_top_s",
+                      r->time_to_top_s >= 0.0 ? cli_json_real(r->time_to_top_s)
+                                              : json_null());
+  json_object_set_new(o, "target_reached", json_boolean(reached));
+  json_object_set_new(o, "time_to_target_s",
+                      reached ? cli_json_real(r->time_to_target_s)
+                              : json_null());
+  set_real(o, "analytic_top_speed_kmh",
+           r->analytic_top_speed_mps * KMH_PER_MPS);
+  json_object_set_new(o, "limits_seen", cli_flags_json(r->flags_seen));
+  return o;
+}
+
+int cli_json_print(const cli_command *cmd, json_t *head, json_t *body) {
+  int rc = 0;
+  if (head && body) json_object_update(head, body);
+  json_decref(body);
+  if (!head || json_dumpf(head, stdout,
+                          JSON_INDENT(2) | JSON_REAL_PRECISION(10) |
+                              JSON_PRESERVE_ORDER) != 0) {
+    cli_error(cmd, "cannot write the JSON output");
+    rc = CLI_EXIT_RUN;
+  } else {
+    fputc('\n', stdout);
+  }
+  json_decref(head);
+  return rc;
+}

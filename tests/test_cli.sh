@@ -1,0 +1,356 @@
+#!/usr/bin/env bash
+# test_cli.sh - the aevsim command line end to end: help texts, exit codes,
+# error messages, JSON output and traces.
+#
+# Usage: AEVSIM=/path/to/aevsim bash tests/test_cli.sh SOURCE_DIR SCRATCH_DIR
+# Prints "ok - NAME" or "FAIL - NAME: WHY" per check, then "N passed, M failed";
+# exits 1 if any check failed.
+set -u
+
+SRC=${1:?usage: test_cli.sh SOURCE_DIR SCRATCH_DIR}
+TMP=${2:?usage: test_cli.sh SOURCE_DIR SCRATCH_DIR}
+AEVSIM=${AEVSIM:?set AEVSIM to the aevsim binary}
+VEH=$SRC/vehicles/paper-aev.xml
+OUT=$TMP/out
+ERR=$TMP/err
+mkdir -p "$TMP" || exit 1
+
+passed=0
+failed=0
+rc=0
+
+ok() {
+  echo "ok - $1"
+  passed=$((passed + 1))
+}
+fail() {
+  echo "FAIL - $1: $2"
+  failed=$((failed + 1))
+}
+
+# run ARGS...: aevsim's stdout to $OUT, stderr to $ERR, exit status to $rc.
+run() {
+  "$AEVSIM" "$@" >"$OUT" 2>"$ERR"
+  rc=$?
+}
+
+# A short excerpt of a file for a failure message.
+excerpt() { head -c 300 "$1" | tr '\n' ' '; }
+
+# expect NAME STATUS [TEXT...] -- ARGS...: runs aevsim with ARGS and checks
+# the exit status and that stderr holds every TEXT (fixed strings).
+expect() {
+  local name=$1 want=$2 text
+  local texts=()
+  shift 2
+  while [ $# -gt 0 ] && [ "$1" != "--" ]; do
+    texts+=("$1")
+    shift
+  done
+  shift
+  run "$@"
+  if [ "$rc" -ne "$want" ]; then
+    fail "$name" "exit $rc, want $want; stderr: $(excerpt "$ERR")"
+    return 1
+  fi
+  for text in ${texts[@]+"${texts[@]}"}; do
+    if ! grep -qF -- "$text" "$ERR"; then
+      fail "$name" "stderr lacks '$text': $(excerpt "$ERR")"
+      return 1
+    fi
+  done
+  ok "$name"
+}
+
+# has NAME FILE TEXT...: FILE holds every TEXT.
+has() {
+  local name=$1 file=$2 text
+  shift 2
+  for text in "$@"; do
+    if ! grep -qF -- "$text" "$file"; then
+      fail "$name" "output lacks '$text': $(excerpt "$file")"
+      return 1
+    fi
+  done
+  ok "$name"
+}
+
+# json_ok FILE: FILE is one valid JSON document.
+json_ok() { python3 -m json.tool "$1" >/dev/null 2>&1; }
+
+# json_get FILE EXPR: prints EXPR evaluated with d = the parsed FILE.
+json_get() {
+  python3 -c 'import json, sys; d = json.load(open(sys.argv[1])); print(eval(sys.argv[2]))' "$1" "$2"
+}
+
+# num_check EXPR: awk condition on numbers, e.g. "11.9 > 11 && 11.9 < 12".
+num_check() { awk "BEGIN { exit !($1) }" </dev/null; }
+
+# ---- help and version ----
+
+run --version
+if [ "$rc" -eq 0 ] && grep -qx "aevsim 0.1.0" "$OUT"; then
+  ok "--version"
+else
+  fail "--version" "exit $rc, output: $(excerpt "$OUT")"
+fi
+
+run --help
+if [ "$rc" -eq 0 ]; then
+  has "top-level --help lists the commands" "$OUT" cycle range accel topspeed paper
+else
+  fail "top-level --help" "exit $rc"
+fi
+
+help_check() {
+  local cmd=$1
+  shift
+  run "$cmd" --help
+  if [ "$rc" -ne 0 ]; then
+    fail "$cmd --help" "exit $rc; stderr: $(excerpt "$ERR")"
+    return
+  fi
+  has "$cmd --help names its options" "$OUT" "Usage: aevsim $cmd" "$@" \
+    --help default Example
+}
+help_check cycle --vehicle --cycle --driver --repeat --no-regen --dt --unit \
+  --soc-start --trace --json udds
+help_check range --vehicle --cycle --soc-start --soc-end --no-regen --driver \
+  --dt --unit --trace --json
+help_check accel --vehicle --to-kmh --dt --max-time --trace --json
+help_check topspeed --vehicle --target-kmh --dt --time --trace --json
+help_check paper --vehicle --dt --json
+
+run cycle -h
+if [ "$rc" -eq 0 ] && grep -qF -- "--vehicle" "$OUT"; then
+  ok "cycle -h"
+else
+  fail "cycle -h" "exit $rc"
+fi
+
+# ---- cycle ----
+
+run cycle --vehicle "$VEH" --cycle udds
+if [ "$rc" -eq 0 ]; then
+  has "cycle udds text summary" "$OUT" distance "battery energy out" \
+    "net consumption" "speed error" "EPA trace violations" "time limited"
+else
+  fail "cycle udds text summary" "exit $rc; stderr: $(excerpt "$ERR")"
+fi
+
+run cycle --vehicle "$VEH" --cycle udds --json
+cp "$OUT" "$TMP/pi.json"
+if [ "$rc" -ne 0 ]; then
+  fail "cycle --json" "exit $rc; stderr: $(excerpt "$ERR")"
+elif ! json_ok "$TMP/pi.json"; then
+  fail "cycle --json" "not valid JSON: $(excerpt "$TMP/pi.json")"
+else
+  ok "cycle --json is valid JSON"
+  km=$(json_get "$TMP/pi.json" 'd["distance_km"]')
+  if num_check "$km > 11.99 * 0.99 && $km < 11.99 * 1.01"; then
+    ok "cycle --json distance_km $km within 1 % of 11.99"
+  else
+    fail "cycle --json distance_km" "got '$km', want 11.99 +- 1 %"
+  fi
+  keys=$(json_get "$TMP/pi.json" 'all(k in d for k in ["vehicle", "cycle", "driver", "regen", "repeat", "dt_s", "cycle_distance_km", "duration_s", "cycles", "energy_out_kwh", "regen_in_kwh", "wh_per_km", "soc_start", "soc_end", "soc_min", "max_error_kmh", "max_error_pct", "rms_error_kmh", "rms_error_pct", "max_speed_kmh", "epa_violations", "epa_time_outside_s", "limited_share", "limit_time_s", "energy_j", "completed", "stopped_by_soc"])')
+  if [ "$keys" = "True" ]; then
+    ok "cycle --json has every summary field"
+  else
+    fail "cycle --json fields" "some are missing: $(excerpt "$TMP/pi.json")"
+  fi
+fi
+
+run cycle --vehicle "$VEH" --cycle udds --trace "$TMP/udds.csv"
+if [ "$rc" -ne 0 ]; then
+  fail "cycle --trace" "exit $rc; stderr: $(excerpt "$ERR")"
+else
+  lines=$(wc -l <"$TMP/udds.csv")
+  if ! head -n 1 "$TMP/udds.csv" | grep -q '^time_s,'; then
+    fail "cycle --trace header" "$(head -n 1 "$TMP/udds.csv")"
+  elif [ "$lines" -ne 13691 ]; then
+    fail "cycle --trace rows" "$lines lines, want 13691 (header + 1369 s / 0.1 s)"
+  else
+    ok "cycle --trace writes a header and one row per step ($lines lines)"
+  fi
+fi
+
+run cycle --vehicle "$VEH" --cycle udds --dt 0.5 --trace -
+if [ "$rc" -eq 0 ] && grep -q '^time_s,' "$OUT" && grep -qF distance "$OUT"; then
+  ok "cycle --trace - writes the trace and the summary to stdout"
+else
+  fail "cycle --trace -" "exit $rc: $(excerpt "$OUT")"
+fi
+
+run cycle --vehicle "$VEH" --cycle udds --driver exact --json
+if [ "$rc" -ne 0 ] || ! json_ok "$OUT"; then
+  fail "cycle --driver exact" "exit $rc: $(excerpt "$ERR")"
+else
+  exact=$(json_get "$OUT" 'd["max_error_kmh"]')
+  pi=$(json_get "$TMP/pi.json" 'd["max_error_kmh"]')
+  if num_check "$exact <= $pi"; then
+    ok "exact driver max error $exact <= PI driver's $pi km/h"
+  else
+    fail "exact driver max error" "$exact km/h > PI driver's $pi km/h"
+  fi
+fi
+
+run cycle --vehicle "$VEH" --cycle udds --no-regen --repeat 2 --dt 0.5 --json
+if [ "$rc" -eq 0 ] && json_ok "$OUT" &&
+  [ "$(json_get "$OUT" 'd["regen"] is False and d["repeat"] == 2 and d["regen_in_kwh"] == 0')" = True ]; then
+  ok "cycle --no-regen --repeat 2"
+else
+  fail "cycle --no-regen --repeat 2" "exit $rc: $(excerpt "$OUT")"
+fi
+
+# ---- usage errors (exit 2) ----
+
+expect "missing --vehicle" 2 "--vehicle" "Try 'aevsim cycle --help'" \
+  -- cycle --cycle udds
+expect "missing --cycle" 2 "--cycle" -- cycle --vehicle "$VEH"
+expect "unknown option" 2 "--frobnicate" "Try 'aevsim cycle --help'" \
+  -- cycle --vehicle "$VEH" --cycle udds --frobnicate
+expect "bad --dt abc" 2 "--dt" "abc" -- cycle --vehicle "$VEH" --cycle udds --dt abc
+expect "--dt 0" 2 "--dt" -- cycle --vehicle "$VEH" --cycle udds --dt 0
+expect "--dt 2" 2 "--dt" -- cycle --vehicle "$VEH" --cycle udds --dt 2
+expect "--dt 0.1x" 2 "--dt" -- cycle --vehicle "$VEH" --cycle udds --dt 0.1x
+expect "--repeat 0" 2 "--repeat" -- cycle --vehicle "$VEH" --cycle udds --repeat 0
+expect "--soc-start 1.5" 2 "--soc-start" \
+  -- cycle --vehicle "$VEH" --cycle udds --soc-start 1.5
+expect "--driver bogus" 2 "--driver" -- cycle --vehicle "$VEH" --cycle udds --driver bogus
+expect "--unit bogus" 2 "--unit" -- cycle --vehicle "$VEH" --cycle udds --unit furlongs
+expect "--trace - with --json" 2 "--json" \
+  -- cycle --vehicle "$VEH" --cycle udds --trace - --json
+expect "unexpected argument" 2 "extra" -- cycle --vehicle "$VEH" --cycle udds extra
+expect "unknown command" 2 "frobnicate" -- frobnicate
+expect "no command" 2 "aevsim" --
+expect "range --soc-end >= --soc-start" 2 "--soc-end" \
+  -- range --vehicle "$VEH" --soc-start 0.5 --soc-end 0.6
+expect "range --soc-end = --soc-start" 2 "--soc-end" \
+  -- range --vehicle "$VEH" --soc-start 0.5 --soc-end 0.5
+expect "accel --to-kmh -5" 2 "--to-kmh" -- accel --vehicle "$VEH" --to-kmh -5
+expect "topspeed --time 0" 2 "--time" -- topspeed --vehicle "$VEH" --time 0
+
+# ---- input errors (exit 3) ----
+
+expect "unknown cycle name" 3 "nosuchcycle" \
+  -- cycle --vehicle "$VEH" --cycle nosuchcycle
+expect "nonexistent cycle file" 3 "$TMP/missing.csv" \
+  -- cycle --vehicle "$VEH" --cycle "$TMP/missing.csv"
+expect "nonexistent vehicle file" 3 "$TMP/missing.xml" \
+  -- cycle --vehicle "$TMP/missing.xml" --cycle udds
+
+sed 's/mass_kg="[^"]*"/mass_kg="-1549"/' "$VEH" >"$TMP/neg-mass.xml"
+if expect "vehicle with a negative mass" 3 "neg-mass.xml" "<body>" "mass_kg" \
+  -- cycle --vehicle "$TMP/neg-mass.xml" --cycle udds; then
+  if grep -qE 'neg-mass\.xml:[0-9]+:' "$ERR"; then
+    ok "negative mass message names the line"
+  else
+    fail "negative mass message names the line" "$(excerpt "$ERR")"
+  fi
+fi
+
+printf 'this is not XML\n' >"$TMP/not-xml.xml"
+expect "vehicle file that is not XML" 3 "not-xml.xml" \
+  -- cycle --vehicle "$TMP/not-xml.xml" --cycle udds
+
+printf 'time,speed\n0,0\n1,fast\n2,3\n3,0\n' >"$TMP/bad-speed.csv"
+expect "cycle CSV with a non-numeric speed" 3 "bad-speed.csv:3" \
+  -- cycle --vehicle "$VEH" --cycle "$TMP/bad-speed.csv"
+
+printf 'time,speed\n0,0\n10,36\n20,36\n30,0\n' >"$TMP/kmh.csv"
+run cycle --vehicle "$VEH" --cycle "$TMP/kmh.csv" --unit kmh --json
+if [ "$rc" -eq 0 ] && json_ok "$OUT" &&
+  num_check "$(json_get "$OUT" 'd["cycle_distance_km"]') > 0.199 && $(json_get "$OUT" 'd["cycle_distance_km"]') < 0.201"; then
+  ok "cycle CSV in km/h (0.2 km)"
+else
+  fail "cycle CSV in km/h" "exit $rc: $(excerpt "$OUT") $(excerpt "$ERR")"
+fi
+
+# ---- run failures ----
+
+run cycle --vehicle "$VEH" --cycle udds --trace /nonexistent/dir/t.csv
+if { [ "$rc" -eq 1 ] || [ "$rc" -eq 3 ]; } && grep -qF /nonexistent/dir/t.csv "$ERR"; then
+  ok "unwritable trace path (exit $rc)"
+else
+  fail "unwritable trace path" "exit $rc; stderr: $(excerpt "$ERR")"
+fi
+
+if [ -w /dev/full ]; then
+  run cycle --vehicle "$VEH" --cycle udds --trace /dev/full
+  if [ "$rc" -eq 1 ] && grep -qF INCOMPLETE "$OUT" && grep -qF /dev/full "$ERR"; then
+    ok "trace write error: exit 1, summary marked INCOMPLETE"
+  else
+    fail "trace write error" "exit $rc: $(excerpt "$OUT") $(excerpt "$ERR")"
+  fi
+fi
+
+# ---- range, accel, topspeed, paper ----
+
+run range --vehicle "$VEH" --soc-start 0.9 --soc-end 0.85 --dt 0.5
+if [ "$rc" -ne 0 ]; then
+  fail "range" "exit $rc; stderr: $(excerpt "$ERR")"
+else
+  km=$(awk '$1 == "range" { print $2 }' "$OUT")
+  if [ -n "$km" ] && num_check "$km > 0"; then
+    ok "range 0.9 -> 0.85: $km km"
+  else
+    fail "range" "no positive range in: $(excerpt "$OUT")"
+  fi
+fi
+
+run range --vehicle "$VEH" --soc-start 0.9 --soc-end 0.85 --dt 0.5 --json
+if [ "$rc" -eq 0 ] && json_ok "$OUT" &&
+  [ "$(json_get "$OUT" 'd["range_km"] > 0 and d["stopped_by_soc"] and abs(d["soc_end"] - 0.85) < 1e-3 and "whole_cycles" in d')" = True ]; then
+  ok "range --json"
+else
+  fail "range --json" "exit $rc: $(excerpt "$OUT")"
+fi
+
+run accel --vehicle "$VEH" --to-kmh 50
+if [ "$rc" -eq 0 ] && grep -qE 'time to 50 km/h +[0-9.]+ s' "$OUT"; then
+  ok "accel --to-kmh 50 prints a time"
+else
+  fail "accel --to-kmh 50" "exit $rc: $(excerpt "$OUT") $(excerpt "$ERR")"
+fi
+
+expect "accel not reached" 1 "not reached" \
+  -- accel --vehicle "$VEH" --to-kmh 100 --max-time 2
+
+run accel --vehicle "$VEH" --to-kmh 50 --dt 0.5 --trace "$TMP/accel.csv" --json
+if [ "$rc" -eq 0 ] && json_ok "$OUT" && head -n 1 "$TMP/accel.csv" | grep -q '^time_s,'; then
+  ok "accel --json --trace"
+else
+  fail "accel --json --trace" "exit $rc: $(excerpt "$OUT")"
+fi
+
+run topspeed --vehicle "$VEH" --time 60 --dt 0.5
+if [ "$rc" -eq 0 ] && grep -qF "top speed" "$OUT"; then
+  ok "topspeed --time 60"
+else
+  fail "topspeed --time 60" "exit $rc: $(excerpt "$OUT") $(excerpt "$ERR")"
+fi
+
+run paper --json --dt 0.5
+if [ "$rc" -ne 0 ]; then
+  fail "paper --json" "exit $rc; stderr: $(excerpt "$ERR")"
+elif ! json_ok "$OUT"; then
+  fail "paper --json" "not valid JSON: $(excerpt "$OUT")"
+else
+  n=$(json_get "$OUT" 'len(d["rows"])')
+  if [ "$n" = 10 ]; then
+    ok "paper --json has 10 rows"
+  else
+    fail "paper --json rows" "$n rows, want 10"
+  fi
+  if [ "$(json_get "$OUT" 'all(k in d for k in ["tracking", "range_regen", "range_noregen"])')" = True ]; then
+    ok "paper --json has the run summaries"
+  else
+    fail "paper --json summaries" "missing tracking/range_regen/range_noregen"
+  fi
+fi
+
+expect "paper with a bad vehicle" 3 "neg-mass.xml" \
+  -- paper --vehicle "$TMP/neg-mass.xml" --dt 0.5
+
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ]
