@@ -41,5 +41,5 @@ hyperfine --warmup 2 --runs 10 -N --export-markdown "$work/range.md" \
   -n "emissionsDrivingCycle Energy (same timeline)" \
   "emissionsDrivingCycle -t $work/udds-rep.csv -e Energy/unknown --compute-a -o $work/edc.csv" \
   -n "emissionsDrivingCycle MMPEVEM BMW_i3 (same timeline)" \
-  "emissionsDrivingCycle -t $work/udds-rep.csv --additional-files /usr/share/sumo/data/emissions/MMPEVEM/BMW_i3.xml --vtype BMW_i3 -e MMPEVEM -o $work/edc2.csv"
+  "emissionsDrivingCycle -t $work/udds-rep.csv --additional-files /usr/share/sumo/data/emissions/MMPEVEM/BMW_i3.xml --vtype BMW_i3 -e MMPEVEM --compute-a -o $work/edc2.csv"
 cat "$work/range.md"

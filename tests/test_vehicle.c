@@ -1,7 +1,8 @@
 /* test_vehicle.c - vehicle XML files: every field and default of a good file,
  * the efficiency map and OCV table, one test per input error (status, and a
- * message naming file, line, element and attribute), and
- * aev_vehicle_validate on structs built in code.
+ * message naming file, line, element and attribute), the line reported for
+ * a start tag spread over several lines, aev_vehicle_validate on structs
+ * built in code, and aev_vehicle_set.
  *
  * Most documents are the seven-line BASE below with one line replaced or one
  * inserted, so that each test knows the line its error is on. */
@@ -453,6 +454,121 @@ static void test_wrong_root(void **state) {
   strcpy(strstr(xml, "</aev-vehicle>"), "</vehicle>\n");
   expect_error(aev_vehicle_load_string(xml, "t.xml", &v, &err), AEV_ERR_PARSE,
                &err, "t.xml:1:", "<vehicle>", "<aev-vehicle>");
+}
+
+/* ---- line numbers: where the start tag begins ------------------------------
+ */
+
+/* <body> on lines 2-4, with its error on line 4: reported on line 2. */
+#define BODY_3_LINES(extra)                                                    \
+  "  <body mass_kg=\"1549\" wheel_radius_m=\"0.284\"\n"                        \
+  "        frontal_area_m2=\"1.87\" drag_coefficient=\"0.42\"\n"               \
+  "        rolling_f0=\"0.021\" rolling_f1=\"0\" rolling_f4=\"0\"" extra "/>"
+
+static void test_line_multiline_empty_element(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  expect_error(load_replaced(2, BODY_3_LINES(" colour=\"red\""), &v, &err),
+               AEV_ERR_PARSE, &err, "t.xml:2:", "<body>", "'colour'");
+  expect_error(load_replaced(2, BODY_3_LINES(" mass_kg=\"1\""), &v, &err),
+               AEV_ERR_PARSE, &err, "XML error", "mass_kg");
+  /* A second <body>, on lines 5-6, after the first on lines 2-4. */
+  expect_error(load_replaced(2,
+                             BODY_3_LINES("") "\n  <body\n"
+                                              "      mass_kg=\"1\"/>",
+                             &v, &err),
+               AEV_ERR_PARSE, &err, "t.xml:5:", "second <body>",
+               "first is on line 2");
+  /* A '>' in a value does not end the tag; '<' cannot be in one. */
+  expect_error(
+      load_replaced(2, BODY_3_LINES("\n        colour=\"a>b\""), &v, &err),
+      AEV_ERR_PARSE, &err, "t.xml:2:", "'colour'");
+}
+
+/* <motor> on lines 4-6 with torque_nm (240 > max 230 breaks a cross-field
+ * rule), a comment on line 7 and its <efficiency_map> on lines 8-9. */
+#define MOTOR_WITH_MAP(torque_nm, rows)                                        \
+  "  <motor max_torque_nm=\"230\" rated_torque_nm=\"" torque_nm "\"\n"         \
+  "         max_power_w=\"75000\" rated_power_w=\"30000\"\n"                   \
+  "         rated_speed_rpm=\"3000\" max_speed_rpm=\"8000\" "                  \
+  "efficiency=\"0.9\">\n"                                                      \
+  "    <!-- a map -->\n"                                                       \
+  "    <efficiency_map speeds_rpm=\"0 8000\"\n"                                \
+  "                    torques_nm=\"0 100 230\">\n" rows                       \
+  "    </efficiency_map>\n"                                                    \
+  "  </motor>"
+#define ROW2 "      <row efficiency=\"0.9 0.9\"/>\n"
+
+static void test_line_multiline_element_with_content(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  assert_ok(load_replaced(4, MOTOR_WITH_MAP("95.5", ROW2 ROW2 ROW2), &v, &err),
+            &err);
+  expect_error(load_replaced(4, MOTOR_WITH_MAP("95.5", ROW2), &v, &err),
+               AEV_ERR_RANGE, &err,
+               "t.xml:8:", "<efficiency_map> has 1 <row> elements");
+  expect_error(
+      load_replaced(4, MOTOR_WITH_MAP("240", ROW2 ROW2 ROW2), &v, &err),
+      AEV_ERR_RANGE, &err, "t.xml:4:", "<motor>", "'rated_torque_nm' = 240");
+  /* The root too: its start tag on lines 1-2. */
+  expect_error(load_replaced(1, "<aev-vehicle\n    id=\"\">", &v, &err),
+               AEV_ERR_RANGE, &err, "t.xml:1:", "'id' is empty");
+}
+
+static void test_line_crlf(void **state) {
+  char xml[8192], crlf[16384];
+  size_t i, n = 0;
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  build(xml, sizeof xml, 3,
+        "  <transmission\n      gear_ratio=\"0\"\n      efficiency=\"0.9\"/>",
+        0);
+  for (i = 0; xml[i] && n + 2 < sizeof crlf; i++) {
+    if (xml[i] == '\n') crlf[n++] = '\r';
+    crlf[n++] = xml[i];
+  }
+  crlf[n] = '\0';
+  expect_error(aev_vehicle_load_string(crlf, "t.xml", &v, &err), AEV_ERR_RANGE,
+               &err, "t.xml:3:", "'gear_ratio' = 0");
+}
+
+/* The examples of docs/vehicle-format.md: paper-aev.xml, edited. */
+static void test_line_paper_file_examples(void **state) {
+  static const struct {
+    const char *from, *to, *want;
+  } edits[] = {
+      {"drag_coefficient=", "drag_coeficient=",
+       "car.xml:13: <body> has unknown attribute 'drag_coeficient'"},
+      {"rated_speed_rpm=\"3000\"", "rated_speed_rpm=\"9000\"",
+       "car.xml:29: <motor> attribute 'rated_speed_rpm' = 9000: must be < "
+       "max_speed_rpm = 8000"},
+      {"rotating_mass_factor=\"1.0\"/>", "rotating_mass_factor=\"1.0\">",
+       "body line 13"},
+  };
+  static char text[65536], edited[65536];
+  const char *path = AEV_SOURCE_DIR "/vehicles/paper-aev.xml";
+  FILE *f = fopen(path, "r");
+  aev_vehicle v;
+  aev_error err;
+  size_t n, i;
+  (void)state;
+  if (!f) skip();
+  n = fread(text, 1, sizeof text - 1, f);
+  fclose(f);
+  text[n] = '\0';
+  for (i = 0; i < sizeof edits / sizeof edits[0]; i++) {
+    const char *at = strstr(text, edits[i].from);
+    assert_non_null(at);
+    snprintf(edited, sizeof edited, "%.*s%s%s", (int)(at - text), text,
+             edits[i].to, at + strlen(edits[i].from));
+    assert_int_not_equal(aev_vehicle_load_string(edited, "car.xml", &v, &err),
+                         AEV_OK);
+    if (!strstr(err.message, edits[i].want))
+      fail_msg("message \"%s\" lacks \"%s\"", err.message, edits[i].want);
+  }
 }
 
 /* ---- errors: structure -----------------------------------------------------
@@ -1024,6 +1140,159 @@ static void test_validate_tables(void **state) {
                "<ocv>", "'soc' has 1 entries");
 }
 
+/* ---- aev_vehicle_set
+ * ---------------------------------------------------------
+ */
+
+/* A failed set must leave every byte of the vehicle as it was. */
+static void set_fails_(aev_vehicle *v, const char *key, const char *value,
+                       aev_status want, const char *message, const char *file,
+                       int line) {
+  aev_vehicle before;
+  aev_error err;
+  memcpy(&before, v, sizeof before);
+  expect_error_(aev_vehicle_set(v, key, value, &err), want, &err,
+                (const char *const[]){message, NULL}, file, line);
+  if (memcmp(&before, v, sizeof before) != 0) {
+    print_error("%s:%d: set %s=%s failed but changed the vehicle\n", file, line,
+                key, value);
+    _fail(file, line);
+  }
+}
+#define set_fails(v, key, value, want, message)                                \
+  set_fails_((v), (key), (value), (want), (message), __FILE__, __LINE__)
+
+static void test_set_values(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  base_vehicle(&v);
+  assert_ok(aev_vehicle_set(&v, "transmission.gear_ratio", "7.5", &err), &err);
+  assert_near(v.pt.transmission.gear_ratio, 7.5);
+  /* Same attribute name, other element: only this one changes. */
+  assert_ok(aev_vehicle_set(&v, "transmission.efficiency", "0.95", &err), &err);
+  assert_near(v.pt.transmission.efficiency, 0.95);
+  assert_near(v.pt.motor.efficiency, 0.9);
+  /* rpm in, rad/s stored; raising the maximum first lets the rating follow. */
+  assert_ok(aev_vehicle_set(&v, "motor.max_speed_rpm", "12000", &err), &err);
+  assert_near(v.pt.motor.max_speed_radps, 12000 * RPM);
+  assert_ok(aev_vehicle_set(&v, "motor.rated_speed_rpm", " 9e3 ", &err), &err);
+  assert_near(v.pt.motor.rated_speed_radps, 9000 * RPM);
+  assert_ok(aev_vehicle_set(&v, "brakes.regen", "false", &err), &err);
+  assert_int_equal(v.pt.brakes.regen_enabled, 0);
+  assert_ok(aev_vehicle_set(&v, "brakes.regen", "1", &err), &err);
+  assert_int_equal(v.pt.brakes.regen_enabled, 1);
+  assert_ok(aev_vehicle_set(&v, "battery.capacity_ah", "60", &err), &err);
+  assert_near(v.pt.battery.capacity_ah, 60);
+  /* Parameters of the optional elements, absent from BASE. */
+  assert_ok(aev_vehicle_set(&v, "auxiliary.power_w", "350", &err), &err);
+  assert_near(v.pt.auxiliary_power_w, 350);
+  assert_ok(aev_vehicle_set(&v, "driver.kp_per_mps", "3", &err), &err);
+  assert_near(v.driver.kp_per_mps, 3);
+  assert_ok(aev_vehicle_validate(&v, "set", &err), &err);
+}
+
+static void test_set_bad_number(void **state) {
+  aev_vehicle v;
+  (void)state;
+  base_vehicle(&v);
+  set_fails(&v, "body.mass_kg", "abc", AEV_ERR_PARSE,
+            "parameter 'body.mass_kg': expected a number, got 'abc'");
+  set_fails(&v, "body.mass_kg", "1.5kg", AEV_ERR_PARSE, "got '1.5kg'");
+  set_fails(&v, "body.mass_kg", "", AEV_ERR_PARSE, "got ''");
+  set_fails(&v, "battery.max_charge_current_a", "inf", AEV_ERR_PARSE,
+            "got 'inf'");
+  set_fails(&v, "brakes.regen", "yes", AEV_ERR_PARSE,
+            "parameter 'brakes.regen': expected true, false, 1 or 0, got "
+            "'yes'");
+}
+
+static void test_set_out_of_range(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  base_vehicle(&v);
+  set_fails(&v, "body.mass_kg", "-5", AEV_ERR_RANGE,
+            "parameter 'body.mass_kg' = -5: must be > 0");
+  set_fails(&v, "transmission.efficiency", "1.1", AEV_ERR_RANGE,
+            "parameter 'transmission.efficiency' = 1.1: must be in (0, 1]");
+  set_fails(&v, "body.rotating_mass_factor", "0.9", AEV_ERR_RANGE, ">= 1");
+  /* The rule applies to the value as written, in rpm. */
+  set_fails(&v, "motor.max_speed_rpm", "0", AEV_ERR_RANGE,
+            "parameter 'motor.max_speed_rpm' = 0: must be > 0");
+  /* No file, so no "FILE:LINE: " in front. */
+  assert_int_equal(aev_vehicle_set(&v, "body.mass_kg", "-5", &err),
+                   AEV_ERR_RANGE);
+  assert_string_equal(err.message,
+                      "parameter 'body.mass_kg' = -5: must be > 0");
+}
+
+static void test_set_unknown_key(void **state) {
+  aev_vehicle v;
+  (void)state;
+  base_vehicle(&v);
+  set_fails(&v, "body.mas_kg", "1", AEV_ERR_ARGUMENT,
+            "unknown parameter 'body.mas_kg' (known: body.mass_kg, "
+            "body.wheel_radius_m, ");
+  set_fails(&v, "brakes.regen_enabled", "1", AEV_ERR_ARGUMENT, "brakes.regen)");
+  set_fails(&v, "gearbox.ratio", "1", AEV_ERR_ARGUMENT,
+            "unknown parameter 'gearbox.ratio' (known: body.*, "
+            "transmission.*, motor.*, battery.*, brakes.*, auxiliary.*, "
+            "driver.*)");
+  set_fails(&v, "mass_kg", "1", AEV_ERR_ARGUMENT, "known: body.*");
+  set_fails(&v, "Body.mass_kg", "1", AEV_ERR_ARGUMENT, "'Body.mass_kg'");
+  set_fails(&v, "body.", "1", AEV_ERR_ARGUMENT, "known: body.mass_kg");
+  set_fails(&v, "", "1", AEV_ERR_ARGUMENT, "unknown parameter ''");
+  /* Lists and the id are not parameters. */
+  set_fails(&v, "motor.efficiency_map", "1", AEV_ERR_ARGUMENT,
+            "known: motor.max_torque_nm");
+  set_fails(&v, "efficiency_map.speeds_rpm", "0 1000", AEV_ERR_ARGUMENT,
+            "unknown parameter");
+  set_fails(&v, "battery.ocv", "1", AEV_ERR_ARGUMENT, "unknown parameter");
+  set_fails(&v, "aev-vehicle.id", "x", AEV_ERR_ARGUMENT, "unknown parameter");
+}
+
+static void test_set_cross_field(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  base_vehicle(&v);
+  set_fails(&v, "motor.rated_speed_rpm", "9000", AEV_ERR_RANGE,
+            "parameter 'motor.rated_speed_rpm' = 9000: must be below "
+            "motor.max_speed_rpm (8000)");
+  set_fails(&v, "motor.max_speed_rpm", "2000", AEV_ERR_RANGE,
+            "parameter 'motor.max_speed_rpm' = 2000: must be above "
+            "motor.rated_speed_rpm (3000)");
+  set_fails(&v, "motor.rated_torque_nm", "300", AEV_ERR_RANGE,
+            "must be at most motor.max_torque_nm (230)");
+  set_fails(&v, "brakes.regen_fade_low_mps", "5", AEV_ERR_RANGE,
+            "must be at most brakes.regen_fade_high_mps (0)");
+  /* A rule of another attribute: the parameter set is named first. */
+  set_fails(&v, "battery.soc_min", "0.95", AEV_ERR_RANGE,
+            "parameter 'battery.soc_min' = 0.95: battery.soc_initial = 0.9: "
+            "must be within [soc_min, soc_max] = [0.95, 1]");
+  /* Voltage limits are ordered only when both are set. */
+  assert_ok(aev_vehicle_set(&v, "battery.min_voltage_v", "400", &err), &err);
+  set_fails(&v, "battery.max_voltage_v", "300", AEV_ERR_RANGE,
+            "must be above battery.min_voltage_v (400)");
+}
+
+static void test_set_null_arguments(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  base_vehicle(&v);
+  assert_int_equal(aev_vehicle_set(NULL, "body.mass_kg", "1", &err),
+                   AEV_ERR_ARGUMENT);
+  assert_int_equal(aev_vehicle_set(&v, NULL, "1", &err), AEV_ERR_ARGUMENT);
+  assert_int_equal(aev_vehicle_set(&v, "body.mass_kg", NULL, &err),
+                   AEV_ERR_ARGUMENT);
+  assert_int_equal(aev_vehicle_set(&v, "body.mass_kg", "-1", NULL),
+                   AEV_ERR_RANGE);
+  assert_int_equal(aev_vehicle_set(&v, "body.mass_kg", "1200", NULL), AEV_OK);
+  assert_near(v.pt.body.mass_kg, 1200);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_base_fields_and_defaults),
@@ -1039,6 +1308,10 @@ int main(void) {
       cmocka_unit_test(test_malformed_attribute),
       cmocka_unit_test(test_empty_document),
       cmocka_unit_test(test_wrong_root),
+      cmocka_unit_test(test_line_multiline_empty_element),
+      cmocka_unit_test(test_line_multiline_element_with_content),
+      cmocka_unit_test(test_line_crlf),
+      cmocka_unit_test(test_line_paper_file_examples),
       cmocka_unit_test(test_missing_element),
       cmocka_unit_test(test_duplicate_element),
       cmocka_unit_test(test_unknown_element),
@@ -1074,6 +1347,12 @@ int main(void) {
       cmocka_unit_test(test_validate_cross_field),
       cmocka_unit_test(test_validate_single_fields),
       cmocka_unit_test(test_validate_tables),
+      cmocka_unit_test(test_set_values),
+      cmocka_unit_test(test_set_bad_number),
+      cmocka_unit_test(test_set_out_of_range),
+      cmocka_unit_test(test_set_unknown_key),
+      cmocka_unit_test(test_set_cross_field),
+      cmocka_unit_test(test_set_null_arguments),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

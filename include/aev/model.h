@@ -36,7 +36,9 @@ enum {
   AEV_LIMIT_FRICTION = 1u << 8,      /* friction brake at its force limit */
   AEV_LIMIT_TRACKING = 1u << 9       /* imposed motion could not be met */
 };
-/* Flags that mean "the vehicle could not do what was asked of it". */
+/* Bit positions, for per-flag arrays (aev_run_summary.limit_time_s). */
+#define AEV_LIMIT_FRICTION_BIT 8
+/* Flags that mean "the vehicle was at a limit" (all but the pedal clamp). */
 #define AEV_LIMIT_ANY 0x3FEu
 
 /* Writes a '|'-separated list of flag names into buf (e.g. "torque|soc"),

@@ -36,6 +36,17 @@ aev_status aev_vehicle_load_string(const char *xml, const char *name,
 aev_status aev_vehicle_validate(const aev_vehicle *v, const char *name,
                                 aev_error *err);
 
+/* Sets one parameter by its file name, "element.attribute" (e.g.
+ * "transmission.gear_ratio", "brakes.regen", "battery.capacity_ah"), with
+ * the value as text, applying the same unit conversion and range rules as
+ * the loader, then re-running the cross-field checks. On failure *v is left
+ * unchanged and err names the key. Lists (efficiency_map, ocv) cannot be
+ * set: an unknown or unsupported key is AEV_ERR_ARGUMENT. A default that
+ * the loader took from another parameter (regen_max_torque_nm from
+ * max_torque_nm) is not recomputed when that one is set. */
+aev_status aev_vehicle_set(aev_vehicle *v, const char *key, const char *value,
+                           aev_error *err);
+
 #ifdef __cplusplus
 }
 #endif

@@ -66,7 +66,7 @@ aev_status aev_paper_run(const aev_vehicle *v, double dt_s,
           "\"does not exceed 1.5 %\"");
   add_row(r, "tracking_max_error_kmh", "UDDS max speed error", "km/h",
           1.5 / 100.0 * t->cycle_max_speed_mps * 3.6, t->max_error_mps * 3.6,
-          "1.5 % of the UDDS peak (91.2 km/h)");
+          "1.5 % of the UDDS peak (91.25 km/h)");
   add_row(r, "range_regen_cycles", "UDDS cycles, SoC 0.9 to 0.1, regen",
           "cycles", 32.0, r->range_regen.cycles, "\"32 UDDS cycles\"");
   add_row(r, "range_regen_km", "Range with regen (0.5)", "km", 352.0, km_regen,

@@ -47,7 +47,8 @@ enum {
   CLI_OPT_TO_KMH,
   CLI_OPT_MAX_TIME,
   CLI_OPT_TARGET_KMH,
-  CLI_OPT_TIME
+  CLI_OPT_TIME,
+  CLI_OPT_SET
 };
 
 typedef struct {
@@ -144,10 +145,21 @@ int cli_parse_word(const cli_command *cmd, const cli_option *opt,
         "text"                                                                 \
   }
 
+#define CLI_OPTION_SET                                                         \
+  {                                                                            \
+    "set", CLI_OPT_SET, "KEY=VALUE",                                           \
+        "override a vehicle parameter, e.g. transmission.gear_ratio=7.5 "      \
+        "(repeatable; keys as in docs/vehicle-format.md)",                     \
+        "none"                                                                 \
+  }
+
 #define CLI_OPTION_END                                                         \
   { NULL, 0, NULL, NULL, NULL }
 /* The tail of every run command's table. */
-#define CLI_OPTIONS_OUTPUT CLI_OPTION_TRACE, CLI_OPTION_JSON, CLI_OPTION_END
+#define CLI_OPTIONS_OUTPUT                                                     \
+  CLI_OPTION_SET, CLI_OPTION_TRACE, CLI_OPTION_JSON, CLI_OPTION_END
+
+#define CLI_MAX_SETS 32
 
 /* The options common to the run commands, with their parsed values. */
 typedef struct {
@@ -155,10 +167,12 @@ typedef struct {
   double dt_s;
   const char *trace; /* path, "-" = stdout, NULL = none */
   int json;
+  const char *sets[CLI_MAX_SETS]; /* "key=value" overrides, in order */
+  int n_sets;
 } cli_common_args;
 
-/* Handles CLI_OPT_VEHICLE, _DT, _TRACE and _JSON; *handled says whether id
- * was one of them. Returns 0 or an exit status. */
+/* Handles CLI_OPT_VEHICLE, _DT, _SET, _TRACE and _JSON; *handled says whether
+ * id was one of them. Returns 0 or an exit status. */
 int cli_common_option(cli_common_args *a, const cli_command *cmd,
                       const cli_option *opt, const char *arg, int *handled);
 /* A cli_option_fn for commands with only these options; ctx is a
@@ -170,8 +184,13 @@ int cli_common_check(const cli_common_args *a, const cli_command *cmd);
 
 /* ---- loading and traces ---- */
 
-/* Load failures print the library's message and return CLI_EXIT_INPUT. */
-int cli_load_vehicle(const cli_command *cmd, const char *path, aev_vehicle *v);
+/* Loads a->vehicle and applies the --set overrides in order. A load failure
+ * prints the library's message and returns CLI_EXIT_INPUT; a bad override is
+ * a usage error. */
+int cli_load_vehicle(const cli_command *cmd, const cli_common_args *a,
+                     aev_vehicle *v);
+/* Warns on stderr when dt_s is above the PI driver's stability limit. */
+void cli_warn_pi_dt(const cli_command *cmd, const aev_vehicle *v, double dt_s);
 /* Re-validates a vehicle changed by options; a failure is a usage error. */
 int cli_check_vehicle(const cli_command *cmd, const aev_vehicle *v,
                       const char *path);

@@ -248,6 +248,13 @@ int cli_common_option(cli_common_args *a, const cli_command *cmd,
   case CLI_OPT_JSON:
     a->json = 1;
     return 0;
+  case CLI_OPT_SET:
+    if (!strchr(arg, '=') || arg[0] == '=')
+      return cli_usage_error(cmd, "--set %s: expected KEY=VALUE", arg);
+    if (a->n_sets >= CLI_MAX_SETS)
+      return cli_usage_error(cmd, "--set: at most %d overrides", CLI_MAX_SETS);
+    a->sets[a->n_sets++] = arg;
+    return 0;
   default:
     *handled = 0;
     return 0;
@@ -274,11 +281,35 @@ int cli_common_check(const cli_common_args *a, const cli_command *cmd) {
 
 /* ---- loading and traces ---- */
 
-int cli_load_vehicle(const cli_command *cmd, const char *path, aev_vehicle *v) {
+int cli_load_vehicle(const cli_command *cmd, const cli_common_args *a,
+                     aev_vehicle *v) {
   aev_error err = {AEV_OK, ""};
-  if (aev_vehicle_load(path, v, &err) == AEV_OK) return 0;
-  cli_error(cmd, "%s", err.message);
-  return CLI_EXIT_INPUT;
+  if (aev_vehicle_load(a->vehicle, v, &err) != AEV_OK) {
+    cli_error(cmd, "%s", err.message);
+    return CLI_EXIT_INPUT;
+  }
+  for (int i = 0; i < a->n_sets; i++) {
+    char key[128];
+    const char *eq = strchr(a->sets[i], '=');
+    size_t len = (size_t)(eq - a->sets[i]);
+    if (len >= sizeof key)
+      return cli_usage_error(cmd, "--set %s: key too long", a->sets[i]);
+    memcpy(key, a->sets[i], len);
+    key[len] = '\0';
+    if (aev_vehicle_set(v, key, eq + 1, &err) != AEV_OK)
+      return cli_usage_error(cmd, "--set %s: %s", a->sets[i], err.message);
+  }
+  return 0;
+}
+
+void cli_warn_pi_dt(const cli_command *cmd, const aev_vehicle *v, double dt_s) {
+  double limit_s = aev_run_pi_stable_dt_s(v);
+  if (dt_s > limit_s)
+    cli_error(cmd,
+              "warning: dt %g s is above the PI driver's stability limit "
+              "%.3g s for this vehicle (kp %g per m/s); expect the driver to "
+              "oscillate: use a smaller --dt or --driver exact",
+              dt_s, limit_s, v->driver.kp_per_mps);
 }
 
 int cli_check_vehicle(const cli_command *cmd, const aev_vehicle *v,

@@ -73,12 +73,13 @@ static int setup(const cli_command *cmd, int argc, char **argv, int range,
   if ((rc = cli_common_check(&a->common, cmd)) != 0) return rc;
   if (!a->cycle)
     return cli_usage_error(cmd, "missing required option --cycle NAME|FILE");
-  if ((rc = cli_load_vehicle(cmd, a->common.vehicle, &r->vehicle)) != 0)
-    return rc;
+  if ((rc = cli_load_vehicle(cmd, &a->common, &r->vehicle)) != 0) return rc;
   aev_battery_params *b = &r->vehicle.pt.battery;
   if (a->no_regen) r->vehicle.pt.brakes.regen_enabled = 0;
   aev_run_options_init(&r->options);
   r->options.driver = a->driver;
+  if (a->driver == AEV_DRIVER_PI)
+    cli_warn_pi_dt(cmd, &r->vehicle, a->common.dt_s);
   r->options.repeat = a->repeat;
   r->options.soc_start = a->soc_start;
   if (range) {

@@ -51,6 +51,14 @@ static void print_range(const char *label, const aev_run_summary *s) {
            "%.4f",
            s->distance_m / 1000.0, s->cycles, s->wh_per_km,
            s->energy.terminal_in_j / 3.6e6, s->soc_start, s->soc_end);
+  /* A range is only comparable where the schedule was followed. */
+  cli_line(stdout, "",
+           "tracking: max error %.2f km/h, %d EPA violations "
+           "(%.0f s outside the band), friction-limited %.1f %% of the time",
+           s->max_error_mps * 3.6, s->epa_violations, s->epa_time_outside_s,
+           s->duration_s > 0.0
+               ? 100.0 * s->limit_time_s[AEV_LIMIT_FRICTION_BIT] / s->duration_s
+               : 0.0);
 }
 
 static json_t *rows_json(const aev_paper_results *res) {
@@ -76,13 +84,14 @@ static json_t *rows_json(const aev_paper_results *res) {
 }
 
 static int paper_main(const cli_command *cmd, int argc, char **argv) {
-  cli_common_args a = {AEV_DEFAULT_VEHICLE, CLI_DT_DEFAULT_S, NULL, 0};
+  cli_common_args a = {AEV_DEFAULT_VEHICLE, CLI_DT_DEFAULT_S, NULL, 0, {0}, 0};
   aev_vehicle v;
   aev_error err = {AEV_OK, ""};
   aev_paper_results res;
   int rc = cli_parse(cmd, argc, argv, cli_common_only, &a);
   if (rc != 0) return rc < 0 ? 0 : rc;
-  if ((rc = cli_load_vehicle(cmd, a.vehicle, &v)) != 0) return rc;
+  if ((rc = cli_load_vehicle(cmd, &a, &v)) != 0) return rc;
+  cli_warn_pi_dt(cmd, &v, a.dt_s);
   aev_status st = aev_paper_run(&v, a.dt_s, &res, &err);
   if ((rc = cli_run_status(cmd, st, &err)) != 0) return rc;
 
@@ -113,6 +122,7 @@ static const cli_option paper_options[] = {{"vehicle", CLI_OPT_VEHICLE, "FILE",
                                             "vehicle definition file in XML",
                                             AEV_DEFAULT_VEHICLE},
                                            CLI_OPTION_DT,
+                                           CLI_OPTION_SET,
                                            CLI_OPTION_JSON,
                                            CLI_OPTION_END};
 

@@ -43,8 +43,7 @@ static int setup(const cli_command *cmd, int argc, char **argv, perf_args *a,
   int rc = cli_parse(cmd, argc, argv, on_option, a);
   if (rc != 0) return rc;
   if ((rc = cli_common_check(&a->common, cmd)) != 0) return rc;
-  if ((rc = cli_load_vehicle(cmd, a->common.vehicle, &r->vehicle)) != 0)
-    return rc;
+  if ((rc = cli_load_vehicle(cmd, &a->common, &r->vehicle)) != 0) return rc;
   return cli_trace_open(cmd, a->common.trace, &r->trace);
 }
 
@@ -120,7 +119,7 @@ static int accel_body(const cli_command *cmd, const perf_args *a, perf_run *r) {
 }
 
 static int accel_main(const cli_command *cmd, int argc, char **argv) {
-  perf_args a = {{NULL, CLI_DT_DEFAULT_S, NULL, 0}, 100.0, 60.0};
+  perf_args a = {{NULL, CLI_DT_DEFAULT_S, NULL, 0, {0}, 0}, 100.0, 60.0};
   return perf_drive(cmd, argc, argv, &a, accel_body);
 }
 
@@ -148,9 +147,9 @@ static int topspeed_body(const cli_command *cmd, const perf_args *a,
   aev_topspeed_result res;
   aev_error err = {AEV_OK, ""};
   double target_mps = a->speed_kmh / KMH_PER_MPS;
-  aev_status st =
-      aev_run_topspeed(&r->vehicle, target_mps, a->common.dt_s, a->time_s,
-                       cli_trace_fn(r->trace), r->trace, &res, &err);
+  cli_warn_pi_dt(cmd, &r->vehicle, a->common.dt_s);
+  aev_status st = aev_run_topspeed(&r->vehicle, target_mps, a->common.dt_s, a->time_s,
+                   cli_trace_fn(r->trace), r->trace, &res, &err);
   int rc = finish(cmd, r, st, &err);
   if (a->common.json)
     return print_json(cmd, r, a, "time_s", cli_topspeed_json(&res, target_mps),
@@ -172,7 +171,7 @@ static int topspeed_body(const cli_command *cmd, const perf_args *a,
 }
 
 static int topspeed_main(const cli_command *cmd, int argc, char **argv) {
-  perf_args a = {{NULL, CLI_DT_DEFAULT_S, NULL, 0}, 200.0, 300.0};
+  perf_args a = {{NULL, CLI_DT_DEFAULT_S, NULL, 0, {0}, 0}, 200.0, 300.0};
   return perf_drive(cmd, argc, argv, &a, topspeed_body);
 }
 

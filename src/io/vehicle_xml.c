@@ -8,6 +8,8 @@
  * carry their unit in the name; rpm becomes rad/s here and nowhere else.
  * Anything the tables do not name (an element, an attribute, text) is an
  * error, so that a typo cannot silently leave a default in place.
+ * aev_vehicle_set parses one value by the same tables, so an override from
+ * the command line is held to the rules of the file.
  * The format is documented in docs/vehicle-format.md. */
 #include "aev/vehicle.h"
 
@@ -17,11 +19,14 @@
 #include <math.h>
 #include <stdarg.h>
 #include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include <libxml/SAX2.h>
 #include <libxml/parser.h>
+#include <libxml/parserInternals.h> /* xmlCreateMemoryParserCtxt */
 #include <libxml/tree.h>
 #include <libxml/xmlerror.h>
 #include <libxml/xmlversion.h>
@@ -58,10 +63,22 @@ typedef struct {
   size_t same_as;  /* SAME_AS: offset of the field that is the default */
 } field_spec;
 
+/* Where messages go and what they are about. */
 typedef struct {
   const char *name; /* file name, for messages */
   aev_error *err;
+  /* aev_vehicle_set: the parameter being set ("el.attr") and its text;
+   * NULL otherwise. Messages then name the parameter instead of a file. */
+  const char *set_el, *set_attr, *set_text;
 } report;
+
+/* A scalar attribute that is not a plain number (a boolean): parse turns
+ * its text into the struct, or sets the default when text is NULL. */
+typedef struct {
+  const char *attr;
+  aev_status (*parse)(const report *r, long line, const char *el,
+                      const char *attr, const char *text, aev_vehicle *v);
+} text_spec;
 
 typedef struct element_spec element_spec;
 struct element_spec {
@@ -69,6 +86,8 @@ struct element_spec {
   int required;
   const field_spec *fields;
   size_t n_fields;
+  const text_spec *texts;
+  size_t n_texts;
   const char *const *extra_attrs; /* accepted, read by load_extra */
   size_t n_extra;
   const element_spec *children; /* each at most once */
@@ -80,37 +99,6 @@ struct element_spec {
 };
 
 /* ---- messages ------------------------------------------------------------ */
-
-#if defined(__GNUC__)
-__attribute__((format(printf, 4, 5)))
-#endif
-static aev_status
-fail(const report *r, long line, aev_status status, const char *fmt, ...) {
-  char msg[AEV_ERROR_MESSAGE_SIZE];
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(msg, sizeof msg, fmt, ap);
-  va_end(ap);
-  if (line > 0)
-    return aev_error_set(r->err, status, "%s:%ld: %s", r->name, line, msg);
-  return aev_error_set(r->err, status, "%s: %s", r->name, msg);
-}
-
-static long line_of(const xmlNode *node, long fallback) {
-  long line = xmlGetLineNo(node);
-  return line > 0 ? line : fallback;
-}
-
-static const char *name_of(const xmlNode *node) {
-  return (const char *)node->name;
-}
-
-static void append_name(char *buf, size_t size, const char *name) {
-  size_t n = strlen(buf);
-  if (n + 1 < size) snprintf(buf + n, size - n, "%s%s", n ? ", " : "", name);
-}
-
-/* ---- scalars and lists --------------------------------------------------- */
 
 static const char *skip_space(const char *s) {
   while (isspace((unsigned char)*s))
@@ -128,6 +116,90 @@ static const char *trimmed(const char *s, int *len) {
   *len = n > 60 ? 60 : (int)n;
   return start;
 }
+
+static int is_set_key(const report *r, const char *el, const char *attr) {
+  return r->set_attr && !strcmp(el, r->set_el) && !strcmp(attr, r->set_attr);
+}
+
+/* Every message is built here. A message about an attribute (el != NULL)
+ * starts with "<el> attribute 'attr'" in a file and "parameter 'el.attr'"
+ * for aev_vehicle_set; fmt continues it. A set that breaks a rule of some
+ * other attribute names the parameter set first, then that rule. */
+#if defined(__GNUC__)
+__attribute__((format(printf, 6, 0)))
+#endif
+static aev_status
+vfail(const report *r, long line, aev_status status, const char *el,
+      const char *attr, const char *fmt, va_list ap) {
+  char msg[AEV_ERROR_MESSAGE_SIZE], subject[160] = "";
+  int len;
+  const char *shown;
+  vsnprintf(msg, sizeof msg, fmt, ap);
+  if (r->set_attr) {
+    if (el && is_set_key(r, el, attr))
+      return aev_error_set(r->err, status, "parameter '%s.%s'%s", el, attr,
+                           msg);
+    shown = trimmed(r->set_text, &len);
+    if (el) snprintf(subject, sizeof subject, "%s.%s", el, attr);
+    return aev_error_set(r->err, status, "parameter '%s.%s' = %.*s: %s%s",
+                         r->set_el, r->set_attr, len, shown, subject, msg);
+  }
+  if (el) snprintf(subject, sizeof subject, "<%s> attribute '%s'", el, attr);
+  if (line > 0)
+    return aev_error_set(r->err, status, "%s:%ld: %s%s", r->name, line, subject,
+                         msg);
+  return aev_error_set(r->err, status, "%s: %s%s", r->name, subject, msg);
+}
+
+#if defined(__GNUC__)
+__attribute__((format(printf, 4, 5)))
+#endif
+static aev_status
+fail(const report *r, long line, aev_status status, const char *fmt, ...) {
+  aev_status st;
+  va_list ap;
+  va_start(ap, fmt);
+  st = vfail(r, line, status, NULL, NULL, fmt, ap);
+  va_end(ap);
+  return st;
+}
+
+/* A message about attribute attr of element el; fmt follows its name. */
+#if defined(__GNUC__)
+__attribute__((format(printf, 6, 7)))
+#endif
+static aev_status
+fail_attr(const report *r, long line, aev_status status, const char *el,
+          const char *attr, const char *fmt, ...) {
+  aev_status st;
+  va_list ap;
+  va_start(ap, fmt);
+  st = vfail(r, line, status, el, attr, fmt, ap);
+  va_end(ap);
+  return st;
+}
+
+/* The line on which an element's start tag begins, recorded by
+ * start_element; libxml2's own line (xmlGetLineNo) is where the start tag
+ * ends, the last line of a tag spread over several. Text has only the
+ * latter: the line where the parser read it. */
+static long line_of(const xmlNode *node, long fallback) {
+  long line = node->type == XML_ELEMENT_NODE && node->_private
+                  ? (long)(intptr_t)node->_private
+                  : xmlGetLineNo(node);
+  return line > 0 ? line : fallback;
+}
+
+static const char *name_of(const xmlNode *node) {
+  return (const char *)node->name;
+}
+
+static void append_name(char *buf, size_t size, const char *name) {
+  size_t n = strlen(buf);
+  if (n + 1 < size) snprintf(buf + n, size - n, "%s%s", n ? ", " : "", name);
+}
+
+/* ---- scalars and lists --------------------------------------------------- */
 
 /* strtod alone accepts "inf", "nan" and "1.5kg" (stopping at the unit), so
  * the whole text must be consumed and the result finite. */
@@ -225,13 +297,12 @@ static aev_status parse_entry(const report *r, long line, const char *el,
     buf[len] = '\0';
   }
   if (len >= (int)sizeof buf || !parse_number(buf, out))
-    return fail(r, line, AEV_ERR_PARSE,
-                "<%s> attribute '%s' entry %d: expected a number, got '%.*s'",
-                el, attr, index, len > 60 ? 60 : len, entry);
+    return fail_attr(r, line, AEV_ERR_PARSE, el, attr,
+                     " entry %d: expected a number, got '%.*s'", index,
+                     len > 60 ? 60 : len, entry);
   if (!rule_ok(rule, *out))
-    return fail(r, line, AEV_ERR_RANGE,
-                "<%s> attribute '%s' entry %d = %s: must be %s", el, attr,
-                index, buf, rule_text(rule));
+    return fail_attr(r, line, AEV_ERR_RANGE, el, attr,
+                     " entry %d = %s: must be %s", index, buf, rule_text(rule));
   return AEV_OK;
 }
 
@@ -246,9 +317,8 @@ static aev_status parse_list(const report *r, long line, const char *el,
   while (list_next(&it, &entry, &len))
     n++;
   if (n > max)
-    return fail(r, line, AEV_ERR_RANGE,
-                "<%s> attribute '%s' has %d entries: at most %d allowed", el,
-                attr, n, max);
+    return fail_attr(r, line, AEV_ERR_RANGE, el, attr,
+                     " has %d entries: at most %d allowed", n, max);
   n = 0;
   list_begin(&it, text);
   while (list_next(&it, &entry, &len)) {
@@ -269,8 +339,8 @@ static aev_status load_list(const report *r, const xmlNode *el,
   xmlChar *text = xmlGetNoNsProp(el, BAD_CAST attr);
   aev_status st;
   if (!text)
-    return fail(r, line, AEV_ERR_MISSING, "<%s> attribute '%s' is missing",
-                name_of(el), attr);
+    return fail_attr(r, line, AEV_ERR_MISSING, name_of(el), attr,
+                     " is missing");
   st = parse_list(r, line, name_of(el), attr, (const char *)text, rule, vals,
                   max, count);
   xmlFree(text);
@@ -291,32 +361,47 @@ static double default_value(const field_spec *f, const aev_vehicle *v) {
   return f->presence == SAME_AS ? field_value(v, f->same_as) : f->fallback;
 }
 
+/* A value of f as text, in file units: the rule applies to it as written,
+ * the struct gets it in SI. Shared by the loader and aev_vehicle_set. */
+static aev_status parse_field(const report *r, long line, const char *el,
+                              const field_spec *f, const char *text,
+                              aev_vehicle *v) {
+  double x;
+  int len;
+  const char *shown = trimmed(text, &len);
+  if (!parse_number(text, &x))
+    return fail_attr(r, line, AEV_ERR_PARSE, el, f->attr,
+                     ": expected a number, got '%.*s'", len, shown);
+  if (!rule_ok(f->rule, x))
+    return fail_attr(r, line, AEV_ERR_RANGE, el, f->attr, " = %.*s: must be %s",
+                     len, shown, rule_text(f->rule));
+  *field_at(v, f->offset) = x * f->to_si;
+  return AEV_OK;
+}
+
 static aev_status load_field(const report *r, const xmlNode *el,
                              const field_spec *f, aev_vehicle *v) {
   long line = line_of(el, 0);
   xmlChar *text = xmlGetNoNsProp(el, BAD_CAST f->attr);
-  aev_status st = AEV_OK;
-  double x;
-  int len;
-  const char *shown;
+  aev_status st;
   if (!text) {
     if (f->presence == REQUIRED)
-      return fail(r, line, AEV_ERR_MISSING, "<%s> attribute '%s' is missing",
-                  name_of(el), f->attr);
+      return fail_attr(r, line, AEV_ERR_MISSING, name_of(el), f->attr,
+                       " is missing");
     *field_at(v, f->offset) = default_value(f, v);
     return AEV_OK;
   }
-  shown = trimmed((const char *)text, &len);
-  if (!parse_number((const char *)text, &x))
-    st = fail(r, line, AEV_ERR_PARSE,
-              "<%s> attribute '%s': expected a number, got '%.*s'", name_of(el),
-              f->attr, len, shown);
-  else if (!rule_ok(f->rule, x))
-    st = fail(r, line, AEV_ERR_RANGE, "<%s> attribute '%s' = %.*s: must be %s",
-              name_of(el), f->attr, len, shown, rule_text(f->rule));
-  else
-    *field_at(v, f->offset) = x * f->to_si;
+  st = parse_field(r, line, name_of(el), f, (const char *)text, v);
   xmlFree(text);
+  return st;
+}
+
+static aev_status load_text(const report *r, const xmlNode *el,
+                            const text_spec *t, aev_vehicle *v) {
+  xmlChar *text = xmlGetNoNsProp(el, BAD_CAST t->attr);
+  aev_status st =
+      t->parse(r, line_of(el, 0), name_of(el), t->attr, (const char *)text, v);
+  if (text) xmlFree(text);
   return st;
 }
 
@@ -327,9 +412,9 @@ static aev_status check_field(const report *r, const element_spec *s,
   double x = field_value(v, f->offset);
   int finite_ok = isfinite(x) || (f->rule == RULE_LIMIT && x == INFINITY);
   if (finite_ok && rule_ok(f->rule, x)) return AEV_OK;
-  return fail(r, 0, AEV_ERR_RANGE, "<%s> attribute '%s' = %g: must be %s%s",
-              s->name, f->attr, x / f->to_si, finite_ok ? "" : "finite and ",
-              rule_text(f->rule));
+  return fail_attr(r, 0, AEV_ERR_RANGE, s->name, f->attr, " = %g: must be %s%s",
+                   x / f->to_si, finite_ok ? "" : "finite and ",
+                   rule_text(f->rule));
 }
 
 /* ---- structure: attributes and child elements ---------------------------- */
@@ -339,6 +424,8 @@ static int attr_known(const element_spec *s, const xmlAttr *a) {
   if (a->ns) return 0;
   for (i = 0; i < s->n_fields; i++)
     if (xmlStrEqual(a->name, BAD_CAST s->fields[i].attr)) return 1;
+  for (i = 0; i < s->n_texts; i++)
+    if (xmlStrEqual(a->name, BAD_CAST s->texts[i].attr)) return 1;
   for (i = 0; i < s->n_extra; i++)
     if (xmlStrEqual(a->name, BAD_CAST s->extra_attrs[i])) return 1;
   return 0;
@@ -354,6 +441,8 @@ static aev_status check_attributes(const report *r, const xmlNode *el,
   if (!a) return AEV_OK;
   for (i = 0; i < s->n_fields; i++)
     append_name(accepted, sizeof accepted, s->fields[i].attr);
+  for (i = 0; i < s->n_texts; i++)
+    append_name(accepted, sizeof accepted, s->texts[i].attr);
   for (i = 0; i < s->n_extra; i++)
     append_name(accepted, sizeof accepted, s->extra_attrs[i]);
   return fail(r, line_of(el, 0), AEV_ERR_PARSE,
@@ -433,14 +522,24 @@ static aev_status collect_children(const report *r, const xmlNode *el,
 
 /* ---- cross-field checks (shared by the loader and aev_vehicle_validate) -- */
 
-/* Fails unless a < b (strict) or a <= b; values are shown in file units. */
+/* Fails unless a < b (strict) or a <= b; values are shown in file units.
+ * When aev_vehicle_set has just set one of the two, the message is about
+ * that one: "must be below el.b (B)" or "must be above el.a (A)". */
 static aev_status check_order(const report *r, long line, const char *el,
                               const char *a_attr, double a, const char *b_attr,
                               double b, int strict, double to_file) {
   if (strict ? a < b : a <= b) return AEV_OK;
-  return fail(r, line, AEV_ERR_RANGE,
-              "<%s> attribute '%s' = %g: must be %s %s = %g", el, a_attr,
-              a * to_file, strict ? "<" : "<=", b_attr, b * to_file);
+  if (is_set_key(r, el, b_attr))
+    return fail_attr(r, line, AEV_ERR_RANGE, el, b_attr,
+                     " = %g: must be %s %s.%s (%g)", b * to_file,
+                     strict ? "above" : "at least", el, a_attr, a * to_file);
+  if (is_set_key(r, el, a_attr))
+    return fail_attr(r, line, AEV_ERR_RANGE, el, a_attr,
+                     " = %g: must be %s %s.%s (%g)", a * to_file,
+                     strict ? "below" : "at most", el, b_attr, b * to_file);
+  return fail_attr(r, line, AEV_ERR_RANGE, el, a_attr,
+                   " = %g: must be %s %s = %g", a * to_file,
+                   strict ? "<" : "<=", b_attr, b * to_file);
 }
 
 /* Entries of a table axis: within [lo, hi] and strictly increasing. */
@@ -449,38 +548,33 @@ static aev_status check_axis(const report *r, long line, const char *el,
                              double lo, double hi, double to_file) {
   int i;
   if (n < 2 || n > max)
-    return fail(r, line, AEV_ERR_RANGE,
-                "<%s> attribute '%s' has %d entries: 2 to %d needed", el, attr,
-                n, max);
+    return fail_attr(r, line, AEV_ERR_RANGE, el, attr,
+                     " has %d entries: 2 to %d needed", n, max);
   for (i = 0; i < n; i++) {
     if (!(x[i] >= lo && x[i] <= hi)) {
       if (isfinite(hi))
-        return fail(r, line, AEV_ERR_RANGE,
-                    "<%s> attribute '%s' entry %d = %g: must be in [%g, %g]",
-                    el, attr, i + 1, x[i] * to_file, lo * to_file,
-                    hi * to_file);
-      return fail(r, line, AEV_ERR_RANGE,
-                  "<%s> attribute '%s' entry %d = %g: must be >= %g", el, attr,
-                  i + 1, x[i] * to_file, lo * to_file);
+        return fail_attr(r, line, AEV_ERR_RANGE, el, attr,
+                         " entry %d = %g: must be in [%g, %g]", i + 1,
+                         x[i] * to_file, lo * to_file, hi * to_file);
+      return fail_attr(r, line, AEV_ERR_RANGE, el, attr,
+                       " entry %d = %g: must be >= %g", i + 1, x[i] * to_file,
+                       lo * to_file);
     }
     if (i > 0 && !(x[i] > x[i - 1]))
-      return fail(r, line, AEV_ERR_RANGE,
-                  "<%s> attribute '%s' must be strictly increasing: entry %d "
-                  "= %g follows %g",
-                  el, attr, i + 1, x[i] * to_file, x[i - 1] * to_file);
+      return fail_attr(r, line, AEV_ERR_RANGE, el, attr,
+                       " must be strictly increasing: entry %d = %g follows "
+                       "%g",
+                       i + 1, x[i] * to_file, x[i - 1] * to_file);
   }
   return AEV_OK;
 }
 
 static aev_status check_id(const report *r, long line, const aev_vehicle *v) {
   if (!memchr(v->id, '\0', sizeof v->id))
-    return fail(r, line, AEV_ERR_RANGE,
-                "<aev-vehicle> attribute 'id' is not terminated within %d "
-                "characters",
-                AEV_ID_SIZE);
+    return fail_attr(r, line, AEV_ERR_RANGE, "aev-vehicle", "id",
+                     " is not terminated within %d characters", AEV_ID_SIZE);
   if (v->id[0] == '\0')
-    return fail(r, line, AEV_ERR_RANGE,
-                "<aev-vehicle> attribute 'id' is empty");
+    return fail_attr(r, line, AEV_ERR_RANGE, "aev-vehicle", "id", " is empty");
   return AEV_OK;
 }
 
@@ -526,10 +620,9 @@ static aev_status check_battery(const report *r, long line,
                               "soc_max", b->soc_max, 1, 1);
   if (st == AEV_OK &&
       !(b->soc_initial >= b->soc_min && b->soc_initial <= b->soc_max))
-    st = fail(r, line, AEV_ERR_RANGE,
-              "<battery> attribute 'soc_initial' = %g: must be within "
-              "[soc_min, soc_max] = [%g, %g]",
-              b->soc_initial, b->soc_min, b->soc_max);
+    st = fail_attr(r, line, AEV_ERR_RANGE, "battery", "soc_initial",
+                   " = %g: must be within [soc_min, soc_max] = [%g, %g]",
+                   b->soc_initial, b->soc_min, b->soc_max);
   /* 0 means "no limit", so the order only matters when both are set. */
   if (st == AEV_OK && b->min_voltage_v > 0 && b->max_voltage_v > 0)
     st = check_order(r, line, "battery", "min_voltage_v", b->min_voltage_v,
@@ -546,9 +639,8 @@ static aev_status check_ocv(const report *r, long line, const aev_vehicle *v) {
                   1, 1);
   for (i = 0; st == AEV_OK && i < b->n_ocv; i++)
     if (!(isfinite(b->ocv_v[i]) && b->ocv_v[i] > 0))
-      st = fail(r, line, AEV_ERR_RANGE,
-                "<ocv> attribute 'voltage_v' entry %d = %g: must be > 0", i + 1,
-                b->ocv_v[i]);
+      st = fail_attr(r, line, AEV_ERR_RANGE, "ocv", "voltage_v",
+                     " entry %d = %g: must be > 0", i + 1, b->ocv_v[i]);
   return st;
 }
 
@@ -556,9 +648,8 @@ static aev_status check_brakes(const report *r, long line,
                                const aev_vehicle *v) {
   const aev_brake_params *k = &v->pt.brakes;
   if (k->regen_enabled != 0 && k->regen_enabled != 1)
-    return fail(r, line, AEV_ERR_RANGE,
-                "<brakes> attribute 'regen' = %d: must be 0 or 1",
-                k->regen_enabled);
+    return fail_attr(r, line, AEV_ERR_RANGE, "brakes", "regen",
+                     " = %d: must be 0 or 1", k->regen_enabled);
   return check_order(r, line, "brakes", "regen_fade_low_mps",
                      k->regen_fade_low_mps, "regen_fade_high_mps",
                      k->regen_fade_high_mps, 0, 1);
@@ -572,39 +663,35 @@ static aev_status load_id(const report *r, const xmlNode *el, aev_vehicle *v) {
   aev_status st = AEV_OK;
   size_t n;
   if (!id)
-    return fail(r, line, AEV_ERR_MISSING,
-                "<aev-vehicle> attribute 'id' is missing");
+    return fail_attr(r, line, AEV_ERR_MISSING, "aev-vehicle", "id",
+                     " is missing");
   n = strlen((const char *)id);
   if (n == 0)
-    st = fail(r, line, AEV_ERR_RANGE, "<aev-vehicle> attribute 'id' is empty");
+    st = fail_attr(r, line, AEV_ERR_RANGE, "aev-vehicle", "id", " is empty");
   else if (n >= AEV_ID_SIZE)
-    st = fail(r, line, AEV_ERR_RANGE,
-              "<aev-vehicle> attribute 'id' is %zu characters long: at most "
-              "%d allowed",
-              n, AEV_ID_SIZE - 1);
+    st = fail_attr(r, line, AEV_ERR_RANGE, "aev-vehicle", "id",
+                   " is %zu characters long: at most %d allowed", n,
+                   AEV_ID_SIZE - 1);
   else
     memcpy(v->id, id, n + 1);
   xmlFree(id);
   return st;
 }
 
-static aev_status load_regen(const report *r, const xmlNode *el,
-                             aev_vehicle *v) {
-  xmlChar *text = xmlGetNoNsProp(el, BAD_CAST "regen");
-  aev_status st = AEV_OK;
+/* <brakes regen>: a boolean, true when absent. */
+static aev_status parse_regen(const report *r, long line, const char *el,
+                              const char *attr, const char *text,
+                              aev_vehicle *v) {
   int len;
   const char *shown;
-  v->pt.brakes.regen_enabled = 1;
-  if (!text) return AEV_OK;
-  if (!parse_bool((const char *)text, &v->pt.brakes.regen_enabled)) {
-    shown = trimmed((const char *)text, &len);
-    st = fail(r, line_of(el, 0), AEV_ERR_PARSE,
-              "<brakes> attribute 'regen': expected true, false, 1 or 0, got "
-              "'%.*s'",
-              len, shown);
+  if (!text) {
+    v->pt.brakes.regen_enabled = 1;
+    return AEV_OK;
   }
-  xmlFree(text);
-  return st;
+  if (parse_bool(text, &v->pt.brakes.regen_enabled)) return AEV_OK;
+  shown = trimmed(text, &len);
+  return fail_attr(r, line, AEV_ERR_PARSE, el, attr,
+                   ": expected true, false, 1 or 0, got '%.*s'", len, shown);
 }
 
 static const char *const ROW_ATTRS[] = {"efficiency"};
@@ -638,10 +725,10 @@ static aev_status load_rows(const report *r, const xmlNode *el,
       st = load_list(r, c, "efficiency", RULE_EFFICIENCY, m->eff[n_rows],
                      AEV_MAP_MAX, &n);
     if (st == AEV_OK && n != m->n_speed)
-      st = fail(r, line_of(c, 0), AEV_ERR_RANGE,
-                "<row> attribute 'efficiency' has %d entries, expected %d "
-                "(one per entry of 'speeds_rpm')",
-                n, m->n_speed);
+      st = fail_attr(r, line_of(c, 0), AEV_ERR_RANGE, "row", "efficiency",
+                     " has %d entries, expected %d (one per entry of "
+                     "'speeds_rpm')",
+                     n, m->n_speed);
     n_rows++;
   }
   if (st == AEV_OK && n_rows != m->n_torque)
@@ -782,7 +869,7 @@ static const element_spec OCV_SPEC = {.name = "ocv",
                                       .load_extra = load_ocv,
                                       .check = check_ocv};
 
-static const char *const BRAKE_ATTRS[] = {"regen"};
+static const text_spec BRAKE_TEXTS[] = {{"regen", parse_regen}};
 
 #define FIELDS(table) .fields = table, .n_fields = COUNT_OF(table)
 static const element_spec VEHICLE_CHILDREN[] = {
@@ -803,9 +890,8 @@ static const element_spec VEHICLE_CHILDREN[] = {
     {.name = "brakes",
      .required = 1,
      FIELDS(BRAKE_FIELDS),
-     .extra_attrs = BRAKE_ATTRS,
-     .n_extra = COUNT_OF(BRAKE_ATTRS),
-     .load_extra = load_regen,
+     .texts = BRAKE_TEXTS,
+     .n_texts = COUNT_OF(BRAKE_TEXTS),
      .check = check_brakes},
     {.name = "auxiliary", FIELDS(AUX_FIELDS)},
     {.name = "driver", FIELDS(DRIVER_FIELDS)},
@@ -825,12 +911,15 @@ static const element_spec ROOT_SPEC = {.name = "aev-vehicle",
 
 /* ---- walking the tables -------------------------------------------------- */
 
-static void apply_defaults(const element_spec *s, aev_vehicle *v) {
+static void apply_defaults(const report *r, const element_spec *s,
+                           aev_vehicle *v) {
   size_t i;
   for (i = 0; i < s->n_fields; i++)
     *field_at(v, s->fields[i].offset) = default_value(&s->fields[i], v);
+  for (i = 0; i < s->n_texts; i++) /* cannot fail without text */
+    (void)s->texts[i].parse(r, 0, s->name, s->texts[i].attr, NULL, v);
   for (i = 0; i < s->n_children; i++)
-    apply_defaults(&s->children[i], v);
+    apply_defaults(r, &s->children[i], v);
 }
 
 /* el == NULL: an absent optional element, which leaves its defaults. */
@@ -840,13 +929,15 @@ static aev_status load_element(const report *r, const xmlNode *el,
   aev_status st;
   size_t i;
   if (!el) {
-    apply_defaults(s, v);
+    apply_defaults(r, s, v);
     return AEV_OK;
   }
   st = check_attributes(r, el, s);
   if (st == AEV_OK && !s->own_children) st = collect_children(r, el, s, slots);
   for (i = 0; st == AEV_OK && i < s->n_fields; i++)
     st = load_field(r, el, &s->fields[i], v);
+  for (i = 0; st == AEV_OK && i < s->n_texts; i++)
+    st = load_text(r, el, &s->texts[i], v);
   if (st == AEV_OK && s->load_extra) st = s->load_extra(r, el, v);
   for (i = 0; st == AEV_OK && i < s->n_children; i++)
     st = load_element(r, slots[i], &s->children[i], v);
@@ -909,22 +1000,72 @@ static void stop_at_fatal_error(void *ctxt, xml_error_arg e) {
   if (e && e->level == XML_ERR_FATAL) xmlStopParser((xmlParserCtxt *)ctxt);
 }
 
+/* Records in each element's _private the line on which its start tag
+ * begins. libxml2 calls this with its position inside the start tag, just
+ * before the closing '>' or '/>', and has counted every newline up to
+ * there; a start tag cannot contain '<' (not even in an attribute value),
+ * so the last '<' before the position is where the tag begins. (The
+ * parser's record_info cannot be used: libxml2 2.9 leaves the begin line
+ * of an element with content uninitialised.) The new element is the
+ * innermost last node of the tree. Elements of entity content, parsed in
+ * another context or input, are not in the tree and are left alone. */
+static void start_element(void *ctx, const xmlChar *localname,
+                          const xmlChar *prefix, const xmlChar *URI,
+                          int nb_namespaces, const xmlChar **namespaces,
+                          int nb_attributes, int nb_defaulted,
+                          const xmlChar **attributes) {
+  xmlParserCtxt *ctxt = ctx;
+  const xmlParserInput *in = ctxt->input;
+  const xmlChar *p = in && in->base ? in->cur : NULL;
+  long line = in ? in->line : 0;
+  xmlNode *n;
+  while (p && p > in->base && *--p != '<')
+    if (*p == '\n') line--;
+  xmlSAX2StartElementNs(ctx, localname, prefix, URI, nb_namespaces, namespaces,
+                        nb_attributes, nb_defaulted, attributes);
+  if (!p || *p != '<' || line < 1 || ctxt->_private != ctxt ||
+      ctxt->inputNr != 1 || !ctxt->myDoc)
+    return;
+  for (n = (xmlNode *)ctxt->myDoc; n->last; n = n->last)
+    ;
+  if (n->type == XML_ELEMENT_NODE && !n->_private &&
+      xmlStrEqual(n->name, localname))
+    n->_private = (void *)(intptr_t)line;
+}
+
+/* The context is set up and run by hand, rather than by xmlCtxtReadMemory
+ * (which resets the context first), so that its handlers and _private are
+ * the ones set here for the whole parse. */
 static aev_status load_buffer(const char *data, size_t size, const char *name,
                               aev_vehicle *out, aev_error *err) {
-  const report r = {name, err};
+  const report r = {.name = name, .err = err};
   xmlParserCtxt *ctxt;
   xmlDoc *doc;
   aev_status st;
   if (size > INT_MAX)
     return fail(&r, 0, AEV_ERR_IO, "vehicle file is too large");
-  ctxt = xmlNewParserCtxt();
-  if (!ctxt || !ctxt->sax) {
+  /* xmlCreateMemoryParserCtxt refuses an empty buffer; this is what
+   * libxml2 says of one. */
+  if (size == 0)
+    return fail(&r, 1, AEV_ERR_PARSE, "XML error: Document is empty");
+  ctxt = xmlCreateMemoryParserCtxt(data, (int)size);
+  if (!ctxt || !ctxt->sax || !ctxt->input) {
     xmlFreeParserCtxt(ctxt);
     return fail(&r, 0, AEV_ERR_NOMEM, "out of memory creating the parser");
   }
+  xmlCtxtUseOptions(ctxt, PARSE_OPTIONS);
   /* The SAX2 handlers are passed ctxt->userData, which is the context. */
   ctxt->sax->serror = stop_at_fatal_error;
-  doc = xmlCtxtReadMemory(ctxt, data, (int)size, name, NULL, PARSE_OPTIONS);
+  if (ctxt->sax->startElementNs == xmlSAX2StartElementNs) {
+    ctxt->sax->startElementNs = start_element;
+    ctxt->_private = ctxt; /* marks this context for start_element */
+  }
+  /* As xmlCtxtReadMemory does: the name is the document's base URL. */
+  if (!ctxt->input->filename)
+    ctxt->input->filename = (char *)xmlStrdup(BAD_CAST name);
+  xmlParseDocument(ctxt);
+  doc = ctxt->myDoc;
+  ctxt->myDoc = NULL;
   /* A stopped parse may leave a partial tree: trust only well-formed ones. */
   if (doc && ctxt->wellFormed)
     st = load_document(&r, doc, out);
@@ -999,9 +1140,81 @@ aev_status aev_vehicle_load_string(const char *xml, const char *name,
 
 aev_status aev_vehicle_validate(const aev_vehicle *v, const char *name,
                                 aev_error *err) {
-  const report r = {name ? name : "(vehicle)", err};
+  const report r = {.name = name ? name : "(vehicle)", .err = err};
   if (!v)
     return aev_error_set(err, AEV_ERR_ARGUMENT,
                          "aev_vehicle_validate: v must not be NULL");
   return validate_element(&r, &ROOT_SPEC, v);
+}
+
+/* ---- one parameter by name ----------------------------------------------- */
+
+/* The scalar parameters are the numbers and texts of the root's children;
+ * their own children (<efficiency_map>, <ocv>) hold only lists. */
+static const element_spec *parameter_element(const char *name, size_t len) {
+  size_t i;
+  for (i = 0; i < ROOT_SPEC.n_children; i++) {
+    const element_spec *s = &ROOT_SPEC.children[i];
+    if (strlen(s->name) == len && !strncmp(s->name, name, len)) return s;
+  }
+  return NULL;
+}
+
+/* Lists the keys of element s, or the elements ("body.*") without one. */
+static aev_status unknown_parameter(aev_error *err, const char *key,
+                                    const element_spec *s) {
+  char known[400] = "", name[96];
+  size_t i;
+  for (i = 0; !s && i < ROOT_SPEC.n_children; i++) {
+    const element_spec *c = &ROOT_SPEC.children[i];
+    if (c->n_fields + c->n_texts == 0) continue;
+    snprintf(name, sizeof name, "%s.*", c->name);
+    append_name(known, sizeof known, name);
+  }
+  for (i = 0; s && i < s->n_fields; i++) {
+    snprintf(name, sizeof name, "%s.%s", s->name, s->fields[i].attr);
+    append_name(known, sizeof known, name);
+  }
+  for (i = 0; s && i < s->n_texts; i++) {
+    snprintf(name, sizeof name, "%s.%s", s->name, s->texts[i].attr);
+    append_name(known, sizeof known, name);
+  }
+  return aev_error_set(err, AEV_ERR_ARGUMENT,
+                       "unknown parameter '%.60s' (known: %s)", key, known);
+}
+
+aev_status aev_vehicle_set(aev_vehicle *v, const char *key, const char *value,
+                           aev_error *err) {
+  report r = {.err = err};
+  const char *dot, *attr;
+  const element_spec *s;
+  const field_spec *f = NULL;
+  const text_spec *t = NULL;
+  aev_vehicle copy;
+  aev_status st;
+  size_t i;
+  if (!v || !key || !value)
+    return aev_error_set(err, AEV_ERR_ARGUMENT,
+                         "aev_vehicle_set: v, key and value must not be NULL");
+  dot = strchr(key, '.');
+  s = dot ? parameter_element(key, (size_t)(dot - key)) : NULL;
+  if (!s) return unknown_parameter(err, key, NULL);
+  attr = dot + 1;
+  for (i = 0; !f && i < s->n_fields; i++)
+    if (!strcmp(attr, s->fields[i].attr)) f = &s->fields[i];
+  for (i = 0; !f && !t && i < s->n_texts; i++)
+    if (!strcmp(attr, s->texts[i].attr)) t = &s->texts[i];
+  if (!f && !t) return unknown_parameter(err, key, s);
+  r.set_el = s->name;
+  r.set_attr = f ? f->attr : t->attr;
+  r.set_text = value;
+  /* On a copy: a value that breaks a rule leaves *v as it was. */
+  copy = *v;
+  if (f)
+    st = parse_field(&r, 0, s->name, f, value, &copy);
+  else
+    st = t->parse(&r, 0, s->name, t->attr, value, &copy);
+  if (st == AEV_OK) st = validate_element(&r, &ROOT_SPEC, &copy);
+  if (st == AEV_OK) *v = copy;
+  return st;
 }
