@@ -12,9 +12,23 @@ option(AEV_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(AEV_BUILD_TESTS "Build the test suite" ON)
 
 add_compile_options(-Wall -Wextra -Werror -Wshadow -Wstrict-prototypes)
+# -O3 for the optimised builds; with LTO the link step generates the code,
+# so it gets the same flags (nothing here reads errno from libm).
+foreach(cfg RELEASE RELWITHDEBINFO)
+  string(REPLACE "-O2" "-O3" CMAKE_C_FLAGS_${cfg} "${CMAKE_C_FLAGS_${cfg}}")
+endforeach()
+add_link_options($<$<NOT:$<CONFIG:Debug>>:-fno-math-errno>)
 if(AEV_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Link-time optimisation lets the powertrain step inline its small component
+# functions across files: half the instructions per step (docs/performance.md).
+include(CheckIPOSupported)
+check_ipo_supported(RESULT AEV_IPO_OK OUTPUT AEV_IPO_MSG LANGUAGES C)
+if(AEV_IPO_OK AND NOT AEV_SANITIZE)
+  set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
 endif()
 
 find_package(PkgConfig REQUIRED)
@@ -35,6 +49,9 @@ target_include_directories(aev_model PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(aev_model PUBLIC m)
+# The model never reads errno from libm; without this, every sqrt keeps a
+# call path for errno on the hot step.
+target_compile_options(aev_model PRIVATE -fno-math-errno)
 set_target_properties(aev_model PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # ---- libaev: model + I/O edges + run drivers ----

@@ -4,10 +4,13 @@
  * ways the library uses the step: imposed acceleration (the SUMO coupling's
  * mode), pedal from the PI driver, and the whole cycle runner with its
  * bookkeeping. Prints one line per mode with steps/s, and the ratio to the
- * 20 M steps/s target. Usage: bench_step VEHICLE.xml [SECONDS_PER_MODE] */
+ * 20 M steps/s target. Usage: bench_step VEHICLE.xml [SECONDS_PER_MODE]
+ * or bench_step VEHICLE.xml --passes N: a fixed amount of work (N passes of
+ * the imposed-acceleration mode), for instruction counts under callgrind. */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <time.h>
 
 #include "aev/sim.h"
@@ -44,7 +47,8 @@ int main(int argc, char **argv) {
   aev_vehicle v;
   aev_error err;
   aev_cycle *c = NULL;
-  double budget_s = argc > 2 ? atof(argv[2]) : 2.0;
+  int fixed = argc > 3 && strcmp(argv[2], "--passes") == 0;
+  double budget_s = argc > 2 && !fixed ? atof(argv[2]) : 2.0;
   if (argc < 2) {
     fprintf(stderr, "usage: bench_step VEHICLE.xml [SECONDS_PER_MODE]\n");
     return 2;
@@ -60,6 +64,15 @@ int main(int argc, char **argv) {
                          "step + PI driver (cycle mode)",
                          "aev_run_cycle (with bookkeeping)"};
   double check = 0.0;
+  if (fixed) {
+    long passes = atol(argv[3]);
+    for (long i = 0; i < passes; i++)
+      check += pass(&v, speed, n, 0.1, MODE_ACCEL);
+    printf("%ld steps\n", passes * (long)(n - 1));
+    fprintf(stderr, "checksum %g\n", check);
+    aev_cycle_free(&c);
+    return 0;
+  }
   for (int mode = 0; mode < 3; mode++) {
     long steps = 0;
     double t0 = now_s(), t = t0;

@@ -15,6 +15,12 @@ trap 'rm -rf "$work"' EXIT
 echo "== machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2)"
 echo "== 1. powertrain step"
 "$build/bench_step" "$vehicle" 2
+# Instructions per step: a count, not a time, so it does not depend on load.
+steps=$("$build/bench_step" "$vehicle" --passes 20 2>/dev/null | cut -d' ' -f1)
+valgrind --tool=callgrind --callgrind-out-file="$work/cg.out" \
+  "$build/bench_step" "$vehicle" --passes 20 >/dev/null 2>"$work/cg.log"
+refs=$(grep -o 'refs: *[0-9,]*' "$work/cg.log" | tr -dc 0-9)
+echo "instructions per step (callgrind, whole process / $steps steps): $((refs / steps))"
 
 echo "== 2. aevsim range vs emissionsDrivingCycle, UDDS at 0.1 s"
 cycles=$("$build/aevsim" range --vehicle "$vehicle" --cycle udds --json |
@@ -38,6 +44,8 @@ echo "emissionsDrivingCycle input: $(wc -l < "$work/udds-rep.csv") rows"
 hyperfine --warmup 2 --runs 10 -N --export-markdown "$work/range.md" \
   -n "aevsim range (UDDS x$cycles, dt 0.1 s)" \
   "$build/aevsim range --vehicle $vehicle --cycle udds --json" \
+  -n "aevsim range + per-step CSV trace (like EDC's output)" \
+  "$build/aevsim range --vehicle $vehicle --cycle udds --json --trace $work/trace.csv" \
   -n "emissionsDrivingCycle Energy (same timeline)" \
   "emissionsDrivingCycle -t $work/udds-rep.csv -e Energy/unknown --compute-a -o $work/edc.csv" \
   -n "emissionsDrivingCycle MMPEVEM BMW_i3 (same timeline)" \

@@ -8,7 +8,7 @@ veh=$here/vehicles/paper-aev.xml
 run() { echo "\$ aevsim $*"; "$aevsim" "$@"; echo; }
 field() { python3 -c "import json,sys; d=json.load(sys.stdin); print($1)"; }
 
-run paper
+(cd "$here" && run paper --vehicle vehicles/paper-aev.xml)
 
 echo "== gear ratio: 0-100 km/h and top speed"
 for g in 4.5 5.5 7 8.5; do
