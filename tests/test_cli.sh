@@ -349,6 +349,37 @@ else
   fi
 fi
 
+# --set overrides: applied in order, validated like the file, errors named.
+run accel --vehicle "$VEH" --json --set motor.max_torque_nm=430 --set motor.max_power_w=100000
+t=$(json_get "$OUT" 'd["time_s"]' 2>/dev/null)
+if [ "$rc" -eq 0 ] && num_check "$t < 10.0 && $t > 9.0"; then
+  ok "--set raises torque and power (0-100 in $t s)"
+else
+  fail "--set torque and power" "exit $rc, time '$t': $(excerpt "$ERR")"
+fi
+expect "--set negative mass" 2 "--set body.mass_kg=-5" "body.mass_kg" "must be > 0" \
+  -- cycle --vehicle "$VEH" --cycle udds --set body.mass_kg=-5
+expect "--set unknown key" 2 "unknown parameter 'body.mas_kg'" \
+  -- cycle --vehicle "$VEH" --cycle udds --set body.mas_kg=1500
+expect "--set without =" 2 "expected KEY=VALUE" \
+  -- cycle --vehicle "$VEH" --cycle udds --set body.mass_kg
+expect "--set cross-field" 2 "motor.rated_speed_rpm" "motor.max_speed_rpm" \
+  -- cycle --vehicle "$VEH" --cycle udds --set motor.rated_speed_rpm=9000
+
+# The PI driver warns when the step is beyond its stability limit.
+run cycle --vehicle "$VEH" --cycle udds --dt 0.5
+if [ "$rc" -eq 0 ] && grep -qF "stability limit" "$ERR"; then
+  ok "PI driver warns at dt 0.5"
+else
+  fail "PI dt warning" "exit $rc; stderr: $(excerpt "$ERR")"
+fi
+run cycle --vehicle "$VEH" --cycle udds --dt 0.5 --driver exact
+if [ "$rc" -eq 0 ] && ! grep -qF "stability limit" "$ERR"; then
+  ok "exact driver does not warn at dt 0.5"
+else
+  fail "exact driver warning" "exit $rc; stderr: $(excerpt "$ERR")"
+fi
+
 expect "paper with a bad vehicle" 3 "neg-mass.xml" \
   -- paper --vehicle "$TMP/neg-mass.xml" --dt 0.5
 
