@@ -11,7 +11,8 @@ endif()
 option(AEV_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(AEV_BUILD_TESTS "Build the test suite" ON)
 
-add_compile_options(-Wall -Wextra -Werror -Wshadow -Wstrict-prototypes)
+add_compile_options(-Wall -Wextra -Werror -Wshadow
+  $<$<COMPILE_LANGUAGE:C>:-Wstrict-prototypes>)
 # -O3 for the optimised builds; with LTO the link step generates the code,
 # so it gets the same flags (nothing here reads errno from libm).
 foreach(cfg RELEASE RELWITHDEBINFO)
@@ -61,11 +62,16 @@ add_library(aev STATIC
   src/io/cycle_data.c
   src/io/trace_csv.c
   src/app/run.c
-  src/app/paper.c)
+  src/app/paper.c
+  src/app/equip.c
+  src/app/couple.c
+  src/io/sumocfg.c
+  src/io/couple_out.c)
 target_include_directories(aev PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(aev PUBLIC aev_model PRIVATE PkgConfig::LIBXML2)
+target_link_libraries(aev PUBLIC aev_model ${CMAKE_DL_LIBS}
+  PRIVATE PkgConfig::LIBXML2)
 
 # ---- the command-line tool: a client of the public API only ----
 add_executable(aevsim
@@ -73,10 +79,41 @@ add_executable(aevsim
   src/cli/cli_common.c
   src/cli/cmd_cycle.c
   src/cli/cmd_perf.c
-  src/cli/cmd_paper.c)
+  src/cli/cmd_paper.c
+  src/cli/cmd_sumo.c)
 target_link_libraries(aevsim PRIVATE aev PkgConfig::JANSSON)
 target_compile_definitions(aevsim PRIVATE
   AEV_DEFAULT_VEHICLE="${PROJECT_SOURCE_DIR}/vehicles/paper-aev.xml")
+
+# ---- the SUMO shim: the only C++, a shared library loaded with dlopen ----
+# Built when Debian's sumo package (libsumocpp, libtracicpp, headers, CMake
+# package) is installed; without it aevsim still builds and says so when a
+# SUMO run is asked for.
+find_package(SUMO CONFIG QUIET PATHS /usr/share/sumo/cmake)
+if(SUMO_FOUND OR TARGET SUMO::libsumocpp)
+  enable_language(CXX)
+  set(AEV_HAVE_SUMO ON)
+  foreach(backend libsumo traci)
+    add_library(aev_shim_${backend} OBJECT src/sumo/shim.cpp)
+    target_include_directories(aev_shim_${backend} PRIVATE src)
+    set_target_properties(aev_shim_${backend} PROPERTIES
+      CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON POSITION_INDEPENDENT_CODE ON
+      CXX_VISIBILITY_PRESET hidden)
+  endforeach()
+  target_compile_definitions(aev_shim_libsumo PRIVATE AEV_SHIM_TRACI=0)
+  target_compile_definitions(aev_shim_traci PRIVATE AEV_SHIM_TRACI=1)
+  target_link_libraries(aev_shim_libsumo PRIVATE SUMO::libsumocpp)
+  target_link_libraries(aev_shim_traci PRIVATE SUMO::libtracicpp)
+  add_library(aev_sumo SHARED src/sumo/shim_entry.cpp
+    $<TARGET_OBJECTS:aev_shim_libsumo> $<TARGET_OBJECTS:aev_shim_traci>)
+  target_include_directories(aev_sumo PRIVATE src)
+  set_target_properties(aev_sumo PROPERTIES CXX_STANDARD 17
+    CXX_VISIBILITY_PRESET hidden)
+  target_link_libraries(aev_sumo PRIVATE SUMO::libsumocpp SUMO::libtracicpp)
+  add_dependencies(aevsim aev_sumo)
+else()
+  message(STATUS "SUMO not found: building aevsim without the SUMO shim")
+endif()
 
 # ---- benchmarks (never part of ctest) ----
 add_executable(bench_step bench/bench_step.c)

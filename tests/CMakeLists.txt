@@ -17,9 +17,14 @@ aev_add_test(test_model)
 aev_add_test(test_energy)
 aev_add_test(test_vehicle)
 aev_add_test(test_cycle)
+aev_add_test(test_equip)
+aev_add_test(test_couple_out)
+target_link_libraries(test_couple_out PRIVATE PkgConfig::LIBXML2)
 
 # The CLI end to end: exit codes, messages, JSON, traces.
 add_test(NAME test_cli
   COMMAND ${CMAKE_COMMAND} -E env AEVSIM=$<TARGET_FILE:aevsim>
           bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh ${AEV_SOURCE_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/cli)
+target_include_directories(test_equip PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_include_directories(test_couple_out PRIVATE ${PROJECT_SOURCE_DIR}/src)

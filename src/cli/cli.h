@@ -48,7 +48,24 @@ enum {
   CLI_OPT_MAX_TIME,
   CLI_OPT_TARGET_KMH,
   CLI_OPT_TIME,
-  CLI_OPT_SET
+  CLI_OPT_SET,
+  CLI_OPT_BACKEND,
+  CLI_OPT_GUI,
+  CLI_OPT_CONNECT,
+  CLI_OPT_CLIENT_ORDER,
+  CLI_OPT_OUTDIR,
+  CLI_OPT_TRACE_PERIOD,
+  CLI_OPT_END,
+  CLI_OPT_ON_EMPTY,
+  CLI_OPT_LIMP_KMH,
+  CLI_OPT_COLOR_BY_SOC,
+  CLI_OPT_SEED,
+  CLI_OPT_EQUIP_TYPE,
+  CLI_OPT_EQUIP_PROB,
+  CLI_OPT_EQUIP_IDS,
+  CLI_OPT_SUMO_ARG,
+  CLI_OPT_QUIET,
+  CLI_OPT_CONFIG = 'c' /* letters are also short options */
 };
 
 typedef struct {
@@ -59,7 +76,7 @@ typedef struct {
   const char *def; /* default shown in the help; "required" if none */
 } cli_option;
 
-#define CLI_MAX_OPTIONS 24
+#define CLI_MAX_OPTIONS 40
 
 typedef struct cli_command cli_command;
 struct cli_command {
@@ -77,6 +94,7 @@ extern const cli_command cli_cmd_range;
 extern const cli_command cli_cmd_accel;
 extern const cli_command cli_cmd_topspeed;
 extern const cli_command cli_cmd_paper;
+extern const cli_command cli_cmd_sumo;
 
 /* ---- messages and options ---- */
 

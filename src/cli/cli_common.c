@@ -66,9 +66,17 @@ static void print_wrapped(FILE *fp, const char *text, int col, int indent) {
   fputc('\n', fp);
 }
 
+/* Options whose id is a letter also have that short form (-c). */
+static int has_short(const cli_option *o) {
+  return o->id > 0 && o->id < 128;
+}
+
 static int option_label(const cli_option *o, char *buf, size_t size) {
-  if (o->arg) return snprintf(buf, size, "--%s %s", o->name, o->arg);
-  return snprintf(buf, size, "--%s", o->name);
+  char shortname[8] = "";
+  if (has_short(o)) snprintf(shortname, sizeof shortname, "-%c, ", o->id);
+  if (o->arg)
+    return snprintf(buf, size, "%s--%s %s", shortname, o->name, o->arg);
+  return snprintf(buf, size, "%s--%s", shortname, o->name);
 }
 
 static int has_option(const cli_command *cmd, int id) {
@@ -153,10 +161,19 @@ int cli_parse(const cli_command *cmd, int argc, char **argv, cli_option_fn fn,
   longopts[n++] = (struct option){"help", no_argument, NULL, CLI_OPT_HELP};
   longopts[n] = (struct option){NULL, 0, NULL, 0};
 
+  char shortopts[2 * CLI_MAX_OPTIONS + 4] = ":h";
+  size_t ns = 2;
+  for (const cli_option *o = cmd->options; o->name; o++)
+    if (has_short(o) && ns + 3 < sizeof shortopts) {
+      shortopts[ns++] = (char)o->id;
+      if (o->arg) shortopts[ns++] = ':';
+      shortopts[ns] = '\0';
+    }
+
   opterr = 0; /* the messages below replace getopt's */
   optind = 1;
   for (;;) {
-    int c = getopt_long(argc, argv, ":h", longopts, NULL);
+    int c = getopt_long(argc, argv, shortopts, longopts, NULL);
     if (c == -1) break;
     const char *given = argv[optind - 1];
     const cli_option *o = find_option(cmd, c == ':' || c == '?' ? optopt : c);

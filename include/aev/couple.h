@@ -1,0 +1,106 @@
+/* aev/couple.h - the powertrain attached to vehicles of a SUMO simulation.
+ *
+ * SUMO's microscopic traffic supplies each equipped vehicle's realised speed
+ * and slope every step; the powertrain runs on that imposed motion (no PI
+ * driver) and feeds back what it can deliver next step: the largest
+ * acceleration and braking deceleration (Vehicle::setAccel / setDecel, so
+ * SUMO's car-following stays in charge and stays safe), a speed cap at the
+ * powertrain's top speed, and the state of charge (vehicle parameter
+ * "aev.soc", and SUMO's battery device when the vehicle has one).
+ *
+ * SUMO is reached through a shim library loaded at run time (dlopen), so a
+ * build or an installation without SUMO still runs everything else and a
+ * SUMO run fails with a clear message. */
+#ifndef AEV_COUPLE_H
+#define AEV_COUPLE_H
+
+#include <stdint.h>
+
+#include "aev/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum { AEV_BACKEND_LIBSUMO, AEV_BACKEND_TRACI } aev_backend;
+
+/* What a vehicle does when its battery reaches the SoC floor. */
+typedef enum {
+  AEV_EMPTY_STOP,  /* no traction: it brakes to a halt and stays stranded */
+  AEV_EMPTY_LIMP,  /* drives on at limp_speed_mps from a reserve below the
+                      floor, down to SoC 0, then stops */
+  AEV_EMPTY_IGNORE /* drives on as SUMO's own battery device does; SoC goes
+                      below the floor, and that is recorded */
+} aev_empty_policy;
+
+typedef enum { AEV_EQUIP_BY_TYPE, AEV_EQUIP_BY_PROB, AEV_EQUIP_BY_IDS } aev_equip_kind;
+
+typedef struct {
+  aev_equip_kind kind;
+  const char *spec; /* "ID=FILE", "P=FILE", "A,B,...=FILE" */
+} aev_equip_rule;
+
+/* Progress, for a caller that shows it. */
+typedef struct {
+  double time_s, end_s;  /* end_s < 0 when unknown */
+  long steps;
+  double wall_s;
+  int running, equipped;
+} aev_couple_progress;
+
+typedef struct {
+  const char *sumocfg;
+  aev_backend backend;
+  int gui;                  /* traci: start sumo-gui */
+  const char *connect_host; /* traci: connect instead of starting */
+  int connect_port;
+  int client_order;         /* 0 = do not set */
+  const char *outdir;
+  double trace_period_s;    /* sample period of the traces; <= 0: every step */
+  double end_s;             /* < 0: the sumocfg's end, or until empty */
+  aev_empty_policy on_empty;
+  double limp_speed_mps;
+  int color_by_soc;
+  uint64_t seed;
+  int seed_given;           /* pass --seed to SUMO too */
+  const char *vehicle;      /* --vehicle: every passenger car (may be NULL) */
+  const aev_equip_rule *rules;
+  int n_rules;
+  const char *const *sumo_args; /* extra arguments for SUMO */
+  int n_sumo_args;
+  const char *shim_path;    /* NULL: next to the executable, then the
+                               loader's search path */
+  void (*on_progress)(void *user, const aev_couple_progress *p);
+  void *user;
+} aev_couple_options;
+
+void aev_couple_options_init(aev_couple_options *o);
+
+typedef struct {
+  int completed;          /* 1: ran to its end; 0: stopped by an error */
+  double time_s;          /* simulated time reached */
+  double wall_s;
+  long steps;
+  long vehicles_seen;     /* departed */
+  long vehicles_equipped;
+  long vehicles_arrived;  /* equipped vehicles that arrived */
+  int strandings;
+  double distance_km;     /* equipped vehicles */
+  double energy_out_kwh, energy_in_kwh;
+  double soc_min;         /* lowest SoC of any equipped vehicle */
+  double limited_share;   /* of equipped vehicle-time at a binding limit */
+  long limit_commands;    /* setAccel/setDecel calls sent */
+  int max_running, max_equipped;
+  char backend[16];
+} aev_couple_summary;
+
+/* Runs the scenario to its end (or o->end_s). On failure the outputs written
+ * so far are complete and valid, *s describes the run up to the last
+ * finished step with completed = 0, and err says what happened and where. */
+aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
+                          aev_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,771 @@
+/* couple.c - the SUMO coupling loop: equip departing vehicles, run each
+ * equipped vehicle's powertrain on the motion SUMO realised, feed back its
+ * acceleration/deceleration limits and SoC, write the traces as the run goes.
+ *
+ * Memory is bounded by the vehicles present at once (a hash table whose
+ * entries are freed on arrival), never by simulated time. */
+#define _POSIX_C_SOURCE 200809L
+#include <dlfcn.h>
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "aev/couple.h"
+#include "aev/model.h"
+#include "aev/vehicle.h"
+#include "app/equip.h"
+#include "io/couple_out.h"
+#include "sumo/sumo_shim.h"
+
+#define DEG_RAD (3.14159265358979323846 / 180.0)
+#define STOPPED_MPS 0.1
+#define MIN_LIMIT_MPS2 0.01 /* SUMO wants positive accel/decel values */
+#define SOC_EPS 1e-9
+
+/* ---- vehicle definitions, loaded once per file ----------------------------
+ */
+
+typedef struct {
+  char *path;
+  aev_vehicle v;      /* as loaded */
+  aev_vehicle limp;   /* reserve below the floor, down to SoC 0 */
+  aev_vehicle ignore; /* no floor at all */
+  double top_speed_mps;
+  double capacity_wh; /* at nominal voltage, for battery.xml */
+} vdef;
+
+typedef struct {
+  vdef *items;
+  size_t n, cap;
+} vdef_list;
+
+static const vdef *vdef_get(vdef_list *l, const char *path, aev_error *err) {
+  for (size_t i = 0; i < l->n; i++)
+    if (strcmp(l->items[i].path, path) == 0) return &l->items[i];
+  if (l->n == l->cap) {
+    size_t cap = l->cap ? 2 * l->cap : 4;
+    vdef *p = realloc(l->items, cap * sizeof *p);
+    if (!p) {
+      aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
+      return NULL;
+    }
+    l->items = p;
+    l->cap = cap;
+  }
+  vdef *d = &l->items[l->n];
+  memset(d, 0, sizeof *d);
+  if (aev_vehicle_load(path, &d->v, err) != AEV_OK) return NULL;
+  d->path = strdup(path);
+  if (!d->path) {
+    aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
+    return NULL;
+  }
+  d->limp = d->v;
+  d->limp.pt.battery.soc_min = 0.0;
+  d->ignore = d->v;
+  d->ignore.pt.battery.soc_min = -1e9;
+  d->top_speed_mps = aev_powertrain_top_speed_mps(&d->v.pt);
+  d->capacity_wh =
+      d->v.pt.battery.capacity_ah * d->v.pt.battery.nominal_voltage_v;
+  l->n++;
+  return d;
+}
+
+static void vdef_free(vdef_list *l) {
+  for (size_t i = 0; i < l->n; i++)
+    free(l->items[i].path);
+  free(l->items);
+  memset(l, 0, sizeof *l);
+}
+
+/* ---- the fleet: equipped vehicles present now ------------------------------
+ */
+
+typedef enum {
+  EMPTY_NO,
+  EMPTY_HALTING,
+  EMPTY_STRANDED,
+  EMPTY_LIMP,
+  EMPTY_IGNORED
+} empty_state;
+
+typedef struct {
+  char *id; /* NULL = free slot; TOMBSTONE = deleted */
+  char *type_id;
+  const vdef *def;
+  const aev_vehicle *active; /* def->v, ->limp or ->ignore */
+  aev_powertrain_state st;
+  double depart_s, grade, time_s;
+  double accel_sent, decel_sent, soc_sent, color_soc;
+  double accel_limit, decel_limit; /* in force during the last step */
+  double vtype_accel, vtype_decel;
+  double out_wh, in_wh, soc_start, soc_min, limited_s, stopped_s;
+  double sample_out_wh; /* net since the last sample */
+  int has_battery;
+  double battery_max_wh;
+  empty_state empty;
+  int binding; /* during the last step */
+} fleet_entry;
+
+static char tombstone_;
+#define TOMBSTONE (&tombstone_)
+
+typedef struct {
+  fleet_entry *slots;
+  size_t cap, used, live; /* used counts live + tombstones */
+} fleet;
+
+static uint64_t hash_str(const char *s) {
+  uint64_t h = 1469598103934665603ull;
+  for (; *s; s++)
+    h = (h ^ (unsigned char)*s) * 1099511628211ull;
+  return h;
+}
+
+static fleet_entry *fleet_find(fleet *f, const char *id) {
+  if (!f->cap) return NULL;
+  size_t i = hash_str(id) & (f->cap - 1);
+  for (;; i = (i + 1) & (f->cap - 1)) {
+    fleet_entry *e = &f->slots[i];
+    if (!e->id) return NULL;
+    if (e->id != TOMBSTONE && strcmp(e->id, id) == 0) return e;
+  }
+}
+
+static int fleet_grow(fleet *f) {
+  size_t cap = f->cap ? 2 * f->cap : 64;
+  fleet_entry *slots = calloc(cap, sizeof *slots);
+  if (!slots) return -1;
+  for (size_t i = 0; i < f->cap; i++) {
+    fleet_entry *e = &f->slots[i];
+    if (!e->id || e->id == TOMBSTONE) continue;
+    size_t j = hash_str(e->id) & (cap - 1);
+    while (slots[j].id)
+      j = (j + 1) & (cap - 1);
+    slots[j] = *e;
+  }
+  free(f->slots);
+  f->slots = slots;
+  f->cap = cap;
+  f->used = f->live;
+  return 0;
+}
+
+/* A new zeroed entry for id (not present), or NULL when out of memory. */
+static fleet_entry *fleet_add(fleet *f, const char *id) {
+  if ((f->used + 1) * 2 > f->cap && fleet_grow(f) != 0) return NULL;
+  size_t i = hash_str(id) & (f->cap - 1);
+  while (f->slots[i].id && f->slots[i].id != TOMBSTONE)
+    i = (i + 1) & (f->cap - 1);
+  fleet_entry *e = &f->slots[i];
+  int reuse = e->id == TOMBSTONE;
+  memset(e, 0, sizeof *e);
+  e->id = strdup(id);
+  if (!e->id) return NULL;
+  if (!reuse) f->used++;
+  f->live++;
+  return e;
+}
+
+static void fleet_remove(fleet *f, fleet_entry *e) {
+  free(e->id);
+  free(e->type_id);
+  memset(e, 0, sizeof *e);
+  e->id = TOMBSTONE;
+  f->live--;
+}
+
+static void fleet_free(fleet *f) {
+  for (size_t i = 0; i < f->cap; i++)
+    if (f->slots[i].id && f->slots[i].id != TOMBSTONE) {
+      free(f->slots[i].id);
+      free(f->slots[i].type_id);
+    }
+  free(f->slots);
+  memset(f, 0, sizeof *f);
+}
+
+/* ---- the shim
+ * ---------------------------------------------------------------- */
+
+static aev_status load_shim(const char *path_opt, aev_backend backend,
+                            void **handle, const aev_sumo_api **api,
+                            aev_error *err) {
+  char path[PATH_MAX];
+  const char *tried = path_opt;
+  *handle = NULL;
+  if (path_opt) {
+    *handle = dlopen(path_opt, RTLD_NOW | RTLD_LOCAL);
+  } else {
+    /* Next to the executable first (the build tree), then the search path. */
+    ssize_t n = readlink("/proc/self/exe", path, sizeof path - 32);
+    if (n > 0) {
+      path[n] = '\0';
+      char *slash = strrchr(path, '/');
+      if (slash) {
+        strcpy(slash + 1, "libaev_sumo.so");
+        tried = path;
+        *handle = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+      }
+    }
+    if (!*handle) *handle = dlopen("libaev_sumo.so", RTLD_NOW | RTLD_LOCAL);
+  }
+  if (!*handle) {
+    const char *why = dlerror();
+    return aev_error_set(
+        err, AEV_ERR_SUMO,
+        "SUMO is not available: cannot load the SUMO shim %s (%s). Install "
+        "Debian's sumo and sumo-tools packages and rebuild aevsim "
+        "(scripts/setup.sh does both)",
+        tried ? tried : "libaev_sumo.so", why ? why : "not found");
+  }
+  aev_sumo_shim_api_fn get;
+  *(void **)(&get) = dlsym(*handle, "aev_sumo_shim_api");
+  *api = get ? get(backend == AEV_BACKEND_TRACI ? AEV_SUMO_TRACI
+                                                : AEV_SUMO_LIBSUMO)
+             : NULL;
+  if (!*api || (*api)->abi != AEV_SUMO_SHIM_ABI) {
+    dlclose(*handle);
+    *handle = NULL;
+    return aev_error_set(err, AEV_ERR_SUMO,
+                         "the SUMO shim %s does not match this aevsim "
+                         "(rebuild both)",
+                         tried ? tried : "libaev_sumo.so");
+  }
+  return AEV_OK;
+}
+
+/* Is an executable named name on PATH? */
+static int on_path(const char *name) {
+  const char *p = getenv("PATH");
+  char buf[PATH_MAX];
+  while (p && *p) {
+    const char *colon = strchr(p, ':');
+    size_t len = colon ? (size_t)(colon - p) : strlen(p);
+    if (len && len + strlen(name) + 2 < sizeof buf) {
+      memcpy(buf, p, len);
+      buf[len] = '/';
+      strcpy(buf + len + 1, name);
+      if (access(buf, X_OK) == 0) return 1;
+    }
+    if (!colon) break;
+    p = colon + 1;
+  }
+  return 0;
+}
+
+/* ---- the run ----------------------------------------------------------------
+ */
+
+typedef struct {
+  const aev_couple_options *o;
+  const aev_sumo_api *api;
+  aev_sumo *sim;
+  aev_sumocfg cfg;
+  aev_vtype_index *types;
+  aev_equip_rules *rules;
+  aev_couple_out *out;
+  vdef_list defs;
+  fleet fleet;
+  aev_couple_summary *sum;
+  double dt_s, end_s, next_sample_s, limited_s, equipped_s;
+  double wall0_s, last_progress_s;
+  int stranded_now;
+  int cfg_loaded;
+  int probe_battery; /* SUMO options may give vehicles a battery device */
+} run_ctx;
+
+static double wall_now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static aev_status sumo_fail(run_ctx *c, const char *what, const char *id,
+                            aev_error *err) {
+  return aev_error_set(err, AEV_ERR_SUMO,
+                       "SUMO (%s) failed at t = %.1f s%s%s%s: %s", c->api->name,
+                       c->sum->time_s, what ? " in " : "", what ? what : "",
+                       id ? id : "", c->api->last_error(c->sim));
+}
+
+static int type_known(void *ctx, const char *type_id) {
+  run_ctx *c = ctx;
+  int exists = 0;
+  if (c->api->vtype_exists(c->sim, type_id, &exists) != 0) return 0;
+  return exists;
+}
+
+static double clamp_limit(double x, double cap) {
+  if (x > cap) x = cap;
+  return x < MIN_LIMIT_MPS2 ? MIN_LIMIT_MPS2 : x;
+}
+
+/* Sends a limit when it changed materially: by 2 % or 0.02 m/s^2. */
+static int material(double now, double sent) {
+  double d = fabs(now - sent);
+  return sent < 0.0 || d > 0.02 || d > 0.02 * fabs(sent);
+}
+
+static aev_status send_limits(run_ctx *c, fleet_entry *e, aev_error *err) {
+  double a, d;
+  const aev_vehicle *v = e->active;
+  int cut = e->empty == EMPTY_HALTING || e->empty == EMPTY_STRANDED;
+  aev_powertrain_accel_limits(&v->pt, &e->st, e->grade, c->dt_s, cut, &a, &d);
+  e->accel_limit = clamp_limit(a, e->vtype_accel);
+  e->decel_limit = clamp_limit(d, e->vtype_decel);
+  if (material(e->accel_limit, e->accel_sent)) {
+    if (c->api->set_accel(c->sim, e->id, e->accel_limit) != 0)
+      return sumo_fail(c, "setAccel for ", e->id, err);
+    e->accel_sent = e->accel_limit;
+    c->sum->limit_commands++;
+  }
+  if (material(e->decel_limit, e->decel_sent)) {
+    if (c->api->set_decel(c->sim, e->id, e->decel_limit) != 0)
+      return sumo_fail(c, "setDecel for ", e->id, err);
+    e->decel_sent = e->decel_limit;
+    c->sum->limit_commands++;
+  }
+  return AEV_OK;
+}
+
+/* Publishes SoC (parameter aev.soc, the battery device, the colour) when it
+ * moved by 0.001 since the last time. */
+static aev_status publish_soc(run_ctx *c, fleet_entry *e, aev_error *err) {
+  double soc = e->st.battery.soc;
+  char buf[64];
+  if (fabs(soc - e->soc_sent) < 1e-3) return AEV_OK;
+  snprintf(buf, sizeof buf, "%.4f", soc);
+  if (c->api->set_param(c->sim, e->id, "aev.soc", buf) != 0)
+    return sumo_fail(c, "setParameter for ", e->id, err);
+  if (e->has_battery) {
+    double wh = soc * e->battery_max_wh;
+    snprintf(buf, sizeof buf, "%.2f", wh > 0.0 ? wh : 0.0);
+    if (c->api->set_param(c->sim, e->id, "device.battery.actualBatteryCapacity",
+                          buf) != 0)
+      return sumo_fail(c, "setParameter for ", e->id, err);
+  }
+  if (c->o->color_by_soc && fabs(soc - e->color_soc) >= 0.01) {
+    /* Red when empty, through yellow, to green when full. */
+    double x = soc < 0.0 ? 0.0 : (soc > 1.0 ? 1.0 : soc);
+    int r = x < 0.5 ? 255 : (int)(255 * 2 * (1 - x));
+    int g = x < 0.5 ? (int)(255 * 2 * x) : 255;
+    if (c->api->set_color(c->sim, e->id, r, g, 0, 255) != 0)
+      return sumo_fail(c, "setColor for ", e->id, err);
+    e->color_soc = soc;
+  }
+  e->soc_sent = soc;
+  return AEV_OK;
+}
+
+static aev_status write_sample(run_ctx *c, fleet_entry *e, double t,
+                               const aev_sumo_vehicle_state *vs,
+                               const aev_powertrain_output *po,
+                               aev_error *err) {
+  aev_couple_sample s;
+  memset(&s, 0, sizeof s);
+  s.time_s = t;
+  s.id = e->id;
+  s.speed_mps = vs ? vs->speed_mps : e->st.speed_mps;
+  s.accel_mps2 = vs ? vs->accel_mps2 : 0.0;
+  s.grade = e->grade;
+  if (po) {
+    s.motor_torque_nm = po->motor_torque_nm;
+    s.motor_speed_radps = po->motor_speed_radps;
+    s.battery_current_a = po->battery.current_a;
+    s.battery_voltage_v = po->battery.voltage_v;
+    s.battery_power_w = po->battery.power_w;
+    s.flags = po->flags;
+  } else {
+    s.battery_voltage_v =
+        aev_battery_ocv_v(&e->active->pt.battery, e->st.battery.soc);
+  }
+  s.soc = e->st.battery.soc;
+  s.accel_limit_mps2 = e->accel_limit;
+  s.decel_limit_mps2 = e->decel_limit;
+  s.limit_binding = po ? e->binding : 0;
+  s.energy_consumed_wh = e->sample_out_wh;
+  s.total_consumed_wh = e->out_wh;
+  s.total_regenerated_wh = e->in_wh;
+  s.actual_capacity_wh = e->st.battery.soc * e->def->capacity_wh;
+  s.max_capacity_wh = e->def->capacity_wh;
+  s.x_m = vs ? vs->x_m : 0.0;
+  s.y_m = vs ? vs->y_m : 0.0;
+  s.lane_id = vs ? vs->lane_id : "";
+  s.lane_pos_m = vs ? vs->lane_pos_m : 0.0;
+  s.time_stopped_s = e->stopped_s;
+  e->sample_out_wh = 0.0;
+  return aev_couple_out_sample(c->out, &s, err);
+}
+
+static aev_status write_vehicle_row(run_ctx *c, const fleet_entry *e,
+                                    double arrival_s, aev_error *err) {
+  aev_couple_vehicle_row r;
+  r.id = e->id;
+  r.vehicle_file = e->def->path;
+  r.type_id = e->type_id;
+  r.depart_s = e->depart_s;
+  r.arrival_s = arrival_s;
+  r.distance_m = e->st.distance_m;
+  r.energy_out_wh = e->out_wh;
+  r.energy_in_wh = e->in_wh;
+  r.regen_share = e->out_wh > 0.0 ? e->in_wh / e->out_wh : 0.0;
+  r.soc_start = e->soc_start;
+  r.soc_end = e->st.battery.soc;
+  r.soc_min = e->soc_min;
+  r.time_limited_s = e->limited_s;
+  r.time_s = e->time_s;
+  r.stranded = e->empty == EMPTY_STRANDED || e->empty == EMPTY_HALTING;
+  c->sum->distance_km += e->st.distance_m / 1000.0;
+  c->sum->energy_out_kwh += e->out_wh / 1000.0;
+  c->sum->energy_in_kwh += e->in_wh / 1000.0;
+  return aev_couple_out_vehicle(c->out, &r, err);
+}
+
+static aev_status record_event(run_ctx *c, fleet_entry *e, double t,
+                               const char *event, const char *edge, double pos,
+                               aev_error *err) {
+  aev_couple_stranding s = {t, e->id, event, edge, pos, e->st.battery.soc};
+  c->sum->strandings++;
+  return aev_couple_out_stranding(c->out, &s, err);
+}
+
+static aev_status on_departed(run_ctx *c, const char *id, double t,
+                              aev_error *err) {
+  aev_sumo_vehicle_info info;
+  char buf[PATH_MAX];
+  c->sum->vehicles_seen++;
+  info.probe_battery = c->probe_battery;
+  if (c->api->vehicle_info(c->sim, id, &info) != 0)
+    return sumo_fail(c, "reading vehicle ", id, err);
+  const char *file =
+      aev_equip_match(c->rules, c->types, c->cfg.dir, id, info.type_id,
+                      info.vclass, info.aev_vehicle, buf, sizeof buf);
+  if (!file) return AEV_OK;
+  const vdef *d = vdef_get(&c->defs, file, err);
+  if (!d) return err ? err->status : AEV_ERR_PARSE;
+  fleet_entry *e = fleet_add(&c->fleet, id);
+  if (!e || !(e->type_id = strdup(info.type_id)))
+    return aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
+  e->def = d;
+  e->active = &d->v;
+  e->depart_s = t;
+  e->st.speed_mps = info.speed_mps;
+  e->st.battery.soc = d->v.pt.battery.soc_initial;
+  e->soc_start = e->soc_min = e->st.battery.soc;
+  e->vtype_accel = info.accel_mps2;
+  e->vtype_decel = info.decel_mps2;
+  e->has_battery = info.has_battery;
+  e->battery_max_wh = info.battery_max_wh;
+  e->accel_sent = e->decel_sent = -1.0;
+  e->soc_sent = e->color_soc = -1.0;
+  c->sum->vehicles_equipped++;
+  if (c->api->subscribe(c->sim, id) != 0)
+    return sumo_fail(c, "subscribing to ", id, err);
+  /* Cap the speed at the powertrain's top speed. */
+  if (d->top_speed_mps < info.max_speed_mps &&
+      c->api->set_max_speed(c->sim, id, d->top_speed_mps) != 0)
+    return sumo_fail(c, "setMaxSpeed for ", id, err);
+  aev_status st = send_limits(c, e, err);
+  if (st == AEV_OK) st = publish_soc(c, e, err);
+  /* The departure sample starts the vehicle's trace (speed at insertion). */
+  if (st == AEV_OK) st = write_sample(c, e, t, NULL, NULL, err);
+  return st;
+}
+
+/* The SoC floor: what the vehicle does next depends on the policy. */
+static aev_status check_empty(run_ctx *c, fleet_entry *e, double t,
+                              const aev_sumo_vehicle_state *vs,
+                              aev_error *err) {
+  const aev_couple_options *o = c->o;
+  double floor = e->active->pt.battery.soc_min;
+  if (e->empty == EMPTY_HALTING && vs->speed_mps < STOPPED_MPS) {
+    e->empty = EMPTY_STRANDED;
+    return record_event(c, e, t, "stranded", vs->road_id, vs->lane_pos_m, err);
+  }
+  if (e->st.battery.soc > floor + SOC_EPS) return AEV_OK;
+  if (e->empty == EMPTY_NO && o->on_empty == AEV_EMPTY_LIMP) {
+    e->empty = EMPTY_LIMP;
+    e->active = &e->def->limp;
+    if (c->api->set_max_speed(c->sim, e->id, o->limp_speed_mps) != 0)
+      return sumo_fail(c, "setMaxSpeed for ", e->id, err);
+    return record_event(c, e, t, "limp", vs->road_id, vs->lane_pos_m, err);
+  }
+  if (e->empty == EMPTY_NO && o->on_empty == AEV_EMPTY_IGNORE) {
+    e->empty = EMPTY_IGNORED;
+    e->active = &e->def->ignore;
+    return record_event(c, e, t, "floor-ignored", vs->road_id, vs->lane_pos_m,
+                        err);
+  }
+  if (e->empty == EMPTY_NO || e->empty == EMPTY_LIMP) {
+    /* No traction any more: brake to a halt and stay there. */
+    e->empty = EMPTY_HALTING;
+    if (c->api->set_speed(c->sim, e->id, 0.0) != 0)
+      return sumo_fail(c, "setSpeed for ", e->id, err);
+  }
+  return AEV_OK;
+}
+
+static aev_status on_state(run_ctx *c, fleet_entry *e, double t,
+                           const aev_sumo_vehicle_state *vs, int sample,
+                           aev_error *err) {
+  aev_powertrain_input in = {0};
+  aev_powertrain_output po;
+  in.mode = AEV_DEMAND_ACCEL;
+  in.accel_mps2 = (vs->speed_mps - e->st.speed_mps) / c->dt_s;
+  in.grade = e->grade; /* the slope at the start of the step */
+  in.traction_cut = e->empty == EMPTY_HALTING || e->empty == EMPTY_STRANDED;
+  aev_powertrain_step(&e->active->pt, &e->st, &in, c->dt_s, &po);
+  double wh = po.battery.power_w * c->dt_s / 3600.0;
+  if (wh >= 0.0)
+    e->out_wh += wh;
+  else
+    e->in_wh -= wh;
+  e->sample_out_wh += wh;
+  e->time_s += c->dt_s;
+  c->equipped_s += c->dt_s;
+  if (e->st.battery.soc < e->soc_min) e->soc_min = e->st.battery.soc;
+  if (e->st.battery.soc < c->sum->soc_min) c->sum->soc_min = e->st.battery.soc;
+  e->stopped_s = vs->speed_mps < STOPPED_MPS ? e->stopped_s + c->dt_s : 0.0;
+  /* Binding: SUMO drove at the limit we set, where that limit was tighter
+   * than the vType's own (so the powertrain, not the driver model, held
+   * the vehicle back); or the powertrain itself was at a limit. */
+  double tol = 0.01 + 1e-3 * e->accel_limit;
+  int binding = (e->accel_limit < e->vtype_accel - tol &&
+                 vs->accel_mps2 >= e->accel_limit - tol) ||
+                (e->decel_limit < e->vtype_decel - tol &&
+                 -vs->accel_mps2 >= e->decel_limit - tol) ||
+                (po.flags & AEV_LIMIT_ANY);
+  e->binding = binding;
+  if (binding) {
+    e->limited_s += c->dt_s;
+    c->limited_s += c->dt_s;
+  }
+  e->grade = tan(vs->slope_deg * DEG_RAD);
+  aev_status st = AEV_OK;
+  if (sample) st = write_sample(c, e, t, vs, &po, err);
+  if (st == AEV_OK) st = check_empty(c, e, t, vs, err);
+  if (st == AEV_OK) st = send_limits(c, e, err);
+  if (st == AEV_OK) st = publish_soc(c, e, err);
+  if (e->empty == EMPTY_STRANDED) c->stranded_now++;
+  return st;
+}
+
+static aev_status one_step(run_ctx *c, aev_error *err) {
+  double t;
+  if (c->api->step(c->sim, &t) != 0) return sumo_fail(c, "a step", NULL, err);
+  c->sum->time_s = t;
+  c->sum->steps++;
+  aev_status st = AEV_OK;
+  /* Arrivals first: their rows are final. */
+  for (size_t i = 0; st == AEV_OK && i < c->api->arrived_count(c->sim); i++) {
+    fleet_entry *e = fleet_find(&c->fleet, c->api->arrived(c->sim, i));
+    if (!e) continue;
+    st = write_vehicle_row(c, e, t, err);
+    c->sum->vehicles_arrived++;
+    fleet_remove(&c->fleet, e);
+  }
+  if (!isfinite(c->next_sample_s)) c->next_sample_s = t; /* first step */
+  int sample = c->o->trace_period_s <= 0.0 || t + 1e-9 >= c->next_sample_s;
+  if (sample && c->o->trace_period_s > 0.0) {
+    while (c->next_sample_s <= t + 1e-9)
+      c->next_sample_s += c->o->trace_period_s;
+  }
+  if (st == AEV_OK) st = aev_couple_out_timestep(c->out, t, err);
+  /* Vehicles that were already there moved over the step just done. */
+  c->stranded_now = 0;
+  size_t n = c->api->state_count(c->sim);
+  for (size_t i = 0; st == AEV_OK && i < n; i++) {
+    const aev_sumo_vehicle_state *vs = c->api->state(c->sim, i);
+    fleet_entry *e = fleet_find(&c->fleet, vs->id);
+    if (e && e->depart_s < t) st = on_state(c, e, t, vs, sample, err);
+  }
+  for (size_t i = 0; st == AEV_OK && i < c->api->departed_count(c->sim); i++)
+    st = on_departed(c, c->api->departed(c->sim, i), t, err);
+  if ((int)c->fleet.live > c->sum->max_equipped)
+    c->sum->max_equipped = (int)c->fleet.live;
+  if ((int)n > c->sum->max_running) c->sum->max_running = (int)n;
+  return st;
+}
+
+static void report_progress(run_ctx *c) {
+  if (!c->o->on_progress) return;
+  double now = wall_now_s();
+  if (now - c->last_progress_s < 0.25) return;
+  c->last_progress_s = now;
+  aev_couple_progress p = {c->sum->time_s,
+                           c->end_s,
+                           c->sum->steps,
+                           now - c->wall0_s,
+                           (int)c->api->state_count(c->sim),
+                           (int)c->fleet.live};
+  c->o->on_progress(c->o->user, &p);
+}
+
+static aev_status start_sumo(run_ctx *c, aev_error *err) {
+  const aev_couple_options *o = c->o;
+  char msg[AEV_SUMO_MSG_SIZE] = "";
+  const char *argv[64];
+  char seed[32], end[32];
+  int argc = 0;
+  if (o->connect_host) {
+    if (c->api->connect(o->connect_host, o->connect_port, o->client_order,
+                        &c->sim, msg, sizeof msg) != 0)
+      return aev_error_set(err, AEV_ERR_SUMO,
+                           "cannot connect to SUMO at %s:%d: %s",
+                           o->connect_host, o->connect_port, msg);
+    return AEV_OK;
+  }
+  const char *binary = o->gui ? "sumo-gui" : "sumo";
+  if (o->backend == AEV_BACKEND_TRACI && !on_path(binary))
+    return aev_error_set(err, AEV_ERR_SUMO,
+                         "%s not found on PATH: install Debian's sumo "
+                         "package (scripts/setup.sh does)",
+                         binary);
+  argv[argc++] = binary;
+  argv[argc++] = "-c";
+  argv[argc++] = o->sumocfg;
+  argv[argc++] = "--no-step-log";
+  argv[argc++] = "true";
+  if (o->gui) {
+    argv[argc++] = "--start";
+    argv[argc++] = "--quit-on-end";
+  }
+  if (o->seed_given) {
+    snprintf(seed, sizeof seed, "%llu", (unsigned long long)o->seed);
+    argv[argc++] = "--seed";
+    argv[argc++] = seed;
+  }
+  if (o->end_s >= 0.0) {
+    snprintf(end, sizeof end, "%.17g", o->end_s);
+    argv[argc++] = "--end";
+    argv[argc++] = end;
+  }
+  for (int i = 0; i < o->n_sumo_args && argc < 63; i++) {
+    argv[argc++] = o->sumo_args[i];
+    if (strstr(o->sumo_args[i], "device.battery")) c->probe_battery = 1;
+  }
+  if (c->api->start(argv, argc, &c->sim, msg, sizeof msg) != 0)
+    return aev_error_set(err, AEV_ERR_SUMO, "SUMO (%s) could not load %s: %s",
+                         c->api->name, o->sumocfg, msg);
+  return AEV_OK;
+}
+
+static aev_status build_rules(run_ctx *c, aev_error *err) {
+  const aev_couple_options *o = c->o;
+  aev_status st = aev_equip_rules_create(o->seed, &c->rules, err);
+  for (int i = 0; st == AEV_OK && i < o->n_rules; i++) {
+    const aev_equip_rule *r = &o->rules[i];
+    if (r->kind == AEV_EQUIP_BY_TYPE)
+      st = aev_equip_add_type(c->rules, r->spec, err);
+    else if (r->kind == AEV_EQUIP_BY_PROB)
+      st = aev_equip_add_prob(c->rules, r->spec, err);
+    else
+      st = aev_equip_add_ids(c->rules, r->spec, err);
+  }
+  if (st == AEV_OK && o->vehicle)
+    st = aev_equip_set_default(c->rules, o->vehicle, err);
+  return st;
+}
+
+/* Every vehicle file named on the command line is loaded (and validated)
+ * before SUMO starts, so that a bad file fails fast. */
+static aev_status preload(run_ctx *c, aev_error *err) {
+  const aev_couple_options *o = c->o;
+  if (o->vehicle && !vdef_get(&c->defs, o->vehicle, err)) return err->status;
+  for (int i = 0; i < o->n_rules; i++) {
+    const char *eq = strrchr(o->rules[i].spec, '=');
+    if (eq && eq[1] && !vdef_get(&c->defs, eq + 1, err)) return err->status;
+  }
+  return AEV_OK;
+}
+
+void aev_couple_options_init(aev_couple_options *o) {
+  memset(o, 0, sizeof *o);
+  o->backend = AEV_BACKEND_LIBSUMO;
+  o->trace_period_s = 1.0;
+  o->end_s = -1.0;
+  o->on_empty = AEV_EMPTY_STOP;
+  o->limp_speed_mps = 20.0 / 3.6;
+  o->seed = 42;
+}
+
+aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
+                          aev_error *err) {
+  run_ctx c;
+  void *shim = NULL;
+  aev_error local;
+  if (!err) err = &local;
+  memset(&c, 0, sizeof c);
+  memset(s, 0, sizeof *s);
+  c.o = o;
+  c.sum = s;
+  s->soc_min = 1.0;
+  c.wall0_s = wall_now_s();
+  aev_status st = AEV_OK;
+
+  if (!o->connect_host) {
+    st = aev_sumocfg_read(o->sumocfg, &c.cfg, err);
+    c.cfg_loaded = st == AEV_OK;
+    if (st == AEV_OK) st = aev_vtype_index_build(&c.cfg, &c.types, err);
+  }
+  if (st == AEV_OK) st = build_rules(&c, err);
+  if (st == AEV_OK) st = preload(&c, err);
+  if (st == AEV_OK)
+    st = load_shim(o->shim_path, o->backend, &shim, &c.api, err);
+  if (st == AEV_OK) {
+    snprintf(s->backend, sizeof s->backend, "%s", c.api->name);
+    st = start_sumo(&c, err);
+  }
+  if (st == AEV_OK) st = aev_equip_check(c.rules, c.types, type_known, &c, err);
+  if (st == AEV_OK) st = aev_couple_out_open(o->outdir, &c.out, err);
+  if (st == AEV_OK) {
+    c.dt_s = c.api->delta_t_s(c.sim);
+    c.end_s =
+        o->end_s >= 0.0
+            ? o->end_s
+            : (c.cfg_loaded && isfinite(c.cfg.end_s) ? c.cfg.end_s : -1.0);
+    c.next_sample_s = NAN;
+    for (;;) {
+      st = one_step(&c, err);
+      if (st != AEV_OK) break;
+      report_progress(&c);
+      if (c.end_s >= 0.0 && s->time_s + 1e-9 >= c.end_s) break;
+      int expected = c.api->min_expected(c.sim);
+      /* Done when nothing is left to move but stranded vehicles. */
+      if (expected <= c.stranded_now && (c.end_s < 0.0 || expected == 0)) break;
+    }
+  }
+  /* Vehicles still present get their rows; outputs close whatever
+   * happened, so that what was written stays valid. */
+  aev_error close_err;
+  for (size_t i = 0; c.out && i < c.fleet.cap; i++) {
+    fleet_entry *e = &c.fleet.slots[i];
+    if (e->id && e->id != TOMBSTONE) {
+      aev_status w = write_vehicle_row(&c, e, NAN, &close_err);
+      if (st == AEV_OK && w != AEV_OK) st = w, *err = close_err;
+    }
+  }
+  if (c.out) {
+    aev_status w = aev_couple_out_close(&c.out, &close_err);
+    if (st == AEV_OK && w != AEV_OK) st = w, *err = close_err;
+  }
+  if (c.sim) c.api->close(c.sim);
+  s->completed = st == AEV_OK;
+  s->wall_s = wall_now_s() - c.wall0_s;
+  s->limited_share = c.equipped_s > 0.0 ? c.limited_s / c.equipped_s : 0.0;
+  if (s->vehicles_equipped == 0) s->soc_min = NAN;
+  fleet_free(&c.fleet);
+  vdef_free(&c.defs);
+  aev_equip_rules_free(&c.rules);
+  aev_vtype_index_free(&c.types);
+  if (c.cfg_loaded) aev_sumocfg_free(&c.cfg);
+  /* libsumo keeps process-wide state; unloading it is not safe. */
+  (void)shim;
+  return st;
+}

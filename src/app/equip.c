@@ -1,0 +1,639 @@
+/* app/equip.c - which SUMO vehicles get a powertrain: the --equip-* rules,
+ * and the index of the scenario's vTypes and vTypeDistributions that the
+ * rules are checked and matched against.
+ *
+ * The index streams each route and additional file with xmlTextReader (a
+ * route file can be hundreds of megabytes; no tree is built) and keeps only
+ * ids, in hash sets. A distribution's members are its child <vType>s and the
+ * ids of its vTypes attribute.
+ *
+ * --equip-prob draws nothing at run time: a vehicle is equipped iff
+ * u(seed, id) < P, with u a hash of the seed and the vehicle id mapped to
+ * [0, 1). It depends on nothing else (not the departure order, the backend
+ * or the platform), so a run can be repeated and compared. */
+#include "app/equip.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <libxml/xmlerror.h>
+#include <libxml/xmlreader.h>
+#include <libxml/xmlversion.h>
+
+/* As for the sumocfg: nothing printed, no global handler, no network. */
+#define READER_OPTIONS                                                         \
+  (XML_PARSE_NONET | XML_PARSE_NOERROR | XML_PARSE_NOWARNING |                 \
+   XML_PARSE_BIG_LINES)
+/* aev_equip_check names at most this many of the files searched. */
+#define CHECK_FILES_SHOWN 3
+
+/* ---- hashing ------------------------------------------------------------- */
+
+#define FNV_OFFSET 0xcbf29ce484222325u
+#define FNV_PRIME 0x100000001b3u
+
+static uint64_t fnv1a(uint64_t h, const char *s, size_t n) {
+  size_t i;
+  for (i = 0; i < n; i++) {
+    h ^= (unsigned char)s[i];
+    h *= FNV_PRIME;
+  }
+  return h;
+}
+
+static uint64_t splitmix64(uint64_t x) {
+  x += 0x9e3779b97f4a7c15u;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9u;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebu;
+  return x ^ (x >> 31);
+}
+
+/* u(seed, id) in [0, 1): the top 53 bits of the mixed hash. */
+static double unit_hash(uint64_t seed, const char *id) {
+  uint64_t h = fnv1a(FNV_OFFSET, id, strlen(id)) ^ splitmix64(seed);
+  return (double)(splitmix64(h) >> 11) * (1.0 / 9007199254740992.0);
+}
+
+/* ---- a set of strings ---------------------------------------------------- */
+
+/* Open addressing, linear probing, at most half full. A key is one string,
+ * or two joined by a NUL (a distribution and a member). */
+typedef struct {
+  char *key; /* NULL: free slot */
+  size_t len;
+  uint64_t hash;
+} slot;
+
+typedef struct {
+  slot *slots;
+  size_t cap, n; /* cap a power of two, or 0 */
+} strset;
+
+static uint64_t key_hash(const char *a, const char *b) {
+  uint64_t h = fnv1a(FNV_OFFSET, a, strlen(a));
+  if (b) h = fnv1a(fnv1a(h, "", 1), b, strlen(b));
+  return h;
+}
+
+static int key_equal(const slot *s, uint64_t hash, const char *a,
+                     const char *b) {
+  size_t na = strlen(a), nb = b ? strlen(b) : 0;
+  if (s->hash != hash || s->len != (b ? na + 1 + nb : na)) return 0;
+  if (memcmp(s->key, a, na)) return 0;
+  return !b || (s->key[na] == '\0' && !memcmp(s->key + na + 1, b, nb));
+}
+
+static size_t set_find(const strset *s, uint64_t hash, const char *a,
+                       const char *b) {
+  size_t i = (size_t)hash & (s->cap - 1);
+  while (s->slots[i].key && !key_equal(&s->slots[i], hash, a, b))
+    i = (i + 1) & (s->cap - 1);
+  return i;
+}
+
+static int set_has(const strset *s, const char *a, const char *b) {
+  if (!s->cap || !a) return 0;
+  return s->slots[set_find(s, key_hash(a, b), a, b)].key != NULL;
+}
+
+/* 0 on success (added or already there), -1 out of memory. */
+static int set_add(strset *s, const char *a, const char *b) {
+  uint64_t hash = key_hash(a, b);
+  size_t i, na = strlen(a), nb = b ? strlen(b) : 0, len;
+  if ((s->n + 1) * 2 > s->cap) {
+    size_t cap = s->cap ? s->cap * 2 : 16, k;
+    strset grown = {calloc(cap, sizeof(slot)), cap, s->n};
+    if (!grown.slots) return -1;
+    for (k = 0; k < s->cap; k++) {
+      size_t j;
+      if (!s->slots[k].key) continue;
+      j = (size_t)s->slots[k].hash & (cap - 1);
+      while (grown.slots[j].key)
+        j = (j + 1) & (cap - 1);
+      grown.slots[j] = s->slots[k];
+    }
+    free(s->slots);
+    *s = grown;
+  }
+  i = set_find(s, hash, a, b);
+  if (s->slots[i].key) return 0;
+  len = b ? na + 1 + nb : na;
+  if (!(s->slots[i].key = malloc(len + 1))) return -1;
+  memcpy(s->slots[i].key, a, na);
+  if (b) {
+    s->slots[i].key[na] = '\0';
+    memcpy(s->slots[i].key + na + 1, b, nb);
+  }
+  s->slots[i].key[len] = '\0';
+  s->slots[i].len = len;
+  s->slots[i].hash = hash;
+  s->n++;
+  return 0;
+}
+
+static void set_free(strset *s) {
+  size_t i;
+  for (i = 0; i < s->cap; i++)
+    free(s->slots[i].key);
+  free(s->slots);
+  s->slots = NULL;
+  s->cap = s->n = 0;
+}
+
+static char *dup_string(const char *s) {
+  size_t n = strlen(s) + 1;
+  char *d = malloc(n);
+  if (d) memcpy(d, s, n);
+  return d;
+}
+
+static char *dup_range(const char *s, size_t n) {
+  char *d = malloc(n + 1);
+  if (d) {
+    memcpy(d, s, n);
+    d[n] = '\0';
+  }
+  return d;
+}
+
+/* ---- the vType index ----------------------------------------------------- */
+
+struct aev_vtype_index {
+  strset types, dists, members; /* members: (distribution, vType) */
+  char **files;                 /* searched, for messages */
+  size_t n_files;
+};
+
+/* The first fatal error libxml2 reports, else its first error. */
+typedef struct {
+  int set, fatal;
+  long line;
+  char message[256];
+} reader_error;
+
+#if LIBXML_VERSION >= 21200
+typedef const xmlError *xml_error_arg;
+#else
+typedef xmlError *xml_error_arg;
+#endif
+static void record_error(void *arg, xml_error_arg e) {
+  reader_error *re = arg;
+  size_t n;
+  if (!e || e->level < XML_ERR_ERROR) return;
+  if (re->set && (re->fatal || e->level != XML_ERR_FATAL)) return;
+  re->set = 1;
+  re->fatal = e->level == XML_ERR_FATAL;
+  re->line = e->line;
+  snprintf(re->message, sizeof re->message, "%s",
+           e->message ? e->message : "the document was rejected");
+  n = strlen(re->message);
+  while (n > 0 && isspace((unsigned char)re->message[n - 1]))
+    re->message[--n] = '\0';
+}
+
+static int is_list_separator(char c) {
+  return c == ',' || isspace((unsigned char)c);
+}
+
+/* The ids of a vTypes="a b,c" attribute, as members of dist. */
+static int add_listed_members(aev_vtype_index *idx, const char *dist,
+                              const char *list) {
+  const char *s = list;
+  for (;;) {
+    const char *start;
+    char *id;
+    int bad;
+    while (*s && is_list_separator(*s))
+      s++;
+    if (!*s) return 0;
+    start = s;
+    while (*s && !is_list_separator(*s))
+      s++;
+    if (!(id = dup_range(start, (size_t)(s - start)))) return -1;
+    bad = set_add(&idx->members, dist, id);
+    free(id);
+    if (bad) return -1;
+  }
+}
+
+/* Streams one file. dist is the distribution being read (its child vTypes
+ * are members), at dist_depth. */
+static aev_status index_file(aev_vtype_index *idx, const char *path,
+                             const char *kind, aev_error *err) {
+  xmlTextReader *reader;
+  reader_error re = {0, 0, 0, ""};
+  char *dist = NULL;
+  int dist_depth = -1, ret, nomem = 0;
+  FILE *f = fopen(path, "rb");
+  if (!f)
+    return aev_error_set(err, AEV_ERR_IO, "%s: cannot open %s file: %s", path,
+                         kind, strerror(errno));
+  errno = 0;
+  (void)getc(f);
+  ret = ferror(f) ? errno : 0;
+  fclose(f);
+  if (ret)
+    return aev_error_set(err, AEV_ERR_IO, "%s: cannot read %s file: %s", path,
+                         kind, strerror(ret));
+  reader = xmlReaderForFile(path, NULL, READER_OPTIONS);
+  if (!reader)
+    return aev_error_set(err, AEV_ERR_IO, "%s: cannot read %s file", path,
+                         kind);
+  xmlTextReaderSetStructuredErrorHandler(reader, record_error, &re);
+  while (!nomem && (ret = xmlTextReaderRead(reader)) == 1) {
+    int type = xmlTextReaderNodeType(reader);
+    const xmlChar *name;
+    xmlChar *id, *list;
+    if (type == XML_READER_TYPE_END_ELEMENT && dist &&
+        xmlTextReaderDepth(reader) == dist_depth) {
+      free(dist);
+      dist = NULL;
+      continue;
+    }
+    if (type != XML_READER_TYPE_ELEMENT) continue;
+    name = xmlTextReaderConstLocalName(reader);
+    if (xmlStrEqual(name, BAD_CAST "vType")) {
+      id = xmlTextReaderGetAttribute(reader, BAD_CAST "id");
+      if (id && *id)
+        nomem = set_add(&idx->types, (const char *)id, NULL) ||
+                (dist && set_add(&idx->members, dist, (const char *)id));
+      xmlFree(id);
+    } else if (xmlStrEqual(name, BAD_CAST "vTypeDistribution")) {
+      id = xmlTextReaderGetAttribute(reader, BAD_CAST "id");
+      if (id && *id) {
+        list = xmlTextReaderGetAttribute(reader, BAD_CAST "vTypes");
+        nomem = set_add(&idx->dists, (const char *)id, NULL) ||
+                (list &&
+                 add_listed_members(idx, (const char *)id, (const char *)list));
+        xmlFree(list);
+        if (!nomem && !xmlTextReaderIsEmptyElement(reader)) {
+          free(dist);
+          nomem = !(dist = dup_string((const char *)id));
+          dist_depth = xmlTextReaderDepth(reader);
+        }
+      }
+      xmlFree(id);
+    }
+  }
+  free(dist);
+  xmlFreeTextReader(reader);
+  if (nomem)
+    return aev_error_set(err, AEV_ERR_NOMEM, "%s: out of memory", path);
+  if (ret < 0 && re.set && re.line > 0)
+    return aev_error_set(err, AEV_ERR_PARSE, "%s:%ld: XML error: %s", path,
+                         re.line, re.message);
+  if (ret < 0)
+    return aev_error_set(err, AEV_ERR_PARSE, "%s: XML error: %s", path,
+                         re.set ? re.message : "the document was rejected");
+  return AEV_OK;
+}
+
+aev_status aev_vtype_index_build(const aev_sumocfg *cfg, aev_vtype_index **out,
+                                 aev_error *err) {
+  aev_vtype_index *idx;
+  size_t n, i;
+  aev_status st = AEV_OK;
+  if (out) *out = NULL;
+  if (!cfg || !out)
+    return aev_error_set(err, AEV_ERR_ARGUMENT,
+                         "aev_vtype_index_build: cfg and out must not be NULL");
+  n = cfg->n_route_files + cfg->n_additional_files;
+  if (!(idx = calloc(1, sizeof *idx)) ||
+      (n && !(idx->files = calloc(n, sizeof *idx->files)))) {
+    free(idx);
+    return aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
+  }
+  for (i = 0; i < n && st == AEV_OK; i++) {
+    int route = i < cfg->n_route_files;
+    const char *path = route ? cfg->route_files[i]
+                             : cfg->additional_files[i - cfg->n_route_files];
+    if (!(idx->files[i] = dup_string(path))) {
+      st = aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
+      break;
+    }
+    idx->n_files = i + 1;
+    st = index_file(idx, path, route ? "route" : "additional", err);
+  }
+  if (st != AEV_OK) {
+    aev_vtype_index_free(&idx);
+    return st;
+  }
+  *out = idx;
+  return AEV_OK;
+}
+
+void aev_vtype_index_free(aev_vtype_index **idx) {
+  size_t i;
+  if (!idx || !*idx) return;
+  set_free(&(*idx)->types);
+  set_free(&(*idx)->dists);
+  set_free(&(*idx)->members);
+  for (i = 0; i < (*idx)->n_files; i++)
+    free((*idx)->files[i]);
+  free((*idx)->files);
+  free(*idx);
+  *idx = NULL;
+}
+
+int aev_vtype_index_has_type(const aev_vtype_index *idx, const char *id) {
+  return idx && set_has(&idx->types, id, NULL);
+}
+
+int aev_vtype_index_has_distribution(const aev_vtype_index *idx,
+                                     const char *id) {
+  return idx && set_has(&idx->dists, id, NULL);
+}
+
+int aev_vtype_index_in_distribution(const aev_vtype_index *idx,
+                                    const char *type_id, const char *dist_id) {
+  return idx && type_id && dist_id && set_has(&idx->members, dist_id, type_id);
+}
+
+/* ---- rules --------------------------------------------------------------- */
+
+typedef enum { RULE_TYPE, RULE_PROB, RULE_IDS } rule_kind;
+
+static const char *const RULE_OPTION[] = {"--equip-type", "--equip-prob",
+                                          "--equip-ids"};
+static const char *const RULE_SYNTAX[] = {"ID=FILE", "P=FILE", "A,B,...=FILE"};
+
+typedef struct {
+  rule_kind kind;
+  char *spec; /* as given, for messages */
+  char *file; /* as given; the caller resolves it */
+  char *type_id;
+  double p;
+  strset ids;
+} rule;
+
+struct aev_equip_rules {
+  uint64_t seed;
+  rule *rules;
+  size_t n, cap;
+  char *default_file;
+};
+
+aev_status aev_equip_rules_create(uint64_t seed, aev_equip_rules **out,
+                                  aev_error *err) {
+  if (!out)
+    return aev_error_set(err, AEV_ERR_ARGUMENT,
+                         "aev_equip_rules_create: out must not be NULL");
+  if (!(*out = calloc(1, sizeof **out)))
+    return aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
+  (*out)->seed = seed;
+  return AEV_OK;
+}
+
+static void rule_free(rule *ru) {
+  free(ru->spec);
+  free(ru->file);
+  free(ru->type_id);
+  set_free(&ru->ids);
+}
+
+void aev_equip_rules_free(aev_equip_rules **r) {
+  size_t i;
+  if (!r || !*r) return;
+  for (i = 0; i < (*r)->n; i++)
+    rule_free(&(*r)->rules[i]);
+  free((*r)->rules);
+  free((*r)->default_file);
+  free(*r);
+  *r = NULL;
+}
+
+static aev_status bad_spec(aev_error *err, rule_kind kind, const char *spec,
+                           const char *why) {
+  return aev_error_set(err, AEV_ERR_ARGUMENT,
+                       "%s %s: expected %s, got '%s' (%s)", RULE_OPTION[kind],
+                       RULE_SYNTAX[kind], RULE_SYNTAX[kind], spec, why);
+}
+
+/* s[0, n) without surrounding whitespace, as a new string. */
+static char *dup_trimmed(const char *s, size_t n) {
+  while (n > 0 && isspace((unsigned char)*s)) {
+    s++;
+    n--;
+  }
+  while (n > 0 && isspace((unsigned char)s[n - 1]))
+    n--;
+  return dup_range(s, n);
+}
+
+/* Splits spec at its last '=' into ru->file (as given) and the left part
+ * (trimmed), and fills ru->kind and ru->spec. */
+static aev_status split_spec(rule_kind kind, const char *spec, rule *ru,
+                             char **left, aev_error *err) {
+  const char *eq;
+  memset(ru, 0, sizeof *ru);
+  *left = NULL;
+  if (!spec) return bad_spec(err, kind, "", "no argument");
+  eq = strrchr(spec, '=');
+  if (!eq) return bad_spec(err, kind, spec, "no '='");
+  if (!eq[1]) return bad_spec(err, kind, spec, "empty FILE");
+  ru->kind = kind;
+  if (!(ru->spec = dup_string(spec)) || !(ru->file = dup_string(eq + 1)) ||
+      !(*left = dup_trimmed(spec, (size_t)(eq - spec)))) {
+    rule_free(ru);
+    return aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
+  }
+  return AEV_OK;
+}
+
+static aev_status push_rule(aev_equip_rules *r, rule *ru, aev_error *err) {
+  if (r->n == r->cap) {
+    size_t cap = r->cap ? r->cap * 2 : 4;
+    rule *grown = realloc(r->rules, cap * sizeof *grown);
+    if (!grown) {
+      rule_free(ru);
+      return aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
+    }
+    r->rules = grown;
+    r->cap = cap;
+  }
+  r->rules[r->n++] = *ru;
+  return AEV_OK;
+}
+
+static aev_status no_rules(aev_error *err, const char *fn) {
+  return aev_error_set(err, AEV_ERR_ARGUMENT, "%s: rules must not be NULL", fn);
+}
+
+aev_status aev_equip_add_type(aev_equip_rules *r, const char *spec,
+                              aev_error *err) {
+  rule ru;
+  char *id;
+  aev_status st;
+  if (!r) return no_rules(err, "aev_equip_add_type");
+  if ((st = split_spec(RULE_TYPE, spec, &ru, &id, err)) != AEV_OK) return st;
+  if (!*id) {
+    free(id);
+    rule_free(&ru);
+    return bad_spec(err, RULE_TYPE, spec, "empty ID");
+  }
+  ru.type_id = id;
+  return push_rule(r, &ru, err);
+}
+
+/* A plain decimal number: strtod alone would take "nan", "inf" and hex. */
+static int parse_probability(const char *s, double *out) {
+  const char *c;
+  char *end;
+  if (!*s) return 0;
+  for (c = s; *c; c++)
+    if (!isdigit((unsigned char)*c) && !strchr(".eE+-", *c)) return 0;
+  *out = strtod(s, &end);
+  return end != s && *end == '\0' && *out >= 0 && *out <= 1;
+}
+
+aev_status aev_equip_add_prob(aev_equip_rules *r, const char *spec,
+                              aev_error *err) {
+  rule ru;
+  char *p;
+  aev_status st;
+  if (!r) return no_rules(err, "aev_equip_add_prob");
+  if ((st = split_spec(RULE_PROB, spec, &ru, &p, err)) != AEV_OK) return st;
+  if (!*p) {
+    free(p);
+    rule_free(&ru);
+    return bad_spec(err, RULE_PROB, spec, "empty P");
+  }
+  if (!parse_probability(p, &ru.p)) {
+    st = aev_error_set(err, AEV_ERR_ARGUMENT,
+                       "--equip-prob P=FILE: P must be a number in [0, 1], "
+                       "got '%s' in '%s'",
+                       p, spec);
+    free(p);
+    rule_free(&ru);
+    return st;
+  }
+  free(p);
+  return push_rule(r, &ru, err);
+}
+
+aev_status aev_equip_add_ids(aev_equip_rules *r, const char *spec,
+                             aev_error *err) {
+  rule ru;
+  char *list;
+  const char *s;
+  aev_status st;
+  if (!r) return no_rules(err, "aev_equip_add_ids");
+  if ((st = split_spec(RULE_IDS, spec, &ru, &list, err)) != AEV_OK) return st;
+  for (s = list;;) {
+    const char *comma = strchr(s, ',');
+    size_t n = comma ? (size_t)(comma - s) : strlen(s);
+    char *id = dup_trimmed(s, n);
+    int bad = !id || !*id || set_add(&ru.ids, id, NULL);
+    if (bad) {
+      st = id && !*id ? bad_spec(err, RULE_IDS, spec, "empty vehicle id")
+                      : aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
+      free(id);
+      free(list);
+      rule_free(&ru);
+      return st;
+    }
+    free(id);
+    if (!comma) break;
+    s = comma + 1;
+  }
+  free(list);
+  return push_rule(r, &ru, err);
+}
+
+aev_status aev_equip_set_default(aev_equip_rules *r, const char *file,
+                                 aev_error *err) {
+  char *copy;
+  if (!r) return no_rules(err, "aev_equip_set_default");
+  if (!file || !*file)
+    return aev_error_set(err, AEV_ERR_ARGUMENT,
+                         "--vehicle FILE: expected a vehicle file, got ''");
+  if (!(copy = dup_string(file)))
+    return aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
+  free(r->default_file);
+  r->default_file = copy;
+  return AEV_OK;
+}
+
+int aev_equip_has_rules(const aev_equip_rules *r) {
+  return r && (r->n > 0 || r->default_file);
+}
+
+aev_status aev_equip_check(const aev_equip_rules *r, const aev_vtype_index *idx,
+                           int (*type_known)(void *ctx, const char *type_id),
+                           void *ctx, aev_error *err) {
+  size_t i, k;
+  if (!r) return AEV_OK;
+  for (i = 0; i < r->n; i++) {
+    const rule *ru = &r->rules[i];
+    char files[AEV_ERROR_MESSAGE_SIZE] = "";
+    size_t len = 0, shown;
+    if (ru->kind != RULE_TYPE || aev_vtype_index_has_type(idx, ru->type_id) ||
+        aev_vtype_index_has_distribution(idx, ru->type_id) ||
+        (type_known && type_known(ctx, ru->type_id)))
+      continue;
+    if (!idx || !idx->n_files)
+      return aev_error_set(err, AEV_ERR_ARGUMENT,
+                           "--equip-type %s: no vType or vTypeDistribution "
+                           "'%s' (the scenario has no route or additional "
+                           "files)",
+                           ru->spec, ru->type_id);
+    shown = idx->n_files < CHECK_FILES_SHOWN ? idx->n_files : CHECK_FILES_SHOWN;
+    for (k = 0; k < shown && len < sizeof files; k++)
+      len += (size_t)snprintf(files + len, sizeof files - len, "%s%s",
+                              k ? ", " : "", idx->files[k]);
+    if (idx->n_files > shown && len < sizeof files)
+      snprintf(files + len, sizeof files - len, ", ...");
+    return aev_error_set(err, AEV_ERR_ARGUMENT,
+                         "--equip-type %s: no vType or vTypeDistribution '%s' "
+                         "in %s",
+                         ru->spec, ru->type_id, files);
+  }
+  return AEV_OK;
+}
+
+/* aev_param resolved against cfg_dir into buf. A path that does not fit in
+ * buf is returned as given rather than cut short. */
+static const char *resolve_param(const char *cfg_dir, const char *aev_param,
+                                 char *buf, size_t buf_size) {
+  int n;
+  if (!buf || buf_size == 0) return aev_param;
+  if (aev_param[0] == '/' || !cfg_dir || !*cfg_dir || !strcmp(cfg_dir, "."))
+    n = snprintf(buf, buf_size, "%s", aev_param);
+  else
+    n = snprintf(buf, buf_size, "%s%s%s", cfg_dir,
+                 cfg_dir[strlen(cfg_dir) - 1] == '/' ? "" : "/", aev_param);
+  return n >= 0 && (size_t)n < buf_size ? buf : aev_param;
+}
+
+const char *aev_equip_match(const aev_equip_rules *r,
+                            const aev_vtype_index *idx, const char *cfg_dir,
+                            const char *vehicle_id, const char *type_id,
+                            const char *vclass, const char *aev_param,
+                            char *buf, size_t buf_size) {
+  size_t i;
+  for (i = 0; r && i < r->n; i++) {
+    const rule *ru = &r->rules[i];
+    switch (ru->kind) {
+    case RULE_TYPE:
+      if (type_id &&
+          (!strcmp(type_id, ru->type_id) ||
+           aev_vtype_index_in_distribution(idx, type_id, ru->type_id)))
+        return ru->file;
+      break;
+    case RULE_PROB:
+      if (vehicle_id && unit_hash(r->seed, vehicle_id) < ru->p) return ru->file;
+      break;
+    case RULE_IDS:
+      if (vehicle_id && set_has(&ru->ids, vehicle_id, NULL)) return ru->file;
+      break;
+    }
+  }
+  if (aev_param && *aev_param)
+    return resolve_param(cfg_dir, aev_param, buf, buf_size);
+  if (r && r->default_file && vclass && !strcmp(vclass, "passenger"))
+    return r->default_file;
+  return NULL;
+}

@@ -1,0 +1,94 @@
+/* app/equip.h - which SUMO vehicles get a powertrain, and which one.
+ *
+ * Rules are tried in the order given on the command line, first match wins:
+ *   --equip-type ID=FILE    ID a vType id, or a vTypeDistribution id from the
+ *                           scenario's files (a vehicle matches when its vType
+ *                           is ID or a member of distribution ID)
+ *   --equip-prob P=FILE     each vehicle with probability P, decided by a hash
+ *                           of (seed, vehicle id): the same vehicles in every
+ *                           run and backend, whatever the departure order
+ *   --equip-ids A,B,...=FILE  those vehicle ids
+ * then a vType parameter <param key="aev.vehicle" value="FILE"/> of the
+ * vehicle's type (FILE relative to the sumocfg's folder), then --vehicle F,
+ * which equips every vehicle of vClass "passenger". */
+#ifndef AEV_APP_EQUIP_H
+#define AEV_APP_EQUIP_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "aev/status.h"
+
+/* The parts of a .sumocfg the coupling needs. Paths are resolved against the
+ * sumocfg's folder. Times are NAN when the file does not set them. */
+typedef struct {
+  char *path;          /* the sumocfg itself */
+  char *dir;           /* its folder */
+  char *net_file;
+  char **route_files;
+  size_t n_route_files;
+  char **additional_files;
+  size_t n_additional_files;
+  double begin_s, end_s, step_length_s;
+} aev_sumocfg;
+
+/* Reads path; on failure (cannot open, not XML, not a <configuration>, no
+ * net-file) returns an error naming the file (and line). */
+aev_status aev_sumocfg_read(const char *path, aev_sumocfg *out,
+                            aev_error *err);
+void aev_sumocfg_free(aev_sumocfg *c);
+
+/* vTypes and vTypeDistributions declared in the route and additional files
+ * of a scenario (streamed with xmlTextReader: route files can be large). */
+typedef struct aev_vtype_index aev_vtype_index;
+
+aev_status aev_vtype_index_build(const aev_sumocfg *cfg,
+                                 aev_vtype_index **out, aev_error *err);
+void aev_vtype_index_free(aev_vtype_index **idx);
+int aev_vtype_index_has_type(const aev_vtype_index *idx, const char *id);
+int aev_vtype_index_has_distribution(const aev_vtype_index *idx,
+                                     const char *id);
+/* 1 if vType type_id is a member of distribution dist_id. */
+int aev_vtype_index_in_distribution(const aev_vtype_index *idx,
+                                    const char *type_id, const char *dist_id);
+
+typedef struct aev_equip_rules aev_equip_rules;
+
+aev_status aev_equip_rules_create(uint64_t seed, aev_equip_rules **out,
+                                  aev_error *err);
+void aev_equip_rules_free(aev_equip_rules **r);
+/* spec is the option's argument ("ID=FILE", "P=FILE", "A,B=FILE"); errors
+ * name the option and say what is wrong (AEV_ERR_ARGUMENT). */
+aev_status aev_equip_add_type(aev_equip_rules *r, const char *spec,
+                              aev_error *err);
+aev_status aev_equip_add_prob(aev_equip_rules *r, const char *spec,
+                              aev_error *err);
+aev_status aev_equip_add_ids(aev_equip_rules *r, const char *spec,
+                             aev_error *err);
+/* --vehicle FILE: every passenger-class vehicle not matched before. */
+aev_status aev_equip_set_default(aev_equip_rules *r, const char *file,
+                                 aev_error *err);
+/* Whether any way of equipping was given (rules, default). The vType
+ * parameter is always consulted but does not count here. */
+int aev_equip_has_rules(const aev_equip_rules *r);
+
+/* Every --equip-type ID must be a vType or distribution of the scenario,
+ * else AEV_ERR_ARGUMENT "--equip-type X=F: no vType or vTypeDistribution 'X'
+ * in <files>". type_known (may be NULL) is asked about ids not in idx (e.g.
+ * SUMO's built-in DEFAULT_VEHTYPE); it returns 1 if the id exists. */
+aev_status aev_equip_check(const aev_equip_rules *r,
+                           const aev_vtype_index *idx,
+                           int (*type_known)(void *ctx, const char *type_id),
+                           void *ctx, aev_error *err);
+
+/* The vehicle file for a departing vehicle, or NULL when it is not
+ * equipped. aev_param is the vType's "aev.vehicle" value ("" if none); a
+ * returned path from it is resolved against cfg_dir into buf. The returned
+ * pointer is owned by r or is buf. */
+const char *aev_equip_match(const aev_equip_rules *r,
+                            const aev_vtype_index *idx, const char *cfg_dir,
+                            const char *vehicle_id, const char *type_id,
+                            const char *vclass, const char *aev_param,
+                            char *buf, size_t buf_size);
+
+#endif

@@ -1,0 +1,93 @@
+/* io/couple_out.h - the output files of a coupled SUMO run, written as the
+ * run goes (memory does not grow with simulated time):
+ *   soc-trace.csv    one row per equipped vehicle and sample
+ *   battery.xml      the same samples in the layout of SUMO's
+ *                    --battery-output (same element and attribute names)
+ *   vehicles.csv     one row per vehicle, when it arrives or the run ends
+ *   strandings.csv   every time a vehicle reached its SoC floor
+ * Each row is written with one call, rows are flushed at every timestep, and
+ * close ends battery.xml properly, so a run that stops early leaves complete,
+ * valid files up to the last finished step. */
+#ifndef AEV_IO_COUPLE_OUT_H
+#define AEV_IO_COUPLE_OUT_H
+
+#include <stdint.h>
+
+#include "aev/status.h"
+
+typedef struct aev_couple_out aev_couple_out;
+
+/* Creates outdir (and parents) if needed and opens the four files, writing
+ * their headers. Errors name the path. */
+aev_status aev_couple_out_open(const char *outdir, aev_couple_out **out,
+                               aev_error *err);
+
+typedef struct {
+  double time_s;
+  const char *id;
+  double speed_mps, accel_mps2, grade;
+  double motor_torque_nm, motor_speed_radps;
+  double battery_current_a, battery_voltage_v, battery_power_w;
+  double soc;
+  double accel_limit_mps2; /* the limit that was set on the vehicle */
+  double decel_limit_mps2;
+  int limit_binding;       /* the vehicle drove at its accel/decel limit */
+  uint32_t flags;          /* AEV_LIMIT_* of the step */
+  /* battery.xml, in SUMO's units (Wh) */
+  double energy_consumed_wh;   /* since the previous sample, net */
+  double total_consumed_wh;    /* discharge at the terminals so far */
+  double total_regenerated_wh; /* charge at the terminals so far */
+  double actual_capacity_wh;   /* SoC * capacity */
+  double max_capacity_wh;
+  double x_m, y_m;
+  const char *lane_id;
+  double lane_pos_m;
+  double time_stopped_s;       /* consecutive time at speed < 0.1 m/s */
+} aev_couple_sample;
+
+/* Starts the samples of one time (closes the previous <timestep>). Call once
+ * per sampled time, before its samples; a time without samples writes
+ * nothing. */
+aev_status aev_couple_out_timestep(aev_couple_out *o, double time_s,
+                                   aev_error *err);
+aev_status aev_couple_out_sample(aev_couple_out *o,
+                                 const aev_couple_sample *s, aev_error *err);
+
+typedef struct {
+  const char *id;
+  const char *vehicle_file;
+  const char *type_id;
+  double depart_s;
+  double arrival_s;      /* NAN: still running when the run ended */
+  double distance_m;
+  double energy_out_wh;  /* battery terminal, discharging */
+  double energy_in_wh;   /* battery terminal, charging (regen) */
+  double regen_share;    /* energy_in / energy_out */
+  double soc_start, soc_end, soc_min;
+  double time_limited_s; /* a powertrain limit was binding */
+  double time_s;         /* time equipped */
+  int stranded;          /* reached the SoC floor and stopped */
+} aev_couple_vehicle_row;
+
+aev_status aev_couple_out_vehicle(aev_couple_out *o,
+                                  const aev_couple_vehicle_row *r,
+                                  aev_error *err);
+
+typedef struct {
+  double time_s;
+  const char *id;
+  const char *event; /* "stranded", "limp", "floor-ignored" */
+  const char *edge;
+  double pos_m;
+  double soc;
+} aev_couple_stranding;
+
+aev_status aev_couple_out_stranding(aev_couple_out *o,
+                                    const aev_couple_stranding *s,
+                                    aev_error *err);
+
+/* Ends battery.xml, flushes and closes everything, frees and nulls *o.
+ * Safe on NULL. Reports the first write error if any happened. */
+aev_status aev_couple_out_close(aev_couple_out **o, aev_error *err);
+
+#endif

@@ -1,0 +1,352 @@
+// sumo/shim.cpp - the SUMO shim behind sumo_shim.h. This one source is
+// compiled twice: with AEV_SHIM_TRACI=0 against libsumo (SUMO in this
+// process) and with AEV_SHIM_TRACI=1 against libtraci (a TCP client). The two
+// libraries share their API under different namespaces, so only `api`
+// differs. Every entry point runs inside guard(), which turns every
+// exception into -1 and a message: nothing C++ leaves this file.
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+#include <unistd.h>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#if AEV_SHIM_TRACI
+#include <libsumo/libtraci.h>
+namespace api = libtraci;
+#define AEV_SHIM_NAME "traci"
+#define AEV_SHIM_TABLE aev_sumo_api_traci
+#else
+#include <libsumo/libsumo.h>
+namespace api = libsumo;
+#define AEV_SHIM_NAME "libsumo"
+#define AEV_SHIM_TABLE aev_sumo_api_libsumo
+#endif
+
+#include "sumo/sumo_shim.h"
+
+// SUMO's TCP layer throws tcpip::SocketException, whose header
+// (foreign/tcpip/socket.h) Debian does not install. This mirrors its
+// declaration so that the guard can name it.
+namespace tcpip {
+class SocketException : public std::runtime_error {
+public:
+  explicit SocketException(std::string what) : std::runtime_error(what) {}
+};
+} // namespace tcpip
+
+struct aev_sumo {
+  std::string error;
+  std::vector<std::string> departed, arrived;
+  std::vector<std::string> ids;            // of the states below
+  std::vector<std::string> lanes, roads;   // of the states below
+  std::vector<aev_sumo_vehicle_state> states;
+  std::string info_type, info_vclass, info_param; // of the last vehicle_info
+  int min_expected = 0;
+  bool open = false;
+};
+
+namespace {
+
+// Runs f; returns 0, or -1 with the exception's text in msg.
+template <typename F> int guard(char *msg, size_t size, F &&f) {
+  const char *what = nullptr;
+  std::string text;
+  try {
+    f();
+    return 0;
+  } catch (const libsumo::TraCIException &e) {
+    text = std::string("SUMO: ") + e.what();
+  } catch (const libsumo::FatalTraCIError &e) {
+    text = std::string("SUMO connection: ") + e.what();
+  } catch (const tcpip::SocketException &e) {
+    text = std::string("SUMO socket: ") + e.what();
+  } catch (const std::exception &e) {
+    text = e.what();
+  } catch (...) {
+    what = "unknown C++ exception in the SUMO shim";
+  }
+  if (msg && size) {
+    std::snprintf(msg, size, "%s", what ? what : text.c_str());
+    // SUMO's messages often end in a newline.
+    size_t n = std::strlen(msg);
+    while (n && (msg[n - 1] == '\n' || msg[n - 1] == '\r')) msg[--n] = '\0';
+  }
+  return -1;
+}
+
+// The same for calls on a session: the message is kept in the session.
+template <typename F> int sguard(aev_sumo *s, F &&f) {
+  char msg[AEV_SUMO_MSG_SIZE];
+  int rc = guard(msg, sizeof msg, f);
+  if (rc != 0) s->error = msg;
+  return rc;
+}
+
+const std::vector<int> kVehicleVars = {
+    libsumo::VAR_SPEED,        libsumo::VAR_ACCELERATION,
+    libsumo::VAR_SLOPE,        libsumo::VAR_POSITION,
+    libsumo::VAR_LANEPOSITION, libsumo::VAR_DISTANCE,
+    libsumo::VAR_LANE_ID,      libsumo::VAR_ROAD_ID};
+
+const std::vector<int> kSimVars = {libsumo::VAR_DEPARTED_VEHICLES_IDS,
+                                   libsumo::VAR_ARRIVED_VEHICLES_IDS,
+                                   libsumo::VAR_MIN_EXPECTED_VEHICLES};
+
+double as_double(const libsumo::TraCIResults &r, int var) {
+  auto it = r.find(var);
+  if (it == r.end()) return 0.0;
+  auto d = std::dynamic_pointer_cast<libsumo::TraCIDouble>(it->second);
+  if (d) return d->value;
+  auto i = std::dynamic_pointer_cast<libsumo::TraCIInt>(it->second);
+  return i ? static_cast<double>(i->value) : 0.0;
+}
+
+std::string as_string(const libsumo::TraCIResults &r, int var) {
+  auto it = r.find(var);
+  if (it == r.end()) return std::string();
+  auto s = std::dynamic_pointer_cast<libsumo::TraCIString>(it->second);
+  return s ? s->value : std::string();
+}
+
+std::vector<std::string> as_list(const libsumo::TraCIResults &r, int var) {
+  auto it = r.find(var);
+  if (it == r.end()) return {};
+  auto l = std::dynamic_pointer_cast<libsumo::TraCIStringList>(it->second);
+  return l ? l->value : std::vector<std::string>();
+}
+
+void subscribe_simulation() { api::Simulation::subscribe(kSimVars); }
+
+// libtraci reports its connection retries on stdout, where aevsim writes its
+// results (and JSON): while connecting, stdout goes to stderr.
+class StdoutToStderr {
+public:
+  StdoutToStderr() {
+    std::cout.flush();
+    std::fflush(stdout);
+    saved_ = dup(STDOUT_FILENO);
+    if (saved_ >= 0) dup2(STDERR_FILENO, STDOUT_FILENO);
+  }
+  ~StdoutToStderr() {
+    std::cout.flush();
+    std::fflush(stdout);
+    if (saved_ >= 0) {
+      dup2(saved_, STDOUT_FILENO);
+      close(saved_);
+    }
+  }
+  StdoutToStderr(const StdoutToStderr &) = delete;
+  StdoutToStderr &operator=(const StdoutToStderr &) = delete;
+
+private:
+  int saved_;
+};
+
+int shim_start(const char *const *argv, int argc, aev_sumo **out, char *msg,
+               size_t size) {
+  *out = nullptr;
+  std::unique_ptr<aev_sumo> s(new (std::nothrow) aev_sumo());
+  if (!s) {
+    std::snprintf(msg, size, "out of memory");
+    return -1;
+  }
+  int rc = guard(msg, size, [&] {
+    std::vector<std::string> cmd(argv, argv + argc);
+    StdoutToStderr redirect;
+    api::Simulation::start(cmd);
+    s->open = true;
+    subscribe_simulation();
+  });
+  if (rc != 0) {
+    if (s->open) guard(nullptr, 0, [] { api::Simulation::close(); });
+    return -1;
+  }
+  *out = s.release();
+  return 0;
+}
+
+int shim_connect(const char *host, int port, int order, aev_sumo **out,
+                 char *msg, size_t size) {
+  *out = nullptr;
+#if AEV_SHIM_TRACI
+  std::unique_ptr<aev_sumo> s(new (std::nothrow) aev_sumo());
+  if (!s) {
+    std::snprintf(msg, size, "out of memory");
+    return -1;
+  }
+  int rc = guard(msg, size, [&] {
+    // Few retries: a port nobody listens on should fail in seconds.
+    StdoutToStderr redirect;
+    api::Simulation::init(port, 2, host);
+    s->open = true;
+    if (order > 0) api::Simulation::setOrder(order);
+    subscribe_simulation();
+  });
+  if (rc != 0) {
+    if (s->open) guard(nullptr, 0, [] { api::Simulation::close(); });
+    return -1;
+  }
+  *out = s.release();
+  return 0;
+#else
+  (void)host, (void)port, (void)order;
+  std::snprintf(msg, size, "libsumo cannot connect to a running SUMO; use "
+                           "the traci backend");
+  return -1;
+#endif
+}
+
+void shim_close(aev_sumo *s) {
+  if (!s) return;
+  if (s->open) guard(nullptr, 0, [] { api::Simulation::close(); });
+  delete s;
+}
+
+const char *shim_last_error(const aev_sumo *s) { return s->error.c_str(); }
+
+double shim_delta_t(aev_sumo *s) {
+  double dt = 1.0;
+  sguard(s, [&] { dt = api::Simulation::getDeltaT(); });
+  return dt;
+}
+
+int shim_step(aev_sumo *s, double *time_s) {
+  return sguard(s, [&] {
+    api::Simulation::step();
+    *time_s = api::Simulation::getTime();
+    const libsumo::TraCIResults sim = api::Simulation::getSubscriptionResults();
+    s->departed = as_list(sim, libsumo::VAR_DEPARTED_VEHICLES_IDS);
+    s->arrived = as_list(sim, libsumo::VAR_ARRIVED_VEHICLES_IDS);
+    s->min_expected =
+        static_cast<int>(as_double(sim, libsumo::VAR_MIN_EXPECTED_VEHICLES));
+    const libsumo::SubscriptionResults all =
+        api::Vehicle::getAllSubscriptionResults();
+    size_t n = all.size();
+    s->ids.resize(n);
+    s->lanes.resize(n);
+    s->roads.resize(n);
+    s->states.resize(n);
+    size_t i = 0;
+    for (const auto &kv : all) {
+      const libsumo::TraCIResults &r = kv.second;
+      aev_sumo_vehicle_state &st = s->states[i];
+      s->ids[i] = kv.first;
+      s->lanes[i] = as_string(r, libsumo::VAR_LANE_ID);
+      s->roads[i] = as_string(r, libsumo::VAR_ROAD_ID);
+      st.speed_mps = as_double(r, libsumo::VAR_SPEED);
+      st.accel_mps2 = as_double(r, libsumo::VAR_ACCELERATION);
+      st.slope_deg = as_double(r, libsumo::VAR_SLOPE);
+      st.lane_pos_m = as_double(r, libsumo::VAR_LANEPOSITION);
+      st.distance_m = as_double(r, libsumo::VAR_DISTANCE);
+      st.x_m = st.y_m = 0.0;
+      auto p = r.find(libsumo::VAR_POSITION);
+      if (p != r.end()) {
+        auto pos = std::dynamic_pointer_cast<libsumo::TraCIPosition>(p->second);
+        if (pos) st.x_m = pos->x, st.y_m = pos->y;
+      }
+      i++;
+    }
+    // Pointers into the strings only after every string is in place.
+    for (size_t k = 0; k < n; k++) {
+      s->states[k].id = s->ids[k].c_str();
+      s->states[k].lane_id = s->lanes[k].c_str();
+      s->states[k].road_id = s->roads[k].c_str();
+    }
+  });
+}
+
+int shim_min_expected(const aev_sumo *s) { return s->min_expected; }
+size_t shim_departed_count(const aev_sumo *s) { return s->departed.size(); }
+const char *shim_departed(const aev_sumo *s, size_t i) {
+  return s->departed[i].c_str();
+}
+size_t shim_arrived_count(const aev_sumo *s) { return s->arrived.size(); }
+const char *shim_arrived(const aev_sumo *s, size_t i) {
+  return s->arrived[i].c_str();
+}
+size_t shim_state_count(const aev_sumo *s) { return s->states.size(); }
+const aev_sumo_vehicle_state *shim_state(const aev_sumo *s, size_t i) {
+  return &s->states[i];
+}
+
+int shim_vtype_exists(aev_sumo *s, const char *type_id, int *exists) {
+  return sguard(s, [&] {
+    *exists = 0;
+    for (const std::string &t : api::VehicleType::getIDList())
+      if (t == type_id) *exists = 1;
+  });
+}
+
+int shim_vehicle_info(aev_sumo *s, const char *id, aev_sumo_vehicle_info *o) {
+  return sguard(s, [&] {
+    s->info_type = api::Vehicle::getTypeID(id);
+    s->info_vclass = api::Vehicle::getVehicleClass(id);
+    s->info_param = api::VehicleType::getParameter(s->info_type, "aev.vehicle");
+    o->accel_mps2 = api::Vehicle::getAccel(id);
+    o->decel_mps2 = api::Vehicle::getDecel(id);
+    o->max_speed_mps = api::Vehicle::getMaxSpeed(id);
+    o->speed_mps = api::Vehicle::getSpeed(id);
+    o->has_battery = 0;
+    o->battery_max_wh = 0.0;
+    // Only vehicles with the battery device answer this key, and asking one
+    // without it makes libtraci print an error: ask only when the vehicle or
+    // its type says it has one, or the caller knows devices may be present.
+    std::string has = api::Vehicle::getParameter(id, "has.battery.device");
+    if (has.empty())
+      has = api::VehicleType::getParameter(s->info_type, "has.battery.device");
+    if (has != "true" && has != "1" && !o->probe_battery) return;
+    char unused[8];
+    guard(unused, sizeof unused, [&] {
+      std::string cap = api::Vehicle::getParameter(
+          id, "device.battery.maximumBatteryCapacity");
+      if (!cap.empty()) {
+        o->battery_max_wh = std::stod(cap);
+        o->has_battery = 1;
+      }
+    });
+    o->type_id = s->info_type.c_str();
+    o->vclass = s->info_vclass.c_str();
+    o->aev_vehicle = s->info_param.c_str();
+  });
+}
+
+int shim_subscribe(aev_sumo *s, const char *id) {
+  return sguard(s, [&] { api::Vehicle::subscribe(id, kVehicleVars); });
+}
+
+int shim_set_accel(aev_sumo *s, const char *id, double a) {
+  return sguard(s, [&] { api::Vehicle::setAccel(id, a); });
+}
+int shim_set_decel(aev_sumo *s, const char *id, double d) {
+  return sguard(s, [&] { api::Vehicle::setDecel(id, d); });
+}
+int shim_set_max_speed(aev_sumo *s, const char *id, double v) {
+  return sguard(s, [&] { api::Vehicle::setMaxSpeed(id, v); });
+}
+int shim_set_speed(aev_sumo *s, const char *id, double v) {
+  return sguard(s, [&] { api::Vehicle::setSpeed(id, v); });
+}
+int shim_set_param(aev_sumo *s, const char *id, const char *key,
+                   const char *value) {
+  return sguard(s, [&] { api::Vehicle::setParameter(id, key, value); });
+}
+int shim_set_color(aev_sumo *s, const char *id, int r, int g, int b, int a) {
+  return sguard(s, [&] {
+    api::Vehicle::setColor(id, libsumo::TraCIColor(r, g, b, a));
+  });
+}
+
+} // namespace
+
+extern "C" const aev_sumo_api AEV_SHIM_TABLE = {
+    AEV_SUMO_SHIM_ABI,   AEV_SHIM_NAME,      shim_start,
+    shim_connect,        shim_close,         shim_last_error,
+    shim_delta_t,        shim_step,          shim_min_expected,
+    shim_departed_count, shim_departed,      shim_arrived_count,
+    shim_arrived,        shim_state_count,   shim_state,
+    shim_vtype_exists,   shim_vehicle_info,  shim_subscribe,
+    shim_set_accel,      shim_set_decel,     shim_set_max_speed,
+    shim_set_speed,      shim_set_param,     shim_set_color};

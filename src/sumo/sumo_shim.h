@@ -1,0 +1,107 @@
+/* sumo/sumo_shim.h - the C face of the SUMO shim, the only C++ in the tree.
+ *
+ * The shim is built as a shared library (libaev_sumo.so) from one C++ source
+ * compiled twice, once against libsumo (SUMO in this process) and once
+ * against libtraci (a TCP client of a separate sumo or sumo-gui). The C side
+ * loads it with dlopen, so aevsim runs without SUMO installed and says so
+ * clearly when a SUMO run is asked for.
+ *
+ * Every entry point catches every exception (libsumo::TraCIException,
+ * libsumo::FatalTraCIError, tcpip::SocketException, std::exception, ...)
+ * and returns 0 on success or -1 with a message; nothing C++ crosses here.
+ * Per-step data come from subscriptions in both backends. Strings returned
+ * by the shim belong to the session and stay valid until the next step. */
+#ifndef AEV_SUMO_SHIM_H
+#define AEV_SUMO_SHIM_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define AEV_SUMO_SHIM_ABI 1
+#define AEV_SUMO_MSG_SIZE 512
+
+typedef struct aev_sumo aev_sumo;
+
+typedef enum { AEV_SUMO_LIBSUMO = 0, AEV_SUMO_TRACI = 1 } aev_sumo_backend;
+
+/* What a vehicle is, read once when it departs. */
+typedef struct {
+  const char *type_id;
+  const char *vclass;      /* "passenger", "delivery", ... */
+  const char *aev_vehicle; /* vType parameter "aev.vehicle", "" if none */
+  int has_battery;         /* carries SUMO's battery device */
+  double battery_max_wh;   /* its maximumBatteryCapacity, 0 if none */
+  double accel_mps2;       /* the vType's accel, decel and maxSpeed */
+  double decel_mps2;
+  double max_speed_mps;
+  double speed_mps;  /* at departure */
+  int probe_battery; /* in: ask for the battery device even when no
+                        has.battery.device parameter says so */
+} aev_sumo_vehicle_info;
+
+/* A subscribed vehicle after a step. */
+typedef struct {
+  const char *id;
+  double speed_mps;
+  double accel_mps2;
+  double slope_deg;
+  double x_m, y_m;
+  double lane_pos_m;
+  double distance_m;
+  const char *lane_id;
+  const char *road_id;
+} aev_sumo_vehicle_state;
+
+typedef struct aev_sumo_api {
+  int abi;          /* AEV_SUMO_SHIM_ABI */
+  const char *name; /* "libsumo" or "traci" */
+
+  /* Starts SUMO with argv (argv[0] = "sumo" or "sumo-gui"). libsumo runs it
+   * in this process (one per process); traci starts the binary and
+   * connects. On failure *out is NULL and msg holds SUMO's message. */
+  int (*start)(const char *const *argv, int argc, aev_sumo **out, char *msg,
+               size_t msg_size);
+  /* traci only: connects to a running SUMO, then sets the client order
+   * (0 = do not set). */
+  int (*connect)(const char *host, int port, int client_order, aev_sumo **out,
+                 char *msg, size_t msg_size);
+  /* Closes the simulation (if still open) and frees s. */
+  void (*close)(aev_sumo *s);
+  const char *(*last_error)(const aev_sumo *s);
+
+  double (*delta_t_s)(aev_sumo *s);
+  /* Advances one step; then the lists below describe that step. */
+  int (*step)(aev_sumo *s, double *time_s);
+  int (*min_expected)(const aev_sumo *s);
+  size_t (*departed_count)(const aev_sumo *s);
+  const char *(*departed)(const aev_sumo *s, size_t i);
+  size_t (*arrived_count)(const aev_sumo *s);
+  const char *(*arrived)(const aev_sumo *s, size_t i);
+  /* Subscribed vehicles present after the step. */
+  size_t (*state_count)(const aev_sumo *s);
+  const aev_sumo_vehicle_state *(*state)(const aev_sumo *s, size_t i);
+
+  /* Known vType ids (after start). */
+  int (*vtype_exists)(aev_sumo *s, const char *type_id, int *exists);
+  int (*vehicle_info)(aev_sumo *s, const char *id, aev_sumo_vehicle_info *out);
+  int (*subscribe)(aev_sumo *s, const char *id);
+  int (*set_accel)(aev_sumo *s, const char *id, double accel_mps2);
+  int (*set_decel)(aev_sumo *s, const char *id, double decel_mps2);
+  int (*set_max_speed)(aev_sumo *s, const char *id, double speed_mps);
+  int (*set_speed)(aev_sumo *s, const char *id, double speed_mps);
+  int (*set_param)(aev_sumo *s, const char *id, const char *key,
+                   const char *value);
+  int (*set_color)(aev_sumo *s, const char *id, int r, int g, int b, int a);
+} aev_sumo_api;
+
+/* The one symbol the shim library exports. */
+const aev_sumo_api *aev_sumo_shim_api(aev_sumo_backend backend);
+typedef const aev_sumo_api *(*aev_sumo_shim_api_fn)(aev_sumo_backend);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
