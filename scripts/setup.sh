@@ -10,7 +10,7 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 mode=${1:-run}
 build=${AEV_BUILD_DIR:-$here/build}
 packages=(build-essential cmake pkg-config libxml2-dev libjansson-dev
-          libcmocka-dev python3)
+          libcmocka-dev python3 sumo sumo-tools)
 
 case "$mode" in
   run | test) ;;
@@ -30,6 +30,9 @@ if ((${#missing[@]})); then
   $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -q "${missing[@]}"
 fi
 
+# SUMO started through TraCI validates its XML against SUMO_HOME.
+export SUMO_HOME=${SUMO_HOME:-/usr/share/sumo}
+
 cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build "$build" -j"$(nproc)"
 
@@ -41,4 +44,7 @@ else
   "$build/aevsim" cycle --vehicle "$here/vehicles/paper-aev.xml" --cycle udds \
     --trace "$here/out/udds-trace.csv"
   echo "UDDS trace: $here/out/udds-trace.csv"
+  # The same car in city traffic: SUMO's grid town through libsumo.
+  "$build/aevsim" sumo -c "$here/scenarios/grid/grid.sumocfg" \
+    --vehicle "$here/vehicles/paper-aev.xml" --outdir "$here/out/grid" --quiet
 fi

@@ -109,7 +109,8 @@ typedef struct {
   int has_battery;
   double battery_max_wh;
   empty_state empty;
-  int binding; /* during the last step */
+  int binding;                       /* during the last step */
+  double sumo_speed_mps, accel_mps2; /* SUMO's, over the last step */
 } fleet_entry;
 
 static char tombstone_;
@@ -372,7 +373,7 @@ static aev_status write_sample(run_ctx *c, fleet_entry *e, double t,
   s.time_s = t;
   s.id = e->id;
   s.speed_mps = vs ? vs->speed_mps : e->st.speed_mps;
-  s.accel_mps2 = vs ? vs->accel_mps2 : 0.0;
+  s.accel_mps2 = vs ? e->accel_mps2 : 0.0;
   s.grade = e->grade;
   if (po) {
     s.motor_torque_nm = po->motor_torque_nm;
@@ -455,7 +456,7 @@ static aev_status on_departed(run_ctx *c, const char *id, double t,
   e->def = d;
   e->active = &d->v;
   e->depart_s = t;
-  e->st.speed_mps = info.speed_mps;
+  e->st.speed_mps = e->sumo_speed_mps = info.speed_mps;
   e->st.battery.soc = d->v.pt.battery.soc_initial;
   e->soc_start = e->soc_min = e->st.battery.soc;
   e->vtype_accel = info.accel_mps2;
@@ -517,6 +518,10 @@ static aev_status on_state(run_ctx *c, fleet_entry *e, double t,
   aev_powertrain_input in = {0};
   aev_powertrain_output po;
   in.mode = AEV_DEMAND_ACCEL;
+  /* SUMO's acceleration over the step, from its speeds (what its
+   * VAR_ACCELERATION reports, without a subscription to pay for). */
+  e->accel_mps2 = (vs->speed_mps - e->sumo_speed_mps) / c->dt_s;
+  e->sumo_speed_mps = vs->speed_mps;
   in.accel_mps2 = (vs->speed_mps - e->st.speed_mps) / c->dt_s;
   in.grade = e->grade; /* the slope at the start of the step */
   in.traction_cut = e->empty == EMPTY_HALTING || e->empty == EMPTY_STRANDED;
@@ -537,9 +542,9 @@ static aev_status on_state(run_ctx *c, fleet_entry *e, double t,
    * the vehicle back); or the powertrain itself was at a limit. */
   double tol = 0.01 + 1e-3 * e->accel_limit;
   int binding = (e->accel_limit < e->vtype_accel - tol &&
-                 vs->accel_mps2 >= e->accel_limit - tol) ||
+                 e->accel_mps2 >= e->accel_limit - tol) ||
                 (e->decel_limit < e->vtype_decel - tol &&
-                 -vs->accel_mps2 >= e->decel_limit - tol) ||
+                 -e->accel_mps2 >= e->decel_limit - tol) ||
                 (po.flags & AEV_LIMIT_ANY);
   e->binding = binding;
   if (binding) {

@@ -7,10 +7,10 @@
 #include <cstdio>
 #include <cstring>
 #include <iostream>
-#include <unistd.h>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <unistd.h>
 #include <vector>
 
 #if AEV_SHIM_TRACI
@@ -40,8 +40,8 @@ public:
 struct aev_sumo {
   std::string error;
   std::vector<std::string> departed, arrived;
-  std::vector<std::string> ids;            // of the states below
-  std::vector<std::string> lanes, roads;   // of the states below
+  std::vector<std::string> ids;          // of the states below
+  std::vector<std::string> lanes, roads; // of the states below
   std::vector<aev_sumo_vehicle_state> states;
   std::string info_type, info_vclass, info_param; // of the last vehicle_info
   int min_expected = 0;
@@ -72,7 +72,8 @@ template <typename F> int guard(char *msg, size_t size, F &&f) {
     std::snprintf(msg, size, "%s", what ? what : text.c_str());
     // SUMO's messages often end in a newline.
     size_t n = std::strlen(msg);
-    while (n && (msg[n - 1] == '\n' || msg[n - 1] == '\r')) msg[--n] = '\0';
+    while (n && (msg[n - 1] == '\n' || msg[n - 1] == '\r'))
+      msg[--n] = '\0';
   }
   return -1;
 }
@@ -85,11 +86,13 @@ template <typename F> int sguard(aev_sumo *s, F &&f) {
   return rc;
 }
 
+// Only what the coupling needs: in libsumo each subscribed variable costs
+// about as much per vehicle as SUMO's own step (docs/performance.md). The
+// acceleration is the change of speed over the step, and the road is the
+// lane's edge, so neither is asked for.
 const std::vector<int> kVehicleVars = {
-    libsumo::VAR_SPEED,        libsumo::VAR_ACCELERATION,
-    libsumo::VAR_SLOPE,        libsumo::VAR_POSITION,
-    libsumo::VAR_LANEPOSITION, libsumo::VAR_DISTANCE,
-    libsumo::VAR_LANE_ID,      libsumo::VAR_ROAD_ID};
+    libsumo::VAR_SPEED, libsumo::VAR_SLOPE, libsumo::VAR_POSITION,
+    libsumo::VAR_LANEPOSITION, libsumo::VAR_LANE_ID};
 
 const std::vector<int> kSimVars = {libsumo::VAR_DEPARTED_VEHICLES_IDS,
                                    libsumo::VAR_ARRIVED_VEHICLES_IDS,
@@ -118,7 +121,9 @@ std::vector<std::string> as_list(const libsumo::TraCIResults &r, int var) {
   return l ? l->value : std::vector<std::string>();
 }
 
-void subscribe_simulation() { api::Simulation::subscribe(kSimVars); }
+void subscribe_simulation() {
+  api::Simulation::subscribe(kSimVars);
+}
 
 // libtraci reports its connection retries on stdout, where aevsim writes its
 // results (and JSON): while connecting, stdout goes to stderr.
@@ -193,8 +198,9 @@ int shim_connect(const char *host, int port, int order, aev_sumo **out,
   return 0;
 #else
   (void)host, (void)port, (void)order;
-  std::snprintf(msg, size, "libsumo cannot connect to a running SUMO; use "
-                           "the traci backend");
+  std::snprintf(msg, size,
+                "libsumo cannot connect to a running SUMO; use "
+                "the traci backend");
   return -1;
 #endif
 }
@@ -205,7 +211,9 @@ void shim_close(aev_sumo *s) {
   delete s;
 }
 
-const char *shim_last_error(const aev_sumo *s) { return s->error.c_str(); }
+const char *shim_last_error(const aev_sumo *s) {
+  return s->error.c_str();
+}
 
 double shim_delta_t(aev_sumo *s) {
   double dt = 1.0;
@@ -235,12 +243,13 @@ int shim_step(aev_sumo *s, double *time_s) {
       aev_sumo_vehicle_state &st = s->states[i];
       s->ids[i] = kv.first;
       s->lanes[i] = as_string(r, libsumo::VAR_LANE_ID);
-      s->roads[i] = as_string(r, libsumo::VAR_ROAD_ID);
+      // A lane id is its edge id, '_', and the lane index.
+      size_t cut = s->lanes[i].rfind('_');
+      s->roads[i] = s->lanes[i].substr(
+          0, cut == std::string::npos ? s->lanes[i].size() : cut);
       st.speed_mps = as_double(r, libsumo::VAR_SPEED);
-      st.accel_mps2 = as_double(r, libsumo::VAR_ACCELERATION);
       st.slope_deg = as_double(r, libsumo::VAR_SLOPE);
       st.lane_pos_m = as_double(r, libsumo::VAR_LANEPOSITION);
-      st.distance_m = as_double(r, libsumo::VAR_DISTANCE);
       st.x_m = st.y_m = 0.0;
       auto p = r.find(libsumo::VAR_POSITION);
       if (p != r.end()) {
@@ -258,16 +267,24 @@ int shim_step(aev_sumo *s, double *time_s) {
   });
 }
 
-int shim_min_expected(const aev_sumo *s) { return s->min_expected; }
-size_t shim_departed_count(const aev_sumo *s) { return s->departed.size(); }
+int shim_min_expected(const aev_sumo *s) {
+  return s->min_expected;
+}
+size_t shim_departed_count(const aev_sumo *s) {
+  return s->departed.size();
+}
 const char *shim_departed(const aev_sumo *s, size_t i) {
   return s->departed[i].c_str();
 }
-size_t shim_arrived_count(const aev_sumo *s) { return s->arrived.size(); }
+size_t shim_arrived_count(const aev_sumo *s) {
+  return s->arrived.size();
+}
 const char *shim_arrived(const aev_sumo *s, size_t i) {
   return s->arrived[i].c_str();
 }
-size_t shim_state_count(const aev_sumo *s) { return s->states.size(); }
+size_t shim_state_count(const aev_sumo *s) {
+  return s->states.size();
+}
 const aev_sumo_vehicle_state *shim_state(const aev_sumo *s, size_t i) {
   return &s->states[i];
 }
@@ -289,6 +306,9 @@ int shim_vehicle_info(aev_sumo *s, const char *id, aev_sumo_vehicle_info *o) {
     o->decel_mps2 = api::Vehicle::getDecel(id);
     o->max_speed_mps = api::Vehicle::getMaxSpeed(id);
     o->speed_mps = api::Vehicle::getSpeed(id);
+    o->type_id = s->info_type.c_str();
+    o->vclass = s->info_vclass.c_str();
+    o->aev_vehicle = s->info_param.c_str();
     o->has_battery = 0;
     o->battery_max_wh = 0.0;
     // Only vehicles with the battery device answer this key, and asking one
@@ -307,9 +327,6 @@ int shim_vehicle_info(aev_sumo *s, const char *id, aev_sumo_vehicle_info *o) {
         o->has_battery = 1;
       }
     });
-    o->type_id = s->info_type.c_str();
-    o->vclass = s->info_vclass.c_str();
-    o->aev_vehicle = s->info_param.c_str();
   });
 }
 
@@ -334,19 +351,16 @@ int shim_set_param(aev_sumo *s, const char *id, const char *key,
   return sguard(s, [&] { api::Vehicle::setParameter(id, key, value); });
 }
 int shim_set_color(aev_sumo *s, const char *id, int r, int g, int b, int a) {
-  return sguard(s, [&] {
-    api::Vehicle::setColor(id, libsumo::TraCIColor(r, g, b, a));
-  });
+  return sguard(
+      s, [&] { api::Vehicle::setColor(id, libsumo::TraCIColor(r, g, b, a)); });
 }
 
 } // namespace
 
 extern "C" const aev_sumo_api AEV_SHIM_TABLE = {
-    AEV_SUMO_SHIM_ABI,   AEV_SHIM_NAME,      shim_start,
-    shim_connect,        shim_close,         shim_last_error,
-    shim_delta_t,        shim_step,          shim_min_expected,
-    shim_departed_count, shim_departed,      shim_arrived_count,
-    shim_arrived,        shim_state_count,   shim_state,
-    shim_vtype_exists,   shim_vehicle_info,  shim_subscribe,
-    shim_set_accel,      shim_set_decel,     shim_set_max_speed,
-    shim_set_speed,      shim_set_param,     shim_set_color};
+    AEV_SUMO_SHIM_ABI,  AEV_SHIM_NAME,       shim_start,     shim_connect,
+    shim_close,         shim_last_error,     shim_delta_t,   shim_step,
+    shim_min_expected,  shim_departed_count, shim_departed,  shim_arrived_count,
+    shim_arrived,       shim_state_count,    shim_state,     shim_vtype_exists,
+    shim_vehicle_info,  shim_subscribe,      shim_set_accel, shim_set_decel,
+    shim_set_max_speed, shim_set_speed,      shim_set_param, shim_set_color};

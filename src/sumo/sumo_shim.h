@@ -46,13 +46,11 @@ typedef struct {
 typedef struct {
   const char *id;
   double speed_mps;
-  double accel_mps2;
   double slope_deg;
   double x_m, y_m;
   double lane_pos_m;
-  double distance_m;
   const char *lane_id;
-  const char *road_id;
+  const char *road_id; /* the lane's edge */
 } aev_sumo_vehicle_state;
 
 typedef struct aev_sumo_api {
