@@ -262,7 +262,9 @@ void aev_powertrain_step(const aev_powertrain_params *p,
 /* Largest acceleration and braking deceleration (both >= 0) the powertrain
  * can deliver over the next step at the present state and grade: motor
  * envelope, battery deliverable power, regen and friction limits, road load.
- * For the SUMO coupling. */
+ * Braking is rated at the present speed or 1 m/s, whichever is higher: a
+ * stopped vehicle reports what it can brake once moving. For the SUMO
+ * coupling. */
 void aev_powertrain_accel_limits(const aev_powertrain_params *p,
                                  const aev_powertrain_state *s, double grade,
                                  double dt_s, int traction_cut,

@@ -23,6 +23,9 @@ static double force_for_power(double power_w, double v0, double slope,
   return 2.0 * power_w / (b + sqrt(disc));
 }
 
+/* The speed at which a (nearly) stopped vehicle's braking is rated. */
+#define BRAKE_RATING_MPS 1.0
+
 /* Regen fades linearly from full at fade_high to none at fade_low. */
 static double regen_fade(const aev_brake_params *b, double speed_mps) {
   if (speed_mps <= 0.0) return 0.0;
@@ -317,9 +320,19 @@ void aev_powertrain_accel_limits(const aev_powertrain_params *p,
       traction_cut ? 0.0 : traction_limit(p, &c, f_res, dt_s, INFINITY, &flag);
   double a = (drive - f_res) / c.m_eff;
   *max_accel_mps2 = a > 0.0 ? a : 0.0;
+  /* Braking is asked of a moving vehicle: from standstill (or crawling),
+   * rate it at the speed it is about to move at, not at 0 where regen has
+   * nothing to brake. Otherwise a stopped car would report only its
+   * friction brake and SUMO would plan every start as if it could hardly
+   * stop. */
   double regen = 0.0;
-  if (p->brakes.regen_enabled && c.v0 > 0.0) {
-    regen = regen_limit(p, &c, c.v0, &flag) * regen_fade(&p->brakes, c.v0);
+  if (p->brakes.regen_enabled) {
+    step_ctx moving = c;
+    double v_rate = c.v0 > BRAKE_RATING_MPS ? c.v0 : BRAKE_RATING_MPS;
+    moving.v0 = v_rate;
+    moving.w0 = v_rate * p->transmission.gear_ratio / p->body.wheel_radius_m;
+    regen =
+        regen_limit(p, &moving, v_rate, &flag) * regen_fade(&p->brakes, v_rate);
   }
   double d = (regen + p->brakes.max_friction_force_n + f_res) / c.m_eff;
   *max_decel_mps2 = d > 0.0 ? d : 0.0;
