@@ -12,6 +12,7 @@
  * [0, 1). It depends on nothing else (not the departure order, the backend
  * or the platform), so a run can be repeated and compared. */
 #include "app/equip.h"
+#include "strutil.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -143,21 +144,6 @@ static void set_free(strset *s) {
   s->cap = s->n = 0;
 }
 
-static char *dup_string(const char *s) {
-  size_t n = strlen(s) + 1;
-  char *d = malloc(n);
-  if (d) memcpy(d, s, n);
-  return d;
-}
-
-static char *dup_range(const char *s, size_t n) {
-  char *d = malloc(n + 1);
-  if (d) {
-    memcpy(d, s, n);
-    d[n] = '\0';
-  }
-  return d;
-}
 
 /* ---- the vType index ----------------------------------------------------- */
 
@@ -212,7 +198,7 @@ static int add_listed_members(aev_vtype_index *idx, const char *dist,
     start = s;
     while (*s && !is_list_separator(*s))
       s++;
-    if (!(id = dup_range(start, (size_t)(s - start)))) return -1;
+    if (!(id = aev__strndup(start, (size_t)(s - start)))) return -1;
     bad = set_add(&idx->members, dist, id);
     free(id);
     if (bad) return -1;
@@ -271,7 +257,7 @@ static aev_status index_file(aev_vtype_index *idx, const char *path,
         xmlFree(list);
         if (!nomem && !xmlTextReaderIsEmptyElement(reader)) {
           free(dist);
-          nomem = !(dist = dup_string((const char *)id));
+          nomem = !(dist = aev__strdup((const char *)id));
           dist_depth = xmlTextReaderDepth(reader);
         }
       }
@@ -310,7 +296,7 @@ aev_status aev_vtype_index_build(const aev_sumocfg *cfg, aev_vtype_index **out,
     int route = i < cfg->n_route_files;
     const char *path = route ? cfg->route_files[i]
                              : cfg->additional_files[i - cfg->n_route_files];
-    if (!(idx->files[i] = dup_string(path))) {
+    if (!(idx->files[i] = aev__strdup(path))) {
       st = aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
       break;
     }
@@ -420,7 +406,7 @@ static char *dup_trimmed(const char *s, size_t n) {
   }
   while (n > 0 && isspace((unsigned char)s[n - 1]))
     n--;
-  return dup_range(s, n);
+  return aev__strndup(s, n);
 }
 
 /* Splits spec at its last '=' into ru->file (as given) and the left part
@@ -435,7 +421,7 @@ static aev_status split_spec(rule_kind kind, const char *spec, rule *ru,
   if (!eq) return bad_spec(err, kind, spec, "no '='");
   if (!eq[1]) return bad_spec(err, kind, spec, "empty FILE");
   ru->kind = kind;
-  if (!(ru->spec = dup_string(spec)) || !(ru->file = dup_string(eq + 1)) ||
+  if (!(ru->spec = aev__strdup(spec)) || !(ru->file = aev__strdup(eq + 1)) ||
       !(*left = dup_trimmed(spec, (size_t)(eq - spec)))) {
     rule_free(ru);
     return aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
@@ -550,7 +536,7 @@ aev_status aev_equip_set_default(aev_equip_rules *r, const char *file,
   if (!file || !*file)
     return aev_error_set(err, AEV_ERR_ARGUMENT,
                          "--vehicle FILE: expected a vehicle file, got ''");
-  if (!(copy = dup_string(file)))
+  if (!(copy = aev__strdup(file)))
     return aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
   free(r->default_file);
   r->default_file = copy;

@@ -10,6 +10,7 @@
  * is for SUMO. The root must be <configuration> or <sumoConfiguration>: other
  * tools' configurations (<duarouterConfiguration>, ...) are not for sumo. */
 #include "app/equip.h"
+#include "strutil.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -57,30 +58,15 @@ static const struct {
 };
 #define N_OPTIONS (sizeof OPTIONS / sizeof OPTIONS[0])
 
-static char *dup_string(const char *s) {
-  size_t n = strlen(s) + 1;
-  char *d = malloc(n);
-  if (d) memcpy(d, s, n);
-  return d;
-}
-
-static char *dup_range(const char *s, size_t n) {
-  char *d = malloc(n + 1);
-  if (d) {
-    memcpy(d, s, n);
-    d[n] = '\0';
-  }
-  return d;
-}
 
 /* The folder of path: "." for a bare name, "/" for a file at the root. */
 static char *folder_of(const char *path) {
   const char *slash = strrchr(path, '/');
-  if (!slash) return dup_string(".");
+  if (!slash) return aev__strdup(".");
   while (slash > path && slash[-1] == '/')
     slash--;
-  if (slash == path) return dup_string("/");
-  return dup_range(path, (size_t)(slash - path));
+  if (slash == path) return aev__strdup("/");
+  return aev__strndup(path, (size_t)(slash - path));
 }
 
 /* file (length n) relative to dir, unless absolute; in "." it stays as is. */
@@ -88,7 +74,7 @@ static char *resolve(const char *dir, const char *file, size_t n) {
   size_t nd = strlen(dir);
   int sep;
   char *out;
-  if (file[0] == '/' || !strcmp(dir, ".")) return dup_range(file, n);
+  if (file[0] == '/' || !strcmp(dir, ".")) return aev__strndup(file, n);
   sep = nd > 0 && dir[nd - 1] != '/';
   out = malloc(nd + (size_t)sep + n + 1);
   if (!out) return NULL;
@@ -388,7 +374,7 @@ aev_status aev_sumocfg_read(const char *path, aev_sumocfg *out,
   rd.path = path;
   rd.err = err;
   out->begin_s = out->end_s = out->step_length_s = NAN;
-  if (!(out->path = dup_string(path)) || !(out->dir = folder_of(path))) {
+  if (!(out->path = aev__strdup(path)) || !(out->dir = folder_of(path))) {
     aev_sumocfg_free(out);
     return fail(&rd, 0, AEV_ERR_NOMEM, "out of memory");
   }
