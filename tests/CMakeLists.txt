@@ -28,3 +28,10 @@ add_test(NAME test_cli
           ${CMAKE_CURRENT_BINARY_DIR}/cli)
 target_include_directories(test_equip PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_include_directories(test_couple_out PRIVATE ${PROJECT_SOURCE_DIR}/src)
+
+# aevsim sumo end to end against the real SUMO (only when the shim is built).
+if(AEV_HAVE_SUMO)
+  add_test(NAME test_sumo COMMAND ${CMAKE_COMMAND} -E env AEVSIM=$<TARGET_FILE:aevsim> SUMO_HOME=/usr/share/sumo
+           bash ${CMAKE_CURRENT_SOURCE_DIR}/test_sumo.sh ${AEV_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/sumo)
+  set_tests_properties(test_sumo PROPERTIES TIMEOUT 600)
+endif()

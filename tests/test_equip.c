@@ -451,6 +451,16 @@ static void test_index_bologna(void **state) {
   assert_true(aev_vtype_index_in_distribution(idx, "passenger2a", "private"));
   assert_false(aev_vtype_index_in_distribution(idx, "ignoring1", "private"));
   assert_false(aev_vtype_index_in_distribution(idx, "bus", "private"));
+  /* type="private" / "ignoring" (attribute before the id) in
+   * pasubio.rou.xml, type="bus" in pasubio_busses.rou.xml */
+  assert_string_equal(aev_vtype_index_declared_distribution(idx, "Borgo_100_0"),
+                      "private");
+  assert_string_equal(
+      aev_vtype_index_declared_distribution(idx, "Malvasia_70_0"), "private");
+  assert_string_equal(aev_vtype_index_declared_distribution(idx, "Gandhi_50_1"),
+                      "ignoring");
+  assert_null(aev_vtype_index_declared_distribution(idx, "11_0"));
+  assert_null(aev_vtype_index_declared_distribution(idx, "Borgo_100"));
   aev_vtype_index_free(&idx);
   aev_sumocfg_free(&cfg);
 }
@@ -524,7 +534,7 @@ static void test_match_order(void **state) {
   /* ids come first here, whatever the type */
   assert_string_equal(match(r, idx, "v1", "delivery", "delivery"), "ids.xml");
   assert_string_equal(match(r, idx, "v2", "car", "passenger"), "ids.xml");
-  /* members of mix */
+  /* v3 is not in the files: the members of mix */
   assert_string_equal(match(r, idx, "v3", "car", "passenger"), "mix.xml");
   assert_string_equal(match(r, idx, "v3", "car_fast", "passenger"), "mix.xml");
   assert_string_equal(match(r, idx, "v3", "delivery", "delivery"), "van.xml");
@@ -541,7 +551,8 @@ static void test_match_order(void **state) {
   assert_string_equal(match(r, idx, "v1", "car", "passenger"), "all.xml");
   aev_equip_rules_free(&r);
 
-  /* a type rule by a plain vType id; no index: only the id itself */
+  /* a type rule by a plain vType id; no index: only the id itself (v is
+   * not in the files, so mix falls back to its members) */
   r = rules_new(1);
   add_ok(aev_equip_add_type, r, "car_fast=fast.xml");
   add_ok(aev_equip_add_type, r, "mix=mix.xml");
@@ -553,6 +564,149 @@ static void test_match_order(void **state) {
   assert_null(match(r, idx, "v", NULL, NULL));
   aev_equip_rules_free(&r);
 
+  aev_vtype_index_free(&idx);
+  aev_sumocfg_free(&cfg);
+}
+
+/* --equip-type mix: the vehicles declared type="mix" in grid.rou.xml, whichever
+ * member SUMO drew for them, and not those declared type="car". */
+static void test_match_declared_grid(void **state) {
+  aev_sumocfg cfg;
+  aev_vtype_index *idx;
+  aev_equip_rules *r = rules_new(1);
+  (void)state;
+  read_ok(GRID_CFG, &cfg);
+  idx = index_ok(&cfg);
+  assert_string_equal(aev_vtype_index_declared_distribution(idx, "mix0"),
+                      "mix");
+  assert_string_equal(aev_vtype_index_declared_distribution(idx, "mix1"),
+                      "mix");
+  assert_null(aev_vtype_index_declared_distribution(idx, "car2"));
+  assert_null(aev_vtype_index_declared_distribution(idx, "delivery0"));
+  assert_null(aev_vtype_index_declared_distribution(idx, "nobody"));
+  assert_null(aev_vtype_index_declared_distribution(idx, "mix"));
+  assert_null(aev_vtype_index_declared_distribution(idx, NULL));
+  assert_null(aev_vtype_index_declared_distribution(NULL, "mix0"));
+
+  add_ok(aev_equip_add_type, r, "mix=mix.xml");
+  assert_null(match(r, idx, "car2", "car", "passenger")); /* the bug */
+  assert_null(match(r, idx, "car0", "car", "passenger"));
+  assert_string_equal(match(r, idx, "mix0", "car", "passenger"), "mix.xml");
+  assert_string_equal(match(r, idx, "mix1", "car_fast", "passenger"),
+                      "mix.xml");
+  assert_string_equal(match(r, idx, "mix0", NULL, NULL), "mix.xml");
+  assert_null(match(r, idx, "delivery0", "delivery", "delivery"));
+  /* not in the files (another TraCI client's): its vType's membership */
+  assert_string_equal(match(r, idx, "ext0", "car", "passenger"), "mix.xml");
+  assert_string_equal(match(r, idx, "ext0", "car_fast", "passenger"),
+                      "mix.xml");
+  assert_null(match(r, idx, "ext0", "delivery", "delivery"));
+  assert_null(match(r, idx, "ext0", NULL, NULL));
+  assert_string_equal(match(r, idx, NULL, "car", "passenger"), "mix.xml");
+  aev_equip_rules_free(&r);
+
+  /* a plain vType: the vType SUMO reports, however it was declared */
+  r = rules_new(1);
+  add_ok(aev_equip_add_type, r, "car=car.xml");
+  add_ok(aev_equip_add_type, r, "mix=mix.xml");
+  assert_string_equal(match(r, idx, "car2", "car", "passenger"), "car.xml");
+  assert_string_equal(match(r, idx, "mix0", "car", "passenger"), "car.xml");
+  assert_string_equal(match(r, idx, "mix0", "car_fast", "passenger"),
+                      "mix.xml");
+  assert_null(match(r, idx, "car2", "car_fast", "passenger"));
+  aev_equip_rules_free(&r);
+  aev_vtype_index_free(&idx);
+  aev_sumocfg_free(&cfg);
+}
+
+/* Flows ("<flow id>.<n>"), trips, a vehicle without a type, and a
+ * distribution declared after its use, in a later file. */
+static void test_match_declared_flows(void **state) {
+  char routes[512], types[512], *files[2] = {routes, types};
+  aev_sumocfg cfg = routes_only(files, 2);
+  aev_vtype_index *idx;
+  aev_equip_rules *r = rules_new(1);
+  (void)state;
+  write_file("test_equip_flows.rou.xml",
+             "<routes>\n"
+             "  <flow id=\"f\" type=\"d\" begin=\"0\" end=\"100\" "
+             "number=\"10\" from=\"a\" to=\"b\"/>\n"
+             "  <flow id=\"g.x\" type=\"d\" begin=\"0\" end=\"100\" "
+             "number=\"10\"><route edges=\"a b\"/></flow>\n"
+             "  <flow id=\"p\" type=\"a\" begin=\"0\" end=\"100\" "
+             "number=\"10\" from=\"a\" to=\"b\"/>\n"
+             "  <vehicle id=\"f.7\" type=\"a\" depart=\"0\"/>\n"
+             "  <trip id=\"t0\" type=\"d\" depart=\"0\" from=\"a\" "
+             "to=\"b\"/>\n"
+             "  <vehicle id=\"n0\" depart=\"0\"/>\n"
+             "  <vehicle id=\"e0\" type=\"\" depart=\"0\"/>\n"
+             "  <vehicle id=\"twice\" type=\"d\" depart=\"0\"/>\n"
+             "  <vehicle id=\"twice\" type=\"a\" depart=\"0\"/>\n"
+             "  <person id=\"walker\" type=\"d\" depart=\"0\"/>\n"
+             "</routes>\n",
+             routes, sizeof routes);
+  write_file("test_equip_flows.add.xml",
+             "<additional>\n"
+             "  <vType id=\"a\"/>\n"
+             "  <vType id=\"b\"/>\n"
+             "  <vTypeDistribution id=\"d\" vTypes=\"a b\"/>\n"
+             "</additional>\n",
+             types, sizeof types);
+  idx = index_ok(&cfg);
+  assert_string_equal(aev_vtype_index_declared_distribution(idx, "f.0"), "d");
+  assert_string_equal(aev_vtype_index_declared_distribution(idx, "f.3"), "d");
+  assert_string_equal(aev_vtype_index_declared_distribution(idx, "f.12"), "d");
+  assert_string_equal(aev_vtype_index_declared_distribution(idx, "g.x.4"), "d");
+  assert_string_equal(aev_vtype_index_declared_distribution(idx, "t0"), "d");
+  assert_string_equal(aev_vtype_index_declared_distribution(idx, "twice"), "d");
+  assert_null(aev_vtype_index_declared_distribution(idx, "f"));
+  assert_null(aev_vtype_index_declared_distribution(idx, "f."));
+  assert_null(aev_vtype_index_declared_distribution(idx, "f.3a"));
+  assert_null(aev_vtype_index_declared_distribution(idx, "f.-1"));
+  assert_null(aev_vtype_index_declared_distribution(idx, "f.3.1"));
+  assert_null(aev_vtype_index_declared_distribution(idx, ".3"));
+  assert_null(aev_vtype_index_declared_distribution(idx, "g.4"));
+  assert_null(aev_vtype_index_declared_distribution(idx, "ff.3"));
+  assert_null(aev_vtype_index_declared_distribution(idx, "p.3"));
+  assert_null(aev_vtype_index_declared_distribution(idx, "f.7"));
+  assert_null(aev_vtype_index_declared_distribution(idx, "n0"));
+  assert_null(aev_vtype_index_declared_distribution(idx, "e0"));
+  assert_null(aev_vtype_index_declared_distribution(idx, "walker"));
+
+  add_ok(aev_equip_add_type, r, "d=d.xml");
+  assert_string_equal(match(r, idx, "f.3", "a", "passenger"), "d.xml");
+  assert_string_equal(match(r, idx, "g.x.0", "b", "passenger"), "d.xml");
+  assert_string_equal(match(r, idx, "t0", "b", "passenger"), "d.xml");
+  /* declared, but not with d: no, although a is a member of d */
+  assert_null(match(r, idx, "p.3", "a", "passenger"));
+  assert_null(match(r, idx, "f.7", "a", "passenger"));
+  assert_null(match(r, idx, "n0", "a", "passenger"));
+  assert_null(match(r, idx, "e0", "a", "passenger"));
+  /* not declared: membership of the drawn vType */
+  assert_string_equal(match(r, idx, "f.3a", "a", "passenger"), "d.xml");
+  assert_string_equal(match(r, idx, "walker", "b", "passenger"), "d.xml");
+  assert_null(match(r, idx, "q.1", "DEFAULT_VEHTYPE", "passenger"));
+  aev_equip_rules_free(&r);
+  aev_vtype_index_free(&idx);
+}
+
+/* Bologna: type="private" on its <vehicle>s, a vTypeDistribution of
+ * pasubio_vtypes.add.xml. */
+static void test_match_declared_bologna(void **state) {
+  aev_sumocfg cfg;
+  aev_vtype_index *idx;
+  aev_equip_rules *r;
+  (void)state;
+  if (access(BOLOGNA_CFG, R_OK) != 0) skip();
+  read_ok(BOLOGNA_CFG, &cfg);
+  idx = index_ok(&cfg);
+  r = rules_new(1);
+  add_ok(aev_equip_add_type, r, "private=p.xml");
+  assert_string_equal(match(r, idx, "Borgo_100_0", "passenger2a", "passenger"),
+                      "p.xml");
+  assert_null(match(r, idx, "Gandhi_50_1", "ignoring1", "ignoring"));
+  assert_null(match(r, idx, "11_0", "bus", "bus"));
+  aev_equip_rules_free(&r);
   aev_vtype_index_free(&idx);
   aev_sumocfg_free(&cfg);
 }
@@ -822,6 +976,9 @@ int main(void) {
       cmocka_unit_test(test_index_route_missing),
       cmocka_unit_test(test_index_route_malformed),
       cmocka_unit_test(test_match_order),
+      cmocka_unit_test(test_match_declared_grid),
+      cmocka_unit_test(test_match_declared_flows),
+      cmocka_unit_test(test_match_declared_bologna),
       cmocka_unit_test(test_match_ids),
       cmocka_unit_test(test_match_default),
       cmocka_unit_test(test_match_param),

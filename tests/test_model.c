@@ -978,9 +978,15 @@ static void test_accel_limits(void **state) {
   state_at(&v, 50.0 * KMH, &s);
   aev_powertrain_accel_limits(&v.pt, &s, 0.0, dt, 0, &amax, &dmax);
   ASSERT_REL(dmax, (800.0 + road_n(&v, 50.0 * KMH)) / m, ROUNDING);
-  /* traction cut: no acceleration at all */
+  /* traction cut: no drive force, so the best it can do is coast: the
+   * road load alone decelerates it (the limit is signed). */
   aev_powertrain_accel_limits(&v.pt, &s, 0.0, dt, 1, &amax, &dmax);
-  assert_true(amax == 0.0);
+  ASSERT_REL(amax, -road_n(&v, 50.0 * KMH) / m, ROUNDING);
+  /* a climb full power cannot hold: a negative limit. 10 km/h up 30 %
+   * needs 0.287 g of force against 3280 N / (m g) = 0.216 g available. */
+  state_at(&v, 10.0 * KMH, &s);
+  aev_powertrain_accel_limits(&v.pt, &s, 0.30, dt, 0, &amax, &dmax);
+  assert_true(amax < 0.0);
 }
 
 /* ==== 14. top speed ====================================================== */

@@ -259,10 +259,12 @@ void aev_powertrain_step(const aev_powertrain_params *p,
                          const aev_powertrain_input *in, double dt_s,
                          aev_powertrain_output *out);
 
-/* Largest acceleration and braking deceleration (both >= 0) the powertrain
+/* Largest acceleration and braking deceleration the powertrain
  * can deliver over the next step at the present state and grade: motor
  * envelope, battery deliverable power, regen and friction limits, road load.
- * Braking is rated at the present speed or 1 m/s, whichever is higher: a
+ * The acceleration is negative when even full power cannot hold the
+ * present speed (a steep climb); the deceleration is >= 0. Braking is
+ * rated at the present speed or 1 m/s, whichever is higher: a
  * stopped vehicle reports what it can brake once moving. For the SUMO
  * coupling. */
 void aev_powertrain_accel_limits(const aev_powertrain_params *p,

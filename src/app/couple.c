@@ -26,6 +26,8 @@
 #define STOPPED_MPS 0.1
 #define MIN_LIMIT_MPS2 0.01 /* SUMO wants positive accel/decel values */
 #define SOC_EPS 1e-9
+#define STRANDED_FOR_S 1e9  /* a stop that outlasts any scenario */
+#define LIMP_DECEL_MPS2 1.0 /* how gently a car slows into limp mode */
 
 /* ---- vehicle definitions, loaded once per file ----------------------------
  */
@@ -109,7 +111,10 @@ typedef struct {
   int has_battery;
   double battery_max_wh;
   empty_state empty;
-  int binding;                       /* during the last step */
+  int binding;          /* during the last step */
+  int speed_imposed;    /* setSpeed holds SUMO to what full power gives */
+  int limp_cap_pending; /* slowing down into limp mode */
+  int teleported;       /* SUMO teleported it in this step */
   double sumo_speed_mps, accel_mps2; /* SUMO's, over the last step */
 } fleet_entry;
 
@@ -313,7 +318,8 @@ static int material(double now, double sent) {
   return sent < 0.0 || d > 0.02 || d > 0.02 * fabs(sent);
 }
 
-static aev_status send_limits(run_ctx *c, fleet_entry *e, aev_error *err) {
+static aev_status send_limits(run_ctx *c, fleet_entry *e, double speed_mps,
+                              aev_error *err) {
   double a, d;
   const aev_vehicle *v = e->active;
   int cut = e->empty == EMPTY_HALTING || e->empty == EMPTY_STRANDED;
@@ -330,6 +336,22 @@ static aev_status send_limits(run_ctx *c, fleet_entry *e, aev_error *err) {
     if (c->api->set_decel(c->sim, e->id, e->decel_limit) != 0)
       return sumo_fail(c, "setDecel for ", e->id, err);
     e->decel_sent = e->decel_limit;
+    c->sum->limit_commands++;
+  }
+  if (cut) return AEV_OK; /* the halt below has the speed */
+  /* Full power cannot hold the speed (a steep climb for a weak car): SUMO's
+   * accel cannot be negative, so impose the speed the powertrain can hold
+   * until it can accelerate again. */
+  if (a < 0.0) {
+    double v_next = speed_mps + a * c->dt_s;
+    if (c->api->set_speed(c->sim, e->id, v_next > 0.0 ? v_next : 0.0) != 0)
+      return sumo_fail(c, "setSpeed for ", e->id, err);
+    e->speed_imposed = 1;
+    c->sum->limit_commands++;
+  } else if (e->speed_imposed) {
+    if (c->api->set_speed(c->sim, e->id, -1.0) != 0)
+      return sumo_fail(c, "setSpeed for ", e->id, err);
+    e->speed_imposed = 0;
     c->sum->limit_commands++;
   }
   return AEV_OK;
@@ -472,7 +494,7 @@ static aev_status on_departed(run_ctx *c, const char *id, double t,
   if (d->top_speed_mps < info.max_speed_mps &&
       c->api->set_max_speed(c->sim, id, d->top_speed_mps) != 0)
     return sumo_fail(c, "setMaxSpeed for ", id, err);
-  aev_status st = send_limits(c, e, err);
+  aev_status st = send_limits(c, e, info.speed_mps, err);
   if (st == AEV_OK) st = publish_soc(c, e, err);
   /* The departure sample starts the vehicle's trace (speed at insertion). */
   if (st == AEV_OK) st = write_sample(c, e, t, NULL, NULL, err);
@@ -480,6 +502,17 @@ static aev_status on_departed(run_ctx *c, const char *id, double t,
 }
 
 /* The SoC floor: what the vehicle does next depends on the policy. */
+/* A stranded vehicle is parked where it stands with a SUMO stop, so that
+ * SUMO does not teleport it for waiting too long. Junction lanes take no
+ * stops: there it stays held by its zero speed alone. */
+static void park(run_ctx *c, fleet_entry *e, const aev_sumo_vehicle_state *vs) {
+  const char *lane = vs->lane_id;
+  const char *us = strrchr(lane, '_');
+  if (lane[0] == ':' || !us) return;
+  c->api->set_stop(c->sim, e->id, vs->road_id, vs->lane_pos_m + 0.01,
+                   atoi(us + 1), STRANDED_FOR_S);
+}
+
 static aev_status check_empty(run_ctx *c, fleet_entry *e, double t,
                               const aev_sumo_vehicle_state *vs,
                               aev_error *err) {
@@ -487,14 +520,28 @@ static aev_status check_empty(run_ctx *c, fleet_entry *e, double t,
   double floor = e->active->pt.battery.soc_min;
   if (e->empty == EMPTY_HALTING && vs->speed_mps < STOPPED_MPS) {
     e->empty = EMPTY_STRANDED;
+    park(c, e, vs);
     return record_event(c, e, t, "stranded", vs->road_id, vs->lane_pos_m, err);
+  }
+  if (e->limp_cap_pending && vs->speed_mps <= o->limp_speed_mps + 0.1) {
+    /* Down to limp speed: now the cap can hold it there. */
+    if (c->api->set_max_speed(c->sim, e->id, o->limp_speed_mps) != 0)
+      return sumo_fail(c, "setMaxSpeed for ", e->id, err);
+    e->limp_cap_pending = 0;
   }
   if (e->st.battery.soc > floor + SOC_EPS) return AEV_OK;
   if (e->empty == EMPTY_NO && o->on_empty == AEV_EMPTY_LIMP) {
     e->empty = EMPTY_LIMP;
     e->active = &e->def->limp;
-    if (c->api->set_max_speed(c->sim, e->id, o->limp_speed_mps) != 0)
-      return sumo_fail(c, "setMaxSpeed for ", e->id, err);
+    /* Slow down gently (1 m/s^2); capping the speed at once would make
+     * SUMO brake as hard as it can. */
+    if (vs->speed_mps > o->limp_speed_mps) {
+      double dur = (vs->speed_mps - o->limp_speed_mps) / LIMP_DECEL_MPS2;
+      if (dur < c->dt_s) dur = c->dt_s;
+      if (c->api->slow_down(c->sim, e->id, o->limp_speed_mps, dur) != 0)
+        return sumo_fail(c, "slowDown for ", e->id, err);
+    }
+    e->limp_cap_pending = 1;
     return record_event(c, e, t, "limp", vs->road_id, vs->lane_pos_m, err);
   }
   if (e->empty == EMPTY_NO && o->on_empty == AEV_EMPTY_IGNORE) {
@@ -504,17 +551,37 @@ static aev_status check_empty(run_ctx *c, fleet_entry *e, double t,
                         err);
   }
   if (e->empty == EMPTY_NO || e->empty == EMPTY_LIMP) {
-    /* No traction any more: brake to a halt and stay there. */
+    /* No traction any more: brake to a halt (at the braking limit) and
+     * stay there. */
     e->empty = EMPTY_HALTING;
+    e->limp_cap_pending = 0;
     if (c->api->set_speed(c->sim, e->id, 0.0) != 0)
       return sumo_fail(c, "setSpeed for ", e->id, err);
   }
   return AEV_OK;
 }
 
+/* SUMO teleported the vehicle: it did not drive there. Its powertrain
+ * takes up SUMO's speed without spending energy on the jump, and the event
+ * is recorded. */
+static aev_status on_teleport(run_ctx *c, fleet_entry *e, double t,
+                              const aev_sumo_vehicle_state *vs, int sample,
+                              aev_error *err) {
+  e->st.speed_mps = e->sumo_speed_mps = vs->speed_mps;
+  e->accel_mps2 = 0.0;
+  e->grade = tan(vs->slope_deg * DEG_RAD);
+  e->teleported = 0;
+  aev_status st =
+      record_event(c, e, t, "teleported", vs->road_id, vs->lane_pos_m, err);
+  if (st == AEV_OK && sample) st = write_sample(c, e, t, vs, NULL, err);
+  if (st == AEV_OK) st = send_limits(c, e, vs->speed_mps, err);
+  return st;
+}
+
 static aev_status on_state(run_ctx *c, fleet_entry *e, double t,
                            const aev_sumo_vehicle_state *vs, int sample,
                            aev_error *err) {
+  if (e->teleported) return on_teleport(c, e, t, vs, sample, err);
   aev_powertrain_input in = {0};
   aev_powertrain_output po;
   in.mode = AEV_DEMAND_ACCEL;
@@ -555,7 +622,7 @@ static aev_status on_state(run_ctx *c, fleet_entry *e, double t,
   aev_status st = AEV_OK;
   if (sample) st = write_sample(c, e, t, vs, &po, err);
   if (st == AEV_OK) st = check_empty(c, e, t, vs, err);
-  if (st == AEV_OK) st = send_limits(c, e, err);
+  if (st == AEV_OK) st = send_limits(c, e, vs->speed_mps, err);
   if (st == AEV_OK) st = publish_soc(c, e, err);
   if (e->empty == EMPTY_STRANDED) c->stranded_now++;
   return st;
@@ -576,6 +643,10 @@ static aev_status one_step(run_ctx *c, aev_error *err) {
     fleet_remove(&c->fleet, e);
   }
   if (!isfinite(c->next_sample_s)) c->next_sample_s = t; /* first step */
+  for (size_t i = 0; i < c->api->teleported_count(c->sim); i++) {
+    fleet_entry *e = fleet_find(&c->fleet, c->api->teleported(c->sim, i));
+    if (e) e->teleported = 1;
+  }
   int sample = c->o->trace_period_s <= 0.0 || t + 1e-9 >= c->next_sample_s;
   if (sample && c->o->trace_period_s > 0.0) {
     while (c->next_sample_s <= t + 1e-9)

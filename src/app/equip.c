@@ -5,7 +5,11 @@
  * The index streams each route and additional file with xmlTextReader (a
  * route file can be hundreds of megabytes; no tree is built) and keeps only
  * ids, in hash sets. A distribution's members are its child <vType>s and the
- * ids of its vTypes attribute.
+ * ids of its vTypes attribute. The index also keeps, for each <vehicle>,
+ * <trip> and <flow>, its id and type attribute: SUMO draws a member vType of
+ * a distribution at insertion, and TraCI then reports only that, so an
+ * --equip-type rule naming a distribution is matched against what the files
+ * declare (Bologna: ~8700 vehicles, about 1.3 MB of slots and keys).
  *
  * --equip-prob draws nothing at run time: a vehicle is equipped iff
  * u(seed, id) < P, with u a hash of the seed and the vehicle id mapped to
@@ -61,11 +65,13 @@ static double unit_hash(uint64_t seed, const char *id) {
 /* ---- a set of strings ---------------------------------------------------- */
 
 /* Open addressing, linear probing, at most half full. A key is one string,
- * or two joined by a NUL (a distribution and a member). */
+ * or two joined by a NUL (a distribution and a member). As a map, a slot
+ * also holds a value: a string owned by someone else, or NULL. */
 typedef struct {
   char *key; /* NULL: free slot */
   size_t len;
   uint64_t hash;
+  const char *value; /* maps only; not owned */
 } slot;
 
 typedef struct {
@@ -73,41 +79,53 @@ typedef struct {
   size_t cap, n; /* cap a power of two, or 0 */
 } strset;
 
-static uint64_t key_hash(const char *a, const char *b) {
-  uint64_t h = fnv1a(FNV_OFFSET, a, strlen(a));
+/* Keys are (a[0, na), b): b NULL for a one-string key. */
+static uint64_t key_hash(const char *a, size_t na, const char *b) {
+  uint64_t h = fnv1a(FNV_OFFSET, a, na);
   if (b) h = fnv1a(fnv1a(h, "", 1), b, strlen(b));
   return h;
 }
 
-static int key_equal(const slot *s, uint64_t hash, const char *a,
+static int key_equal(const slot *s, uint64_t hash, const char *a, size_t na,
                      const char *b) {
-  size_t na = strlen(a), nb = b ? strlen(b) : 0;
+  size_t nb = b ? strlen(b) : 0;
   if (s->hash != hash || s->len != (b ? na + 1 + nb : na)) return 0;
   if (memcmp(s->key, a, na)) return 0;
   return !b || (s->key[na] == '\0' && !memcmp(s->key + na + 1, b, nb));
 }
 
-static size_t set_find(const strset *s, uint64_t hash, const char *a,
+static size_t set_find(const strset *s, uint64_t hash, const char *a, size_t na,
                        const char *b) {
   size_t i = (size_t)hash & (s->cap - 1);
-  while (s->slots[i].key && !key_equal(&s->slots[i], hash, a, b))
+  while (s->slots[i].key && !key_equal(&s->slots[i], hash, a, na, b))
     i = (i + 1) & (s->cap - 1);
   return i;
 }
 
-static int set_has(const strset *s, const char *a, const char *b) {
-  if (!s->cap || !a) return 0;
-  return s->slots[set_find(s, key_hash(a, b), a, b)].key != NULL;
+/* The slot of key (a[0, na), b), or NULL. */
+static const slot *set_get(const strset *s, const char *a, size_t na,
+                           const char *b) {
+  const slot *sl;
+  if (!s->cap || !a) return NULL;
+  sl = &s->slots[set_find(s, key_hash(a, na, b), a, na, b)];
+  return sl->key ? sl : NULL;
 }
 
-/* 0 on success (added or already there), -1 out of memory. */
-static int set_add(strset *s, const char *a, const char *b) {
-  uint64_t hash = key_hash(a, b);
-  size_t i, na = strlen(a), nb = b ? strlen(b) : 0, len;
+static int set_has(const strset *s, const char *a, const char *b) {
+  return a && set_get(s, a, strlen(a), b) != NULL;
+}
+
+/* The slot of (a, b), added (value NULL) if it was not there; *added (may
+ * be NULL) says which. NULL when out of memory. The slot moves when the set
+ * grows, its key does not. */
+static slot *set_insert(strset *s, const char *a, const char *b, int *added) {
+  size_t na = strlen(a), nb = b ? strlen(b) : 0, len, i;
+  uint64_t hash = key_hash(a, na, b);
+  if (added) *added = 0;
   if ((s->n + 1) * 2 > s->cap) {
     size_t cap = s->cap ? s->cap * 2 : 16, k;
     strset grown = {calloc(cap, sizeof(slot)), cap, s->n};
-    if (!grown.slots) return -1;
+    if (!grown.slots) return NULL;
     for (k = 0; k < s->cap; k++) {
       size_t j;
       if (!s->slots[k].key) continue;
@@ -119,10 +137,10 @@ static int set_add(strset *s, const char *a, const char *b) {
     free(s->slots);
     *s = grown;
   }
-  i = set_find(s, hash, a, b);
-  if (s->slots[i].key) return 0;
+  i = set_find(s, hash, a, na, b);
+  if (s->slots[i].key) return &s->slots[i];
   len = b ? na + 1 + nb : na;
-  if (!(s->slots[i].key = malloc(len + 1))) return -1;
+  if (!(s->slots[i].key = malloc(len + 1))) return NULL;
   memcpy(s->slots[i].key, a, na);
   if (b) {
     s->slots[i].key[na] = '\0';
@@ -131,8 +149,15 @@ static int set_add(strset *s, const char *a, const char *b) {
   s->slots[i].key[len] = '\0';
   s->slots[i].len = len;
   s->slots[i].hash = hash;
+  s->slots[i].value = NULL;
   s->n++;
-  return 0;
+  if (added) *added = 1;
+  return &s->slots[i];
+}
+
+/* 0 on success (added or already there), -1 out of memory. */
+static int set_add(strset *s, const char *a, const char *b) {
+  return set_insert(s, a, b, NULL) ? 0 : -1;
 }
 
 static void set_free(strset *s) {
@@ -144,12 +169,16 @@ static void set_free(strset *s) {
   s->cap = s->n = 0;
 }
 
-
 /* ---- the vType index ----------------------------------------------------- */
 
 struct aev_vtype_index {
   strset types, dists, members; /* members: (distribution, vType) */
-  char **files;                 /* searched, for messages */
+  /* The vehicles and flows declared, by id, each with the value of its type
+   * attribute (a key of declared_types; NULL when it has none). Whether a
+   * type is a distribution is asked when matching: a distribution may be
+   * declared after its use, or in a later file. */
+  strset vehicles, flows, declared_types;
+  char **files; /* searched, for messages */
   size_t n_files;
 };
 
@@ -203,6 +232,22 @@ static int add_listed_members(aev_vtype_index *idx, const char *dist,
     free(id);
     if (bad) return -1;
   }
+}
+
+/* Records a <vehicle>/<trip> (into idx->vehicles) or <flow> (idx->flows)
+ * with its type attribute (NULL or ""; none). An id declared twice keeps
+ * its first type (SUMO refuses the second). 0, or -1 out of memory. */
+static int declare_vehicle(aev_vtype_index *idx, strset *ids, const char *id,
+                           const char *type) {
+  const slot *t = NULL;
+  slot *v;
+  int added;
+  if (type && *type &&
+      !(t = set_insert(&idx->declared_types, type, NULL, NULL)))
+    return -1;
+  if (!(v = set_insert(ids, id, NULL, &added))) return -1;
+  if (added && t) v->value = t->key;
+  return 0;
 }
 
 /* Streams one file. dist is the distribution being read (its child vTypes
@@ -262,6 +307,19 @@ static aev_status index_file(aev_vtype_index *idx, const char *path,
         }
       }
       xmlFree(id);
+    } else if (xmlStrEqual(name, BAD_CAST "vehicle") ||
+               xmlStrEqual(name, BAD_CAST "trip") ||
+               xmlStrEqual(name, BAD_CAST "flow")) {
+      id = xmlTextReaderGetAttribute(reader, BAD_CAST "id");
+      if (id && *id) {
+        xmlChar *vtype = xmlTextReaderGetAttribute(reader, BAD_CAST "type");
+        nomem = declare_vehicle(
+            idx,
+            xmlStrEqual(name, BAD_CAST "flow") ? &idx->flows : &idx->vehicles,
+            (const char *)id, (const char *)vtype);
+        xmlFree(vtype);
+      }
+      xmlFree(id);
     }
   }
   free(dist);
@@ -317,6 +375,9 @@ void aev_vtype_index_free(aev_vtype_index **idx) {
   set_free(&(*idx)->types);
   set_free(&(*idx)->dists);
   set_free(&(*idx)->members);
+  set_free(&(*idx)->vehicles);
+  set_free(&(*idx)->flows);
+  set_free(&(*idx)->declared_types);
   for (i = 0; i < (*idx)->n_files; i++)
     free((*idx)->files[i]);
   free((*idx)->files);
@@ -336,6 +397,30 @@ int aev_vtype_index_has_distribution(const aev_vtype_index *idx,
 int aev_vtype_index_in_distribution(const aev_vtype_index *idx,
                                     const char *type_id, const char *dist_id) {
   return idx && type_id && dist_id && set_has(&idx->members, dist_id, type_id);
+}
+
+/* The declaration of vehicle_id in the files: its own <vehicle>/<trip>, else
+ * the <flow> that names vehicles "<flow id>.<n>" (n decimal digits), else
+ * NULL. */
+static const slot *declaration(const aev_vtype_index *idx,
+                               const char *vehicle_id) {
+  const slot *v;
+  const char *dot, *c;
+  if (!idx || !vehicle_id) return NULL;
+  if ((v = set_get(&idx->vehicles, vehicle_id, strlen(vehicle_id), NULL)))
+    return v;
+  if (!(dot = strrchr(vehicle_id, '.')) || dot == vehicle_id || !dot[1])
+    return NULL;
+  for (c = dot + 1; *c; c++)
+    if (!isdigit((unsigned char)*c)) return NULL;
+  return set_get(&idx->flows, vehicle_id, (size_t)(dot - vehicle_id), NULL);
+}
+
+const char *aev_vtype_index_declared_distribution(const aev_vtype_index *idx,
+                                                  const char *vehicle_id) {
+  const slot *v = declaration(idx, vehicle_id);
+  return v && v->value && set_has(&idx->dists, v->value, NULL) ? v->value
+                                                               : NULL;
 }
 
 /* ---- rules --------------------------------------------------------------- */
@@ -604,10 +689,16 @@ const char *aev_equip_match(const aev_equip_rules *r,
     const rule *ru = &r->rules[i];
     switch (ru->kind) {
     case RULE_TYPE:
-      if (type_id &&
-          (!strcmp(type_id, ru->type_id) ||
-           aev_vtype_index_in_distribution(idx, type_id, ru->type_id)))
-        return ru->file;
+      if (type_id && !strcmp(type_id, ru->type_id)) return ru->file;
+      if (aev_vtype_index_has_distribution(idx, ru->type_id)) {
+        /* The distribution it was declared with, not the one its drawn
+         * vType is in (a vehicle of type="car" is not one of "mix"); only
+         * for a vehicle the files do not declare, its vType's. */
+        const slot *v = declaration(idx, vehicle_id);
+        if (v ? v->value && !strcmp(v->value, ru->type_id)
+              : aev_vtype_index_in_distribution(idx, type_id, ru->type_id))
+          return ru->file;
+      }
       break;
     case RULE_PROB:
       if (vehicle_id && unit_hash(r->seed, vehicle_id) < ru->p) return ru->file;

@@ -1,9 +1,16 @@
 /* app/equip.h - which SUMO vehicles get a powertrain, and which one.
  *
  * Rules are tried in the order given on the command line, first match wins:
- *   --equip-type ID=FILE    ID a vType id, or a vTypeDistribution id from the
- *                           scenario's files (a vehicle matches when its vType
- *                           is ID or a member of distribution ID)
+ *   --equip-type ID=FILE    ID a vType id: the vehicles whose vType is ID
+ *                           (what SUMO reports, exactly); or a
+ *                           vTypeDistribution id from the scenario's files:
+ *                           the vehicles declared with type="ID" there (on
+ *                           their <vehicle> or <trip>, or on the <flow> that
+ *                           made them), whatever member vType SUMO drew for
+ *                           them - not those declared with a member vType. A
+ *                           vehicle the files do not declare (e.g. added by
+ *                           another TraCI client) matches when its vType is
+ *                           a member of distribution ID.
  *   --equip-prob P=FILE     each vehicle with probability P, decided by a hash
  *                           of (seed, vehicle id): the same vehicles in every
  *                           run and backend, whatever the departure order
@@ -22,8 +29,8 @@
 /* The parts of a .sumocfg the coupling needs. Paths are resolved against the
  * sumocfg's folder. Times are NAN when the file does not set them. */
 typedef struct {
-  char *path;          /* the sumocfg itself */
-  char *dir;           /* its folder */
+  char *path; /* the sumocfg itself */
+  char *dir;  /* its folder */
   char *net_file;
   char **route_files;
   size_t n_route_files;
@@ -34,16 +41,16 @@ typedef struct {
 
 /* Reads path; on failure (cannot open, not XML, not a <configuration>, no
  * net-file) returns an error naming the file (and line). */
-aev_status aev_sumocfg_read(const char *path, aev_sumocfg *out,
-                            aev_error *err);
+aev_status aev_sumocfg_read(const char *path, aev_sumocfg *out, aev_error *err);
 void aev_sumocfg_free(aev_sumocfg *c);
 
 /* vTypes and vTypeDistributions declared in the route and additional files
- * of a scenario (streamed with xmlTextReader: route files can be large). */
+ * of a scenario (streamed with xmlTextReader: route files can be large), and
+ * the type attribute of each <vehicle>, <trip> and <flow> there. */
 typedef struct aev_vtype_index aev_vtype_index;
 
-aev_status aev_vtype_index_build(const aev_sumocfg *cfg,
-                                 aev_vtype_index **out, aev_error *err);
+aev_status aev_vtype_index_build(const aev_sumocfg *cfg, aev_vtype_index **out,
+                                 aev_error *err);
 void aev_vtype_index_free(aev_vtype_index **idx);
 int aev_vtype_index_has_type(const aev_vtype_index *idx, const char *id);
 int aev_vtype_index_has_distribution(const aev_vtype_index *idx,
@@ -51,6 +58,12 @@ int aev_vtype_index_has_distribution(const aev_vtype_index *idx,
 /* 1 if vType type_id is a member of distribution dist_id. */
 int aev_vtype_index_in_distribution(const aev_vtype_index *idx,
                                     const char *type_id, const char *dist_id);
+/* The vTypeDistribution a vehicle was declared with in the scenario's files
+ * (type="D" on its <vehicle>/<trip>, or on the <flow> that made it), or NULL.
+ * A flow's vehicles are "<flow id>.<n>", n decimal digits; a <vehicle> or
+ * <trip> of that very id comes first. The string is owned by idx. */
+const char *aev_vtype_index_declared_distribution(const aev_vtype_index *idx,
+                                                  const char *vehicle_id);
 
 typedef struct aev_equip_rules aev_equip_rules;
 
@@ -76,8 +89,7 @@ int aev_equip_has_rules(const aev_equip_rules *r);
  * else AEV_ERR_ARGUMENT "--equip-type X=F: no vType or vTypeDistribution 'X'
  * in <files>". type_known (may be NULL) is asked about ids not in idx (e.g.
  * SUMO's built-in DEFAULT_VEHTYPE); it returns 1 if the id exists. */
-aev_status aev_equip_check(const aev_equip_rules *r,
-                           const aev_vtype_index *idx,
+aev_status aev_equip_check(const aev_equip_rules *r, const aev_vtype_index *idx,
                            int (*type_known)(void *ctx, const char *type_id),
                            void *ctx, aev_error *err);
 

@@ -2,6 +2,7 @@
  * SUMO scenario (libsumo in this process by default, or TraCI). */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
+#include <signal.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -254,6 +255,9 @@ static int sumo_main(const cli_command *cmd, int argc, char **argv) {
   if (!getenv("SUMO_HOME") && access("/usr/share/sumo", F_OK) == 0)
     setenv("SUMO_HOME", "/usr/share/sumo", 0);
   a.o.shim_path = getenv("AEVSIM_SUMO_SHIM");
+  /* A TraCI peer that went away must give an error, not kill the process:
+   * libtraci still writes its close command to the dead socket. */
+  signal(SIGPIPE, SIG_IGN);
   if (!a.quiet && isatty(STDERR_FILENO)) a.o.on_progress = draw_progress;
 
   aev_status st = aev_couple_run(&a.o, &s, &err);

@@ -318,8 +318,7 @@ void aev_powertrain_accel_limits(const aev_powertrain_params *p,
   double f_res = road.rolling_n + road.aero_n + road.grade_n;
   double drive =
       traction_cut ? 0.0 : traction_limit(p, &c, f_res, dt_s, INFINITY, &flag);
-  double a = (drive - f_res) / c.m_eff;
-  *max_accel_mps2 = a > 0.0 ? a : 0.0;
+  *max_accel_mps2 = (drive - f_res) / c.m_eff; /* < 0: cannot hold speed */
   /* Braking is asked of a moving vehicle: from standstill (or crawling),
    * rate it at the speed it is about to move at, not at 0 where regen has
    * nothing to brake. Otherwise a stopped car would report only its

@@ -39,12 +39,13 @@ public:
 
 struct aev_sumo {
   std::string error;
-  std::vector<std::string> departed, arrived;
+  std::vector<std::string> departed, arrived, teleported;
   std::vector<std::string> ids;          // of the states below
   std::vector<std::string> lanes, roads; // of the states below
   std::vector<aev_sumo_vehicle_state> states;
   std::string info_type, info_vclass, info_param; // of the last vehicle_info
   int min_expected = 0;
+  double dt = 1.0;
   bool open = false;
 };
 
@@ -96,6 +97,7 @@ const std::vector<int> kVehicleVars = {
 
 const std::vector<int> kSimVars = {libsumo::VAR_DEPARTED_VEHICLES_IDS,
                                    libsumo::VAR_ARRIVED_VEHICLES_IDS,
+                                   libsumo::VAR_TELEPORT_ENDING_VEHICLES_IDS,
                                    libsumo::VAR_MIN_EXPECTED_VEHICLES};
 
 double as_double(const libsumo::TraCIResults &r, int var) {
@@ -164,6 +166,7 @@ int shim_start(const char *const *argv, int argc, aev_sumo **out, char *msg,
     api::Simulation::start(cmd);
     s->open = true;
     subscribe_simulation();
+    s->dt = api::Simulation::getDeltaT();
   });
   if (rc != 0) {
     if (s->open) guard(nullptr, 0, [] { api::Simulation::close(); });
@@ -189,6 +192,7 @@ int shim_connect(const char *host, int port, int order, aev_sumo **out,
     s->open = true;
     if (order > 0) api::Simulation::setOrder(order);
     subscribe_simulation();
+    s->dt = api::Simulation::getDeltaT();
   });
   if (rc != 0) {
     if (s->open) guard(nullptr, 0, [] { api::Simulation::close(); });
@@ -216,18 +220,19 @@ const char *shim_last_error(const aev_sumo *s) {
 }
 
 double shim_delta_t(aev_sumo *s) {
-  double dt = 1.0;
-  sguard(s, [&] { dt = api::Simulation::getDeltaT(); });
-  return dt;
+  return s->dt;
 }
 
 int shim_step(aev_sumo *s, double *time_s) {
   return sguard(s, [&] {
     api::Simulation::step();
-    *time_s = api::Simulation::getTime();
+    // After the step that handled time t, SUMO's clock already reads
+    // t + dt; the states (and SUMO's own outputs) are those of time t.
+    *time_s = api::Simulation::getTime() - s->dt;
     const libsumo::TraCIResults sim = api::Simulation::getSubscriptionResults();
     s->departed = as_list(sim, libsumo::VAR_DEPARTED_VEHICLES_IDS);
     s->arrived = as_list(sim, libsumo::VAR_ARRIVED_VEHICLES_IDS);
+    s->teleported = as_list(sim, libsumo::VAR_TELEPORT_ENDING_VEHICLES_IDS);
     s->min_expected =
         static_cast<int>(as_double(sim, libsumo::VAR_MIN_EXPECTED_VEHICLES));
     const libsumo::SubscriptionResults all =
@@ -281,6 +286,12 @@ size_t shim_arrived_count(const aev_sumo *s) {
 }
 const char *shim_arrived(const aev_sumo *s, size_t i) {
   return s->arrived[i].c_str();
+}
+size_t shim_teleported_count(const aev_sumo *s) {
+  return s->teleported.size();
+}
+const char *shim_teleported(const aev_sumo *s, size_t i) {
+  return s->teleported[i].c_str();
 }
 size_t shim_state_count(const aev_sumo *s) {
   return s->states.size();
@@ -346,6 +357,14 @@ int shim_set_max_speed(aev_sumo *s, const char *id, double v) {
 int shim_set_speed(aev_sumo *s, const char *id, double v) {
   return sguard(s, [&] { api::Vehicle::setSpeed(id, v); });
 }
+int shim_slow_down(aev_sumo *s, const char *id, double v, double duration) {
+  return sguard(s, [&] { api::Vehicle::slowDown(id, v, duration); });
+}
+int shim_set_stop(aev_sumo *s, const char *id, const char *edge, double pos,
+                  int lane, double duration) {
+  return sguard(s,
+                [&] { api::Vehicle::setStop(id, edge, pos, lane, duration); });
+}
 int shim_set_param(aev_sumo *s, const char *id, const char *key,
                    const char *value) {
   return sguard(s, [&] { api::Vehicle::setParameter(id, key, value); });
@@ -357,10 +376,24 @@ int shim_set_color(aev_sumo *s, const char *id, int r, int g, int b, int a) {
 
 } // namespace
 
+// Designated order, one per line, so that a new entry cannot slip into the
+// wrong slot.
+// clang-format off
 extern "C" const aev_sumo_api AEV_SHIM_TABLE = {
-    AEV_SUMO_SHIM_ABI,  AEV_SHIM_NAME,       shim_start,     shim_connect,
-    shim_close,         shim_last_error,     shim_delta_t,   shim_step,
-    shim_min_expected,  shim_departed_count, shim_departed,  shim_arrived_count,
-    shim_arrived,       shim_state_count,    shim_state,     shim_vtype_exists,
-    shim_vehicle_info,  shim_subscribe,      shim_set_accel, shim_set_decel,
-    shim_set_max_speed, shim_set_speed,      shim_set_param, shim_set_color};
+    AEV_SUMO_SHIM_ABI,  AEV_SHIM_NAME,
+    shim_start,         shim_connect,
+    shim_close,         shim_last_error,
+    shim_delta_t,       shim_step,
+    shim_min_expected,  shim_departed_count,
+    shim_departed,      shim_arrived_count,
+    shim_arrived,       shim_teleported_count,
+    shim_teleported,    shim_state_count,
+    shim_state,         shim_vtype_exists,
+    shim_vehicle_info,  shim_subscribe,
+    shim_set_accel,     shim_set_decel,
+    shim_set_max_speed, shim_set_speed,
+    shim_slow_down,     shim_set_stop,
+    shim_set_param,
+    shim_set_color, // clang-format: keep one per line
+};
+// clang-format on

@@ -20,7 +20,7 @@
 extern "C" {
 #endif
 
-#define AEV_SUMO_SHIM_ABI 1
+#define AEV_SUMO_SHIM_ABI 3
 #define AEV_SUMO_MSG_SIZE 512
 
 typedef struct aev_sumo aev_sumo;
@@ -78,6 +78,9 @@ typedef struct aev_sumo_api {
   const char *(*departed)(const aev_sumo *s, size_t i);
   size_t (*arrived_count)(const aev_sumo *s);
   const char *(*arrived)(const aev_sumo *s, size_t i);
+  /* Vehicles that SUMO teleported (jam, waited too long) in the step. */
+  size_t (*teleported_count)(const aev_sumo *s);
+  const char *(*teleported)(const aev_sumo *s, size_t i);
   /* Subscribed vehicles present after the step. */
   size_t (*state_count)(const aev_sumo *s);
   const aev_sumo_vehicle_state *(*state)(const aev_sumo *s, size_t i);
@@ -89,7 +92,14 @@ typedef struct aev_sumo_api {
   int (*set_accel)(aev_sumo *s, const char *id, double accel_mps2);
   int (*set_decel)(aev_sumo *s, const char *id, double decel_mps2);
   int (*set_max_speed)(aev_sumo *s, const char *id, double speed_mps);
+  /* speed_mps < 0 hands the speed back to the car-following model. */
   int (*set_speed)(aev_sumo *s, const char *id, double speed_mps);
+  /* Reach speed_mps over duration_s (a gentle change of the cap). */
+  int (*slow_down)(aev_sumo *s, const char *id, double speed_mps,
+                   double duration_s);
+  /* A stop at pos_m on lane lane_index of edge, lasting duration_s. */
+  int (*set_stop)(aev_sumo *s, const char *id, const char *edge, double pos_m,
+                  int lane_index, double duration_s);
   int (*set_param)(aev_sumo *s, const char *id, const char *key,
                    const char *value);
   int (*set_color)(aev_sumo *s, const char *id, int r, int g, int b, int a);

@@ -1,0 +1,958 @@
+#!/usr/bin/env bash
+# test_sumo.sh - `aevsim sumo` end to end against the real SUMO 1.15: the
+# coupled run agrees with the offline powertrain, the powertrain's limits
+# reach SUMO, an empty battery strands the vehicle, libsumo and TraCI give the
+# same files, the outputs are valid, the SoC reaches SUMO's battery device,
+# errors are reported properly, and the --equip-* rules pick the right
+# vehicles.
+#
+# Usage: AEVSIM=/path/to/aevsim SUMO_HOME=/usr/share/sumo \
+#          bash tests/test_sumo.sh SOURCE_DIR SCRATCH_DIR
+# Prints "ok - NAME" or "FAIL - NAME: WHY" per check, then "N passed, M failed";
+# exits 1 if any check failed. Needs sumo (Debian's package) and python3.
+set -u
+
+SRC=${1:?usage: test_sumo.sh SOURCE_DIR SCRATCH_DIR}
+TMP=${2:?usage: test_sumo.sh SOURCE_DIR SCRATCH_DIR}
+AEVSIM=${AEVSIM:?set AEVSIM to the aevsim binary}
+export SUMO_HOME=${SUMO_HOME:-/usr/share/sumo}
+SRC=$(cd "$SRC" && pwd) || exit 1
+# Absolute, so that it is still found with a PATH that lacks it.
+case $AEVSIM in
+/*) ;;
+*) AEVSIM=$(cd "$(dirname "$AEVSIM")" && pwd)/$(basename "$AEVSIM") ;;
+esac
+export AEVSIM
+# Everything goes into a fresh run/ under the scratch dir, so that no file of
+# an earlier run can stand in for one this run failed to write.
+mkdir -p "$TMP" || exit 1
+TMP=$(cd "$TMP" && pwd)/run
+rm -rf "$TMP" && mkdir -p "$TMP" || exit 1
+
+VEH=$SRC/vehicles/paper-aev.xml
+FIX=$SRC/tests/fixtures
+WEAK=$FIX/weak-aev.xml
+TINY=$FIX/tiny-battery-aev.xml
+NEGMASS=$FIX/neg-mass-aev.xml
+SC=$SRC/scenarios
+STRAIGHT=$SC/straight/straight.sumocfg
+HILLY=$SC/hilly/hilly.sumocfg
+GRID=$SC/grid/grid.sumocfg
+OUT=$TMP/out
+ERR=$TMP/err
+PY=$TMP/sumo_checks.py
+T0=$(date +%s)
+
+passed=0
+failed=0
+rc=0
+
+ok() {
+  echo "ok - $1"
+  passed=$((passed + 1))
+}
+fail() {
+  echo "FAIL - $1: $2"
+  failed=$((failed + 1))
+}
+
+excerpt() { head -c 400 "$1" 2>/dev/null | tr '\n' ' '; }
+
+# A run that hangs must not hang the suite.
+if command -v timeout >/dev/null 2>&1; then
+  TIMEOUT=("$(command -v timeout)" -k 5 120)
+else
+  TIMEOUT=()
+fi
+
+# run ARGS...: aevsim's stdout to $OUT, stderr to $ERR, exit status to $rc.
+run() {
+  ${TIMEOUT[@]+"${TIMEOUT[@]}"} "$AEVSIM" "$@" >"$OUT" 2>"$ERR"
+  rc=$?
+}
+
+# sumo_run NAME OUTDIR ARGS...: `aevsim sumo --quiet --json --outdir OUTDIR
+# ARGS...`; keeps stdout in OUTDIR.json and stderr in OUTDIR.err. Counts a
+# failure of NAME and returns 1 unless it exits 0.
+sumo_run() {
+  local name=$1 dir=$2
+  shift 2
+  run sumo --quiet --json --outdir "$dir" "$@"
+  cp "$OUT" "$dir.json"
+  cp "$ERR" "$dir.err"
+  if [ "$rc" -ne 0 ]; then
+    fail "$name" "aevsim sumo $* exited $rc; stderr: $(excerpt "$ERR")"
+    return 1
+  fi
+  return 0
+}
+
+# pycheck NAME FUNCTION ARGS...: runs FUNCTION of $PY, which prints
+# "ok - ..." / "FAIL - ...: ..." lines; each is counted. A Python error or
+# no verdict at all is a failure of NAME.
+pycheck() {
+  local name=$1 line n=0 st out
+  shift
+  out=$(python3 "$PY" "$@" 2>&1)
+  st=$?
+  while IFS= read -r line; do
+    case $line in
+    "ok - "*)
+      echo "$line"
+      passed=$((passed + 1))
+      n=$((n + 1))
+      ;;
+    "FAIL - "*)
+      echo "$line"
+      failed=$((failed + 1))
+      n=$((n + 1))
+      ;;
+    "") ;;
+    *) echo "# $line" ;;
+    esac
+  done <<<"$out"
+  if [ "$st" -ne 0 ] || [ "$n" -eq 0 ]; then
+    fail "$name" "check script exited $st: $(printf '%s' "$out" | tail -n 3 | tr '\n' ' ')"
+  fi
+}
+
+# A TCP port nobody listens on now.
+free_port() {
+  python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1]); s.close()'
+}
+
+if ! command -v sumo >/dev/null 2>&1; then
+  echo "sumo is not on PATH: these tests need Debian's sumo package"
+  echo "0 passed, 1 failed"
+  exit 1
+fi
+
+# ---- the checks that need parsing -------------------------------------------
+
+cat >"$PY" <<'PYEOF'
+import collections, csv, json, math, os, subprocess, sys
+import xml.etree.ElementTree as ET
+
+AEVSIM = os.environ["AEVSIM"]
+
+def ok(name):
+    print("ok - " + name)
+
+def fail(name, why):
+    print("FAIL - %s: %s" % (name, why))
+
+def verdict(name, bad, detail=""):
+    """bad: list of problems; reports the first few."""
+    if bad:
+        fail(name, "%d problem(s): %s" % (len(bad), "; ".join(bad[:4])))
+    else:
+        ok(name + (" (%s)" % detail if detail else ""))
+
+def rows(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+def trace_by_id(outdir):
+    by = collections.OrderedDict()
+    for r in rows(os.path.join(outdir, "soc-trace.csv")):
+        by.setdefault(r["id"], []).append(r)
+    return by
+
+def vehicles(outdir):
+    return rows(os.path.join(outdir, "vehicles.csv"))
+
+def num(s):
+    return float(s) if s not in ("", None) else math.nan
+
+def declared_types(rou):
+    """vehicle id -> the type attribute written in the route file."""
+    out = {}
+    for ev, el in ET.iterparse(rou):
+        if el.tag in ("vehicle", "trip", "flow"):
+            out[el.get("id")] = (el.get("type") or "DEFAULT_VEHTYPE",
+                                 float(el.get("depart", "nan")))
+            el.clear()
+    return out
+
+# 1. coupled vs offline --------------------------------------------------------
+
+def offline(label, outdir, vehfile, workdir, min_n):
+    min_n = int(min_n)
+    by = trace_by_id(outdir)
+    vs = vehicles(outdir)
+    os.makedirs(workdir, exist_ok=True)
+    e_bad, d_bad, errs = [], [], []
+    e_worst = d_worst = (0.0, "-")
+    n = skipped = 0
+    for v in vs:
+        tr = by.get(v["id"], [])
+        if len(tr) < 3:
+            skipped += 1
+            continue
+        cyc = os.path.join(workdir, "%s.csv" % v["id"].replace("/", "_"))
+        with open(cyc, "w") as f:
+            f.write("time,speed,grade\n")
+            for r in tr:
+                f.write("%s,%s,%s\n" % (r["time_s"], r["speed_mps"], r["grade"]))
+        p = subprocess.run([AEVSIM, "cycle", "--vehicle", vehfile, "--cycle", cyc,
+                            "--unit", "mps", "--dt", "1", "--driver", "exact",
+                            "--json"], capture_output=True, text=True)
+        try:
+            d = json.loads(p.stdout)
+        except ValueError:
+            d = None
+        if p.returncode != 0 or d is None:
+            errs.append("%s: aevsim cycle exit %d: %s" % (v["id"], p.returncode,
+                                                       p.stderr.strip()[:200]))
+            continue
+        n += 1
+        ej = d["energy_j"]
+        off_wh = (ej["terminal_out_j"] - ej["terminal_in_j"]) / 3600.0
+        cpl_wh = num(v["net_wh"])
+        rel = abs(cpl_wh - off_wh) / max(abs(off_wh), 1e-3)
+        if rel > e_worst[0]:
+            e_worst = (rel, v["id"])
+        if not rel <= 0.005:
+            e_bad.append("%s coupled %.3f Wh vs offline %.3f Wh (%.2f %%)"
+                         % (v["id"], cpl_wh, off_wh, 100 * rel))
+        off_m = 1000.0 * d["distance_km"]
+        cpl_m = num(v["distance_m"])
+        rel = abs(cpl_m - off_m) / max(abs(off_m), 1e-3)
+        if rel > d_worst[0]:
+            d_worst = (rel, v["id"])
+        if not rel <= 0.005:
+            d_bad.append("%s coupled %.1f m vs offline %.1f m (%.2f %%)"
+                         % (v["id"], cpl_m, off_m, 100 * rel))
+    if errs:
+        fail("%s: offline runs of the coupled traces" % label, "; ".join(errs[:3]))
+    if n < min_n:
+        fail("%s: coupled vs offline" % label,
+             "only %d vehicles compared, want >= %d (%d skipped)" % (n, min_n, skipped))
+        return
+    verdict("%s: coupled net battery energy = offline within 0.5 %% for %d vehicles"
+            % (label, n), e_bad, "worst %.3f %% %s" % (100 * e_worst[0], e_worst[1]))
+    verdict("%s: coupled distance = offline within 0.5 %% for %d vehicles"
+            % (label, n), d_bad, "worst %.3f %% %s" % (100 * d_worst[0], d_worst[1]))
+
+# 2. limits bite ---------------------------------------------------------------
+
+def teleports(outdir):
+    """(id, time_s) of every step in which SUMO teleported the vehicle: it
+    did not drive that step, so neither the limits nor the powertrain's
+    distance speak of it."""
+    path = os.path.join(outdir, "strandings.csv")
+    with open(path, newline="") as f:
+        return {(r["id"], num(r["time_s"])) for r in csv.DictReader(f)
+                if r["event"] == "teleported"}
+
+def accel_limits(outdir):
+    tol = 0.01
+    jumps = teleports(outdir)
+    prev_bad, same_bad = [], []
+    worst_prev = worst_same = -math.inf
+    steps = 0
+    for vid, tr in trace_by_id(outdir).items():
+        for p, r in zip(tr, tr[1:]):
+            if (vid, num(r["time_s"])) in jumps:
+                continue
+            a = num(r["accel_mps2"])
+            lim_prev = num(p["accel_limit_mps2"])
+            lim_same = num(r["accel_limit_mps2"])
+            steps += 1
+            worst_prev = max(worst_prev, a - lim_prev)
+            worst_same = max(worst_same, a - lim_same)
+            if not a <= lim_prev + tol:
+                prev_bad.append("%s t=%s accel %.4f > previous row's limit %.4f"
+                                % (vid, r["time_s"], a, lim_prev))
+            if not a <= lim_same + tol:
+                same_bad.append("%s t=%s accel %.4f > limit in force %.4f"
+                                % (vid, r["time_s"], a, lim_same))
+    if steps == 0:
+        fail("weak vehicle: accel within its limits", "no steps in soc-trace.csv")
+        return
+    verdict("weak vehicle: accel never exceeds the limit written on the previous "
+            "row by > 0.01 m/s^2 (%d steps)" % steps, prev_bad,
+            "largest excess %+.4f" % worst_prev)
+    # couple.c writes on each row the limit that was in force during the step
+    # that row ends (fleet_entry.accel_limit, "in force during the last step").
+    verdict("weak vehicle: accel never exceeds the limit in force during the step "
+            "(that row's accel_limit_mps2) by > 0.01 m/s^2", same_bad,
+            "largest excess %+.4f" % worst_same)
+
+def decel_limits(label, outdir):
+    """SUMO does not brake harder than the decel limit in force. (In traffic
+    SUMO may, for safety, up to its emergencyDecel; this is for runs where
+    nothing forces it to.) couple.c sends a limit only when it moved by more
+    than 2 % or 0.02 m/s^2, so the limit in SUMO may differ from the row's by
+    that much."""
+    bad = []
+    worst = (-math.inf, "-")
+    n = 0
+    for vid, tr in trace_by_id(outdir).items():
+        for p, r in zip(tr, tr[1:]):
+            n += 1
+            d = -num(r["accel_mps2"])
+            lim = num(r["decel_limit_mps2"])
+            if d - lim > worst[0]:
+                worst = (d - lim, "%s t=%s" % (vid, r["time_s"]))
+            if not d <= lim * 1.02 + 0.02 + 0.01:
+                bad.append("%s t=%s decel %.3f m/s^2, limit in force %.3f"
+                           % (vid, r["time_s"], d, lim))
+    verdict("%s: SUMO never brakes harder than the decel limit in force (+2 %% + 0.03 "
+            "m/s^2; %d steps)" % (label, n), bad, "largest excess %+.4f at %s" % worst)
+
+def _durations(outdir, end_s):
+    out = {}
+    for v in vehicles(outdir):
+        dep, arr = num(v["depart_s"]), num(v["arrival_s"])
+        out[v["id"]] = (arr - dep, True) if not math.isnan(arr) else (end_s - dep, False)
+    return out
+
+def trips_longer(weakdir, paperdir, end_s):
+    w = _durations(weakdir, float(end_s))
+    p = _durations(paperdir, float(end_s))
+    common = sorted(set(w) & set(p))
+    bad = []
+    for vid in common:
+        (dw, aw), (dp, ap) = w[vid], p[vid]
+        if not ap:
+            bad.append("%s: the paper vehicle did not arrive" % vid)
+        elif not dw > dp:
+            bad.append("%s: weak %s %.0f s, paper %.0f s"
+                       % (vid, "trip" if aw else "not arrived after", dw, dp))
+    if not common:
+        fail("weak vehicle: trips take longer", "no common vehicle ids")
+        return
+    verdict("weak vehicle: every trip takes longer than the paper vehicle's (%d ids)"
+            % len(common), bad, ", ".join("%s %.0f/%.0f s%s" % (k, w[k][0], p[k][0],
+                                                         "" if w[k][1] else "+")
+                                          for k in common))
+
+def time_limited(outdir):
+    vs = vehicles(outdir)
+    bad = ["%s time_limited_s %s" % (v["id"], v["time_limited_s"])
+           for v in vs if not num(v["time_limited_s"]) > 0]
+    if not vs:
+        bad = ["no vehicles"]
+    verdict("weak vehicle: time_limited_s > 0 for every vehicle (%d)" % len(vs), bad)
+
+def tracks_sumo(label, outdir, rel_tol):
+    """The powertrain's distance is the distance SUMO moved the vehicle (the
+    trapezoidal integral of SUMO's speeds in soc-trace.csv)."""
+    rel_tol = float(rel_tol)
+    by = trace_by_id(outdir)
+    bad = []
+    worst = (0.0, "-")
+    vs = vehicles(outdir)
+    jumps = teleports(outdir)
+    for v in vs:
+        tr = by.get(v["id"], [])
+        sumo_m = sum(0.5 * (num(a["speed_mps"]) + num(b["speed_mps"]))
+                     * (num(b["time_s"]) - num(a["time_s"])) for a, b in zip(tr, tr[1:])
+                     if (v["id"], num(b["time_s"])) not in jumps)
+        model_m = num(v["distance_m"])
+        rel = abs(model_m - sumo_m) / max(sumo_m, 1.0)
+        if rel > worst[0]:
+            worst = (rel, v["id"])
+        if not rel <= rel_tol:
+            bad.append("%s powertrain %.1f m, SUMO drove %.1f m" % (v["id"], model_m, sumo_m))
+    verdict("%s: the powertrain's distance follows SUMO's motion within %g %% (%d vehicles)"
+            % (label, 100 * rel_tol, len(vs)), bad, "worst %.3f %% %s" % (100 * worst[0], worst[1]))
+
+# 3. empty battery -------------------------------------------------------------
+
+def strandings(outdir):
+    return rows(os.path.join(outdir, "strandings.csv"))
+
+def empty_stop(outdir, soc_min):
+    soc_min = float(soc_min)
+    st = [s for s in strandings(outdir) if s["event"] == "stranded"]
+    bad = []
+    for s in st:
+        for k in ("time_s", "pos_m"):
+            try:
+                float(s[k])
+            except (TypeError, ValueError):
+                bad.append("row %s: %s '%s' is not a number" % (s, k, s[k]))
+        for k in ("id", "edge"):
+            if not s[k]:
+                bad.append("row %s: empty %s" % (s, k))
+    if not st:
+        bad.append("no 'stranded' row in strandings.csv")
+    verdict("tiny battery, stop: strandings.csv has 'stranded' rows with time, id, "
+            "edge, position (%d)" % len(st), bad,
+            ", ".join("%s at %s s on %s %s m" % (s["id"], s["time_s"], s["edge"], s["pos_m"])
+                      for s in st[:3]))
+    vs = {v["id"]: v for v in vehicles(outdir)}
+    bad = ["%s: stranded=%s in vehicles.csv" % (s["id"], vs[s["id"]]["stranded"]
+                                                if s["id"] in vs else "(no row)")
+           for s in st if s["id"] not in vs or vs[s["id"]]["stranded"] != "1"]
+    if not st:
+        bad.append("nothing stranded")
+    verdict("tiny battery, stop: vehicles.csv marks the stranded vehicles stranded=1", bad)
+    low = [(num(r["soc"]), r["id"], r["time_s"]) for r in
+           rows(os.path.join(outdir, "soc-trace.csv"))]
+    bad = ["%s t=%s soc %.10f" % (i, t, s) for s, i, t in low if not s >= soc_min - 1e-9]
+    bad += ["%s soc_min %s in vehicles.csv" % (v["id"], v["soc_min"])
+            for v in vs.values() if not num(v["soc_min"]) >= soc_min - 1e-9]
+    verdict("tiny battery, stop: SoC never below soc_min %g in soc-trace.csv (%d rows)"
+            % (soc_min, len(low)), bad, "lowest %.9f" % min(low)[0] if low else "")
+
+def stays_stranded(outdir):
+    """AEV_EMPTY_STOP: "it brakes to a halt and stays stranded"."""
+    st = [s for s in strandings(outdir) if s["event"] == "stranded"]
+    samples = collections.defaultdict(list)
+    for ts in ET.parse(os.path.join(outdir, "battery.xml")).getroot().iter("timestep"):
+        t = float(ts.get("time"))
+        for v in ts.iter("vehicle"):
+            samples[v.get("id")].append((t, v))
+    vs = {v["id"]: v for v in vehicles(outdir)}
+    bad = []
+    for s in st:
+        vid, t0 = s["id"], float(s["time_s"])
+        if vid in vs and vs[vid]["arrival_s"] != "":
+            bad.append("%s stranded at %g s but arrived at %s s" % (vid, t0, vs[vid]["arrival_s"]))
+        at = [v for t, v in samples[vid] if abs(t - t0) < 1e-6]
+        if not at:
+            bad.append("%s: no battery.xml sample at %g s" % (vid, t0))
+            continue
+        lane, pos = at[0].get("lane"), float(at[0].get("posOnLane"))
+        for t, v in samples[vid]:
+            if t <= t0:
+                continue
+            if (float(v.get("speed")) >= 0.1 or v.get("lane") != lane
+                    or abs(float(v.get("posOnLane")) - pos) > 0.5):
+                bad.append("%s stranded at %g s on %s %.2f m, at %g s: %s %s m at %s m/s"
+                           % (vid, t0, lane, pos, t, v.get("lane"), v.get("posOnLane"),
+                              v.get("speed")))
+                break
+    if not st:
+        bad.append("nothing stranded")
+    verdict("tiny battery, stop: stranded vehicles stay where they stranded to the end "
+            "(speed < 0.1 m/s, same lane and position, no arrival)", bad)
+
+def event(label, outdir, name):
+    ev = [s for s in strandings(outdir) if s["event"] == name]
+    verdict("%s: strandings.csv has a '%s' event" % (label, name),
+            [] if ev else ["events: %s" % sorted({s["event"] for s in strandings(outdir)})],
+            "%d, first %s at %s s" % (len(ev), ev[0]["id"], ev[0]["time_s"]) if ev else "")
+
+def soc_below(label, outdir, soc_min):
+    soc_min = float(soc_min)
+    low = min((num(r["soc"]), r["id"]) for r in rows(os.path.join(outdir, "soc-trace.csv")))
+    verdict("%s: SoC below the floor %g is recorded" % (label, soc_min),
+            [] if low[0] < soc_min - 1e-9 else ["lowest SoC %.6f" % low[0]],
+            "lowest %.4f (%s)" % low)
+
+# 4./5. outputs ----------------------------------------------------------------
+
+BATT_ATTRS = ["energyConsumed", "totalEnergyConsumed", "totalEnergyRegenerated",
+              "actualBatteryCapacity", "maximumBatteryCapacity", "speed",
+              "acceleration", "x", "y", "lane", "posOnLane", "timeStopped"]
+
+def _valid_battery(path):
+    bad = []
+    with open(path, "rb") as f:
+        text = f.read()
+    if not text.rstrip().endswith(b"</battery-export>"):
+        bad.append("%s does not end with </battery-export>" % path)
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as e:
+        return bad + ["%s: %s" % (path, e)]
+    if root.tag != "battery-export":
+        bad.append("root <%s>, want <battery-export>" % root.tag)
+    nts = nveh = 0
+    for ts in root:
+        if ts.tag != "timestep":
+            bad.append("<%s> under the root" % ts.tag)
+            continue
+        nts += 1
+        try:
+            float(ts.get("time"))
+        except (TypeError, ValueError):
+            bad.append("timestep time '%s'" % ts.get("time"))
+        for v in ts:
+            nveh += 1
+            if v.tag != "vehicle":
+                bad.append("<%s> in a timestep" % v.tag)
+                continue
+            miss = [a for a in ["id"] + BATT_ATTRS if v.get(a) is None]
+            if miss:
+                bad.append("vehicle %s lacks %s" % (v.get("id"), miss))
+                continue
+            for a in BATT_ATTRS:
+                if a == "lane":
+                    continue
+                try:
+                    float(v.get(a))
+                except ValueError:
+                    bad.append("vehicle %s %s='%s'" % (v.get("id"), a, v.get(a)))
+    if nveh == 0:
+        bad.append("%s has no <vehicle> samples" % path)
+    return bad, nts, nveh
+
+def _valid_csv(path):
+    with open(path, "rb") as f:
+        data = f.read()
+    bad = []
+    if not data.endswith(b"\n"):
+        bad.append("%s: the last line is incomplete" % path)
+    lines = data.decode().splitlines()
+    if not lines:
+        return ["%s is empty (no header)" % path], 0
+    rdr = list(csv.reader(lines))
+    n = len(rdr[0])
+    for i, r in enumerate(rdr[1:], 2):
+        if len(r) != n:
+            bad.append("%s:%d has %d fields, the header %d" % (path, i, len(r), n))
+    return bad, len(rdr) - 1
+
+def valid(label, *dirs):
+    bad, counts = [], []
+    for d in dirs:
+        b = _valid_battery(os.path.join(d, "battery.xml"))
+        if isinstance(b, tuple):
+            bad += b[0]
+            counts.append("%d timesteps" % b[1])
+        else:
+            bad += b
+    verdict("%s: battery.xml parses: <battery-export>, <timestep>s, <vehicle>s with "
+            "SUMO's attribute names (%d dirs)" % (label, len(dirs)), bad)
+    bad, n = [], 0
+    for d in dirs:
+        for f in ("soc-trace.csv", "vehicles.csv", "strandings.csv"):
+            b, k = _valid_csv(os.path.join(d, f))
+            bad += b
+            n += k
+    verdict("%s: every CSV row has the header's field count (%d rows)" % (label, n), bad)
+
+def json_ok(label, *files):
+    bad = []
+    for p in files:
+        try:
+            with open(p) as f:
+                d = json.load(f)
+        except (OSError, ValueError) as e:
+            bad.append("%s: %s" % (os.path.basename(p), e))
+            continue
+        if d.get("completed") is not True:
+            bad.append("%s: completed = %r" % (os.path.basename(p), d.get("completed")))
+        vd = p[:-len(".json")]
+        if os.path.isdir(vd):
+            nrows = len(vehicles(vd))
+            if d.get("vehicles_equipped") != nrows:
+                bad.append("%s: vehicles_equipped %r but vehicles.csv has %d rows"
+                           % (os.path.basename(p), d.get("vehicles_equipped"), nrows))
+    verdict("%s: --json is valid JSON with completed true, one vehicles.csv row per "
+            "equipped vehicle (%d runs)" % (label, len(files)), bad)
+
+# 6. SUMO's battery device -----------------------------------------------------
+
+def _batt(path):
+    out = {}
+    for ts in ET.parse(path).getroot().iter("timestep"):
+        t = round(float(ts.get("time")), 3)
+        for v in ts.iter("vehicle"):
+            out[(t, v.get("id"))] = v
+    return out
+
+def sumo_battery(outdir, tol_wh):
+    tol_wh = float(tol_wh)
+    ours = _batt(os.path.join(outdir, "battery.xml"))
+    sumo = _batt(os.path.join(outdir, "sumo-battery.xml"))
+    common = sorted(set(ours) & set(sumo))
+    ids = sorted({k[1] for k in common})
+    bad = []
+    worst = (0.0, "-")
+    for k in common:
+        d = abs(float(ours[k].get("actualBatteryCapacity")) -
+                float(sumo[k].get("actualBatteryCapacity")))
+        if d > worst[0]:
+            worst = (d, "%s t=%g" % (k[1], k[0]))
+        if not d <= tol_wh:
+            bad.append("%s t=%g: SUMO %s Wh, ours %s Wh" % (k[1], k[0],
+                       sumo[k].get("actualBatteryCapacity"), ours[k].get("actualBatteryCapacity")))
+    if len(ids) < 5:
+        bad.append("only %d vehicles (%s) in both files, want 5" % (len(ids), ids))
+    verdict("SUMO's battery device follows our SoC: actualBatteryCapacity within %g Wh "
+            "at the same times (%d samples, %d vehicles)" % (tol_wh, len(common), len(ids)),
+            bad, "largest difference %.2f Wh at %s" % worst)
+    # Both files label a sample with the simulation time; the same time must be
+    # the same vehicle state (SUMO writes speed and posOnLane with 2 decimals).
+    bad = []
+    for k in common:
+        for a in ("speed", "posOnLane"):
+            if abs(float(ours[k].get(a)) - float(sumo[k].get(a))) > 0.011:
+                bad.append("%s t=%g: %s ours %s, SUMO's %s" % (k[1], k[0], a,
+                           ours[k].get(a), sumo[k].get(a)))
+                break
+    verdict("battery.xml times are SUMO's times: speed and posOnLane equal SUMO's "
+            "battery output at the same time (%d samples)" % len(common), bad)
+
+def tripinfo(outdir):
+    ti = {}
+    for el in ET.parse(os.path.join(outdir, "tripinfo.xml")).getroot().iter("tripinfo"):
+        ti[el.get("id")] = (float(el.get("depart")), float(el.get("arrival")))
+    bad = []
+    vs = vehicles(outdir)
+    for v in vs:
+        if v["id"] not in ti:
+            bad.append("%s not in SUMO's tripinfo" % v["id"])
+            continue
+        dep, arr = ti[v["id"]]
+        if abs(num(v["depart_s"]) - dep) > 1e-6 or abs(num(v["arrival_s"]) - arr) > 1e-6:
+            bad.append("%s: depart/arrival %s/%s, SUMO's tripinfo %.2f/%.2f"
+                       % (v["id"], v["depart_s"], v["arrival_s"], dep, arr))
+    verdict("vehicles.csv depart_s/arrival_s are SUMO's (tripinfo of the same run, %d vehicles)"
+            % len(vs), bad)
+
+# 8. equip rules ---------------------------------------------------------------
+
+def equip_mix(outdir, rou):
+    decl = declared_types(rou)
+    vs = vehicles(outdir)
+    types = collections.Counter(v["type"] for v in vs)
+    bad = ["%s has type %s" % (v["id"], v["type"]) for v in vs
+           if v["type"] not in ("car", "car_fast")]
+    if not vs:
+        bad.append("nothing equipped")
+    verdict("--equip-type mix: equipped vTypes are within {car, car_fast} (%s)"
+            % dict(types), bad)
+    not_mix = [v["id"] for v in vs if decl.get(v["id"], ("?",))[0] != "mix"]
+    verdict("--equip-type mix: only vehicles declared type=\"mix\" in grid.rou.xml are "
+            "equipped (%d equipped)" % len(vs),
+            ["%d equipped vehicles are not from mix, e.g. %s (declared %s)"
+             % (len(not_mix), not_mix[0], decl.get(not_mix[0], ("?",))[0])] if not_mix else [])
+    eq = {v["id"] for v in vs}
+    missing = sorted(i for i, (t, dep) in decl.items()
+                     if t == "mix" and dep <= 800 and i not in eq)
+    verdict("--equip-type mix: every mix vehicle departing by 800 s is equipped",
+            ["not equipped: %s" % missing[:6]] if missing else [])
+
+def equip_ids(outdir, ids):
+    want = set(ids.split(","))
+    got = {v["id"] for v in vehicles(outdir)}
+    verdict("--equip-ids %s equips exactly those" % ids,
+            [] if got == want else ["equipped %s" % sorted(got)])
+
+def equip_prob(dir1, dir2, json1, p):
+    p = float(p)
+    with open(json1) as f:
+        departed = json.load(f)["vehicles_departed"]
+    s1 = {v["id"] for v in vehicles(dir1)}
+    s2 = {v["id"] for v in vehicles(dir2)}
+    share = len(s1) / departed if departed else 0.0
+    verdict("--equip-prob %g --seed 7 equips about that share" % p,
+            [] if abs(share - p) <= 0.15 else ["%d of %d departed (%.2f)" % (len(s1), departed, share)],
+            "%d of %d departed, %.2f" % (len(s1), departed, share))
+    verdict("--equip-prob --seed 7 equips the same set twice",
+            [] if s1 == s2 else ["%d differ" % len(s1 ^ s2)], "%d vehicles" % len(s1))
+
+def equip_first(outdir, rou, typefile, probfile):
+    decl = declared_types(rou)
+    vs = vehicles(outdir)
+    by = {v["id"]: v for v in vs}
+    bad = []
+    cars = sorted(i for i, (t, dep) in decl.items() if t == "car" and dep <= 800)
+    for i in cars:
+        if i not in by:
+            bad.append("%s (type car) not equipped" % i)
+        elif by[i]["vehicle_file"] != typefile:
+            bad.append("%s (type car) got %s" % (i, by[i]["vehicle_file"]))
+    for v in vs:
+        if v["type"] in ("delivery", "car_fast") and v["vehicle_file"] != probfile:
+            bad.append("%s (type %s) got %s" % (v["id"], v["type"], v["vehicle_file"]))
+    nprob = sum(1 for v in vs if v["vehicle_file"] == probfile)
+    if nprob == 0:
+        bad.append("no vehicle got the --equip-prob file")
+    verdict("first match wins: --equip-type car before --equip-prob 0.5: every car "
+            "has the type rule's file, others the prob rule's", bad,
+            "%d cars, %d by the prob rule" % (len(cars), nprob))
+
+def no_delivery(outdir, rou):
+    decl = declared_types(rou)
+    vs = vehicles(outdir)
+    bad = ["%s (type %s)" % (v["id"], v["type"]) for v in vs
+           if v["type"] == "delivery" or decl.get(v["id"], ("?",))[0] == "delivery"]
+    if not vs:
+        bad.append("nothing equipped")
+    verdict("--vehicle alone equips no delivery vehicle (%d passenger cars equipped)"
+            % len(vs), bad)
+
+if __name__ == "__main__":
+    globals()[sys.argv[1]](*sys.argv[2:])
+PYEOF
+
+# ---- 1. coupled and offline agree -------------------------------------------
+
+D=$TMP/straight
+if sumo_run "straight, paper vehicle, every step" "$D" -c "$STRAIGHT" --vehicle "$VEH" --trace-period 0; then
+  pycheck "straight: coupled vs offline" offline straight "$D" "$VEH" "$TMP/cycles-straight" 5
+  pycheck "straight: tracks SUMO" tracks_sumo "straight, paper vehicle" "$D" 0.005
+fi
+D=$TMP/hilly
+if sumo_run "hilly, paper vehicle, every step" "$D" -c "$HILLY" --vehicle "$VEH" --trace-period 0; then
+  pycheck "hilly: coupled vs offline" offline hilly "$D" "$VEH" "$TMP/cycles-hilly" 5
+fi
+
+# ---- 2. limits bite ----------------------------------------------------------
+
+D=$TMP/weak
+if sumo_run "straight, weak vehicle" "$D" -c "$STRAIGHT" --vehicle "$WEAK" --trace-period 0; then
+  pycheck "weak: accel limits" accel_limits "$D"
+  pycheck "weak: trips" trips_longer "$D" "$TMP/straight" 400
+  pycheck "weak: time limited" time_limited "$D"
+  # Not asked for by the issue's list, but it is what "coupled" means: where
+  # SUMO moves the car, the powertrain must have moved it too.
+  pycheck "weak: tracks SUMO" tracks_sumo "straight, weak vehicle" "$D" 0.01
+fi
+
+# ---- 3. empty battery --------------------------------------------------------
+
+D=$TMP/tiny-stop
+if sumo_run "tiny battery, --on-empty stop" "$D" -c "$STRAIGHT" --vehicle "$TINY" --trace-period 0 --end 400; then
+  ok "tiny battery, stop: the run ends (exit 0, t = $(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["time_s"])' "$D.json") s)"
+  pycheck "tiny stop" empty_stop "$D" 0.1
+  pycheck "tiny stop stays" stays_stranded "$D"
+fi
+D=$TMP/tiny-ignore
+if sumo_run "tiny battery, --on-empty ignore" "$D" -c "$STRAIGHT" --vehicle "$TINY" --trace-period 0 --end 400 --on-empty ignore; then
+  pycheck "tiny ignore event" event "tiny battery, ignore" "$D" floor-ignored
+  pycheck "tiny ignore soc" soc_below "tiny battery, ignore" "$D" 0.1
+fi
+D=$TMP/tiny-limp
+if sumo_run "tiny battery, --on-empty limp" "$D" -c "$STRAIGHT" --vehicle "$TINY" --trace-period 0 --end 400 --on-empty limp; then
+  pycheck "tiny limp event" event "tiny battery, limp" "$D" limp
+  # Entering limp mode caps the speed (setMaxSpeed): on this empty road SUMO
+  # must get down to it with the brakes the powertrain has, not by emergency
+  # braking (SUMO warns "performs emergency braking ... decel=9.00").
+  pycheck "tiny limp decel" decel_limits "tiny battery, limp" "$D"
+fi
+
+# ---- 4. libsumo and TraCI give the same files ---------------------------------
+
+for s in straight grid; do
+  cfg=$SC/$s/$s.sumocfg
+  if sumo_run "$s, libsumo" "$TMP/$s-libsumo" -c "$cfg" --vehicle "$VEH" --end 600 --backend libsumo &&
+    sumo_run "$s, traci" "$TMP/$s-traci" -c "$cfg" --vehicle "$VEH" --end 600 --backend traci; then
+    diffs=""
+    for f in soc-trace.csv battery.xml vehicles.csv; do
+      cmp -s "$TMP/$s-libsumo/$f" "$TMP/$s-traci/$f" || diffs="$diffs $f"
+    done
+    if [ -z "$diffs" ]; then
+      ok "$s --end 600: libsumo and traci write byte-identical soc-trace.csv, battery.xml, vehicles.csv"
+    else
+      fail "$s: libsumo vs traci" "differ:$diffs ($(cmp "$TMP/$s-libsumo/${diffs# }" "$TMP/$s-traci/${diffs# }" 2>&1 | head -c 200))"
+    fi
+  fi
+done
+
+# ---- 5. outputs valid --------------------------------------------------------
+
+dirs=()
+jsons=()
+for d in straight hilly weak tiny-stop tiny-ignore tiny-limp straight-libsumo straight-traci grid-libsumo grid-traci; do
+  [ -f "$TMP/$d/battery.xml" ] && dirs+=("$TMP/$d")
+  [ -f "$TMP/$d.json" ] && jsons+=("$TMP/$d.json")
+done
+if [ ${#dirs[@]} -gt 0 ]; then
+  pycheck "outputs valid" valid "outputs" "${dirs[@]}"
+  if [ ${#jsons[@]} -gt 0 ]; then
+    pycheck "json valid" json_ok "outputs" "${jsons[@]}"
+  else
+    fail "--json valid" "no run printed JSON"
+  fi
+else
+  fail "outputs valid" "no run produced outputs"
+fi
+
+# ---- 6. SoC published to SUMO's battery device ---------------------------------
+
+D=$TMP/batt
+mkdir -p "$D"
+if sumo_run "straight-batt with SUMO's battery output" "$D" -c "$SC/straight/straight-batt.sumocfg" \
+  --vehicle "$VEH" --sumo-arg=--battery-output --sumo-arg="$D/sumo-battery.xml" \
+  --sumo-arg=--tripinfo-output --sumo-arg="$D/tripinfo.xml"; then
+  pycheck "sumo battery" sumo_battery "$D" 50
+  pycheck "tripinfo times" tripinfo "$D"
+fi
+
+# ---- 7. errors ----------------------------------------------------------------
+
+# expect NAME STATUS [TEXT...] -- ARGS...: aevsim exits with STATUS and its
+# stderr holds every TEXT (fixed strings).
+expect() {
+  local name=$1 want=$2 text
+  local texts=()
+  shift 2
+  while [ $# -gt 0 ] && [ "$1" != "--" ]; do
+    texts+=("$1")
+    shift
+  done
+  shift
+  run "$@"
+  if [ "$rc" -ne "$want" ]; then
+    fail "$name" "exit $rc, want $want; stderr: $(excerpt "$ERR")"
+    return 1
+  fi
+  for text in ${texts[@]+"${texts[@]}"}; do
+    if ! grep -qF -- "$text" "$ERR"; then
+      fail "$name" "stderr lacks '$text': $(excerpt "$ERR")"
+      return 1
+    fi
+  done
+  ok "$name"
+}
+
+# no_partial NAME DIR: a run that failed left DIR absent, or valid.
+no_partial() {
+  if [ ! -e "$2" ] || [ -z "$(ls -A "$2")" ]; then
+    ok "$1: nothing written"
+  else
+    pycheck "$1" valid "$1" "$2"
+  fi
+}
+
+expect "missing sumocfg: exit 3, names the path" 3 "$TMP/missing.sumocfg" \
+  -- sumo --quiet -c "$TMP/missing.sumocfg" --vehicle "$VEH" --outdir "$TMP/e-missing"
+no_partial "missing sumocfg" "$TMP/e-missing"
+
+printf 'this is not XML\n' >"$TMP/not-xml.sumocfg"
+expect "sumocfg that is not XML: exit 3 with file:line" 3 "$TMP/not-xml.sumocfg:1" \
+  -- sumo --quiet -c "$TMP/not-xml.sumocfg" --vehicle "$VEH" --outdir "$TMP/e-notxml"
+no_partial "sumocfg that is not XML" "$TMP/e-notxml"
+
+if expect "vehicle file failing validation: exit 3, names file, element, attribute" 3 \
+  "neg-mass-aev.xml" "<body>" "mass_kg" \
+  -- sumo --quiet -c "$STRAIGHT" --vehicle "$NEGMASS" --outdir "$TMP/e-negmass"; then
+  if grep -qE 'neg-mass-aev\.xml:[0-9]+:' "$ERR"; then
+    ok "negative mass message names the line"
+  else
+    fail "negative mass message names the line" "$(excerpt "$ERR")"
+  fi
+fi
+no_partial "vehicle file failing validation" "$TMP/e-negmass"
+
+expect "unknown vType in --equip-type: exit 2, names the id" 2 "nosuchtype" \
+  -- sumo --quiet -c "$GRID" --equip-type "nosuchtype=$VEH" --outdir "$TMP/e-type"
+no_partial "unknown vType" "$TMP/e-type"
+
+# --connect where nobody listens.
+port=$(free_port)
+t1=$(date +%s)
+run sumo --quiet --connect "localhost:$port" --vehicle "$VEH" --outdir "$TMP/e-connect"
+t2=$(date +%s)
+if [ "$rc" -ne 1 ]; then
+  fail "--connect to a port nobody listens on: exit 1" "exit $rc (141 = killed by SIGPIPE); stderr: $(excerpt "$ERR")"
+elif ! grep -qi "cannot connect" "$ERR" || ! grep -qF "localhost:$port" "$ERR"; then
+  fail "--connect to a port nobody listens on: message" "want 'cannot connect' and 'localhost:$port': $(excerpt "$ERR")"
+else
+  ok "--connect to a port nobody listens on: exit 1, 'cannot connect ... localhost:$port'"
+fi
+if [ $((t2 - t1)) -le 15 ]; then
+  ok "--connect to a port nobody listens on gives up within 15 s ($((t2 - t1)) s)"
+else
+  fail "--connect gives up within 15 s" "took $((t2 - t1)) s"
+fi
+no_partial "--connect nobody" "$TMP/e-connect"
+
+# SUMO dies in the middle of a TraCI run.
+port=$(free_port)
+D=$TMP/e-killed
+sumo -c "$GRID" --remote-port "$port" --no-step-log >"$TMP/killed-sumo.log" 2>&1 &
+spid=$!
+${TIMEOUT[@]+"${TIMEOUT[@]}"} "$AEVSIM" sumo --quiet --connect "localhost:$port" --vehicle "$VEH" \
+  --outdir "$D" >"$TMP/killed.out" 2>"$TMP/killed.err" &
+apid=$!
+# Kill SUMO after ~1.5 s, once the run is under way (500 trace rows), or
+# earlier if it has already gone far (10000 rows, ~t = 500 s of the 2400 s,
+# which take ~3 s over TraCI here), so that a faster machine still kills it
+# mid-run.
+for i in $(seq 1 150); do
+  n=$(cat "$D/soc-trace.csv" 2>/dev/null | wc -l)
+  [ "$n" -ge 10000 ] && break
+  [ "$i" -ge 15 ] && [ "$n" -ge 500 ] && break
+  kill -0 "$apid" 2>/dev/null || break
+  sleep 0.1
+done
+killed=0
+# (bash's "Killed" notice for the sumo job is not wanted in the log)
+{
+  if kill -0 "$spid" && kill -0 "$apid"; then
+    kill -9 "$spid" && killed=1
+  fi
+  wait "$apid"
+  krc=$?
+  kill -9 "$spid" # still waiting for a client if the run ended first
+  wait "$spid"
+} 2>/dev/null
+if [ "$killed" -ne 1 ]; then
+  fail "SUMO dying mid-run" "the run ended (exit $krc) before SUMO could be killed"
+else
+  if [ "$krc" -eq 1 ] && grep -qiE "SUMO.*(fail|connection)" "$TMP/killed.err"; then
+    ok "SUMO killed mid-run: exit 1, says SUMO failed ($(head -c 120 "$TMP/killed.err"))"
+  else
+    fail "SUMO killed mid-run: exit 1, says SUMO failed" "exit $krc (141 = killed by SIGPIPE); stderr: $(excerpt "$TMP/killed.err")"
+  fi
+  if grep -qF INCOMPLETE "$TMP/killed.out"; then
+    ok "SUMO killed mid-run: the summary says INCOMPLETE"
+  else
+    fail "SUMO killed mid-run: the summary says INCOMPLETE" "stdout: '$(excerpt "$TMP/killed.out")'"
+  fi
+  if [ -f "$D/battery.xml" ]; then
+    pycheck "killed outputs" valid "SUMO killed mid-run" "$D"
+  else
+    fail "SUMO killed mid-run: outputs" "no $D/battery.xml"
+  fi
+fi
+
+# SUMO not installed: no shim to load (the variable is set for this run only).
+AEVSIM_SUMO_SHIM=/nonexistent/libaev_sumo.so run sumo --quiet -c "$STRAIGHT" --vehicle "$VEH" --outdir "$TMP/e-noshim"
+if [ "$rc" -eq 1 ] && grep -qF "SUMO is not available" "$ERR" && grep -qi "install" "$ERR"; then
+  ok "SUMO not installed (AEVSIM_SUMO_SHIM=/nonexistent): exit 1, 'SUMO is not available', how to install"
+else
+  fail "SUMO not installed (AEVSIM_SUMO_SHIM=/nonexistent)" "exit $rc, want 1 and 'SUMO is not available' + install hint: $(excerpt "$ERR")"
+fi
+no_partial "SUMO not installed" "$TMP/e-noshim"
+
+mkdir -p "$TMP/emptybin"
+PATH=$TMP/emptybin run sumo --quiet -c "$STRAIGHT" --vehicle "$VEH" --gui --outdir "$TMP/e-gui"
+if [ "$rc" -eq 1 ] && grep -qF "sumo-gui not found" "$ERR"; then
+  ok "--gui without sumo-gui on PATH: exit 1, 'sumo-gui not found'"
+else
+  fail "--gui without sumo-gui on PATH" "exit $rc, want 1 and 'sumo-gui not found': $(excerpt "$ERR")"
+fi
+
+# ---- 8. equip rules (grid, --end 900) -------------------------------------------
+
+ROU=$SC/grid/grid.rou.xml
+if sumo_run "grid --equip-type mix" "$TMP/eq-mix" -c "$GRID" --end 900 --equip-type "mix=$VEH"; then
+  pycheck "equip mix" equip_mix "$TMP/eq-mix" "$ROU"
+fi
+IDS=car0,car7,mix2,delivery1
+if sumo_run "grid --equip-ids" "$TMP/eq-ids" -c "$GRID" --end 900 --equip-ids "$IDS=$VEH"; then
+  pycheck "equip ids" equip_ids "$TMP/eq-ids" "$IDS"
+fi
+if sumo_run "grid --equip-prob (1)" "$TMP/eq-p1" -c "$GRID" --end 900 --equip-prob "0.5=$VEH" --seed 7 &&
+  sumo_run "grid --equip-prob (2)" "$TMP/eq-p2" -c "$GRID" --end 900 --equip-prob "0.5=$VEH" --seed 7; then
+  pycheck "equip prob" equip_prob "$TMP/eq-p1" "$TMP/eq-p2" "$TMP/eq-p1.json" 0.5
+fi
+if sumo_run "grid --equip-type car --equip-prob" "$TMP/eq-first" -c "$GRID" --end 900 \
+  --equip-type "car=$WEAK" --equip-prob "0.5=$VEH" --seed 7; then
+  pycheck "equip first match" equip_first "$TMP/eq-first" "$ROU" "$WEAK" "$VEH"
+fi
+if sumo_run "grid --vehicle" "$TMP/eq-veh" -c "$GRID" --end 900 --vehicle "$VEH"; then
+  pycheck "equip vehicle" no_delivery "$TMP/eq-veh" "$ROU"
+fi
+eqdirs=()
+for d in eq-mix eq-ids eq-p1 eq-p2 eq-first eq-veh; do
+  [ -f "$TMP/$d/battery.xml" ] && eqdirs+=("$TMP/$d")
+done
+[ ${#eqdirs[@]} -gt 0 ] && pycheck "equip outputs" valid "equip runs" "${eqdirs[@]}"
+
+# ---- 9. memory does not grow with simulated time: not tested here ----------------
+
+echo "# runtime $(($(date +%s) - T0)) s"
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ]
