@@ -33,7 +33,11 @@ typedef enum {
                       below the floor, and that is recorded */
 } aev_empty_policy;
 
-typedef enum { AEV_EQUIP_BY_TYPE, AEV_EQUIP_BY_PROB, AEV_EQUIP_BY_IDS } aev_equip_kind;
+typedef enum {
+  AEV_EQUIP_BY_TYPE,
+  AEV_EQUIP_BY_PROB,
+  AEV_EQUIP_BY_IDS
+} aev_equip_kind;
 
 typedef struct {
   aev_equip_kind kind;
@@ -42,7 +46,7 @@ typedef struct {
 
 /* Progress, for a caller that shows it. */
 typedef struct {
-  double time_s, end_s;  /* end_s < 0 when unknown */
+  double time_s, end_s; /* end_s < 0 when unknown */
   long steps;
   double wall_s;
   int running, equipped;
@@ -54,22 +58,22 @@ typedef struct {
   int gui;                  /* traci: start sumo-gui */
   const char *connect_host; /* traci: connect instead of starting */
   int connect_port;
-  int client_order;         /* 0 = do not set */
+  int client_order; /* 0 = do not set */
   const char *outdir;
-  double trace_period_s;    /* sample period of the traces; <= 0: every step */
-  double end_s;             /* < 0: the sumocfg's end, or until empty */
+  double trace_period_s; /* sample period of the traces; <= 0: every step */
+  double end_s;          /* < 0: the sumocfg's end, or until empty */
   aev_empty_policy on_empty;
   double limp_speed_mps;
   int color_by_soc;
   uint64_t seed;
-  int seed_given;           /* pass --seed to SUMO too */
-  const char *vehicle;      /* --vehicle: every passenger car (may be NULL) */
+  int seed_given;      /* pass --seed to SUMO too */
+  const char *vehicle; /* --vehicle: every passenger car (may be NULL) */
   const aev_equip_rule *rules;
   int n_rules;
   const char *const *sumo_args; /* extra arguments for SUMO */
   int n_sumo_args;
-  const char *shim_path;    /* NULL: next to the executable, then the
-                               loader's search path */
+  const char *shim_path; /* NULL: next to the executable, then the
+                            loader's search path */
   void (*on_progress)(void *user, const aev_couple_progress *p);
   void *user;
 } aev_couple_options;
@@ -77,19 +81,20 @@ typedef struct {
 void aev_couple_options_init(aev_couple_options *o);
 
 typedef struct {
-  int completed;          /* 1: ran to its end; 0: stopped by an error */
-  double time_s;          /* simulated time reached */
+  int completed; /* 1: ran to its end; 0: stopped by an error */
+  double time_s; /* simulated time reached */
   double wall_s;
   long steps;
-  long vehicles_seen;     /* departed */
+  long vehicles_seen; /* departed */
   long vehicles_equipped;
-  long vehicles_arrived;  /* equipped vehicles that arrived */
-  int strandings;
-  double distance_km;     /* equipped vehicles */
+  long vehicles_arrived; /* equipped vehicles that arrived */
+  int strandings;        /* SoC-floor events (stranded, limp, ignored) */
+  int teleports;         /* of equipped vehicles, by SUMO */
+  double distance_km;    /* equipped vehicles */
   double energy_out_kwh, energy_in_kwh;
-  double soc_min;         /* lowest SoC of any equipped vehicle */
-  double limited_share;   /* of equipped vehicle-time at a binding limit */
-  long limit_commands;    /* setAccel/setDecel calls sent */
+  double soc_min;       /* lowest SoC of any equipped vehicle */
+  double limited_share; /* of equipped vehicle-time at a binding limit */
+  long limit_commands;  /* setAccel/setDecel calls sent */
   int max_running, max_equipped;
   char backend[16];
 } aev_couple_summary;

@@ -454,7 +454,10 @@ static aev_status record_event(run_ctx *c, fleet_entry *e, double t,
                                const char *event, const char *edge, double pos,
                                aev_error *err) {
   aev_couple_stranding s = {t, e->id, event, edge, pos, e->st.battery.soc};
-  c->sum->strandings++;
+  if (strcmp(event, "teleported") == 0)
+    c->sum->teleports++;
+  else
+    c->sum->strandings++;
   return aev_couple_out_stranding(c->out, &s, err);
 }
 

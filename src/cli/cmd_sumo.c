@@ -176,6 +176,7 @@ static void print_text(const sumo_args *a, const aev_couple_summary *s) {
              1000.0 * (s->energy_out_kwh - s->energy_in_kwh) / s->distance_km);
   if (isfinite(s->soc_min)) cli_line(stdout, "lowest SoC", "%.4f", s->soc_min);
   cli_line(stdout, "SoC-floor events", "%d", s->strandings);
+  cli_line(stdout, "teleported by SUMO", "%d", s->teleports);
   cli_line(stdout, "time at a limit",
            "%.1f %% of equipped vehicle-time "
            "(%ld limit commands sent)",
@@ -205,6 +206,7 @@ static int print_json(const sumo_args *a, const aev_couple_summary *s) {
   json_object_set_new(j, "energy_in_kwh", cli_json_real(s->energy_in_kwh));
   json_object_set_new(j, "soc_min", cli_json_real(s->soc_min));
   json_object_set_new(j, "soc_floor_events", json_integer(s->strandings));
+  json_object_set_new(j, "teleports", json_integer(s->teleports));
   json_object_set_new(j, "limited_share", cli_json_real(s->limited_share));
   json_object_set_new(j, "limit_commands", json_integer(s->limit_commands));
   return cli_json_print(a->cmd, j, NULL);
