@@ -115,7 +115,7 @@ void cli_print_help(const cli_command *cmd, FILE *fp) {
   }
   fprintf(fp, "\nExit status: 0 ok; 1 the run failed or did not reach its "
               "goal (what was\ncomputed is still printed); 2 usage error; 3 "
-              "a vehicle or cycle file failed\nto load.\n");
+              "an input file (vehicle, cycle,\nscenario) failed to load.\n");
   fprintf(fp, "\nExample:\n%s\n", cmd->example);
 }
 
