@@ -14,53 +14,7 @@ VEH=$SRC/vehicles/paper-aev.xml
 OUT=$TMP/out
 ERR=$TMP/err
 mkdir -p "$TMP" || exit 1
-
-passed=0
-failed=0
-rc=0
-
-ok() {
-  echo "ok - $1"
-  passed=$((passed + 1))
-}
-fail() {
-  echo "FAIL - $1: $2"
-  failed=$((failed + 1))
-}
-
-# run ARGS...: aevsim's stdout to $OUT, stderr to $ERR, exit status to $rc.
-run() {
-  "$AEVSIM" "$@" >"$OUT" 2>"$ERR"
-  rc=$?
-}
-
-# A short excerpt of a file for a failure message.
-excerpt() { head -c 300 "$1" | tr '\n' ' '; }
-
-# expect NAME STATUS [TEXT...] -- ARGS...: runs aevsim with ARGS and checks
-# the exit status and that stderr holds every TEXT (fixed strings).
-expect() {
-  local name=$1 want=$2 text
-  local texts=()
-  shift 2
-  while [ $# -gt 0 ] && [ "$1" != "--" ]; do
-    texts+=("$1")
-    shift
-  done
-  shift
-  run "$@"
-  if [ "$rc" -ne "$want" ]; then
-    fail "$name" "exit $rc, want $want; stderr: $(excerpt "$ERR")"
-    return 1
-  fi
-  for text in ${texts[@]+"${texts[@]}"}; do
-    if ! grep -qF -- "$text" "$ERR"; then
-      fail "$name" "stderr lacks '$text': $(excerpt "$ERR")"
-      return 1
-    fi
-  done
-  ok "$name"
-}
+. "$SRC/tests/lib.sh"
 
 # has NAME FILE TEXT...: FILE holds every TEXT.
 has() {
@@ -383,5 +337,4 @@ fi
 expect "paper with a bad vehicle" 3 "neg-mass.xml" \
   -- paper --vehicle "$TMP/neg-mass.xml" --dt 0.5
 
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+finish

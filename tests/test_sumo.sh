@@ -43,33 +43,14 @@ ERR=$TMP/err
 PY=$TMP/sumo_checks.py
 T0=$(date +%s)
 
-passed=0
-failed=0
-rc=0
-
-ok() {
-  echo "ok - $1"
-  passed=$((passed + 1))
-}
-fail() {
-  echo "FAIL - $1: $2"
-  failed=$((failed + 1))
-}
-
-excerpt() { head -c 400 "$1" 2>/dev/null | tr '\n' ' '; }
+. "$SRC/tests/lib.sh"
 
 # A run that hangs must not hang the suite.
 if command -v timeout >/dev/null 2>&1; then
-  TIMEOUT=("$(command -v timeout)" -k 5 120)
+  RUN_PREFIX=("$(command -v timeout)" -k 5 120)
 else
-  TIMEOUT=()
+  RUN_PREFIX=()
 fi
-
-# run ARGS...: aevsim's stdout to $OUT, stderr to $ERR, exit status to $rc.
-run() {
-  ${TIMEOUT[@]+"${TIMEOUT[@]}"} "$AEVSIM" "$@" >"$OUT" 2>"$ERR"
-  rc=$?
-}
 
 # sumo_run NAME OUTDIR ARGS...: `aevsim sumo --quiet --json --outdir OUTDIR
 # ARGS...`; keeps stdout in OUTDIR.json and stderr in OUTDIR.err. Counts a
@@ -780,31 +761,6 @@ fi
 
 # ---- 7. errors ----------------------------------------------------------------
 
-# expect NAME STATUS [TEXT...] -- ARGS...: aevsim exits with STATUS and its
-# stderr holds every TEXT (fixed strings).
-expect() {
-  local name=$1 want=$2 text
-  local texts=()
-  shift 2
-  while [ $# -gt 0 ] && [ "$1" != "--" ]; do
-    texts+=("$1")
-    shift
-  done
-  shift
-  run "$@"
-  if [ "$rc" -ne "$want" ]; then
-    fail "$name" "exit $rc, want $want; stderr: $(excerpt "$ERR")"
-    return 1
-  fi
-  for text in ${texts[@]+"${texts[@]}"}; do
-    if ! grep -qF -- "$text" "$ERR"; then
-      fail "$name" "stderr lacks '$text': $(excerpt "$ERR")"
-      return 1
-    fi
-  done
-  ok "$name"
-}
-
 # no_partial NAME DIR: a run that failed left DIR absent, or valid.
 no_partial() {
   if [ ! -e "$2" ] || [ -z "$(ls -A "$2")" ]; then
@@ -862,7 +818,7 @@ port=$(free_port)
 D=$TMP/e-killed
 sumo -c "$GRID" --remote-port "$port" --no-step-log >"$TMP/killed-sumo.log" 2>&1 &
 spid=$!
-${TIMEOUT[@]+"${TIMEOUT[@]}"} "$AEVSIM" sumo --quiet --connect "localhost:$port" --vehicle "$VEH" \
+${RUN_PREFIX[@]+"${RUN_PREFIX[@]}"} "$AEVSIM" sumo --quiet --connect "localhost:$port" --vehicle "$VEH" \
   --outdir "$D" >"$TMP/killed.out" 2>"$TMP/killed.err" &
 apid=$!
 # Kill SUMO after ~1.5 s, once the run is under way (500 trace rows), or
@@ -954,5 +910,4 @@ done
 # ---- 9. memory does not grow with simulated time: not tested here ----------------
 
 echo "# runtime $(($(date +%s) - T0)) s"
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+finish

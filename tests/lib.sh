@@ -1,0 +1,56 @@
+# tests/lib.sh - the check helpers shared by the shell test scripts (sourced).
+# Callers set OUT and ERR (files for a run's stdout and stderr) and may set
+# RUN_PREFIX (an array, e.g. a timeout command) before calling run.
+
+passed=0
+failed=0
+rc=0
+
+ok() {
+  echo "ok - $1"
+  passed=$((passed + 1))
+}
+fail() {
+  echo "FAIL - $1: $2"
+  failed=$((failed + 1))
+}
+
+# A short excerpt of a file for a failure message.
+excerpt() { head -c 400 "$1" 2>/dev/null | tr '\n' ' '; }
+
+# run ARGS...: aevsim's stdout to $OUT, stderr to $ERR, exit status to $rc.
+run() {
+  ${RUN_PREFIX[@]+"${RUN_PREFIX[@]}"} "$AEVSIM" "$@" >"$OUT" 2>"$ERR"
+  rc=$?
+}
+
+# expect NAME STATUS [TEXT...] -- ARGS...: runs aevsim with ARGS and checks
+# the exit status and that stderr holds every TEXT (fixed strings).
+expect() {
+  local name=$1 want=$2 text
+  local texts=()
+  shift 2
+  while [ $# -gt 0 ] && [ "$1" != "--" ]; do
+    texts+=("$1")
+    shift
+  done
+  shift
+  run "$@"
+  if [ "$rc" -ne "$want" ]; then
+    fail "$name" "exit $rc, want $want; stderr: $(excerpt "$ERR")"
+    return 1
+  fi
+  for text in ${texts[@]+"${texts[@]}"}; do
+    if ! grep -qF -- "$text" "$ERR"; then
+      fail "$name" "stderr lacks '$text': $(excerpt "$ERR")"
+      return 1
+    fi
+  done
+  ok "$name"
+}
+
+# The closing line, and the status: non-zero if any check failed.
+finish() {
+  echo "$passed passed, $failed failed"
+  [ "$failed" -eq 0 ]
+}
