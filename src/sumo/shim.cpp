@@ -87,10 +87,10 @@ template <typename F> int sguard(aev_sumo *s, F &&f) {
   return rc;
 }
 
-// Only what the coupling needs: in libsumo each subscribed variable costs
-// about as much per vehicle as SUMO's own step (docs/performance.md). The
-// acceleration is the change of speed over the step, and the road is the
-// lane's edge, so neither is asked for.
+// Only what the coupling needs: in libsumo these five variables together
+// cost about as much per vehicle and step as SUMO's own step does
+// (docs/performance.md, section 3). The acceleration is the change of speed
+// over the step, and the road is the lane's edge, so neither is asked for.
 const std::vector<int> kVehicleVars = {
     libsumo::VAR_SPEED, libsumo::VAR_SLOPE, libsumo::VAR_POSITION,
     libsumo::VAR_LANEPOSITION, libsumo::VAR_LANE_ID};
