@@ -10,7 +10,7 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 mode=${1:-run}
 build=${AEV_BUILD_DIR:-$here/build}
 packages=(build-essential cmake pkg-config libxml2-dev libjansson-dev
-          libcmocka-dev python3 sumo sumo-tools)
+          libcmocka-dev python3 sumo sumo-tools xvfb xauth)
 
 case "$mode" in
   run | test) ;;

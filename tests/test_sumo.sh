@@ -729,6 +729,31 @@ for s in straight grid; do
   fi
 done
 
+# sumo-gui through libtraci, on a virtual display (xvfb-run, installed by
+# scripts/setup.sh): the same files again, and the SoC colours do not change
+# the physics.
+if command -v xvfb-run >/dev/null 2>&1; then
+  run_gui() {
+    local saved=("${RUN_PREFIX[@]}") st
+    RUN_PREFIX=(xvfb-run -a "${saved[@]}")
+    sumo_run "$@"
+    st=$?
+    RUN_PREFIX=("${saved[@]}")
+    return $st
+  }
+  if run_gui "straight, sumo-gui" "$TMP/straight-gui" -c "$STRAIGHT" --vehicle "$VEH" \
+    --end 600 --gui --color-by-soc; then
+    if cmp -s "$TMP/straight-libsumo/vehicles.csv" "$TMP/straight-gui/vehicles.csv" &&
+      cmp -s "$TMP/straight-libsumo/soc-trace.csv" "$TMP/straight-gui/soc-trace.csv"; then
+      ok "straight: --gui --color-by-soc (sumo-gui) writes the same vehicles.csv and soc-trace.csv as libsumo"
+    else
+      fail "straight: sumo-gui vs libsumo" "vehicles.csv or soc-trace.csv differ"
+    fi
+  fi
+else
+  echo "# skipped: --gui (no xvfb-run for a virtual display)"
+fi
+
 # ---- 5. outputs valid --------------------------------------------------------
 
 dirs=()
