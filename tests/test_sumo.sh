@@ -538,6 +538,31 @@ def _batt(path):
             out[(t, v.get("id"))] = v
     return out
 
+def sparse_samples(every_dir, sparse_dir):
+    """A run sampled every 10 s (positions fetched only for the samples)
+    writes, at its sample times, the rows of a run sampled every step
+    (positions subscribed every step), except energyConsumed, which is per
+    sample interval; and the same vehicles.csv."""
+    def load(d):
+        out = {}
+        for ts in ET.parse(os.path.join(d, "battery.xml")).getroot():
+            for v in ts:
+                a = dict(v.attrib)
+                a.pop("energyConsumed", None)
+                out[(ts.get("time"), v.get("id"))] = a
+        return out
+    full, sparse = load(every_dir), load(sparse_dir)
+    bad = ["%s %s: %s" % (k[0], k[1], "missing" if k not in full else "differs")
+           for k in sparse if full.get(k) != sparse[k]]
+    if not sparse:
+        bad.append("no samples in the sparse run")
+    with open(os.path.join(every_dir, "vehicles.csv")) as f1, \
+         open(os.path.join(sparse_dir, "vehicles.csv")) as f2:
+        if f1.read() != f2.read():
+            bad.append("vehicles.csv differs")
+    verdict("--trace-period 10: %d battery.xml rows equal the every-step run's, "
+            "vehicles.csv identical" % len(sparse), bad)
+
 def sumo_battery(outdir, tol_wh):
     tol_wh = float(tol_wh)
     ours = _batt(os.path.join(outdir, "battery.xml"))
@@ -752,6 +777,12 @@ if command -v xvfb-run >/dev/null 2>&1; then
   fi
 else
   echo "# skipped: --gui (no xvfb-run for a virtual display)"
+fi
+
+# Sampling every 10 s fetches positions for the samples only: same rows.
+if sumo_run "grid, trace period 1" "$TMP/grid-tp1" -c "$GRID" --vehicle "$VEH" --end 600 --trace-period 1 &&
+  sumo_run "grid, trace period 10" "$TMP/grid-tp10" -c "$GRID" --vehicle "$VEH" --end 600 --trace-period 10; then
+  pycheck "sparse samples" sparse_samples "$TMP/grid-tp1" "$TMP/grid-tp10"
 fi
 
 # ---- 5. outputs valid --------------------------------------------------------

@@ -284,6 +284,11 @@ typedef struct {
   int stranded_now;
   int cfg_loaded;
   int probe_battery; /* SUMO options may give vehicles a battery device */
+  /* Positions come with every step's subscription when every step is
+   * sampled; otherwise they are fetched for the samples and events only
+   * (each subscribed variable costs per vehicle and step, see
+   * docs/performance.md). */
+  int positions_every_step;
 } run_ctx;
 
 static double wall_now_s(void) {
@@ -491,7 +496,7 @@ static aev_status on_departed(run_ctx *c, const char *id, double t,
   e->accel_sent = e->decel_sent = -1.0;
   e->soc_sent = e->color_soc = -1.0;
   c->sum->vehicles_equipped++;
-  if (c->api->subscribe(c->sim, id) != 0)
+  if (c->api->subscribe(c->sim, id, c->positions_every_step) != 0)
     return sumo_fail(c, "subscribing to ", id, err);
   /* Cap the speed at the powertrain's top speed. */
   if (d->top_speed_mps < info.max_speed_mps &&
@@ -499,8 +504,15 @@ static aev_status on_departed(run_ctx *c, const char *id, double t,
     return sumo_fail(c, "setMaxSpeed for ", id, err);
   aev_status st = send_limits(c, e, info.speed_mps, err);
   if (st == AEV_OK) st = publish_soc(c, e, err);
-  /* The departure sample starts the vehicle's trace (speed at insertion). */
-  if (st == AEV_OK) st = write_sample(c, e, t, NULL, NULL, err);
+  /* The departure sample starts the vehicle's trace: where it was inserted,
+   * at what speed. */
+  aev_sumo_vehicle_state here;
+  memset(&here, 0, sizeof here);
+  here.id = e->id;
+  here.speed_mps = info.speed_mps;
+  if (st == AEV_OK && c->api->position(c->sim, id, &here) != 0)
+    st = sumo_fail(c, "reading the position of ", id, err);
+  if (st == AEV_OK) st = write_sample(c, e, t, &here, NULL, err);
   return st;
 }
 
@@ -581,9 +593,21 @@ static aev_status on_teleport(run_ctx *c, fleet_entry *e, double t,
   return st;
 }
 
+/* Does this step of e need its position (a sample, or an event)? */
+static int needs_position(const fleet_entry *e, int sample) {
+  double floor = e->active->pt.battery.soc_min;
+  return sample || e->teleported || e->empty == EMPTY_HALTING ||
+         e->st.battery.soc <= floor + 1e-3;
+}
+
 static aev_status on_state(run_ctx *c, fleet_entry *e, double t,
-                           const aev_sumo_vehicle_state *vs, int sample,
+                           const aev_sumo_vehicle_state *sub, int sample,
                            aev_error *err) {
+  aev_sumo_vehicle_state here = *sub;
+  const aev_sumo_vehicle_state *vs = &here;
+  if (!c->positions_every_step && needs_position(e, sample) &&
+      c->api->position(c->sim, e->id, &here) != 0)
+    return sumo_fail(c, "reading the position of ", e->id, err);
   if (e->teleported) return on_teleport(c, e, t, vs, sample, err);
   aev_powertrain_input in = {0};
   aev_powertrain_output po;
@@ -805,6 +829,7 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
   if (st == AEV_OK) st = aev_couple_out_open(o->outdir, &c.out, err);
   if (st == AEV_OK) {
     c.dt_s = c.api->delta_t_s(c.sim);
+    c.positions_every_step = o->trace_period_s <= c.dt_s + 1e-9;
     c.end_s =
         o->end_s >= 0.0
             ? o->end_s

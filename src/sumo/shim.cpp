@@ -44,6 +44,7 @@ struct aev_sumo {
   std::vector<std::string> lanes, roads; // of the states below
   std::vector<aev_sumo_vehicle_state> states;
   std::string info_type, info_vclass, info_param; // of the last vehicle_info
+  std::string pos_lane, pos_road;                 // of the last position
   int min_expected = 0;
   double dt = 1.0;
   bool open = false;
@@ -94,6 +95,8 @@ template <typename F> int sguard(aev_sumo *s, F &&f) {
 const std::vector<int> kVehicleVars = {
     libsumo::VAR_SPEED, libsumo::VAR_SLOPE, libsumo::VAR_POSITION,
     libsumo::VAR_LANEPOSITION, libsumo::VAR_LANE_ID};
+// What each step needs when positions are only sampled now and then.
+const std::vector<int> kMotionVars = {libsumo::VAR_SPEED, libsumo::VAR_SLOPE};
 
 const std::vector<int> kSimVars = {libsumo::VAR_DEPARTED_VEHICLES_IDS,
                                    libsumo::VAR_ARRIVED_VEHICLES_IDS,
@@ -341,8 +344,25 @@ int shim_vehicle_info(aev_sumo *s, const char *id, aev_sumo_vehicle_info *o) {
   });
 }
 
-int shim_subscribe(aev_sumo *s, const char *id) {
-  return sguard(s, [&] { api::Vehicle::subscribe(id, kVehicleVars); });
+int shim_subscribe(aev_sumo *s, const char *id, int with_position) {
+  return sguard(s, [&] {
+    api::Vehicle::subscribe(id, with_position ? kVehicleVars : kMotionVars);
+  });
+}
+
+int shim_position(aev_sumo *s, const char *id, aev_sumo_vehicle_state *st) {
+  return sguard(s, [&] {
+    libsumo::TraCIPosition p = api::Vehicle::getPosition(id);
+    st->x_m = p.x;
+    st->y_m = p.y;
+    st->lane_pos_m = api::Vehicle::getLanePosition(id);
+    s->pos_lane = api::Vehicle::getLaneID(id);
+    size_t cut = s->pos_lane.rfind('_');
+    s->pos_road = s->pos_lane.substr(
+        0, cut == std::string::npos ? s->pos_lane.size() : cut);
+    st->lane_id = s->pos_lane.c_str();
+    st->road_id = s->pos_road.c_str();
+  });
 }
 
 int shim_set_accel(aev_sumo *s, const char *id, double a) {
@@ -389,7 +409,7 @@ extern "C" const aev_sumo_api AEV_SHIM_TABLE = {
     shim_arrived,       shim_teleported_count,
     shim_teleported,    shim_state_count,
     shim_state,         shim_vtype_exists,
-    shim_vehicle_info,  shim_subscribe,
+    shim_vehicle_info,  shim_subscribe,     shim_position,
     shim_set_accel,     shim_set_decel,
     shim_set_max_speed, shim_set_speed,
     shim_slow_down,     shim_set_stop,

@@ -20,7 +20,7 @@
 extern "C" {
 #endif
 
-#define AEV_SUMO_SHIM_ABI 3
+#define AEV_SUMO_SHIM_ABI 4
 #define AEV_SUMO_MSG_SIZE 512
 
 typedef struct aev_sumo aev_sumo;
@@ -88,7 +88,13 @@ typedef struct aev_sumo_api {
   /* Known vType ids (after start). */
   int (*vtype_exists)(aev_sumo *s, const char *type_id, int *exists);
   int (*vehicle_info)(aev_sumo *s, const char *id, aev_sumo_vehicle_info *out);
-  int (*subscribe)(aev_sumo *s, const char *id);
+  /* Subscribes to the vehicle's speed and slope, and with_position also to
+   * its position, lane position and lane, every step. */
+  int (*subscribe)(aev_sumo *s, const char *id, int with_position);
+  /* Fills st's position, lane position, lane and road for one vehicle
+   * (getters: for the occasional sample of a vehicle subscribed without
+   * positions). The strings stay valid until the next call or step. */
+  int (*position)(aev_sumo *s, const char *id, aev_sumo_vehicle_state *st);
   int (*set_accel)(aev_sumo *s, const char *id, double accel_mps2);
   int (*set_decel)(aev_sumo *s, const char *id, double decel_mps2);
   int (*set_max_speed)(aev_sumo *s, const char *id, double speed_mps);
