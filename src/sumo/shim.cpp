@@ -90,8 +90,9 @@ template <typename F> int sguard(aev_sumo *s, F &&f) {
 
 // Only what the coupling needs: in libsumo these five variables together
 // cost about as much per vehicle and step as SUMO's own step does
-// (docs/performance.md, section 3). The acceleration is the change of speed
-// over the step, and the road is the lane's edge, so neither is asked for.
+// (docs/performance.md, section 3), so the positions are subscribed only
+// when every step is sampled. The acceleration is the change of speed over
+// the step, and the road is the lane's edge, so neither is asked for.
 const std::vector<int> kVehicleVars = {
     libsumo::VAR_SPEED, libsumo::VAR_SLOPE, libsumo::VAR_POSITION,
     libsumo::VAR_LANEPOSITION, libsumo::VAR_LANE_ID};
