@@ -963,7 +963,29 @@ for d in eq-mix eq-ids eq-p1 eq-p2 eq-first eq-veh; do
 done
 [ ${#eqdirs[@]} -gt 0 ] && pycheck "equip outputs" valid "equip runs" "${eqdirs[@]}"
 
-# ---- 9. memory does not grow with simulated time: not tested here ----------------
+# ---- 9. memory does not grow with simulated time ------------------------------
+# The corridor to 300 s and to its end (2253 s, ~100 vehicles on the road all
+# along, 1 s traces): the peak RSS may differ by SUMO's own growth, not by
+# anything per step or per vehicle of ours (a leak of 100 bytes per
+# vehicle-step would add ~20 MB).
+peak_kb() {
+  python3 - "$AEVSIM" "$@" <<'PY'
+import resource, subprocess, sys
+subprocess.run(sys.argv[1:], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True)
+print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)
+PY
+}
+CORRIDOR=$SC/corridor/corridor.sumocfg
+if short_kb=$(peak_kb sumo -c "$CORRIDOR" --vehicle "$VEH" --outdir "$TMP/mem-short" --quiet --end 300) &&
+  long_kb=$(peak_kb sumo -c "$CORRIDOR" --vehicle "$VEH" --outdir "$TMP/mem-long" --quiet); then
+  if [ $((long_kb - short_kb)) -lt 8192 ]; then
+    ok "memory: corridor to 300 s ${short_kb} kB, to the end ${long_kb} kB peak RSS (< 8 MB apart)"
+  else
+    fail "memory grows with simulated time" "300 s: ${short_kb} kB, end: ${long_kb} kB"
+  fi
+else
+  fail "memory" "the corridor runs failed"
+fi
 
 echo "# runtime $(($(date +%s) - T0)) s"
 finish
