@@ -99,7 +99,10 @@ typedef struct {
   char backend[16];
 } aev_couple_summary;
 
-/* Runs the scenario to its end (or o->end_s). On failure the outputs written
+/* Runs the scenario to its end (or o->end_s). With TraCI, a SUMO that dies
+ * makes libtraci write to a closed socket: a caller that wants the error
+ * reported rather than the process killed ignores SIGPIPE (aevsim does).
+ * On failure the outputs written
  * so far are complete and valid, *s describes the run up to the last
  * finished step with completed = 0, and err says what happened and where. */
 aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,

@@ -41,17 +41,19 @@ typedef struct {
   double capacity_wh; /* at nominal voltage, for battery.xml */
 } vdef;
 
+/* Each definition is its own allocation: fleet entries point at them, so
+ * they must not move when the list grows. */
 typedef struct {
-  vdef *items;
+  vdef **items;
   size_t n, cap;
 } vdef_list;
 
 static const vdef *vdef_get(vdef_list *l, const char *path, aev_error *err) {
   for (size_t i = 0; i < l->n; i++)
-    if (strcmp(l->items[i].path, path) == 0) return &l->items[i];
+    if (strcmp(l->items[i]->path, path) == 0) return l->items[i];
   if (l->n == l->cap) {
     size_t cap = l->cap ? 2 * l->cap : 4;
-    vdef *p = realloc(l->items, cap * sizeof *p);
+    vdef **p = realloc(l->items, cap * sizeof *p);
     if (!p) {
       aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
       return NULL;
@@ -59,12 +61,15 @@ static const vdef *vdef_get(vdef_list *l, const char *path, aev_error *err) {
     l->items = p;
     l->cap = cap;
   }
-  vdef *d = &l->items[l->n];
-  memset(d, 0, sizeof *d);
-  if (aev_vehicle_load(path, &d->v, err) != AEV_OK) return NULL;
-  d->path = strdup(path);
-  if (!d->path) {
+  vdef *d = calloc(1, sizeof *d);
+  if (!d || !(d->path = strdup(path))) {
+    free(d);
     aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
+    return NULL;
+  }
+  if (aev_vehicle_load(path, &d->v, err) != AEV_OK) {
+    free(d->path);
+    free(d);
     return NULL;
   }
   d->limp = d->v;
@@ -74,13 +79,15 @@ static const vdef *vdef_get(vdef_list *l, const char *path, aev_error *err) {
   d->top_speed_mps = aev_powertrain_top_speed_mps(&d->v.pt);
   d->capacity_wh =
       d->v.pt.battery.capacity_ah * d->v.pt.battery.nominal_voltage_v;
-  l->n++;
+  l->items[l->n++] = d;
   return d;
 }
 
 static void vdef_free(vdef_list *l) {
-  for (size_t i = 0; i < l->n; i++)
-    free(l->items[i].path);
+  for (size_t i = 0; i < l->n; i++) {
+    free(l->items[i]->path);
+    free(l->items[i]);
+  }
   free(l->items);
   memset(l, 0, sizeof *l);
 }
@@ -143,8 +150,11 @@ static fleet_entry *fleet_find(fleet *f, const char *id) {
   }
 }
 
+/* Rehashes into a table sized for the live entries: grows only when they
+ * fill it, otherwise just sweeps the tombstones of vehicles that left. */
 static int fleet_grow(fleet *f) {
-  size_t cap = f->cap ? 2 * f->cap : 64;
+  size_t cap = f->cap ? f->cap : 64;
+  if ((f->live + 1) * 4 > cap) cap *= 2;
   fleet_entry *slots = calloc(cap, sizeof *slots);
   if (!slots) return -1;
   for (size_t i = 0; i < f->cap; i++) {
@@ -168,11 +178,12 @@ static fleet_entry *fleet_add(fleet *f, const char *id) {
   size_t i = hash_str(id) & (f->cap - 1);
   while (f->slots[i].id && f->slots[i].id != TOMBSTONE)
     i = (i + 1) & (f->cap - 1);
+  char *copy = strdup(id);
+  if (!copy) return NULL;
   fleet_entry *e = &f->slots[i];
   int reuse = e->id == TOMBSTONE;
   memset(e, 0, sizeof *e);
-  e->id = strdup(id);
-  if (!e->id) return NULL;
+  e->id = copy;
   if (!reuse) f->used++;
   f->live++;
   return e;
@@ -284,6 +295,7 @@ typedef struct {
   int stranded_now;
   int cfg_loaded;
   int probe_battery; /* SUMO options may give vehicles a battery device */
+  long running;      /* vehicles on the road: departed minus arrived */
   /* Positions come with every step's subscription when every step is
    * sampled; otherwise they are fetched for the samples and events only
    * (each subscribed variable costs per vehicle and step, see
@@ -481,12 +493,16 @@ static aev_status on_departed(run_ctx *c, const char *id, double t,
   const vdef *d = vdef_get(&c->defs, file, err);
   if (!d) return err ? err->status : AEV_ERR_PARSE;
   fleet_entry *e = fleet_add(&c->fleet, id);
-  if (!e || !(e->type_id = strdup(info.type_id)))
-    return aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
+  if (!e) return aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
   e->def = d;
   e->active = &d->v;
+  if (!(e->type_id = strdup(info.type_id))) {
+    fleet_remove(&c->fleet, e);
+    return aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
+  }
   e->depart_s = t;
   e->st.speed_mps = e->sumo_speed_mps = info.speed_mps;
+  e->grade = tan(info.slope_deg * DEG_RAD);
   e->st.battery.soc = d->v.pt.battery.soc_initial;
   e->soc_start = e->soc_min = e->st.battery.soc;
   e->vtype_accel = info.accel_mps2;
@@ -605,10 +621,12 @@ static aev_status on_state(run_ctx *c, fleet_entry *e, double t,
                            aev_error *err) {
   aev_sumo_vehicle_state here = *sub;
   const aev_sumo_vehicle_state *vs = &here;
-  if (!c->positions_every_step && needs_position(e, sample) &&
-      c->api->position(c->sim, e->id, &here) != 0)
-    return sumo_fail(c, "reading the position of ", e->id, err);
-  if (e->teleported) return on_teleport(c, e, t, vs, sample, err);
+  int fetch = !c->positions_every_step;
+  if (e->teleported) {
+    if (fetch && c->api->position(c->sim, e->id, &here) != 0)
+      return sumo_fail(c, "reading the position of ", e->id, err);
+    return on_teleport(c, e, t, vs, sample, err);
+  }
   aev_powertrain_input in = {0};
   aev_powertrain_output po;
   in.mode = AEV_DEMAND_ACCEL;
@@ -620,6 +638,11 @@ static aev_status on_state(run_ctx *c, fleet_entry *e, double t,
   in.grade = e->grade; /* the slope at the start of the step */
   in.traction_cut = e->empty == EMPTY_HALTING || e->empty == EMPTY_STRANDED;
   aev_powertrain_step(&e->active->pt, &e->st, &in, c->dt_s, &po);
+  /* Positions for the sample or for an event of this step (after the
+   * step: the SoC that may trigger an event is the new one). */
+  if (fetch && needs_position(e, sample) &&
+      c->api->position(c->sim, e->id, &here) != 0)
+    return sumo_fail(c, "reading the position of ", e->id, err);
   double wh = po.battery.power_w * c->dt_s / 3600.0;
   if (wh >= 0.0)
     e->out_wh += wh;
@@ -661,6 +684,8 @@ static aev_status one_step(run_ctx *c, aev_error *err) {
   c->sum->time_s = t;
   c->sum->steps++;
   aev_status st = AEV_OK;
+  c->running += (long)c->api->departed_count(c->sim) -
+                (long)c->api->arrived_count(c->sim);
   /* Arrivals first: their rows are final. */
   for (size_t i = 0; st == AEV_OK && i < c->api->arrived_count(c->sim); i++) {
     fleet_entry *e = fleet_find(&c->fleet, c->api->arrived(c->sim, i));
@@ -692,7 +717,7 @@ static aev_status one_step(run_ctx *c, aev_error *err) {
     st = on_departed(c, c->api->departed(c->sim, i), t, err);
   if ((int)c->fleet.live > c->sum->max_equipped)
     c->sum->max_equipped = (int)c->fleet.live;
-  if ((int)n > c->sum->max_running) c->sum->max_running = (int)n;
+  if (c->running > c->sum->max_running) c->sum->max_running = (int)c->running;
   return st;
 }
 
@@ -701,12 +726,9 @@ static void report_progress(run_ctx *c) {
   double now = wall_now_s();
   if (now - c->last_progress_s < 0.25) return;
   c->last_progress_s = now;
-  aev_couple_progress p = {c->sum->time_s,
-                           c->end_s,
-                           c->sum->steps,
-                           now - c->wall0_s,
-                           (int)c->api->state_count(c->sim),
-                           (int)c->fleet.live};
+  aev_couple_progress p = {c->sum->time_s,  c->end_s,
+                           c->sum->steps,   now - c->wall0_s,
+                           (int)c->running, (int)c->fleet.live};
   c->o->on_progress(c->o->user, &p);
 }
 

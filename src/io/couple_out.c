@@ -1,7 +1,10 @@
 /* couple_out.c - the four output files of a coupled SUMO run (see
  * couple_out.h). Every row is built in one buffer owned by the handle and
- * written with one fwrite, so a file cut short still ends on a whole row; the
- * buffer grows only to the longest row, never with the number of rows.
+ * written with one fwrite, and the files are flushed at every timestep and
+ * closed on every error path, so a run that stops (even on an error) leaves
+ * whole rows; a process killed outright may lose the rows still in stdio's
+ * buffer. The row buffer grows only to the longest row, never with the
+ * number of rows.
  *
  * battery.xml copies the layout of SUMO 1.15's --battery-output: 4-space
  * indentation, fixed 2-decimal numbers, the attributes in SUMO's order, and

@@ -220,9 +220,11 @@ static void split_braking(const aev_powertrain_params *p, const step_ctx *c,
   double gr = p->transmission.gear_ratio / p->body.wheel_radius_m;
   double eta_t = p->transmission.efficiency;
   if (c->v0 <= 0.0) {
-    /* Standing: the brakes only hold the vehicle; nothing is unmet. */
+    /* Standing: the brakes only hold the vehicle. That fails only where
+     * the slope pulls harder than the friction brake can hold. */
     *regen_n = 0.0;
     *friction_n = brake_n < f_max ? brake_n : f_max;
+    if (-f_res > f_max) *flags |= AEV_LIMIT_FRICTION;
     return;
   }
   double fade = b->regen_enabled ? regen_fade(b, c->v0) : 0.0;

@@ -84,7 +84,12 @@ template <typename F> int guard(char *msg, size_t size, F &&f) {
 template <typename F> int sguard(aev_sumo *s, F &&f) {
   char msg[AEV_SUMO_MSG_SIZE];
   int rc = guard(msg, sizeof msg, f);
-  if (rc != 0) s->error = msg;
+  if (rc != 0) {
+    try {
+      s->error = msg;
+    } catch (...) { // no memory for the message: keep the previous one
+    }
+  }
   return rc;
 }
 
@@ -321,6 +326,7 @@ int shim_vehicle_info(aev_sumo *s, const char *id, aev_sumo_vehicle_info *o) {
     o->decel_mps2 = api::Vehicle::getDecel(id);
     o->max_speed_mps = api::Vehicle::getMaxSpeed(id);
     o->speed_mps = api::Vehicle::getSpeed(id);
+    o->slope_deg = api::Vehicle::getSlope(id);
     o->type_id = s->info_type.c_str();
     o->vclass = s->info_vclass.c_str();
     o->aev_vehicle = s->info_param.c_str();

@@ -20,7 +20,7 @@
 extern "C" {
 #endif
 
-#define AEV_SUMO_SHIM_ABI 4
+#define AEV_SUMO_SHIM_ABI 5
 #define AEV_SUMO_MSG_SIZE 512
 
 typedef struct aev_sumo aev_sumo;
@@ -38,6 +38,7 @@ typedef struct {
   double decel_mps2;
   double max_speed_mps;
   double speed_mps;  /* at departure */
+  double slope_deg;  /* at departure */
   int probe_battery; /* in: ask for the battery device even when no
                         has.battery.device parameter says so */
 } aev_sumo_vehicle_info;
