@@ -963,6 +963,34 @@ for d in eq-mix eq-ids eq-p1 eq-p2 eq-first eq-veh; do
 done
 [ ${#eqdirs[@]} -gt 0 ] && pycheck "equip outputs" valid "equip runs" "${eqdirs[@]}"
 
+# The vType parameter aev.vehicle equips a mixed fleet from the scenario's own
+# files (paths relative to the sumocfg), loading five definitions during the
+# run (more than the first allocation holds: the vehicles already on the road
+# keep theirs).
+D=$TMP/vtype-param
+if sumo_run "vType parameter aev.vehicle" "$D" -c "$SRC/tests/fixtures/vtype-param/vtype-param.sumocfg"; then
+  got=$(python3 - "$D/vehicles.csv" <<'PY'
+import csv, sys
+rows = {r["id"]: r for r in csv.DictReader(open(sys.argv[1]))}
+want = {"a": "vehicles/paper-aev.xml", "b": "../weak-aev.xml", "c": "../tiny-battery-aev.xml",
+        "d": "./../weak-aev.xml", "e": "../../fixtures/weak-aev.xml"}
+bad = [k for k, f in want.items()
+       if k not in rows or not rows[k]["vehicle_file"].endswith(f)]
+if rows.get("c", {}).get("stranded") != "1":
+    bad.append("c not stranded")
+a, b = rows.get("a"), rows.get("b")
+if not (a and b and float(a["arrival_s"]) - float(a["depart_s"]) < float(b["arrival_s"]) - float(b["depart_s"])):
+    bad.append("the weak car b is not slower than the paper car a")
+print(" ".join(bad) if bad else "ok")
+PY
+)
+  if [ "$got" = ok ]; then
+    ok "vType parameter aev.vehicle: 5 vehicles equipped with their own files, the tiny battery strands, the weak car is slower"
+  else
+    fail "vType parameter aev.vehicle" "$got"
+  fi
+fi
+
 # ---- 9. memory does not grow with simulated time ------------------------------
 # The corridor to 300 s and to its end (2253 s, ~100 vehicles on the road all
 # along, 1 s traces): the peak RSS may differ by SUMO's own growth, not by
