@@ -370,6 +370,14 @@ static aev_status send_limits(run_ctx *c, fleet_entry *e, double speed_mps,
       return sumo_fail(c, "setSpeed for ", e->id, err);
     e->speed_imposed = 0;
     c->sum->limit_commands++;
+    /* Handing the speed back also drops a pending slow-down into limp
+     * mode: ask for it again. */
+    double limp = c->o->limp_speed_mps;
+    if (e->limp_cap_pending && speed_mps > limp) {
+      double dur = (speed_mps - limp) / LIMP_DECEL_MPS2;
+      if (c->api->slow_down(c->sim, e->id, limp, dur > c->dt_s ? dur : c->dt_s))
+        return sumo_fail(c, "slowDown for ", e->id, err);
+    }
   }
   return AEV_OK;
 }
