@@ -245,6 +245,7 @@ typedef struct {
   double wheel_power_w;    /* wheel_force * step-average speed */
   double friction_power_w; /* dissipated, >= 0 */
   double road_power_w;     /* rolling + aero + grade work rate */
+  double avg_speed_mps;    /* (v0 + v1) / 2: the speed all work is taken at */
   double aux_power_w;
   double regen_power_w; /* electrical power into the bus, >= 0 */
   aev_battery_output battery;

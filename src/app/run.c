@@ -57,13 +57,10 @@ static void energy_add(aev_energy *e, const aev_powertrain_output *o,
   else
     e->wheel_regen_j -= o->wheel_power_w * dt_s;
   e->friction_j += o->friction_power_w * dt_s;
-  double f_res = o->road.rolling_n + o->road.aero_n + o->road.grade_n;
-  if (f_res != 0.0) {
-    double share = o->road_power_w / f_res; /* = v_avg */
-    e->rolling_j += o->road.rolling_n * share * dt_s;
-    e->aero_j += o->road.aero_n * share * dt_s;
-    e->grade_j += o->road.grade_n * share * dt_s;
-  }
+  double dx_m = o->avg_speed_mps * dt_s;
+  e->rolling_j += o->road.rolling_n * dx_m;
+  e->aero_j += o->road.aero_n * dx_m;
+  e->grade_j += o->road.grade_n * dx_m;
 }
 
 static void limits_add(aev_run_summary *r, uint32_t flags, double dt_s) {

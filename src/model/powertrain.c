@@ -95,14 +95,13 @@ static double traction_limit(const aev_powertrain_params *p, const step_ctx *c,
 }
 
 /* Regenerative force limit (magnitude at the wheels) at step-average speed
- * v_avg, and its flag. */
+ * v_avg; when it binds, the flag is AEV_LIMIT_REGEN. */
 static double regen_limit(const aev_powertrain_params *p, const step_ctx *c,
-                          double v_avg, uint32_t *flag) {
+                          double v_avg) {
   const aev_motor_params *m = &p->motor;
   double eta_t = p->transmission.efficiency;
   double gr = p->transmission.gear_ratio / p->body.wheel_radius_m;
   double w = v_avg * gr;
-  *flag = AEV_LIMIT_REGEN;
   if (c->w0 >= m->max_speed_radps || v_avg <= 0.0) return 0.0;
   /* Generating: motor torque = wheel torque * eta_t / G. */
   double f_torque = m->regen_max_torque_nm * gr / eta_t;
@@ -181,6 +180,7 @@ static void finish_step(const aev_powertrain_params *p, aev_powertrain_state *s,
   o->wheel_power_w = p_wheel;
   o->friction_power_w = friction_n * v_avg;
   o->road_power_w = f_res * v_avg;
+  o->avg_speed_mps = v_avg;
   o->aux_power_w = aux;
   o->regen_power_w = p_elec < 0.0 ? -p_elec : 0.0;
   o->motor_current_a =
@@ -216,7 +216,6 @@ static void split_braking(const aev_powertrain_params *p, const step_ctx *c,
   double f_max = b->max_friction_force_n;
   double r = 0.0, f = 0.0;
   int regen_limited = 0;
-  uint32_t lim_flag = 0;
   double gr = p->transmission.gear_ratio / p->body.wheel_radius_m;
   double eta_t = p->transmission.efficiency;
   if (c->v0 <= 0.0) {
@@ -240,7 +239,7 @@ static void split_braking(const aev_powertrain_params *p, const step_ctx *c,
       share = (share > 1.0 ? 1.0 : share) * fade;
       double want = share * brake_n;
       if (brake_n - want > f_max) want = brake_n - f_max;
-      double lim = regen_limit(p, c, v_avg, &lim_flag);
+      double lim = regen_limit(p, c, v_avg);
       regen_limited = want > lim;
       r = regen_limited ? lim : want;
     }
@@ -248,7 +247,7 @@ static void split_braking(const aev_powertrain_params *p, const step_ctx *c,
     if (f > f_max) f = f_max;
     v_avg = c->v0 - c->slope * (r + f + f_res);
   }
-  if (regen_limited) *flags |= lim_flag;
+  if (regen_limited) *flags |= AEV_LIMIT_REGEN;
   if (r + f < brake_n * (1.0 - 1e-9)) *flags |= AEV_LIMIT_FRICTION;
   *regen_n = r;
   *friction_n = f;
@@ -332,8 +331,7 @@ void aev_powertrain_accel_limits(const aev_powertrain_params *p,
     double v_rate = c.v0 > BRAKE_RATING_MPS ? c.v0 : BRAKE_RATING_MPS;
     moving.v0 = v_rate;
     moving.w0 = v_rate * p->transmission.gear_ratio / p->body.wheel_radius_m;
-    regen =
-        regen_limit(p, &moving, v_rate, &flag) * regen_fade(&p->brakes, v_rate);
+    regen = regen_limit(p, &moving, v_rate) * regen_fade(&p->brakes, v_rate);
   }
   double d = (regen + p->brakes.max_friction_force_n + f_res) / c.m_eff;
   *max_decel_mps2 = d > 0.0 ? d : 0.0;
