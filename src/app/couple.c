@@ -335,6 +335,20 @@ static int material(double now, double sent) {
   return sent < 0.0 || d > 0.02 || d > 0.02 * fabs(sent);
 }
 
+/* Slows a vehicle gently (LIMP_DECEL_MPS2) down to the limp speed; capping
+ * its speed at once would make SUMO brake as hard as it can. The cap itself
+ * follows once it is there (check_empty). */
+static aev_status slow_into_limp(run_ctx *c, fleet_entry *e, double speed_mps,
+                                 aev_error *err) {
+  double limp = c->o->limp_speed_mps;
+  if (speed_mps <= limp) return AEV_OK;
+  double dur = (speed_mps - limp) / LIMP_DECEL_MPS2;
+  if (c->api->slow_down(c->sim, e->id, limp, dur > c->dt_s ? dur : c->dt_s) !=
+      0)
+    return sumo_fail(c, "slowDown for ", e->id, err);
+  return AEV_OK;
+}
+
 static aev_status send_limits(run_ctx *c, fleet_entry *e, double speed_mps,
                               aev_error *err) {
   double a, d;
@@ -372,12 +386,7 @@ static aev_status send_limits(run_ctx *c, fleet_entry *e, double speed_mps,
     c->sum->limit_commands++;
     /* Handing the speed back also drops a pending slow-down into limp
      * mode: ask for it again. */
-    double limp = c->o->limp_speed_mps;
-    if (e->limp_cap_pending && speed_mps > limp) {
-      double dur = (speed_mps - limp) / LIMP_DECEL_MPS2;
-      if (c->api->slow_down(c->sim, e->id, limp, dur > c->dt_s ? dur : c->dt_s))
-        return sumo_fail(c, "slowDown for ", e->id, err);
-    }
+    if (e->limp_cap_pending) return slow_into_limp(c, e, speed_mps, err);
   }
   return AEV_OK;
 }
@@ -572,14 +581,8 @@ static aev_status check_empty(run_ctx *c, fleet_entry *e, double t,
   if (e->empty == EMPTY_NO && o->on_empty == AEV_EMPTY_LIMP) {
     e->empty = EMPTY_LIMP;
     e->active = &e->def->limp;
-    /* Slow down gently (1 m/s^2); capping the speed at once would make
-     * SUMO brake as hard as it can. */
-    if (vs->speed_mps > o->limp_speed_mps) {
-      double dur = (vs->speed_mps - o->limp_speed_mps) / LIMP_DECEL_MPS2;
-      if (dur < c->dt_s) dur = c->dt_s;
-      if (c->api->slow_down(c->sim, e->id, o->limp_speed_mps, dur) != 0)
-        return sumo_fail(c, "slowDown for ", e->id, err);
-    }
+    aev_status st = slow_into_limp(c, e, vs->speed_mps, err);
+    if (st != AEV_OK) return st;
     e->limp_cap_pending = 1;
     return record_event(c, e, t, "limp", vs->road_id, vs->lane_pos_m, err);
   }
