@@ -109,20 +109,27 @@ const std::vector<int> kSimVars = {libsumo::VAR_DEPARTED_VEHICLES_IDS,
                                    libsumo::VAR_TELEPORT_ENDING_VEHICLES_IDS,
                                    libsumo::VAR_MIN_EXPECTED_VEHICLES};
 
+// The casts go through the raw pointer: a dynamic_pointer_cast would copy
+// the shared_ptr (two atomic operations) for every value of every vehicle.
 double as_double(const libsumo::TraCIResults &r, int var) {
   auto it = r.find(var);
   if (it == r.end()) return 0.0;
-  auto d = std::dynamic_pointer_cast<libsumo::TraCIDouble>(it->second);
-  if (d) return d->value;
-  auto i = std::dynamic_pointer_cast<libsumo::TraCIInt>(it->second);
+  const libsumo::TraCIResult *v = it->second.get();
+  if (auto d = dynamic_cast<const libsumo::TraCIDouble *>(v)) return d->value;
+  auto i = dynamic_cast<const libsumo::TraCIInt *>(v);
   return i ? static_cast<double>(i->value) : 0.0;
 }
 
-std::string as_string(const libsumo::TraCIResults &r, int var) {
+// Assigns into out (keeping its buffer) rather than building a new string.
+void as_string(const libsumo::TraCIResults &r, int var, std::string &out) {
   auto it = r.find(var);
-  if (it == r.end()) return std::string();
-  auto s = std::dynamic_pointer_cast<libsumo::TraCIString>(it->second);
-  return s ? s->value : std::string();
+  auto s = it == r.end()
+               ? nullptr
+               : dynamic_cast<const libsumo::TraCIString *>(it->second.get());
+  if (s)
+    out = s->value;
+  else
+    out.clear();
 }
 
 std::vector<std::string> as_list(const libsumo::TraCIResults &r, int var) {
@@ -256,18 +263,19 @@ int shim_step(aev_sumo *s, double *time_s) {
       const libsumo::TraCIResults &r = kv.second;
       aev_sumo_vehicle_state &st = s->states[i];
       s->ids[i] = kv.first;
-      s->lanes[i] = as_string(r, libsumo::VAR_LANE_ID);
+      as_string(r, libsumo::VAR_LANE_ID, s->lanes[i]);
       // A lane id is its edge id, '_', and the lane index.
       size_t cut = s->lanes[i].rfind('_');
-      s->roads[i] = s->lanes[i].substr(
-          0, cut == std::string::npos ? s->lanes[i].size() : cut);
+      s->roads[i].assign(s->lanes[i], 0,
+                         cut == std::string::npos ? s->lanes[i].size() : cut);
       st.speed_mps = as_double(r, libsumo::VAR_SPEED);
       st.slope_deg = as_double(r, libsumo::VAR_SLOPE);
       st.lane_pos_m = as_double(r, libsumo::VAR_LANEPOSITION);
       st.x_m = st.y_m = 0.0;
       auto p = r.find(libsumo::VAR_POSITION);
       if (p != r.end()) {
-        auto pos = std::dynamic_pointer_cast<libsumo::TraCIPosition>(p->second);
+        auto pos =
+            dynamic_cast<const libsumo::TraCIPosition *>(p->second.get());
         if (pos) st.x_m = pos->x, st.y_m = pos->y;
       }
       i++;
