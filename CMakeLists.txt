@@ -45,7 +45,8 @@ add_library(aev_model STATIC
   src/model/transmission.c
   src/model/body.c
   src/model/battery.c
-  src/model/powertrain.c)
+  src/model/powertrain.c
+  src/model/metrics.c)
 target_include_directories(aev_model PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
@@ -66,7 +67,8 @@ add_library(aev STATIC
   src/app/equip.c
   src/app/couple.c
   src/io/sumocfg.c
-  src/io/couple_out.c)
+  src/io/couple_out.c
+  src/io/fsutil.c)
 target_include_directories(aev PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
@@ -80,7 +82,8 @@ add_executable(aevsim
   src/cli/cmd_cycle.c
   src/cli/cmd_perf.c
   src/cli/cmd_paper.c
-  src/cli/cmd_sumo.c)
+  src/cli/cmd_sumo.c
+  src/cli/cli_sumo.c)
 target_link_libraries(aevsim PRIVATE aev PkgConfig::JANSSON)
 target_compile_definitions(aevsim PRIVATE
   AEV_DEFAULT_VEHICLE="${PROJECT_SOURCE_DIR}/vehicles/paper-aev.xml")

@@ -18,6 +18,7 @@ aev_add_test(test_energy)
 aev_add_test(test_vehicle)
 aev_add_test(test_cycle)
 aev_add_test(test_equip)
+aev_add_test(test_metrics)
 aev_add_test(test_couple_out)
 target_link_libraries(test_couple_out PRIVATE PkgConfig::LIBXML2)
 

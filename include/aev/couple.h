@@ -16,6 +16,7 @@
 
 #include <stdint.h>
 
+#include "aev/metrics.h"
 #include "aev/status.h"
 
 #ifdef __cplusplus
@@ -52,6 +53,28 @@ typedef struct {
   int running, equipped;
 } aev_couple_progress;
 
+/* One equipped vehicle, once its record is final (it arrived, or the run
+ * ended with it still on the road). */
+typedef struct {
+  const char *id, *type_id, *vehicle_file;
+  double depart_s, arrival_s; /* arrival NAN: still running at the end */
+  double distance_m;          /* as the powertrain drove it */
+  double energy_out_wh;       /* battery terminal, discharging */
+  double energy_in_wh;        /* battery terminal, charging (regen) */
+  double soc_start, soc_end, soc_min;
+  double soc_floor;        /* the vehicle file's soc_min */
+  double time_s;           /* time equipped */
+  int stranded;            /* reached the SoC floor and stopped */
+  int teleports;           /* SUMO teleported it (its history has a jump) */
+  aev_drive_metrics drive; /* of SUMO's realised speeds */
+  /* The per-step history from the departure on (n samples, dt_s apart):
+   * kept only when the options ask for it, otherwise n = 0 and NULL. */
+  size_t n;
+  double dt_s;
+  const double *speed_mps, *grade, *soc;
+  const char *cycle_path; /* the exported cycle file, or NULL */
+} aev_couple_vehicle;
+
 typedef struct {
   const char *sumocfg;
   aev_backend backend;
@@ -74,7 +97,15 @@ typedef struct {
   int n_sumo_args;
   const char *shim_path; /* NULL: next to the executable, then the
                             loader's search path */
+  /* Each equipped vehicle's speed history as a drive-cycle CSV
+   * (time_s,speed_mps,grade from its departure on) in this directory, one
+   * file per vehicle, written when its record is final; NULL: none. */
+  const char *export_cycles_dir;
+  int keep_history; /* hand on_vehicle the per-step history */
   void (*on_progress)(void *user, const aev_couple_progress *p);
+  /* Called for every equipped vehicle once its record is final; a non-zero
+   * return stops the run with AEV_ERR_INCOMPLETE. */
+  int (*on_vehicle)(void *user, const aev_couple_vehicle *v);
   void *user;
 } aev_couple_options;
 

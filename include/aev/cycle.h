@@ -37,6 +37,14 @@ aev_status aev_cycle_from_samples(const char *name, const double *time_s,
                                   size_t n, double dt_s, aev_cycle **out,
                                   aev_error *err);
 
+/* Writes a speed history as a cycle CSV that aev_cycle_load_csv reads back
+ * (AEV_UNIT_MPS): a header "time_s,speed_mps,grade", then n rows at time
+ * k * dt_s. grade may be NULL (0). Written to path + ".tmp" and renamed, so
+ * a file under path is always whole. AEV_ERR_IO naming the path. */
+aev_status aev_cycle_save_csv(const char *path, double dt_s,
+                              const double *speed_mps, const double *grade,
+                              size_t n, aev_error *err);
+
 /* Frees and nulls *c; accepts NULL and *c == NULL. */
 void aev_cycle_free(aev_cycle **c);
 

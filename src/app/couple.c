@@ -16,10 +16,13 @@
 #include <unistd.h>
 
 #include "aev/couple.h"
+#include "aev/cycle.h"
+#include "aev/metrics.h"
 #include "aev/model.h"
 #include "aev/vehicle.h"
 #include "app/equip.h"
 #include "io/couple_out.h"
+#include "io/fsutil.h"
 #include "sumo/sumo_shim.h"
 
 #define DEG_RAD (3.14159265358979323846 / 180.0)
@@ -123,6 +126,11 @@ typedef struct {
   int limp_cap_pending; /* slowing down into limp mode */
   int teleported;       /* SUMO teleported it in this step */
   double sumo_speed_mps, accel_mps2; /* SUMO's, over the last step */
+  int teleports;
+  aev_drive_stats drive; /* of SUMO's speeds */
+  /* per-step speed, grade and SoC from the departure on, when kept */
+  double *hist_v, *hist_g, *hist_soc;
+  size_t hist_n, hist_cap;
 } fleet_entry;
 
 static char tombstone_;
@@ -192,6 +200,9 @@ static fleet_entry *fleet_add(fleet *f, const char *id) {
 static void fleet_remove(fleet *f, fleet_entry *e) {
   free(e->id);
   free(e->type_id);
+  free(e->hist_v);
+  free(e->hist_g);
+  free(e->hist_soc);
   memset(e, 0, sizeof *e);
   e->id = TOMBSTONE;
   f->live--;
@@ -202,6 +213,9 @@ static void fleet_free(fleet *f) {
     if (f->slots[i].id && f->slots[i].id != TOMBSTONE) {
       free(f->slots[i].id);
       free(f->slots[i].type_id);
+      free(f->slots[i].hist_v);
+      free(f->slots[i].hist_g);
+      free(f->slots[i].hist_soc);
     }
   free(f->slots);
   memset(f, 0, sizeof *f);
@@ -301,6 +315,7 @@ typedef struct {
    * (each subscribed variable costs per vehicle and step, see
    * docs/performance.md). */
   int positions_every_step;
+  int keep_history; /* per-step histories, for on_vehicle or the export */
 } run_ctx;
 
 static double wall_now_s(void) {
@@ -460,6 +475,53 @@ static aev_status write_sample(run_ctx *c, fleet_entry *e, double t,
   return aev_couple_out_sample(c->out, &s, err);
 }
 
+/* Appends the state at the end of a step (or at the departure) to the
+ * vehicle's history. Memory grows with the vehicle's own trip, and is given
+ * back when its record is final. */
+static aev_status hist_push(run_ctx *c, fleet_entry *e, double speed_mps,
+                            aev_error *err) {
+  if (!c->keep_history) return AEV_OK;
+  if (e->hist_n == e->hist_cap) {
+    size_t cap = e->hist_cap ? 2 * e->hist_cap : 256;
+    double *v = realloc(e->hist_v, cap * sizeof *v);
+    if (v) e->hist_v = v;
+    double *g = v ? realloc(e->hist_g, cap * sizeof *g) : NULL;
+    if (g) e->hist_g = g;
+    double *q = g ? realloc(e->hist_soc, cap * sizeof *q) : NULL;
+    if (!q) return aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
+    e->hist_soc = q;
+    e->hist_cap = cap;
+  }
+  e->hist_v[e->hist_n] = speed_mps;
+  e->hist_g[e->hist_n] = e->grade;
+  e->hist_soc[e->hist_n] = e->st.battery.soc;
+  e->hist_n++;
+  return AEV_OK;
+}
+
+/* A vehicle id as a file name: letters, digits, '.', '-' and '_' stay; any
+ * other byte becomes '_', and then a hash of the id keeps names apart. */
+static void cycle_file_name(const char *dir, const char *id, char *buf,
+                            size_t size) {
+  char safe[160];
+  size_t k = 0;
+  int changed = 0;
+  for (const char *p = id; *p && k + 1 < sizeof safe; p++) {
+    unsigned char ch = (unsigned char)*p;
+    int ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') ||
+             (ch >= '0' && ch <= '9') || ch == '-' || ch == '_' ||
+             (ch == '.' && k > 0);
+    safe[k++] = ok ? (char)ch : '_';
+    changed |= !ok;
+  }
+  safe[k] = '\0';
+  if (changed || strlen(id) != k)
+    snprintf(buf, size, "%s/%s-%08llx.csv", dir, safe,
+             (unsigned long long)(hash_str(id) & 0xffffffffull));
+  else
+    snprintf(buf, size, "%s/%s.csv", dir, safe);
+}
+
 static aev_status write_vehicle_row(run_ctx *c, const fleet_entry *e,
                                     double arrival_s, aev_error *err) {
   aev_couple_vehicle_row r;
@@ -478,10 +540,53 @@ static aev_status write_vehicle_row(run_ctx *c, const fleet_entry *e,
   r.time_limited_s = e->limited_s;
   r.time_s = e->time_s;
   r.stranded = e->empty == EMPTY_STRANDED || e->empty == EMPTY_HALTING;
+  aev_drive_metrics dm;
+  aev_drive_stats_metrics(&e->drive, &dm);
+  r.drive = &dm;
+  r.teleports = e->teleports;
   c->sum->distance_km += e->st.distance_m / 1000.0;
   c->sum->energy_out_kwh += e->out_wh / 1000.0;
   c->sum->energy_in_kwh += e->in_wh / 1000.0;
-  return aev_couple_out_vehicle(c->out, &r, err);
+  aev_status st = aev_couple_out_vehicle(c->out, &r, err);
+  char path[PATH_MAX];
+  const char *cycle_path = NULL;
+  if (st == AEV_OK && c->o->export_cycles_dir) {
+    cycle_file_name(c->o->export_cycles_dir, e->id, path, sizeof path);
+    st =
+        aev_cycle_save_csv(path, c->dt_s, e->hist_v, e->hist_g, e->hist_n, err);
+    cycle_path = path;
+  }
+  if (st == AEV_OK && c->o->on_vehicle) {
+    aev_couple_vehicle v;
+    memset(&v, 0, sizeof v);
+    v.id = e->id;
+    v.type_id = e->type_id;
+    v.vehicle_file = e->def->path;
+    v.depart_s = e->depart_s;
+    v.arrival_s = arrival_s;
+    v.distance_m = e->st.distance_m;
+    v.energy_out_wh = e->out_wh;
+    v.energy_in_wh = e->in_wh;
+    v.soc_start = e->soc_start;
+    v.soc_end = e->st.battery.soc;
+    v.soc_min = e->soc_min;
+    v.soc_floor = e->def->v.pt.battery.soc_min;
+    v.time_s = e->time_s;
+    v.stranded = r.stranded;
+    v.teleports = e->teleports;
+    v.drive = dm;
+    v.n = e->hist_n;
+    v.dt_s = c->dt_s;
+    v.speed_mps = e->hist_v;
+    v.grade = e->hist_g;
+    v.soc = e->hist_soc;
+    v.cycle_path = cycle_path;
+    if (c->o->on_vehicle(c->o->user, &v))
+      st = aev_error_set(err, AEV_ERR_INCOMPLETE,
+                         "run stopped at t = %.1f s by its vehicle callback",
+                         c->sum->time_s);
+  }
+  return st;
 }
 
 static aev_status record_event(run_ctx *c, fleet_entry *e, double t,
@@ -528,7 +633,9 @@ static aev_status on_departed(run_ctx *c, const char *id, double t,
   e->battery_max_wh = info.battery_max_wh;
   e->accel_sent = e->decel_sent = -1.0;
   e->soc_sent = e->color_soc = -1.0;
+  aev_drive_stats_init(&e->drive, info.speed_mps);
   c->sum->vehicles_equipped++;
+  if (hist_push(c, e, info.speed_mps, err) != AEV_OK) return err->status;
   if (c->api->subscribe(c->sim, id, c->positions_every_step) != 0)
     return sumo_fail(c, "subscribing to ", id, err);
   /* Cap the speed at the powertrain's top speed. */
@@ -613,8 +720,10 @@ static aev_status on_teleport(run_ctx *c, fleet_entry *e, double t,
   e->accel_mps2 = 0.0;
   e->grade = tan(vs->slope_deg * DEG_RAD);
   e->teleported = 0;
-  aev_status st =
-      record_event(c, e, t, "teleported", vs->road_id, vs->lane_pos_m, err);
+  e->teleports++;
+  aev_status st = hist_push(c, e, vs->speed_mps, err);
+  if (st == AEV_OK)
+    st = record_event(c, e, t, "teleported", vs->road_id, vs->lane_pos_m, err);
   if (st == AEV_OK && sample) st = write_sample(c, e, t, vs, NULL, err);
   if (st == AEV_OK) st = send_limits(c, e, vs->speed_mps, err);
   return st;
@@ -643,6 +752,7 @@ static aev_status on_state(run_ctx *c, fleet_entry *e, double t,
   in.mode = AEV_DEMAND_ACCEL;
   /* SUMO's acceleration over the step, from its speeds (what its
    * VAR_ACCELERATION reports, without a subscription to pay for). */
+  double sumo_v0 = e->sumo_speed_mps;
   e->accel_mps2 = (vs->speed_mps - e->sumo_speed_mps) / c->dt_s;
   e->sumo_speed_mps = vs->speed_mps;
   in.accel_mps2 = (vs->speed_mps - e->st.speed_mps) / c->dt_s;
@@ -679,9 +789,10 @@ static aev_status on_state(run_ctx *c, fleet_entry *e, double t,
     e->limited_s += c->dt_s;
     c->limited_s += c->dt_s;
   }
+  aev_drive_stats_add(&e->drive, c->dt_s, sumo_v0, vs->speed_mps, binding);
   e->grade = tan(vs->slope_deg * DEG_RAD);
-  aev_status st = AEV_OK;
-  if (sample) st = write_sample(c, e, t, vs, &po, err);
+  aev_status st = hist_push(c, e, vs->speed_mps, err);
+  if (st == AEV_OK && sample) st = write_sample(c, e, t, vs, &po, err);
   if (st == AEV_OK) st = check_empty(c, e, t, vs, err);
   if (st == AEV_OK) st = send_limits(c, e, vs->speed_mps, err);
   if (st == AEV_OK) st = publish_soc(c, e, err);
@@ -860,9 +971,12 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
   }
   if (st == AEV_OK) st = aev_equip_check(c.rules, c.types, type_known, &c, err);
   if (st == AEV_OK) st = aev_couple_out_open(o->outdir, &c.out, err);
+  if (st == AEV_OK && o->export_cycles_dir)
+    st = aev__make_dirs(o->export_cycles_dir, err);
   if (st == AEV_OK) {
     c.dt_s = c.api->delta_t_s(c.sim);
     c.positions_every_step = o->trace_period_s <= c.dt_s + 1e-9;
+    c.keep_history = o->keep_history || o->export_cycles_dir != NULL;
     c.end_s =
         o->end_s >= 0.0
             ? o->end_s

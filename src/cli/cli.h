@@ -14,6 +14,7 @@
 
 #include <jansson.h>
 
+#include "aev/couple.h"
 #include "aev/cycle.h"
 #include "aev/sim.h"
 #include "aev/status.h"
@@ -65,6 +66,7 @@ enum {
   CLI_OPT_EQUIP_IDS,
   CLI_OPT_SUMO_ARG,
   CLI_OPT_QUIET,
+  CLI_OPT_EXPORT_CYCLES,
   CLI_OPT_CONFIG = 'c' /* letters are also short options */
 };
 
@@ -95,6 +97,86 @@ extern const cli_command cli_cmd_accel;
 extern const cli_command cli_cmd_topspeed;
 extern const cli_command cli_cmd_paper;
 extern const cli_command cli_cmd_sumo;
+
+/* ---- the SUMO scenario options (cli_sumo.c), shared by sumo and compare */
+
+#define CLI_MAX_RULES 64
+#define CLI_MAX_SUMO_ARGS 32
+
+typedef struct {
+  aev_couple_options o;
+  aev_equip_rule rules[CLI_MAX_RULES];
+  const char *sumo_args[CLI_MAX_SUMO_ARGS];
+  char host[256];
+  int json, quiet;
+  const cli_command *cmd;
+} cli_sumo_args;
+
+void cli_sumo_args_init(cli_sumo_args *a, const cli_command *cmd,
+                        const char *outdir);
+/* Handles the options of CLI_SUMO_OPTIONS (and --json); *handled = 0 for any
+ * other option, which the caller handles. */
+int cli_sumo_option(cli_sumo_args *a, const cli_command *cmd,
+                    const cli_option *opt, const char *arg, int *handled);
+/* Checks the combination, sets SUMO_HOME, the shim path, SIGPIPE and the
+ * progress bar. 0 or an exit status. */
+int cli_sumo_prepare(cli_sumo_args *a);
+void cli_sumo_draw_progress(void *user, const aev_couple_progress *p);
+/* The exit status for an aev_couple_run status. */
+int cli_sumo_exit_code(aev_status st);
+
+/* The option-list entries of the scenario options. */
+#define CLI_SUMO_OPTIONS                                                       \
+  {"config", CLI_OPT_CONFIG, "SUMOCFG", "the SUMO scenario to run",            \
+   "required unless --connect"},                                               \
+      {"vehicle", CLI_OPT_VEHICLE, "FILE",                                     \
+       "equip every passenger-class vehicle with this vehicle file", "none"},  \
+      {"equip-type", CLI_OPT_EQUIP_TYPE, "ID=FILE",                            \
+       "equip vehicles of vType or vTypeDistribution ID (repeatable; rules "   \
+       "are "                                                                  \
+       "tried in order, first match wins)",                                    \
+       "none"},                                                                \
+      {"equip-prob", CLI_OPT_EQUIP_PROB, "P=FILE",                             \
+       "equip each vehicle with probability P, decided by --seed and its id "  \
+       "(repeatable)",                                                         \
+       "none"},                                                                \
+      {"equip-ids", CLI_OPT_EQUIP_IDS, "A,B,...=FILE",                         \
+       "equip these vehicle ids (repeatable)", "none"},                        \
+      {"seed", CLI_OPT_SEED, "N",                                              \
+       "seed of --equip-prob; when given, also passed to SUMO as --seed",      \
+       "42 for --equip-prob; SUMO keeps its own"},                             \
+      {"backend", CLI_OPT_BACKEND, "libsumo|traci",                            \
+       "libsumo runs SUMO in this process; traci starts sumo and talks TCP",   \
+       "libsumo"},                                                             \
+      {"gui", CLI_OPT_GUI, NULL, "run in sumo-gui (implies --backend traci)",  \
+       "off"},                                                                 \
+      {"connect", CLI_OPT_CONNECT, "HOST:PORT",                                \
+       "attach to a SUMO already running with --remote-port (traci)", "none"}, \
+      {"client-order", CLI_OPT_CLIENT_ORDER, "N",                              \
+       "TraCI client order for multi-client set-ups (with --connect)",         \
+       "unset"},                                                               \
+      {"trace-period", CLI_OPT_TRACE_PERIOD, "S",                              \
+       "sample period of soc-trace.csv and battery.xml; 0 = every step", "1"}, \
+      {"end", CLI_OPT_END, "S", "stop at this simulated time",                 \
+       "the scenario's end, or when all vehicles have arrived"},               \
+      {"on-empty", CLI_OPT_ON_EMPTY, "stop|limp|ignore",                       \
+       "at the SoC floor: stop = brake to a halt and stay stranded; limp = "   \
+       "drive on at --limp-kmh from a reserve down to SoC 0; ignore = drive "  \
+       "on "                                                                   \
+       "(SoC goes below the floor, recorded)",                                 \
+       "stop"},                                                                \
+      {"limp-kmh", CLI_OPT_LIMP_KMH, "K", "speed cap in limp mode", "20"},     \
+      {"color-by-soc", CLI_OPT_COLOR_BY_SOC, NULL,                             \
+       "colour equipped vehicles from red (empty) to green (full) for "        \
+       "sumo-gui",                                                             \
+       "off"},                                                                 \
+      {"sumo-arg", CLI_OPT_SUMO_ARG, "ARG",                                    \
+       "pass ARG on to SUMO (repeatable), e.g. --sumo-arg=--time-to-teleport " \
+       "--sumo-arg=-1",                                                        \
+       "none"},                                                                \
+  {                                                                            \
+    "quiet", CLI_OPT_QUIET, NULL, "no progress bar on stderr", "off"           \
+  }
 
 /* ---- messages and options ---- */
 

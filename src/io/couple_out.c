@@ -18,6 +18,7 @@
 #define _POSIX_C_SOURCE 200809L
 
 #include "couple_out.h"
+#include "io/fsutil.h"
 
 #include <errno.h>
 #include <math.h>
@@ -52,7 +53,8 @@ static const char *const file_headers[F_COUNT] = {
 
     "id,vehicle_file,type,depart_s,arrival_s,distance_m,energy_out_wh,"
     "energy_in_wh,net_wh,wh_per_km,regen_share,soc_start,soc_end,soc_min,"
-    "time_equipped_s,time_limited_s,stranded,completed\n",
+    "time_equipped_s,time_limited_s,stranded,completed,mean_speed_mps,"
+    "max_speed_mps,idle_share,stops_per_km,pke_mps2,rpa_mps2,teleports\n",
 
     "time_s,id,event,edge,pos_m,soc\n"};
 
@@ -277,49 +279,6 @@ static aev_status flush_all(aev_couple_out *o) {
   return o->status;
 }
 
-/* ---- the output folder ---- */
-
-static aev_status make_dir(const char *dir, aev_error *err) {
-  struct stat st;
-  if (stat(dir, &st) == 0) {
-    if (S_ISDIR(st.st_mode)) return AEV_OK;
-    return aev_error_set(err, AEV_ERR_IO,
-                         "%s: cannot create the output folder: exists and is "
-                         "not a directory",
-                         dir);
-  }
-  if (errno != ENOENT)
-    return aev_error_set(err, AEV_ERR_IO,
-                         "%s: cannot create the output folder: %s", dir,
-                         strerror(errno));
-  if (mkdir(dir, 0777) == 0) return AEV_OK;
-  int e = errno;
-  if (e == EEXIST && stat(dir, &st) == 0 && S_ISDIR(st.st_mode))
-    return AEV_OK; /* created meanwhile by someone else */
-  return aev_error_set(err, AEV_ERR_IO,
-                       "%s: cannot create the output folder: %s", dir,
-                       strerror(e));
-}
-
-/* mkdir -p: every missing component, with mode 0777 & umask. */
-static aev_status make_dirs(const char *outdir, aev_error *err) {
-  size_t n = strlen(outdir);
-  char *tmp = malloc(n + 1);
-  if (!tmp)
-    return aev_error_set(err, AEV_ERR_NOMEM, "%s: out of memory", outdir);
-  memcpy(tmp, outdir, n + 1);
-  aev_status st = AEV_OK;
-  for (char *p = tmp + 1; *p && st == AEV_OK; p++) {
-    if (*p != '/' || p[-1] == '/') continue;
-    *p = '\0';
-    st = make_dir(tmp, err);
-    *p = '/';
-  }
-  if (st == AEV_OK) st = make_dir(tmp, err);
-  free(tmp);
-  return st;
-}
-
 /* ---- public ---- */
 
 static void destroy(aev_couple_out *o) {
@@ -340,7 +299,7 @@ aev_status aev_couple_out_open(const char *outdir, aev_couple_out **out,
   if (!outdir || !*outdir)
     return aev_error_set(err, AEV_ERR_ARGUMENT,
                          "aev_couple_out_open: no output folder");
-  aev_status st = make_dirs(outdir, err);
+  aev_status st = aev__make_dirs(outdir, err);
   if (st != AEV_OK) return st;
 
   aev_couple_out *o = calloc(1, sizeof *o);
@@ -481,9 +440,16 @@ aev_status aev_couple_out_vehicle(aev_couple_out *o,
     row_csv_num(o, "%.3f", net_wh / (r->distance_m / 1000.0));
   row_puts(o, ",");
   row_csv_num(o, "%.4f", r->regen_share);
-  row_printf(o, ",%.7f,%.7f,%.7f,%.3f,%.3f,%d,%d\n", r->soc_start, r->soc_end,
+  row_printf(o, ",%.7f,%.7f,%.7f,%.3f,%.3f,%d,%d,", r->soc_start, r->soc_end,
              r->soc_min, r->time_s, r->time_limited_s, r->stranded ? 1 : 0,
              completed);
+  if (r->drive)
+    row_printf(o, "%.4f,%.4f,%.5f,%.4f,%.5f,%.5f", r->drive->mean_speed_mps,
+               r->drive->max_speed_mps, r->drive->idle_share,
+               r->drive->stops_per_km, r->drive->pke_mps2, r->drive->rpa_mps2);
+  else
+    row_puts(o, ",,,,,");
+  row_printf(o, ",%d\n", r->teleports);
   if (row_write(o, F_VEHICLES) != AEV_OK) return report(o, err);
   return AEV_OK;
 }

@@ -13,6 +13,7 @@
 
 #include <stdint.h>
 
+#include "aev/metrics.h"
 #include "aev/status.h"
 
 typedef struct aev_couple_out aev_couple_out;
@@ -31,8 +32,8 @@ typedef struct {
   double soc;
   double accel_limit_mps2; /* the limit that was set on the vehicle */
   double decel_limit_mps2;
-  int limit_binding;       /* the vehicle drove at its accel/decel limit */
-  uint32_t flags;          /* AEV_LIMIT_* of the step */
+  int limit_binding; /* the vehicle drove at its accel/decel limit */
+  uint32_t flags;    /* AEV_LIMIT_* of the step */
   /* battery.xml, in SUMO's units (Wh) */
   double energy_consumed_wh;   /* since the previous sample, net */
   double total_consumed_wh;    /* discharge at the terminals so far */
@@ -42,7 +43,7 @@ typedef struct {
   double x_m, y_m;
   const char *lane_id;
   double lane_pos_m;
-  double time_stopped_s;       /* consecutive time at speed < 0.1 m/s */
+  double time_stopped_s; /* consecutive time at speed < 0.1 m/s */
 } aev_couple_sample;
 
 /* Starts the samples of one time (closes the previous <timestep>). Call once
@@ -50,23 +51,25 @@ typedef struct {
  * nothing. */
 aev_status aev_couple_out_timestep(aev_couple_out *o, double time_s,
                                    aev_error *err);
-aev_status aev_couple_out_sample(aev_couple_out *o,
-                                 const aev_couple_sample *s, aev_error *err);
+aev_status aev_couple_out_sample(aev_couple_out *o, const aev_couple_sample *s,
+                                 aev_error *err);
 
 typedef struct {
   const char *id;
   const char *vehicle_file;
   const char *type_id;
   double depart_s;
-  double arrival_s;      /* NAN: still running when the run ended */
+  double arrival_s; /* NAN: still running when the run ended */
   double distance_m;
-  double energy_out_wh;  /* battery terminal, discharging */
-  double energy_in_wh;   /* battery terminal, charging (regen) */
-  double regen_share;    /* energy_in / energy_out */
+  double energy_out_wh; /* battery terminal, discharging */
+  double energy_in_wh;  /* battery terminal, charging (regen) */
+  double regen_share;   /* energy_in / energy_out */
   double soc_start, soc_end, soc_min;
-  double time_limited_s; /* a powertrain limit was binding */
-  double time_s;         /* time equipped */
-  int stranded;          /* reached the SoC floor and stopped */
+  double time_limited_s;          /* a powertrain limit was binding */
+  double time_s;                  /* time equipped */
+  int stranded;                   /* reached the SoC floor and stopped */
+  const aev_drive_metrics *drive; /* NULL: those cells stay empty */
+  int teleports;
 } aev_couple_vehicle_row;
 
 aev_status aev_couple_out_vehicle(aev_couple_out *o,

@@ -699,3 +699,31 @@ double aev_cycle_distance_m(const aev_cycle *c) {
 double aev_cycle_max_speed_mps(const aev_cycle *c) {
   return c != NULL ? c->max_speed_mps : 0.0;
 }
+
+aev_status aev_cycle_save_csv(const char *path, double dt_s,
+                              const double *speed_mps, const double *grade,
+                              size_t n, aev_error *err) {
+  char tmp[4096];
+  if (snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp)
+    return aev_error_set(err, AEV_ERR_ARGUMENT, "%s: path too long", path);
+  if (!(dt_s > 0.0) || (n > 0 && !speed_mps))
+    return aev_error_set(err, AEV_ERR_ARGUMENT,
+                         "%s: a cycle needs dt > 0 and its speeds", path);
+  FILE *fp = fopen(tmp, "w");
+  if (!fp)
+    return aev_error_set(err, AEV_ERR_IO, "%s: cannot write the cycle: %s", tmp,
+                         strerror(errno));
+  int bad = fputs("time_s,speed_mps,grade\n", fp) < 0;
+  for (size_t k = 0; k < n && !bad; k++)
+    bad = fprintf(fp, "%.3f,%.6f,%.8f\n", (double)k * dt_s, speed_mps[k],
+                  grade ? grade[k] : 0.0) < 0;
+  int e = errno;
+  if (fclose(fp) != 0 && !bad) bad = 1, e = errno;
+  if (!bad && rename(tmp, path) != 0) bad = 1, e = errno;
+  if (bad) {
+    remove(tmp);
+    return aev_error_set(err, AEV_ERR_IO, "%s: cannot write the cycle: %s",
+                         path, strerror(e));
+  }
+  return AEV_OK;
+}

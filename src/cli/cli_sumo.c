@@ -1,0 +1,196 @@
+/* cli_sumo.c - the SUMO scenario options shared by `aevsim sumo` and
+ * `aevsim compare`: equipment rules, backend, run control, and the progress
+ * bar. */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "cli.h"
+
+static const char *const backend_words[] = {"libsumo", "traci", NULL};
+static const char *const empty_words[] = {"stop", "limp", "ignore", NULL};
+
+static int add_rule(cli_sumo_args *a, aev_equip_kind kind, const char *spec) {
+  if (a->o.n_rules >= CLI_MAX_RULES)
+    return cli_usage_error(a->cmd, "at most %d --equip-* rules", CLI_MAX_RULES);
+  a->rules[a->o.n_rules].kind = kind;
+  a->rules[a->o.n_rules].spec = spec;
+  a->o.n_rules++;
+  return 0;
+}
+
+/* "HOST:PORT" (HOST may be empty: localhost). */
+static int parse_connect(cli_sumo_args *a, const cli_option *opt,
+                         const char *arg) {
+  const char *colon = strrchr(arg, ':');
+  double port;
+  if (!colon)
+    return cli_usage_error(a->cmd, "--connect %s: expected HOST:PORT", arg);
+  size_t len = (size_t)(colon - arg);
+  if (len >= sizeof a->host)
+    return cli_usage_error(a->cmd, "--connect %s: host name too long", arg);
+  memcpy(a->host, arg, len);
+  a->host[len] = '\0';
+  if (!len) strcpy(a->host, "localhost");
+  int rc = cli_parse_double(a->cmd, opt, colon + 1, 1.0, 0, 65535.0, &port);
+  if (rc != 0) return rc;
+  if (port != floor(port))
+    return cli_usage_error(a->cmd, "--connect %s: port must be a whole number",
+                           arg);
+  a->o.connect_host = a->host;
+  a->o.connect_port = (int)port;
+  a->o.backend = AEV_BACKEND_TRACI;
+  return 0;
+}
+
+int cli_sumo_option(cli_sumo_args *a, const cli_command *cmd,
+                    const cli_option *opt, const char *arg, int *handled) {
+  aev_couple_options *o = &a->o;
+  *handled = 1;
+  int i, rc;
+  double x;
+  switch (opt->id) {
+  case CLI_OPT_CONFIG:
+    o->sumocfg = arg;
+    return 0;
+  case CLI_OPT_VEHICLE:
+    o->vehicle = arg;
+    return 0;
+  case CLI_OPT_EQUIP_TYPE:
+    return add_rule(a, AEV_EQUIP_BY_TYPE, arg);
+  case CLI_OPT_EQUIP_PROB:
+    return add_rule(a, AEV_EQUIP_BY_PROB, arg);
+  case CLI_OPT_EQUIP_IDS:
+    return add_rule(a, AEV_EQUIP_BY_IDS, arg);
+  case CLI_OPT_SEED:
+    rc = cli_parse_double(cmd, opt, arg, 0.0, 0, 4294967295.0, &x);
+    if (rc == 0 && x != floor(x))
+      return cli_usage_error(cmd, "--seed %s: must be a whole number", arg);
+    o->seed = (uint64_t)x;
+    o->seed_given = 1;
+    return rc;
+  case CLI_OPT_BACKEND:
+    rc = cli_parse_word(cmd, opt, arg, backend_words, &i);
+    o->backend = i == 1 ? AEV_BACKEND_TRACI : AEV_BACKEND_LIBSUMO;
+    return rc;
+  case CLI_OPT_GUI:
+    o->gui = 1;
+    o->backend = AEV_BACKEND_TRACI;
+    return 0;
+  case CLI_OPT_CONNECT:
+    return parse_connect(a, opt, arg);
+  case CLI_OPT_CLIENT_ORDER:
+    return cli_parse_int(cmd, opt, arg, 1, 1000, &o->client_order);
+  case CLI_OPT_TRACE_PERIOD:
+    return cli_parse_double(cmd, opt, arg, 0.0, 0, 86400.0, &o->trace_period_s);
+  case CLI_OPT_END:
+    return cli_parse_double(cmd, opt, arg, 0.0, 1, 1e9, &o->end_s);
+  case CLI_OPT_ON_EMPTY:
+    rc = cli_parse_word(cmd, opt, arg, empty_words, &i);
+    o->on_empty = (aev_empty_policy)i;
+    return rc;
+  case CLI_OPT_LIMP_KMH:
+    rc = cli_parse_double(cmd, opt, arg, 0.0, 1, 200.0, &x);
+    o->limp_speed_mps = x / 3.6;
+    return rc;
+  case CLI_OPT_COLOR_BY_SOC:
+    o->color_by_soc = 1;
+    return 0;
+  case CLI_OPT_SUMO_ARG:
+    if (o->n_sumo_args >= CLI_MAX_SUMO_ARGS)
+      return cli_usage_error(cmd, "at most %d --sumo-arg", CLI_MAX_SUMO_ARGS);
+    a->sumo_args[o->n_sumo_args++] = arg;
+    return 0;
+  case CLI_OPT_QUIET:
+    a->quiet = 1;
+    return 0;
+  case CLI_OPT_JSON:
+    a->json = 1;
+    return 0;
+  default:
+    *handled = 0;
+    return 0;
+  }
+}
+
+void cli_sumo_args_init(cli_sumo_args *a, const cli_command *cmd,
+                        const char *outdir) {
+  memset(a, 0, sizeof *a);
+  a->cmd = cmd;
+  aev_couple_options_init(&a->o);
+  a->o.rules = a->rules;
+  a->o.sumo_args = a->sumo_args;
+  a->o.outdir = outdir;
+}
+
+int cli_sumo_prepare(cli_sumo_args *a) {
+  if (!a->o.sumocfg && !a->o.connect_host)
+    return cli_usage_error(a->cmd, "missing required option -c SUMOCFG (or "
+                                   "--connect HOST:PORT)");
+  if (a->o.connect_host && (a->o.gui || a->o.sumocfg))
+    return cli_usage_error(a->cmd, "--connect talks to a running SUMO: it does "
+                                   "not go with -c or --gui");
+  if (a->o.client_order && !a->o.connect_host)
+    return cli_usage_error(a->cmd, "--client-order needs --connect");
+  if (a->o.gui && a->o.backend != AEV_BACKEND_TRACI)
+    return cli_usage_error(a->cmd, "--gui needs the traci backend");
+  if (!a->o.vehicle && a->o.n_rules == 0)
+    cli_error(a->cmd,
+              "warning: no --vehicle and no --equip-* rule: only vTypes "
+              "with an aev.vehicle parameter will be equipped");
+  /* A SUMO started through TraCI validates its XML against SUMO_HOME. */
+  if (!getenv("SUMO_HOME") && access("/usr/share/sumo", F_OK) == 0)
+    setenv("SUMO_HOME", "/usr/share/sumo", 0);
+  a->o.shim_path = getenv("AEVSIM_SUMO_SHIM");
+  /* A TraCI peer that went away must give an error, not kill the process:
+   * libtraci still writes its close command to the dead socket. */
+  signal(SIGPIPE, SIG_IGN);
+  if (!a->quiet && isatty(STDERR_FILENO))
+    a->o.on_progress = cli_sumo_draw_progress;
+
+  return 0;
+}
+
+/* "t 1234/5400 s [#####.....]  51 %  running 830 (equipped 700)  612 steps/s
+ * ETA 0:12" on one line of stderr, redrawn in place. */
+void cli_sumo_draw_progress(void *user, const aev_couple_progress *p) {
+  (void)user;
+  double rate = p->wall_s > 0.0 ? (double)p->steps / p->wall_s : 0.0;
+  if (p->end_s > 0.0) {
+    double f = p->time_s / p->end_s;
+    char bar[21];
+    int full = (int)(20.0 * (f > 1.0 ? 1.0 : f));
+    for (int i = 0; i < 20; i++)
+      bar[i] = i < full ? '#' : '.';
+    bar[20] = '\0';
+    double eta = f > 0.0 ? p->wall_s * (1.0 - f) / f : 0.0;
+    fprintf(stderr,
+            "\r  t %.0f/%.0f s [%s] %3.0f %%  running %d (equipped %d)  "
+            "%.0f steps/s  ETA %d:%02d ",
+            p->time_s, p->end_s, bar, 100.0 * f, p->running, p->equipped, rate,
+            (int)eta / 60, (int)eta % 60);
+  } else {
+    fprintf(stderr, "\r  t %.0f s  running %d (equipped %d)  %.0f steps/s ",
+            p->time_s, p->running, p->equipped, rate);
+  }
+}
+
+int cli_sumo_exit_code(aev_status st) {
+  switch (st) {
+  case AEV_OK:
+    return CLI_EXIT_OK;
+  case AEV_ERR_ARGUMENT:
+    return CLI_EXIT_USAGE;
+  case AEV_ERR_IO:
+  case AEV_ERR_PARSE:
+  case AEV_ERR_MISSING:
+  case AEV_ERR_RANGE:
+    return CLI_EXIT_INPUT;
+  default:
+    return CLI_EXIT_RUN;
+  }
+}
