@@ -35,6 +35,7 @@ endif()
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBXML2 REQUIRED IMPORTED_TARGET libxml-2.0)
 pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 
 # ---- the pure model: no I/O, no allocation, no dependencies but libm ----
 add_library(aev_model STATIC
@@ -66,14 +67,17 @@ add_library(aev STATIC
   src/app/paper.c
   src/app/equip.c
   src/app/couple.c
+  src/app/compare.c
+  src/app/compare_report.c
   src/io/sumocfg.c
   src/io/couple_out.c
-  src/io/fsutil.c)
+  src/io/fsutil.c
+  src/io/plot.c)
 target_include_directories(aev PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(aev PUBLIC aev_model ${CMAKE_DL_LIBS}
-  PRIVATE PkgConfig::LIBXML2)
+  PRIVATE PkgConfig::LIBXML2 PkgConfig::PLPLOT)
 
 # ---- the command-line tool: a client of the public API only ----
 add_executable(aevsim
@@ -83,7 +87,9 @@ add_executable(aevsim
   src/cli/cmd_perf.c
   src/cli/cmd_paper.c
   src/cli/cmd_sumo.c
-  src/cli/cli_sumo.c)
+  src/cli/cli_sumo.c
+  src/cli/cmd_compare.c
+  src/cli/cmd_plot.c)
 target_link_libraries(aevsim PRIVATE aev PkgConfig::JANSSON)
 target_compile_definitions(aevsim PRIVATE
   AEV_DEFAULT_VEHICLE="${PROJECT_SOURCE_DIR}/vehicles/paper-aev.xml")

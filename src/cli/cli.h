@@ -67,6 +67,20 @@ enum {
   CLI_OPT_SUMO_ARG,
   CLI_OPT_QUIET,
   CLI_OPT_EXPORT_CYCLES,
+  CLI_OPT_CYCLES,
+  CLI_OPT_CYCLE_DT,
+  CLI_OPT_MIN_TRIP_KM,
+  CLI_OPT_SOC_SAMPLE,
+  CLI_OPT_BOOTSTRAP,
+  CLI_OPT_NO_PLOTS,
+  CLI_OPT_Y,
+  CLI_OPT_X,
+  CLI_OPT_IDS,
+  CLI_OPT_MAX_LINES,
+  CLI_OPT_TITLE,
+  CLI_OPT_WIDTH,
+  CLI_OPT_HEIGHT,
+  CLI_OPT_OUT,
   CLI_OPT_CONFIG = 'c' /* letters are also short options */
 };
 
@@ -97,6 +111,8 @@ extern const cli_command cli_cmd_accel;
 extern const cli_command cli_cmd_topspeed;
 extern const cli_command cli_cmd_paper;
 extern const cli_command cli_cmd_sumo;
+extern const cli_command cli_cmd_compare;
+extern const cli_command cli_cmd_plot;
 
 /* ---- the SUMO scenario options (cli_sumo.c), shared by sumo and compare */
 
@@ -207,6 +223,11 @@ typedef int (*cli_option_fn)(void *ctx, const cli_command *cmd,
  * after printing a usage error. Positional arguments are rejected. */
 int cli_parse(const cli_command *cmd, int argc, char **argv, cli_option_fn fn,
               void *ctx);
+/* The same for a command that takes up to max_pos arguments besides its
+ * options (in any order): they go to pos[0..*n_pos-1]. */
+int cli_parse_args(const cli_command *cmd, int argc, char **argv,
+                   cli_option_fn fn, void *ctx, const char **pos, int max_pos,
+                   int *n_pos);
 
 /* Number parsing with full-string and range checks: prints a usage error
  * naming the option and returns CLI_EXIT_USAGE on failure, 0 on success.

@@ -149,6 +149,12 @@ static int unknown_option(const cli_command *cmd, const char *given) {
 
 int cli_parse(const cli_command *cmd, int argc, char **argv, cli_option_fn fn,
               void *ctx) {
+  return cli_parse_args(cmd, argc, argv, fn, ctx, NULL, 0, NULL);
+}
+
+int cli_parse_args(const cli_command *cmd, int argc, char **argv,
+                   cli_option_fn fn, void *ctx, const char **pos, int max_pos,
+                   int *n_pos) {
   struct option longopts[CLI_MAX_OPTIONS + 2];
   int n = 0;
   for (const cli_option *o = cmd->options; o->name && n < CLI_MAX_OPTIONS;
@@ -195,8 +201,13 @@ int cli_parse(const cli_command *cmd, int argc, char **argv, cli_option_fn fn,
     int rc = fn(ctx, cmd, o, optarg);
     if (rc != 0) return rc;
   }
-  if (optind < argc)
-    return cli_usage_error(cmd, "unexpected argument '%s'", argv[optind]);
+  /* getopt_long has moved the arguments that are not options to the end. */
+  if (argc - optind > max_pos)
+    return cli_usage_error(cmd, "unexpected argument '%s'",
+                           argv[optind + max_pos]);
+  for (int i = optind; i < argc; i++)
+    pos[i - optind] = argv[i];
+  if (n_pos) *n_pos = argc - optind;
   return 0;
 }
 

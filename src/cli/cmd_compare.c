@@ -1,0 +1,283 @@
+/* cmd_compare.c - `aevsim compare`: one vehicle on standard cycles and in a
+ * SUMO scenario, side by side, with a report and its figures. */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "aev/compare.h"
+#include "cli.h"
+
+typedef struct {
+  cli_sumo_args s;
+  aev_compare_options c;
+  char cycles_buf[1024];
+  const char *cycles[AEV_COMPARE_MAX_CYCLES];
+} compare_args;
+
+/* "udds,hwfet,my.csv" into the cycle list (in place, in a copy). */
+static int parse_cycles(compare_args *a, const cli_command *cmd,
+                        const char *arg) {
+  if (strlen(arg) >= sizeof a->cycles_buf)
+    return cli_usage_error(cmd, "--cycles: list too long");
+  strcpy(a->cycles_buf, arg);
+  a->c.n_cycles = 0;
+  for (char *p = a->cycles_buf; p;) {
+    char *comma = strchr(p, ',');
+    if (comma) *comma = '\0';
+    if (!*p) return cli_usage_error(cmd, "--cycles %s: empty name", arg);
+    if (a->c.n_cycles == AEV_COMPARE_MAX_CYCLES)
+      return cli_usage_error(cmd, "--cycles: at most %d cycles",
+                             AEV_COMPARE_MAX_CYCLES);
+    a->cycles[a->c.n_cycles++] = p;
+    p = comma ? comma + 1 : NULL;
+  }
+  return 0;
+}
+
+static int on_option(void *ctx, const cli_command *cmd, const cli_option *opt,
+                     const char *arg) {
+  compare_args *a = ctx;
+  double x;
+  int rc, handled;
+  switch (opt->id) {
+  case CLI_OPT_CYCLES:
+    return parse_cycles(a, cmd, arg);
+  case CLI_OPT_OUTDIR:
+    if (!arg[0]) return cli_usage_error(cmd, "--outdir: empty path");
+    a->c.outdir = arg;
+    return 0;
+  case CLI_OPT_CYCLE_DT:
+    return cli_parse_double(cmd, opt, arg, 0.0, 1, 1.0, &a->c.cycle_dt_s);
+  case CLI_OPT_MIN_TRIP_KM:
+    rc = cli_parse_double(cmd, opt, arg, 0.0, 0, 1000.0, &x);
+    a->c.min_trip_m = x * 1000.0;
+    return rc;
+  case CLI_OPT_SOC_SAMPLE:
+    return cli_parse_int(cmd, opt, arg, 0, 7, &a->c.soc_sample);
+  case CLI_OPT_BOOTSTRAP:
+    return cli_parse_int(cmd, opt, arg, 0, 100000, &a->c.bootstrap);
+  case CLI_OPT_NO_PLOTS:
+    a->c.plots = 0;
+    return 0;
+  default:
+    rc = cli_sumo_option(&a->s, cmd, opt, arg, &handled);
+    if (!handled)
+      return cli_usage_error(cmd, "option '--%s' is not handled", opt->name);
+    return rc;
+  }
+}
+
+static void print_dist_line(const char *label, double scale, const char *unit,
+                            const aev_compare_dist *d) {
+  if (!isfinite(d->mean)) {
+    cli_line(stdout, label, "-");
+    return;
+  }
+  cli_line(stdout, label, "%.4g %s (p10 %.4g, p50 %.4g, p90 %.4g)",
+           d->mean * scale, unit, d->p10 * scale, d->p50 * scale,
+           d->p90 * scale);
+}
+
+static void print_text(const compare_args *a, const aev_compare_result *r) {
+  printf("aevsim compare: %s on %d cycle%s and in %s\n", a->c.vehicle,
+         r->n_cycles, r->n_cycles == 1 ? "" : "s",
+         a->s.o.sumocfg ? a->s.o.sumocfg : "a running SUMO");
+  for (int j = 0; j < r->n_cycles; j++) {
+    const aev_compare_cycle *cy = &r->cycles[j];
+    char label[96];
+    snprintf(label, sizeof label, "%s", cy->name);
+    cli_line(
+        stdout, label,
+        "%.1f Wh/km, regen share %.1f %%, range %.0f km, mean speed "
+        "%.1f km/h",
+        cy->energy[AEV_CMP_WH_PER_KM], 100.0 * cy->energy[AEV_CMP_REGEN_SHARE],
+        cy->energy[AEV_CMP_RANGE_KM], 3.6 * cy->pattern[AEV_CMP_MEAN_SPEED]);
+  }
+  cli_line(stdout, "traffic vehicles",
+           "%ld counted of %ld equipped (%ld short, %ld running at the end, "
+           "%ld teleported, %ld stranded, %ld other vehicle file)",
+           r->counted, r->equipped, r->excluded_short, r->excluded_running,
+           r->excluded_teleported, r->excluded_stranded,
+           r->excluded_other_vehicle);
+  print_dist_line("traffic energy", 1.0, "Wh/km",
+                  &r->energy[AEV_CMP_WH_PER_KM]);
+  print_dist_line("traffic regen share", 100.0, "%",
+                  &r->energy[AEV_CMP_REGEN_SHARE]);
+  print_dist_line("traffic range", 1.0, "km", &r->energy[AEV_CMP_RANGE_KM]);
+  print_dist_line("traffic mean speed", 3.6, "km/h",
+                  &r->pattern[AEV_CMP_MEAN_SPEED]);
+  for (int j = 0; j < r->n_cycles; j++) {
+    const aev_compare_dist *q = &r->cycles[j].ratio[AEV_CMP_WH_PER_KM];
+    char label[96];
+    snprintf(label, sizeof label, "Wh/km traffic/%s", r->cycles[j].name);
+    if (isfinite(q->mean))
+      cli_line(stdout, label,
+               "%.3f (95 %% CI %.3f-%.3f; vehicles p10-p90 %.2f-%.2f)", q->mean,
+               q->ci_lo, q->ci_hi, q->p10, q->p90);
+    else
+      cli_line(stdout, label, "-");
+  }
+  if (r->representative_id[0])
+    cli_line(stdout, "representative", "%s (%.1f Wh/km)", r->representative_id,
+             r->representative_wh_per_km);
+  cli_line(stdout, "report", "%s", r->report_path);
+}
+
+static json_t *dist_json(const aev_compare_dist *d) {
+  json_t *j = json_object();
+  json_object_set_new(j, "value", cli_json_real(d->mean));
+  json_object_set_new(j, "p10", cli_json_real(d->p10));
+  json_object_set_new(j, "p50", cli_json_real(d->p50));
+  json_object_set_new(j, "p90", cli_json_real(d->p90));
+  json_object_set_new(j, "ci95_lo", cli_json_real(d->ci_lo));
+  json_object_set_new(j, "ci95_hi", cli_json_real(d->ci_hi));
+  return j;
+}
+
+static const char *const energy_keys[AEV_CMP_ENERGY_FIGURES] = {
+    "wh_per_km", "regen_share", "soc_drop_per_100km", "range_km"};
+static const char *const pattern_keys[AEV_CMP_PATTERN_FIGURES] = {
+    "mean_speed_mps", "max_speed_mps", "idle_share",   "stops_per_km",
+    "pke_mps2",       "rpa_mps2",      "limited_share"};
+
+static int print_json(const compare_args *a, const aev_compare_result *r) {
+  json_t *j = json_object();
+  json_object_set_new(j, "vehicle", json_string(a->c.vehicle));
+  json_object_set_new(j, "outdir", json_string(a->c.outdir));
+  json_object_set_new(j, "report", json_string(r->report_path));
+  json_t *cycles = json_array();
+  for (int k = 0; k < r->n_cycles; k++) {
+    const aev_compare_cycle *cy = &r->cycles[k];
+    json_t *c = json_object();
+    json_object_set_new(c, "name", json_string(cy->name));
+    json_object_set_new(c, "distance_km", cli_json_real(cy->distance_m / 1e3));
+    json_object_set_new(c, "max_speed_error_pct",
+                        cli_json_real(cy->max_speed_error_pct));
+    json_t *ratio = json_object();
+    for (int f = 0; f < AEV_CMP_ENERGY_FIGURES; f++) {
+      json_object_set_new(c, energy_keys[f], cli_json_real(cy->energy[f]));
+      json_object_set_new(ratio, energy_keys[f], dist_json(&cy->ratio[f]));
+    }
+    for (int f = 0; f < AEV_CMP_PATTERN_FIGURES; f++)
+      json_object_set_new(c, pattern_keys[f], cli_json_real(cy->pattern[f]));
+    json_object_set_new(c, "traffic_over_cycle", ratio);
+    json_array_append_new(cycles, c);
+  }
+  json_object_set_new(j, "cycles", cycles);
+  json_t *t = json_object();
+  json_object_set_new(t, "equipped", json_integer(r->equipped));
+  json_object_set_new(t, "counted", json_integer(r->counted));
+  json_t *ex = json_object();
+  json_object_set_new(ex, "short_trip", json_integer(r->excluded_short));
+  json_object_set_new(ex, "running_at_end", json_integer(r->excluded_running));
+  json_object_set_new(ex, "teleported", json_integer(r->excluded_teleported));
+  json_object_set_new(ex, "stranded", json_integer(r->excluded_stranded));
+  json_object_set_new(ex, "other_vehicle_file",
+                      json_integer(r->excluded_other_vehicle));
+  json_object_set_new(t, "excluded", ex);
+  json_object_set_new(t, "min_trip_km", cli_json_real(a->c.min_trip_m / 1e3));
+  for (int f = 0; f < AEV_CMP_ENERGY_FIGURES; f++)
+    json_object_set_new(t, energy_keys[f], dist_json(&r->energy[f]));
+  for (int f = 0; f < AEV_CMP_PATTERN_FIGURES; f++)
+    json_object_set_new(t, pattern_keys[f], dist_json(&r->pattern[f]));
+  json_object_set_new(t, "representative_id",
+                      r->representative_id[0]
+                          ? json_string(r->representative_id)
+                          : json_null());
+  json_object_set_new(t, "completed", json_boolean(r->sumo.completed));
+  json_object_set_new(j, "traffic", t);
+  json_object_set_new(j, "range_regen_km", cli_json_real(r->range_regen_km));
+  json_object_set_new(j, "range_noregen_km",
+                      cli_json_real(r->range_noregen_km));
+  return cli_json_print(a->s.cmd, j, NULL);
+}
+
+static int compare_main(const cli_command *cmd, int argc, char **argv) {
+  static compare_args a; /* large; one per process */
+  aev_compare_result *r = NULL;
+  aev_error err = {AEV_OK, ""};
+  memset(&a, 0, sizeof a);
+  cli_sumo_args_init(&a.s, cmd, NULL);
+  aev_compare_options_init(&a.c);
+  a.cycles[0] = "udds";
+  a.cycles[1] = "hwfet";
+  a.c.n_cycles = 2;
+  int rc = cli_parse(cmd, argc, argv, on_option, &a);
+  if (rc != 0) return rc < 0 ? 0 : rc;
+  if (!a.s.o.vehicle)
+    return cli_usage_error(cmd, "missing required option --vehicle FILE");
+  if (!a.c.outdir)
+    return cli_usage_error(cmd, "missing required option --outdir DIR");
+  if ((rc = cli_sumo_prepare(&a.s)) != 0) return rc;
+  a.c.vehicle = a.s.o.vehicle;
+  a.c.cycles = a.cycles;
+  a.c.sumo = a.s.o;
+  r = calloc(1, sizeof *r);
+  if (!r) {
+    cli_error(cmd, "out of memory");
+    return CLI_EXIT_RUN;
+  }
+  aev_status st = aev_compare_run(&a.c, r, &err);
+  if (a.s.o.on_progress) fprintf(stderr, "\r%*s\r", 100, "");
+  if (st != AEV_OK) {
+    cli_error(cmd, "%s", err.message);
+    free(r);
+    return st == AEV_ERR_UNKNOWN_CYCLE ? CLI_EXIT_INPUT
+                                       : cli_sumo_exit_code(st);
+  }
+  rc = a.s.json ? print_json(&a, r) : (print_text(&a, r), 0);
+  if (r->counted == 0)
+    cli_error(cmd, "warning: no SUMO vehicle was counted (see "
+                   "vehicles-counted.csv for the reasons)");
+  free(r);
+  return rc;
+}
+
+static const cli_option compare_options[] = {
+    {"cycles", CLI_OPT_CYCLES, "LIST",
+     "comma-separated built-in cycles (udds, hwfet, us06, wltc3b, nedc, ...) "
+     "or CSV files (time_s,speed_mps[,grade])",
+     "udds,hwfet"},
+    CLI_SUMO_OPTIONS,
+    {"outdir", CLI_OPT_OUTDIR, "DIR",
+     "where the report, plots, CSVs, cycles/ and sumo/ go", "required"},
+    {"cycle-dt", CLI_OPT_CYCLE_DT, "S", "time step of the cycle runs", "0.1"},
+    {"min-trip-km", CLI_OPT_MIN_TRIP_KM, "KM",
+     "SUMO trips shorter than this are not counted in the traffic "
+     "statistics (reported as excluded)",
+     "1"},
+    {"soc-sample", CLI_OPT_SOC_SAMPLE, "N",
+     "SUMO vehicles drawn in the SoC-over-time figure (0-7)", "7"},
+    {"bootstrap", CLI_OPT_BOOTSTRAP, "N",
+     "resamples of the 95 % interval of the traffic aggregates (0 = none)",
+     "1000"},
+    {"no-plots", CLI_OPT_NO_PLOTS, NULL, "skip the figures", "off"},
+    CLI_OPTION_JSON,
+    CLI_OPTION_END};
+
+const cli_command cli_cmd_compare = {
+    "compare",
+    "compare standard cycles with SUMO traffic for one vehicle",
+    "--vehicle FILE -c SUMOCFG --outdir DIR [--cycles LIST] [options]",
+    "Runs the vehicle on each standard cycle (PI driver) and in the SUMO "
+    "scenario (every passenger car equipped with it, unless --equip-* rules "
+    "say otherwise), then reports side by side: energy per km, regen share, "
+    "SoC drop per 100 km and projected range; the driving-pattern "
+    "statistics that explain the difference (mean and max speed, idle "
+    "share, stops per km, PKE, RPA, time at a powertrain limit); and the "
+    "ratio traffic / cycle with a bootstrap 95 % interval and the p10-p90 "
+    "spread over the vehicles. Only trips of --min-trip-km or more that "
+    "arrived without teleport or stranding are counted; the rest are listed "
+    "with their reason in vehicles-counted.csv. Writes report.md, "
+    "report.html (self-contained), plots/*.png and *.svg, compare.csv, "
+    "representative-cycle.csv (the vehicle closest to the median Wh/km), "
+    "cycles/ (every vehicle's speed history) and sumo/ (the coupled run's "
+    "traces).",
+    compare_options,
+    "  aevsim compare --vehicle vehicles/paper-aev.xml --cycles udds,hwfet "
+    "-c scenarios/grid/grid.sumocfg --outdir out/compare\n"
+    "  aevsim compare --vehicle vehicles/paper-aev.xml --cycles udds "
+    "-c scenarios/bologna/bologna.sumocfg --outdir out/bologna --json",
+    compare_main};
