@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # setup.sh - the README's two quick-start commands, on a fresh Debian machine:
 #   scripts/setup.sh run    install what is missing, build, run the paper's
-#                           experiments and write a UDDS trace to out/
+#                           experiments, then compare UDDS and HWFET with the
+#                           grid town in SUMO (report in out/compare/)
 #   scripts/setup.sh test   install what is missing, build, run the tests
 # Works as root or through sudo; never asks questions (CI has no stdin).
 set -euo pipefail
@@ -10,7 +11,8 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 mode=${1:-run}
 build=${AEV_BUILD_DIR:-$here/build}
 packages=(build-essential cmake pkg-config libxml2-dev libjansson-dev
-          libcmocka-dev python3 sumo sumo-tools xvfb xauth)
+          libcmocka-dev libplplot-dev plplot-driver-cairo python3 sumo
+          sumo-tools xvfb xauth)
 
 case "$mode" in
   run | test) ;;
@@ -41,10 +43,10 @@ if [ "$mode" = test ]; then
 else
   mkdir -p "$here/out"
   "$build/aevsim" paper
-  "$build/aevsim" cycle --vehicle "$here/vehicles/paper-aev.xml" --cycle udds \
-    --trace "$here/out/udds-trace.csv"
-  echo "UDDS trace: $here/out/udds-trace.csv"
-  # The same car in city traffic: SUMO's grid town through libsumo.
-  "$build/aevsim" sumo -c "$here/scenarios/grid/grid.sumocfg" \
-    --vehicle "$here/vehicles/paper-aev.xml" --outdir "$here/out/grid" --quiet
+  # The main job: the paper's car on UDDS and HWFET against the same car in
+  # SUMO's grid town (libsumo, in this process), with the report.
+  "$build/aevsim" compare --vehicle "$here/vehicles/paper-aev.xml" \
+    --cycles udds,hwfet -c "$here/scenarios/grid/grid.sumocfg" \
+    --outdir "$here/out/compare" --quiet
+  echo "report: $here/out/compare/report.html (and report.md)"
 fi

@@ -20,6 +20,7 @@ aev_add_test(test_cycle)
 aev_add_test(test_equip)
 aev_add_test(test_metrics)
 aev_add_test(test_couple_out)
+aev_add_test(test_plot)
 target_link_libraries(test_couple_out PRIVATE PkgConfig::LIBXML2)
 
 # The CLI end to end: exit codes, messages, JSON, traces.
@@ -27,6 +28,14 @@ add_test(NAME test_cli
   COMMAND ${CMAKE_COMMAND} -E env AEVSIM=$<TARGET_FILE:aevsim>
           bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh ${AEV_SOURCE_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/cli)
+# aevsim plot end to end: figure sizes, one line per vehicle, errors.
+add_test(NAME test_plot_cli
+  COMMAND ${CMAKE_COMMAND} -E env AEVSIM=$<TARGET_FILE:aevsim>
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/test_plot.sh ${AEV_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/plot)
+# PLplot's cairo driver brings fontconfig's process-long cache.
+set_property(TEST test_plot test_plot_cli APPEND PROPERTY ENVIRONMENT
+  "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
 target_include_directories(test_equip PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_include_directories(test_couple_out PRIVATE ${PROJECT_SOURCE_DIR}/src)
 
@@ -35,4 +44,8 @@ if(AEV_HAVE_SUMO)
   add_test(NAME test_sumo COMMAND ${CMAKE_COMMAND} -E env AEVSIM=$<TARGET_FILE:aevsim> SUMO_HOME=/usr/share/sumo
            bash ${CMAKE_CURRENT_SOURCE_DIR}/test_sumo.sh ${AEV_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/sumo)
   set_tests_properties(test_sumo PROPERTIES TIMEOUT 600)
+  # aevsim compare end to end (outputs, figures, statistics by hand, errors).
+  add_test(NAME test_compare COMMAND ${CMAKE_COMMAND} -E env AEVSIM=$<TARGET_FILE:aevsim> SUMO_HOME=/usr/share/sumo
+           bash ${CMAKE_CURRENT_SOURCE_DIR}/test_compare.sh ${AEV_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/compare)
+  set_tests_properties(test_compare PROPERTIES TIMEOUT 300)
 endif()

@@ -68,35 +68,6 @@ sumo_run() {
   return 0
 }
 
-# pycheck NAME FUNCTION ARGS...: runs FUNCTION of $PY, which prints
-# "ok - ..." / "FAIL - ...: ..." lines; each is counted. A Python error or
-# no verdict at all is a failure of NAME.
-pycheck() {
-  local name=$1 line n=0 st out
-  shift
-  out=$(python3 "$PY" "$@" 2>&1)
-  st=$?
-  while IFS= read -r line; do
-    case $line in
-    "ok - "*)
-      echo "$line"
-      passed=$((passed + 1))
-      n=$((n + 1))
-      ;;
-    "FAIL - "*)
-      echo "$line"
-      failed=$((failed + 1))
-      n=$((n + 1))
-      ;;
-    "") ;;
-    *) echo "# $line" ;;
-    esac
-  done <<<"$out"
-  if [ "$st" -ne 0 ] || [ "$n" -eq 0 ]; then
-    fail "$name" "check script exited $st: $(printf '%s' "$out" | tail -n 3 | tr '\n' ' ')"
-  fi
-}
-
 # A TCP port nobody listens on now.
 free_port() {
   python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1]); s.close()'

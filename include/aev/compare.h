@@ -59,7 +59,10 @@ void aev_compare_options_init(aev_compare_options *o);
  * quantiles of the per-vehicle values, and a bootstrap 95 % interval of the
  * aggregate. */
 typedef struct {
-  double mean, p10, p50, p90, ci_lo, ci_hi;
+  double mean;          /* the aggregate */
+  double p10, p50, p90; /* of the per-vehicle values */
+  double ci_lo, ci_hi;  /* bootstrap 95 % interval of the aggregate */
+  double vehicle_mean;  /* unweighted mean of the per-vehicle values */
 } aev_compare_dist;
 
 /* The energy figures of one run or one population. */

@@ -188,9 +188,12 @@ static aev_status load_cycle(const char *name, double dt_s, aev_cycle **out,
   }
   st = aev_cycle_load_csv(name, AEV_UNIT_MPS, dt_s, out, err);
   /* A file that is not there may have been meant as a built-in name. */
-  if (st == AEV_ERR_IO && err)
-    return aev_error_set(err, AEV_ERR_UNKNOWN_CYCLE, "%s; %s", err->message,
+  if (st == AEV_ERR_IO && err) {
+    char why[AEV_ERROR_MESSAGE_SIZE];
+    snprintf(why, sizeof why, "%s", err->message);
+    return aev_error_set(err, AEV_ERR_UNKNOWN_CYCLE, "%s; %s", why,
                          builtin_err.message);
+  }
   return st;
 }
 
@@ -400,8 +403,10 @@ static uint64_t rng_next(uint64_t *s) {
 /* Quantiles of the per-vehicle values (NaN ones left out). */
 static void quantiles(double *vals, size_t n, aev_compare_dist *d) {
   size_t m = 0;
+  double sum = 0.0;
   for (size_t i = 0; i < n; i++)
-    if (isfinite(vals[i])) vals[m++] = vals[i];
+    if (isfinite(vals[i])) sum += vals[m++] = vals[i];
+  d->vehicle_mean = m ? sum / (double)m : NAN;
   aev_sort_doubles(vals, m);
   d->p10 = aev_quantile_sorted(vals, m, 0.10);
   d->p50 = aev_quantile_sorted(vals, m, 0.50);
@@ -435,10 +440,14 @@ static aev_status statistics(cmp_ctx *c, aev_error *err) {
   r->equipped = (long)c->n_veh;
   r->counted = (long)n;
   for (int f = 0; f < AEV_CMP_ENERGY_FIGURES; f++)
-    r->energy[f] = (aev_compare_dist){NAN, NAN, NAN, NAN, NAN, NAN};
+    r->energy[f] = (aev_compare_dist){NAN, NAN, NAN, NAN, NAN, NAN, NAN};
   for (int f = 0; f < AEV_CMP_PATTERN_FIGURES; f++)
-    r->pattern[f] = (aev_compare_dist){NAN, NAN, NAN, NAN, NAN, NAN};
-  if (n == 0) return AEV_OK;
+    r->pattern[f] = (aev_compare_dist){NAN, NAN, NAN, NAN, NAN, NAN, NAN};
+  for (int j = 0; j < r->n_cycles; j++)
+    for (int f = 0; f < AEV_CMP_ENERGY_FIGURES; f++)
+      r->cycles[j].ratio[f] =
+          (aev_compare_dist){NAN, NAN, NAN, NAN, NAN, NAN, NAN};
+  if (n == 0) return AEV_OK; /* nothing to aggregate: all undefined */
   size_t *idx = malloc(n * sizeof *idx);
   size_t *pick = malloc(n * sizeof *pick);
   double *vals =
@@ -492,7 +501,7 @@ static aev_status statistics(cmp_ctx *c, aev_error *err) {
       double ref = cy->energy[f];
       aev_compare_dist *q = &cy->ratio[f];
       if (!(fabs(ref) > 0.0) || !isfinite(ref)) {
-        *q = (aev_compare_dist){NAN, NAN, NAN, NAN, NAN, NAN};
+        *q = (aev_compare_dist){NAN, NAN, NAN, NAN, NAN, NAN, NAN};
         continue;
       }
       /* Dividing by a positive constant keeps the order: the quantiles of
@@ -506,6 +515,7 @@ static aev_status statistics(cmp_ctx *c, aev_error *err) {
       q->p90 = (flip ? t->p10 : t->p90) * s;
       q->ci_lo = (flip ? t->ci_hi : t->ci_lo) * s;
       q->ci_hi = (flip ? t->ci_lo : t->ci_hi) * s;
+      q->vehicle_mean = t->vehicle_mean * s;
     }
   }
   /* The representative vehicle: Wh/km closest to the median. */

@@ -100,6 +100,7 @@ static void csv_dist(FILE *fp, const char *figure, const char *unit,
   csv_num(fp, d->p90);
   csv_num(fp, d->ci_lo);
   csv_num(fp, d->ci_hi);
+  csv_num(fp, d->vehicle_mean);
   fputc('\n', fp);
 }
 
@@ -108,8 +109,9 @@ static aev_status write_compare_csv(const cmp_ctx *c, aev_error *err) {
   out_file f;
   aev_status st = out_open(&f, c->o->outdir, "compare.csv", err);
   if (st != AEV_OK) return st;
-  fputs("figure,unit,source,value,p10,p50,p90,ci95_lo,ci95_hi\n", f.fp);
-  const aev_compare_dist none = {NAN, NAN, NAN, NAN, NAN, NAN};
+  fputs("figure,unit,source,value,p10,p50,p90,ci95_lo,ci95_hi,vehicle_mean\n",
+        f.fp);
+  const aev_compare_dist none = {NAN, NAN, NAN, NAN, NAN, NAN, NAN};
   for (int k = 0; k < AEV_CMP_ENERGY_FIGURES; k++) {
     const char *name = aev_compare_energy_name(k);
     const char *unit = aev_compare_energy_unit(k);
@@ -561,7 +563,7 @@ static void table_end(doc *d) {
 }
 
 #define MAX_COLS (AEV_COMPARE_MAX_CYCLES + 3)
-#define CELL 96
+#define CELL 128
 
 static void dist_cell(char *buf, size_t size, const show *s,
                       const aev_compare_dist *q) {
@@ -570,10 +572,13 @@ static void dist_cell(char *buf, size_t size, const show *s,
     snprintf(buf, size, "-");
     return;
   }
-  fmt_num(m, sizeof m, s, q->mean);
-  fmt_num(a, sizeof a, s, q->p10);
-  fmt_num(b, sizeof b, s, q->p90);
-  snprintf(buf, size, "%s (p10-p90 %s to %s)", m, a, b);
+  char v[32];
+  snprintf(m, sizeof m, "%s", fmt_num(v, sizeof v, s, q->mean));
+  snprintf(a, sizeof a, "%s", fmt_num(v, sizeof v, s, q->p10));
+  snprintf(b, sizeof b, "%s", fmt_num(v, sizeof v, s, q->p90));
+  char u[32];
+  snprintf(u, sizeof u, "%s", fmt_num(v, sizeof v, s, q->vehicle_mean));
+  snprintf(buf, size, "%s (vehicle mean %s; p10-p90 %s to %s)", m, u, a, b);
 }
 
 static void energy_table(doc *d, const aev_compare_result *r) {
@@ -585,7 +590,7 @@ static void energy_table(doc *d, const aev_compare_result *r) {
   snprintf(cells[n++], CELL, "figure");
   for (int j = 0; j < r->n_cycles; j++)
     snprintf(cells[n++], CELL, "%s", r->cycles[j].name);
-  snprintf(cells[n++], CELL, "traffic: aggregate (p10-p90 over vehicles)");
+  snprintf(cells[n++], CELL, "traffic: aggregate (over vehicles)");
   table_begin(d);
   table_row(d, 1, ptr, n);
   for (int k = 0; k < AEV_CMP_ENERGY_FIGURES; k++) {
@@ -640,7 +645,7 @@ static void pattern_table(doc *d, const aev_compare_result *r) {
   snprintf(cells[n++], CELL, "statistic");
   for (int j = 0; j < r->n_cycles; j++)
     snprintf(cells[n++], CELL, "%s", r->cycles[j].name);
-  snprintf(cells[n++], CELL, "traffic: aggregate (p10-p90 over vehicles)");
+  snprintf(cells[n++], CELL, "traffic: aggregate (over vehicles)");
   table_begin(d);
   table_row(d, 1, ptr, n);
   for (int k = 0; k < AEV_CMP_PATTERN_FIGURES; k++) {

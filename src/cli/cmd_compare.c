@@ -133,6 +133,7 @@ static json_t *dist_json(const aev_compare_dist *d) {
   json_object_set_new(j, "p90", cli_json_real(d->p90));
   json_object_set_new(j, "ci95_lo", cli_json_real(d->ci_lo));
   json_object_set_new(j, "ci95_hi", cli_json_real(d->ci_hi));
+  json_object_set_new(j, "vehicle_mean", cli_json_real(d->vehicle_mean));
   return j;
 }
 

@@ -13,7 +13,6 @@
 #define _POSIX_C_SOURCE 200809L
 
 #include <errno.h>
-#include <limits.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -41,7 +40,8 @@
 #define PLOT_CHUNK 65536
 #define PLOT_MAX_LEGEND 64
 
-/* Colour map 0: background, foreground, grid, then the series palette. */
+/* Colour map 0: background, text and axes, grid, the white of bar edges and
+ * (translucent) behind marker labels, then the series palette. */
 enum {
   COL_BG = 0,
   COL_FG = 1,
@@ -53,11 +53,11 @@ enum {
   N_COLORS = COL_SERIES + N_PALETTE
 };
 
-/* Distinct on white and in grey print (the first eight of Tableau 10, grey
- * and olive left out: grey is the grid's, olive is close to green). */
+/* Distinct on white: Tableau 10 without its grey (the grid's) and olive
+ * (close to the green). */
 static const PLINT palette[N_PALETTE][3] = {
-    {31, 119, 180}, {255, 127, 14}, {44, 160, 44},  {214, 39, 40},
-    {148, 103, 189}, {140, 86, 75}, {227, 119, 194}, {23, 190, 207}};
+    {31, 119, 180},  {255, 127, 14}, {44, 160, 44},   {214, 39, 40},
+    {148, 103, 189}, {140, 86, 75},  {227, 119, 194}, {23, 190, 207}};
 
 typedef struct {
   double lo, hi;
@@ -66,10 +66,10 @@ typedef struct {
 /* Where everything goes, in mm of the page; ch is the character height. */
 typedef struct {
   double page_w, page_h, ch, scale;
-  double left, right;     /* margins shared by all panels */
-  double ylabel_disp;     /* y-label distance from the box, in ch */
-  double top;             /* space above the first panel (figure title) */
-  double box_h;           /* height of every panel's box */
+  double left, right; /* margins shared by all panels */
+  double ylabel_disp; /* y-label distance from the box, in ch */
+  double top;         /* space above the first panel (figure title) */
+  double box_h;       /* height of every panel's box */
   double band_above[PLOT_MAX_PANELS], band_below[PLOT_MAX_PANELS];
 } plot_layout;
 
@@ -85,7 +85,9 @@ typedef struct {
 
 /* ---- small helpers ---- */
 
-static int fin(double v) { return isfinite(v); }
+static int fin(double v) {
+  return isfinite(v);
+}
 
 static int range_given(double lo, double hi) {
   return fin(lo) && fin(hi) && lo < hi;
@@ -98,9 +100,12 @@ static const char *plot_text(const char *s, char *buf, size_t size) {
   for (const char *p = s; *p; p++) {
     size_t need = *p == '#' ? 2 : 1;
     if (n + need >= size) {
-      while (n > 0 && ((unsigned char)buf[n - 1] & 0xC0) == 0x80)
-        n--; /* drop continuation bytes */
-      if (n > 0 && ((unsigned char)buf[n - 1] & 0x80)) n--; /* and the lead */
+      /* Cut inside a character: drop its first bytes too. */
+      if (((unsigned char)*p & 0xC0) == 0x80) {
+        while (n > 0 && ((unsigned char)buf[n - 1] & 0xC0) == 0x80)
+          n--;
+        if (n > 0) n--;
+      }
       break;
     }
     buf[n++] = *p;
@@ -128,7 +133,9 @@ static double text_width_ch(const char *s) {
   return w;
 }
 
-static int has_text(const char *s) { return s && s[0]; }
+static int has_text(const char *s) {
+  return s && s[0];
+}
 
 static plot_range widen(plot_range r, int margin) {
   if (!(r.lo < r.hi)) { /* one value: make room around it */
@@ -148,8 +155,11 @@ static double nice_step(double span, int target) {
   double raw = span / target;
   double mag = pow(10.0, floor(log10(raw)));
   double f = raw / mag;
-  double nice = f < 1.5 ? 1.0 : f < 2.25 ? 2.0 : f < 3.5 ? 2.5 : f < 7.5 ? 5.0
-                                                                         : 10.0;
+  double nice = f < 1.5    ? 1.0
+                : f < 2.25 ? 2.0
+                : f < 3.5  ? 2.5
+                : f < 7.5  ? 5.0
+                           : 10.0;
   return nice * mag;
 }
 
@@ -221,10 +231,11 @@ static aev_status check_panel(const aev_plot_panel *p, int i, aev_error *err) {
   }
   case AEV_PANEL_HIST:
     if (p->n_bins <= 0 || !p->edges || !p->counts)
-      return aev_error_set(err, AEV_ERR_ARGUMENT,
-                           "plot: panel %d (%s): a histogram needs n_bins >= 1, "
-                           "edges and counts",
-                           i + 1, title);
+      return aev_error_set(
+          err, AEV_ERR_ARGUMENT,
+          "plot: panel %d (%s): a histogram needs n_bins >= 1, "
+          "edges and counts",
+          i + 1, title);
     for (int k = 0; k <= p->n_bins; k++)
       if (!fin(p->edges[k]) || (k > 0 && !(p->edges[k] > p->edges[k - 1])))
         return aev_error_set(err, AEV_ERR_ARGUMENT,
@@ -246,8 +257,8 @@ static aev_status check_panel(const aev_plot_panel *p, int i, aev_error *err) {
                            i + 1, title, p->nx, p->ny);
     if ((size_t)p->nx > SIZE_MAX / sizeof(double) / (size_t)p->ny)
       return aev_error_set(err, AEV_ERR_ARGUMENT,
-                           "plot: panel %d (%s): density grid too large",
-                           i + 1, title);
+                           "plot: panel %d (%s): density grid too large", i + 1,
+                           title);
     if (!range_given(p->xmin, p->xmax) || !range_given(p->ymin, p->ymax))
       return aev_error_set(err, AEV_ERR_ARGUMENT,
                            "plot: panel %d (%s): a density needs its ranges "
@@ -303,8 +314,7 @@ static int device_available(const char *dev) {
 
 /* ---- ranges and ticks ---- */
 
-static void xy_ranges(const aev_plot_panel *p, plot_range *xr,
-                      plot_range *yr) {
+static void xy_ranges(const aev_plot_panel *p, plot_range *xr, plot_range *yr) {
   int xgiven = range_given(p->xmin, p->xmax);
   int ygiven = range_given(p->ymin, p->ymax);
   plot_range x = {INFINITY, -INFINITY}, y = {INFINITY, -INFINITY};
@@ -358,8 +368,7 @@ static void hist_ranges(const aev_plot_panel *p, plot_range *xr,
   }
 }
 
-static void density_zrange(const aev_plot_panel *p, double *zlo,
-                           double *zhi) {
+static void density_zrange(const aev_plot_panel *p, double *zlo, double *zhi) {
   double lo = INFINITY, hi = -INFINITY;
   size_t n = (size_t)p->nx * (size_t)p->ny;
   for (size_t i = 0; i < n; i++) {
@@ -393,9 +402,25 @@ static void panel_axes(const aev_plot_panel *p, plot_axes *a) {
     a->zdec = step_decimals(a->zstep);
   }
   a->xstep = nice_step(a->x.hi - a->x.lo, 8);
-  a->ystep = nice_step(a->y.hi - a->y.lo, 5);
+  a->ystep = nice_step(a->y.hi - a->y.lo, 6);
   a->xdec = step_decimals(a->xstep);
   a->ydec = step_decimals(a->ystep);
+}
+
+/* Fewer ticks when their labels would not fit: x labels side by side in
+ * room_w, y labels one above the other in room_h (both in ch). */
+static void fit_ticks(plot_axes *a, double room_w, double room_h) {
+  for (int target = 8; target > 2; target--) {
+    double n = (a->x.hi - a->x.lo) / a->xstep;
+    if (n * (ticks_width_ch(a->x, a->xstep, a->xdec) + 1.5) <= room_w) break;
+    a->xstep = nice_step(a->x.hi - a->x.lo, target - 1);
+    a->xdec = step_decimals(a->xstep);
+  }
+  for (int target = 6; target > 2; target--) {
+    if ((a->y.hi - a->y.lo) / a->ystep * 1.8 <= room_h) break;
+    a->ystep = nice_step(a->y.hi - a->y.lo, target - 1);
+    a->ydec = step_decimals(a->ystep);
+  }
 }
 
 /* ---- layout ---- */
@@ -417,7 +442,7 @@ static double panel_right_ch(const aev_plot_panel *p, const plot_axes *a) {
       double t = text_width_ch(p->series[k].label);
       if (t > label) label = t;
     }
-    if (label < 5.0) label = 5.0; /* room for "+N more" */
+    if (label < 7.0) label = 7.0; /* room for "+N more" */
     /* gap, border, sample, text offset, text (PLplot measures it wider
      * than it draws), border */
     w = 1.0 + 0.4 + 2.2 + 0.6 + 1.2 * label + 0.6;
@@ -458,8 +483,7 @@ static void make_layout(const aev_plot_figure *f, const plot_axes *axes,
     double ch = ch_default * scale;
     double box_h = (page_h - ch * (title_ch + above + below + 0.3)) / n;
     double box_w = page_w - ch * (left + right);
-    if ((box_h >= 4.0 * ch && box_w >= 10.0 * ch) ||
-        ch < 0.4 * PLOT_CHAR_MM) {
+    if ((box_h >= 4.0 * ch && box_w >= 10.0 * ch) || ch < 0.4 * PLOT_CHAR_MM) {
       L->ch = ch;
       L->scale = scale;
       L->left = left * ch;
@@ -568,7 +592,9 @@ static void draw_series(const aev_plot_series *s, const plot_layout *L) {
   plwidth(1.0);
 }
 
-static void draw_hist(const aev_plot_panel *p) {
+static void draw_hist(const aev_plot_panel *p, const plot_axes *a,
+                      double box_w) {
+  double mm_per_x = box_w / (a->x.hi - a->x.lo);
   for (int k = 0; k < p->n_bins; k++) {
     double c = p->counts[k];
     if (c == 0.0) continue;
@@ -576,6 +602,8 @@ static void draw_hist(const aev_plot_panel *p) {
     PLFLT by[4] = {0.0, c, c, 0.0};
     plcol0(COL_SERIES);
     plfill(4, bx, by);
+    /* White edges part the bars, unless the bars are too thin for them. */
+    if ((p->edges[k + 1] - p->edges[k]) * mm_per_x < 1.5) continue;
     plcol0(COL_BAR_EDGE);
     plwidth(0.8);
     plline(4, bx, by);
@@ -671,7 +699,7 @@ static void draw_vlines(const aev_plot_panel *p, const plot_axes *a,
     while (row < 2 && row_end[row] > start)
       row++;
     row_end[row] = start + w + 0.3 * ch_x;
-    double ty = a->y.hi - (1.0 + 1.3 * row) * ch_y * yspan;
+    double ty = a->y.hi - (1.25 + 1.3 * row) * ch_y * yspan;
     double tx = v->x + (right_side ? 0.3 : -0.3) * ch_x * xspan;
     double bx0 = a->x.lo + start * xspan + 0.15 * ch_x * xspan;
     double bx1 = bx0 + w * xspan;
@@ -743,10 +771,6 @@ static void draw_legend(const aev_plot_panel *p, const plot_layout *L,
            0.0, 0.0, 2.2 * L->ch / (vx1 - vx0), COL_BG, COL_GRID, 1, 0, 0, n,
            opt, 0.6, L->scale, 1.6, 0.0, text_col, texts, NULL, NULL, NULL,
            NULL, line_col, line_sty, line_w, sym_col, sym_scale, sym_num, syms);
-  if (getenv("PLOT_DEBUG")) {
-    double mx = 0; for (int k = 0; k < n; k++) if (text_width_ch(texts[k]) > mx) mx = text_width_ch(texts[k]);
-    fprintf(stderr, "legend w %g mm = %g ch (est text %g ch), h %g ch; vp %g ch\n", w * (vx1 - vx0), w * (vx1 - vx0) / L->ch, mx, h * L->box_h / L->ch, (vx1 - vx0) / L->ch);
-  }
 }
 
 static void draw_axes(const plot_axes *a, int grid) {
@@ -783,7 +807,7 @@ static aev_status draw_panel(const aev_plot_panel *p, const plot_axes *a,
       draw_series(&p->series[k], L);
     break;
   case AEV_PANEL_HIST:
-    draw_hist(p);
+    draw_hist(p, a, box_w);
     break;
   case AEV_PANEL_DENSITY: {
     aev_status st = draw_density(p, a, path, err);
@@ -818,6 +842,8 @@ static aev_status draw_figure(const aev_plot_figure *f, const char *path,
   plgspa(&x0, &x1, &y0, &y1);
   plgchr(&ch_default, &ch);
   make_layout(f, axes, x1 - x0, y1 - y0, ch_default, &L);
+  for (int i = 0; i < f->n_panels; i++)
+    fit_ticks(&axes[i], (L.page_w - L.left - L.right) / L.ch, L.box_h / L.ch);
   plschr(0.0, L.scale);
   plsmaj(0.0, 0.8);
   plsmin(0.0, 0.8);
