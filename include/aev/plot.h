@@ -42,9 +42,9 @@ typedef struct {
 } aev_plot_vline;
 
 typedef enum {
-  AEV_PANEL_XY,      /* series */
-  AEV_PANEL_HIST,    /* bars of counts[i] over [edges[i], edges[i+1]) */
-  AEV_PANEL_DENSITY  /* nx x ny grid of values, shaded, with a colour bar */
+  AEV_PANEL_XY,     /* series */
+  AEV_PANEL_HIST,   /* bars of counts[i] over [edges[i], edges[i+1]) */
+  AEV_PANEL_DENSITY /* nx x ny grid of values, shaded, with a colour bar */
 } aev_panel_kind;
 
 typedef struct {

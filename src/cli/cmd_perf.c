@@ -148,8 +148,9 @@ static int topspeed_body(const cli_command *cmd, const perf_args *a,
   aev_error err = {AEV_OK, ""};
   double target_mps = a->speed_kmh / KMH_PER_MPS;
   cli_warn_pi_dt(cmd, &r->vehicle, a->common.dt_s);
-  aev_status st = aev_run_topspeed(&r->vehicle, target_mps, a->common.dt_s, a->time_s,
-                   cli_trace_fn(r->trace), r->trace, &res, &err);
+  aev_status st =
+      aev_run_topspeed(&r->vehicle, target_mps, a->common.dt_s, a->time_s,
+                       cli_trace_fn(r->trace), r->trace, &res, &err);
   int rc = finish(cmd, r, st, &err);
   if (a->common.json)
     return print_json(cmd, r, a, "time_s", cli_topspeed_json(&res, target_mps),

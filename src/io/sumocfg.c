@@ -58,7 +58,6 @@ static const struct {
 };
 #define N_OPTIONS (sizeof OPTIONS / sizeof OPTIONS[0])
 
-
 /* The folder of path: "." for a bare name, "/" for a file at the root. */
 static char *folder_of(const char *path) {
   const char *slash = strrchr(path, '/');
