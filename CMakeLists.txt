@@ -63,6 +63,7 @@ add_library(aev STATIC
   src/io/cycle.c
   src/io/cycle_data.c
   src/io/trace_csv.c
+  src/io/table_csv.c
   src/app/run.c
   src/app/paper.c
   src/app/equip.c

@@ -281,6 +281,10 @@ static aev_status run_full_throttle(cmp_ctx *c, aev_error *err) {
   aev_accel_result acc;
   aev_topspeed_result top;
   double dt = c->o->cycle_dt_s;
+  /* Both runs start from standstill: the curves begin at (0, 0). */
+  if (cmp_series_push(&c->accel_run, 0.0, 0.0) != 0 ||
+      cmp_series_push(&c->top_run, 0.0, 0.0) != 0)
+    return aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
   aev_status st = aev_run_accel(&c->vehicle, 100.0 / 3.6, dt, ACCEL_MAX_TIME_S,
                                 observe_speed, &c->accel_run, &acc, err);
   if (st == AEV_OK)

@@ -2,19 +2,18 @@
  * wrote (a cycle trace, SUMO's soc-trace.csv, vehicles.csv), one panel per
  * column, one line per vehicle when the file has an id column.
  *
- * The file is read line by line (getline, so no line is too long) and only
- * the plotted columns are kept; the other columns are never parsed, so a
- * text column such as `limits` only matters when it is asked for. */
-#define _POSIX_C_SOURCE 200809L
+ * The file is read with aev/table.h, which keeps only the plotted columns
+ * (and the ids); the other columns are never parsed, so a text column such
+ * as `limits` only matters when it is asked for. The rows of vehicles not
+ * plotted are left out as they are read. */
 
-#include <errno.h>
 #include <math.h>
-#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "aev/plot.h"
+#include "aev/table.h"
 #include "cli.h"
 
 #define PLOT_MAX_Y 8 /* panels in a figure */
@@ -93,286 +92,68 @@ static int split_list(const cli_command *cmd, const char *opt, char *list,
 
 /* ---- columns and units ---- */
 
-static const struct {
-  const char *suffix, *unit;
-} units[] = {{"mps2", "m/s²"}, {"mps", "m/s"},     {"s", "s"}, {"m", "m"},
-             {"nm", "N·m"},    {"radps", "rad/s"}, {"a", "A"}, {"v", "V"},
-             {"w", "W"},       {"n", "N"}};
-
-static const char *unit_of(const char *suffix) {
-  for (size_t i = 0; i < sizeof units / sizeof units[0]; i++)
-    if (strcmp(units[i].suffix, suffix) == 0) return units[i].unit;
-  return NULL;
-}
-
 /* "speed_mps" -> "speed (m/s)"; a name without a unit suffix stays. */
 static void axis_label(const char *col, char *buf, size_t size) {
-  const char *us = strrchr(col, '_');
-  const char *unit = us && us > col ? unit_of(us + 1) : NULL;
+  size_t base = 0;
+  const char *unit = aev_table_unit(col, &base);
   if (unit)
-    snprintf(buf, size, "%.*s (%s)", (int)(us - col), col, unit);
+    snprintf(buf, size, "%.*s (%s)", (int)base, col, unit);
   else
     snprintf(buf, size, "%s", col);
 }
 
+/* Everything read from the file and chosen by the options. */
 typedef struct {
-  char **names;
-  int n;
-  int id; /* index of the "id" column, or -1 */
-} csv_header;
+  aev_table *t;
+  int has_id;
+  size_t idcol, xcol, ycol[PLOT_MAX_Y];
+  int ny;
+  /* lines: with --ids the listed ids, else the first --max-lines ids */
+  char *sel[PLOT_MAX_IDS];
+  int n_sel;
+  size_t sel_id[PLOT_MAX_IDS]; /* the table's index of each, after reading */
+  int sel_found[PLOT_MAX_IDS];
+  size_t sel_rows[PLOT_MAX_IDS];
+} plot_data;
 
-static void list_columns(const csv_header *h, char *buf, size_t size) {
-  size_t len = 0;
-  buf[0] = '\0';
-  for (int i = 0; i < h->n && len + 1 < size; i++) {
-    int w = snprintf(buf + len, size - len, "%s%s", i ? ", " : "", h->names[i]);
-    if (w < 0) break;
-    len += (size_t)w;
+/* The exit status for a failed table call; prints the message. */
+static int table_error(const cli_command *cmd, const aev_error *err) {
+  if (err->status == AEV_ERR_NOMEM) {
+    cli_error(cmd, "out of memory");
+    return CLI_EXIT_RUN;
   }
-  if (len >= size && size > 4) strcpy(buf + size - 4, "...");
+  cli_error(cmd, "%s", err->message);
+  return CLI_EXIT_INPUT;
 }
 
 /* The column called name, or name_UNIT; a usage error if none or several. */
 static int find_column(const cli_command *cmd, const char *opt,
-                       const csv_header *h, const char *name, int *out) {
-  int found = -1, n_found = 0;
-  size_t len = strlen(name);
-  char cols[512];
-  for (int i = 0; i < h->n; i++)
-    if (strcmp(h->names[i], name) == 0) {
-      *out = i;
-      return 0;
-    }
-  for (int i = 0; i < h->n; i++) {
-    const char *c = h->names[i];
-    if (strncmp(c, name, len) == 0 && c[len] == '_' && unit_of(c + len + 1)) {
-      if (n_found++ == 0) found = i;
-    }
-  }
-  if (n_found == 1) {
-    *out = found;
-    return 0;
-  }
-  list_columns(h, cols, sizeof cols);
-  if (n_found > 1)
-    return cli_usage_error(cmd, "--%s %s: several columns match (columns: %s)",
-                           opt, name, cols);
-  return cli_usage_error(cmd, "--%s: unknown column '%s' (columns: %s)", opt,
-                         name, cols);
-}
-
-/* ---- reading ---- */
-
-/* Splits line in place at commas; *fields grows as needed. Returns the
- * number of fields or -1 when out of memory. */
-static int split_fields(char *line, char ***fields, size_t *cap) {
-  size_t n = 0;
-  for (char *p = line;;) {
-    if (n == *cap) {
-      size_t c = *cap ? 2 * *cap : 32;
-      char **f = realloc(*fields, c * sizeof *f);
-      if (!f) return -1;
-      *fields = f;
-      *cap = c;
-    }
-    (*fields)[n++] = p;
-    char *comma = strchr(p, ',');
-    if (!comma) break;
-    *comma = '\0';
-    p = comma + 1;
-  }
-  return n > INT32_MAX ? -1 : (int)n;
-}
-
-static void chomp(char *line) {
-  size_t n = strlen(line);
-  while (n > 0 && (line[n - 1] == '\n' || line[n - 1] == '\r'))
-    line[--n] = '\0';
-}
-
-/* Distinct vehicle ids, in order of appearance, with a hash index. */
-typedef struct {
-  char **names;
-  size_t n, cap;
-  size_t *slot; /* index + 1, 0 = free */
-  size_t n_slots;
-} id_table;
-
-static size_t id_hash(const char *s) {
-  size_t h = 1469598103934665603u;
-  for (; *s; s++)
-    h = (h ^ (unsigned char)*s) * 1099511628211u;
-  return h;
-}
-
-static int id_grow(id_table *t) {
-  size_t ns = t->n_slots ? 2 * t->n_slots : 256;
-  size_t *slot = calloc(ns, sizeof *slot);
-  if (!slot) return -1;
-  for (size_t i = 0; i < t->n; i++) {
-    size_t k = id_hash(t->names[i]) & (ns - 1);
-    while (slot[k])
-      k = (k + 1) & (ns - 1);
-    slot[k] = i + 1;
-  }
-  free(t->slot);
-  t->slot = slot;
-  t->n_slots = ns;
-  return 0;
-}
-
-/* The index of s, added if new; -1 when out of memory. */
-static long id_intern(id_table *t, const char *s) {
-  if (2 * (t->n + 1) > t->n_slots && id_grow(t) != 0) return -1;
-  size_t k = id_hash(s) & (t->n_slots - 1);
-  while (t->slot[k]) {
-    if (strcmp(t->names[t->slot[k] - 1], s) == 0) return (long)t->slot[k] - 1;
-    k = (k + 1) & (t->n_slots - 1);
-  }
-  if (t->n == t->cap) {
-    size_t c = t->cap ? 2 * t->cap : 64;
-    char **names = realloc(t->names, c * sizeof *names);
-    if (!names) return -1;
-    t->names = names;
-    t->cap = c;
-  }
-  size_t len = strlen(s) + 1;
-  char *copy = malloc(len);
-  if (!copy) return -1;
-  memcpy(copy, s, len);
-  t->names[t->n] = copy;
-  t->slot[k] = ++t->n;
-  return (long)t->n - 1;
-}
-
-static void id_free(id_table *t) {
-  for (size_t i = 0; i < t->n; i++)
-    free(t->names[i]);
-  free(t->names);
-  free(t->slot);
-  memset(t, 0, sizeof *t);
-}
-
-/* The kept rows: x, the plotted columns and the line (vehicle) of each. */
-typedef struct {
-  size_t n, cap;
-  double *x, *y[PLOT_MAX_Y];
-  int *line;
-} row_store;
-
-static int rows_push(row_store *r, int ny, double x, const double *y,
-                     int line) {
-  if (r->n == r->cap) {
-    size_t c = r->cap ? 2 * r->cap : 4096;
-    double *nx = realloc(r->x, c * sizeof *nx);
-    if (!nx) return -1;
-    r->x = nx;
-    for (int k = 0; k < ny; k++) {
-      double *p = realloc(r->y[k], c * sizeof *p);
-      if (!p) return -1;
-      r->y[k] = p;
-    }
-    int *nl = realloc(r->line, c * sizeof *nl);
-    if (!nl) return -1;
-    r->line = nl;
-    r->cap = c;
-  }
-  r->x[r->n] = x;
-  for (int k = 0; k < ny; k++)
-    r->y[k][r->n] = y[k];
-  r->line[r->n] = line;
-  r->n++;
-  return 0;
-}
-
-static void rows_free(row_store *r) {
-  free(r->x);
-  for (int k = 0; k < PLOT_MAX_Y; k++)
-    free(r->y[k]);
-  free(r->line);
-  memset(r, 0, sizeof *r);
-}
-
-/* A number; an empty cell (aevsim writes one for a missing value) is NaN. */
-static int parse_value(const char *s, double *out) {
-  while (*s == ' ')
-    s++;
-  if (*s == '\0') {
-    *out = NAN;
-    return 0;
-  }
-  char *end = NULL;
-  errno = 0;
-  double v = strtod(s, &end);
-  if (end == s) return -1;
-  while (*end == ' ')
-    end++;
-  if (*end != '\0') return -1;
-  *out = v;
-  return 0;
-}
-
-/* Everything read from the file and chosen by the options. */
-typedef struct {
-  csv_header h;
-  char *header_line;
-  int xcol, ycol[PLOT_MAX_Y], ny;
-  /* lines: with --ids the listed ids, else the first --max-lines ids */
-  char *sel[PLOT_MAX_IDS];
-  int n_sel;
-  size_t sel_rows[PLOT_MAX_IDS];
-  id_table ids;
-  size_t rows_left_out;
-  row_store rows;
-} plot_data;
-
-static int read_header(const cli_command *cmd, FILE *fp, const char *path,
-                       plot_data *d) {
-  size_t cap = 0, fcap = 0;
-  char **fields = NULL;
-  errno = 0;
-  if (getline(&d->header_line, &cap, fp) < 0) {
-    if (ferror(fp))
-      cli_error(cmd, "%s: cannot read: %s", path, strerror(errno));
-    else
-      cli_error(cmd, "%s: empty file (expected a header line of column names)",
-                path);
-    return CLI_EXIT_INPUT;
-  }
-  chomp(d->header_line);
-  int n = split_fields(d->header_line, &fields, &fcap);
-  if (n < 0) {
-    free(fields);
-    cli_error(cmd, "out of memory");
-    return CLI_EXIT_RUN;
-  }
-  d->h.names = fields;
-  d->h.n = n;
-  d->h.id = -1;
-  for (int i = 0; i < n; i++) {
-    if (fields[i][0] == '\0') {
-      cli_error(cmd, "%s:1: column %d has no name", path, i + 1);
-      return CLI_EXIT_INPUT;
-    }
-    if (strcmp(fields[i], "id") == 0 && d->h.id < 0) d->h.id = i;
-  }
-  return 0;
+                       const aev_table *t, const char *name, size_t *out) {
+  aev_error err = {AEV_OK, ""};
+  aev_status st = aev_table_find_column(t, name, out, &err);
+  if (st == AEV_OK) return 0;
+  if (st == AEV_ERR_MISSING)
+    return cli_usage_error(cmd, "--%s: %s", opt, err.message);
+  if (st == AEV_ERR_ARGUMENT)
+    return cli_usage_error(cmd, "--%s %s", opt, err.message);
+  return table_error(cmd, &err);
 }
 
 static int resolve_columns(const cli_command *cmd, const plot_args *a,
                            char **ynames, int ny, plot_data *d) {
   int rc;
-  if ((rc = find_column(cmd, "x", &d->h, a->x, &d->xcol)) != 0) return rc;
+  if ((rc = find_column(cmd, "x", d->t, a->x, &d->xcol)) != 0) return rc;
   for (int k = 0; k < ny; k++)
-    if ((rc = find_column(cmd, "y", &d->h, ynames[k], &d->ycol[k])) != 0)
+    if ((rc = find_column(cmd, "y", d->t, ynames[k], &d->ycol[k])) != 0)
       return rc;
   d->ny = ny;
-  if (d->h.id >= 0) {
-    if (d->xcol == d->h.id)
+  d->has_id = aev_table_has_column(d->t, "id", &d->idcol);
+  if (d->has_id) {
+    if (d->xcol == d->idcol)
       return cli_usage_error(cmd, "--x: the id column holds names, not "
                                   "numbers");
     for (int k = 0; k < ny; k++)
-      if (d->ycol[k] == d->h.id)
+      if (d->ycol[k] == d->idcol)
         return cli_usage_error(cmd, "--y: the id column holds names, not "
                                     "numbers");
   } else if (a->ids) {
@@ -381,84 +162,60 @@ static int resolve_columns(const cli_command *cmd, const plot_args *a,
   return 0;
 }
 
-/* The line (vehicle) a row belongs to, or -1 to leave it out. */
-static int row_line(const plot_args *a, plot_data *d, const char *id,
-                    int *oom) {
-  if (d->h.id < 0) return 0;
-  if (a->ids) {
-    for (int k = 0; k < d->n_sel; k++)
-      if (strcmp(d->sel[k], id) == 0) return k;
-    return -1;
+typedef struct {
+  const plot_args *a;
+  const plot_data *d;
+} row_filter;
+
+/* Keeps the rows of the ids listed in --ids, else of the first --max-lines
+ * ids; the other rows are not parsed. */
+static int keep_row(void *user, size_t id, const char *name) {
+  const row_filter *f = user;
+  if (f->a->ids) {
+    for (int k = 0; k < f->d->n_sel; k++)
+      if (strcmp(f->d->sel[k], name) == 0) return 1;
+    return 0;
   }
-  long i = id_intern(&d->ids, id);
-  if (i < 0) {
-    *oom = 1;
-    return -1;
-  }
-  return i < a->max_lines ? (int)i : -1;
+  return id < (size_t)f->a->max_lines;
 }
 
-static int read_rows(const cli_command *cmd, const plot_args *a, FILE *fp,
-                     const char *path, plot_data *d) {
-  char *line = NULL, **fields = NULL;
-  size_t cap = 0, fcap = 0;
-  long lineno = 1;
-  int rc = 0;
-  for (;;) {
-    errno = 0;
-    if (getline(&line, &cap, fp) < 0) {
-      if (ferror(fp)) {
-        cli_error(cmd, "%s: cannot read: %s", path, strerror(errno));
-        rc = CLI_EXIT_INPUT;
-      }
-      break;
-    }
-    lineno++;
-    chomp(line);
-    if (line[0] == '\0') continue; /* a blank line, e.g. at the end */
-    int n = split_fields(line, &fields, &fcap);
-    if (n < 0) {
-      cli_error(cmd, "out of memory");
-      rc = CLI_EXIT_RUN;
-      break;
-    }
-    if (n != d->h.n) {
-      cli_error(cmd, "%s:%ld: %d fields, but the header has %d columns", path,
-                lineno, n, d->h.n);
-      rc = CLI_EXIT_INPUT;
-      break;
-    }
-    int oom = 0;
-    int ln = row_line(a, d, d->h.id >= 0 ? fields[d->h.id] : "", &oom);
-    if (oom) {
-      cli_error(cmd, "out of memory");
-      rc = CLI_EXIT_RUN;
-      break;
-    }
-    if (ln < 0) {
-      d->rows_left_out++;
-      continue;
-    }
-    double x, y[PLOT_MAX_Y];
-    int bad = parse_value(fields[d->xcol], &x) != 0 ? d->xcol : -1;
-    for (int k = 0; k < d->ny && bad < 0; k++)
-      if (parse_value(fields[d->ycol[k]], &y[k]) != 0) bad = d->ycol[k];
-    if (bad >= 0) {
-      cli_error(cmd, "%s:%ld:%d: column '%s': '%s' is not a number", path,
-                lineno, bad + 1, d->h.names[bad], fields[bad]);
-      rc = CLI_EXIT_INPUT;
-      break;
-    }
-    if (rows_push(&d->rows, d->ny, x, y, ln) != 0) {
-      cli_error(cmd, "out of memory");
-      rc = CLI_EXIT_RUN;
-      break;
-    }
-    if (a->ids) d->sel_rows[ln]++;
+static int read_rows(const cli_command *cmd, const plot_args *a, plot_data *d) {
+  size_t cols[1 + PLOT_MAX_Y];
+  cols[0] = d->xcol;
+  for (int k = 0; k < d->ny; k++)
+    cols[1 + k] = d->ycol[k];
+  row_filter f = {a, d};
+  aev_table_request req = {cols, 1 + (size_t)d->ny,
+                           d->has_id ? d->idcol : AEV_TABLE_NO_COLUMN, keep_row,
+                           &f};
+  aev_error err = {AEV_OK, ""};
+  if (aev_table_read(d->t, &req, &err) != AEV_OK) return table_error(cmd, &err);
+  if (d->has_id && a->ids) {
+    for (int k = 0; k < d->n_sel; k++)
+      d->sel_found[k] = aev_table_find_id(d->t, d->sel[k], &d->sel_id[k]);
+    const size_t *ids = aev_table_row_ids(d->t);
+    size_t n = aev_table_row_count(d->t);
+    for (size_t i = 0; i < n; i++)
+      for (int k = 0; k < d->n_sel; k++)
+        if (d->sel_found[k] && d->sel_id[k] == ids[i]) {
+          d->sel_rows[k]++;
+          break;
+        }
   }
-  free(line);
-  free(fields);
-  return rc;
+  return 0;
+}
+
+/* The line (vehicle) of kept row i: the first --ids entry naming its id, or
+ * the id's index in the file. */
+static int row_line(const plot_args *a, const plot_data *d, size_t i) {
+  if (!d->has_id) return 0;
+  size_t id = aev_table_row_ids(d->t)[i];
+  if (a->ids) {
+    for (int k = 0; k < d->n_sel; k++)
+      if (d->sel_found[k] && d->sel_id[k] == id) return k;
+    return -1; /* not reached: keep_row kept only listed ids */
+  }
+  return (int)id;
 }
 
 /* ---- the figure ---- */
@@ -476,8 +233,9 @@ typedef struct {
   const char **label;
 } line_set;
 
-static int group_lines(const plot_data *d, int n_lines, line_set *g) {
-  size_t n = d->rows.n;
+static int group_lines(const plot_args *a, const plot_data *d, int n_lines,
+                       line_set *g) {
+  size_t n = aev_table_row_count(d->t);
   memset(g, 0, sizeof *g);
   g->n_lines = n_lines;
   g->start = calloc((size_t)n_lines, sizeof *g->start);
@@ -491,17 +249,18 @@ static int group_lines(const plot_data *d, int n_lines, line_set *g) {
   }
   if (!ok) return -1;
   for (size_t i = 0; i < n; i++)
-    g->count[d->rows.line[i]]++;
+    g->count[row_line(a, d, i)]++;
   for (int l = 1; l < n_lines; l++)
     g->start[l] = g->start[l - 1] + g->count[l - 1];
   size_t *next = calloc((size_t)n_lines, sizeof *next);
   if (!next) return -1;
   memcpy(next, g->start, (size_t)n_lines * sizeof *next);
+  const double *x = aev_table_values(d->t, 0);
   for (size_t i = 0; i < n; i++) {
-    size_t j = next[d->rows.line[i]]++;
-    g->x[j] = d->rows.x[i];
+    size_t j = next[row_line(a, d, i)]++;
+    g->x[j] = x[i];
     for (int k = 0; k < d->ny; k++)
-      g->y[k][j] = d->rows.y[k][i];
+      g->y[k][j] = aev_table_values(d->t, 1 + (size_t)k)[i];
   }
   free(next);
   return 0;
@@ -526,29 +285,34 @@ static size_t finite_points(const double *x, const double *y, size_t n) {
 
 static int draw(const cli_command *cmd, const plot_args *a, plot_data *d) {
   int n_lines = 1;
-  if (d->h.id >= 0 && a->ids)
+  size_t n_ids = aev_table_id_count(d->t);
+  if (d->has_id && a->ids)
     n_lines = d->n_sel;
-  else if (d->h.id >= 0)
-    n_lines = d->ids.n < (size_t)a->max_lines ? (int)d->ids.n : a->max_lines;
+  else if (d->has_id)
+    n_lines = n_ids < (size_t)a->max_lines ? (int)n_ids : a->max_lines;
   line_set g;
   aev_plot_series series[PLOT_MAX_Y * PLOT_MAX_IDS];
   aev_plot_panel panels[PLOT_MAX_Y];
   char ylabel[PLOT_MAX_Y][160], xlabel[160];
   size_t points = 0;
   int rc = 0, n_series = 0;
-  if (group_lines(d, n_lines, &g) != 0) {
+  if (group_lines(a, d, n_lines, &g) != 0) {
     lines_free(&g);
     cli_error(cmd, "out of memory");
     return CLI_EXIT_RUN;
   }
   for (int l = 0; l < n_lines; l++)
-    g.label[l] = d->h.id < 0 ? NULL : a->ids ? d->sel[l] : d->ids.names[l];
-  axis_label(d->h.names[d->xcol], xlabel, sizeof xlabel);
+    g.label[l] = !d->has_id ? NULL
+                 : a->ids   ? d->sel[l]
+                            : aev_table_id_name(d->t, (size_t)l);
+  const char *xname = aev_table_column_name(d->t, d->xcol);
+  axis_label(xname, xlabel, sizeof xlabel);
   memset(panels, 0, sizeof panels);
   for (int k = 0; k < d->ny; k++) {
     size_t panel_points = 0;
     aev_plot_panel *p = &panels[k];
-    axis_label(d->h.names[d->ycol[k]], ylabel[k], sizeof ylabel[k]);
+    const char *yname = aev_table_column_name(d->t, d->ycol[k]);
+    axis_label(yname, ylabel[k], sizeof ylabel[k]);
     p->kind = AEV_PANEL_XY;
     p->ylabel = ylabel[k];
     p->xlabel = k == d->ny - 1 ? xlabel : NULL; /* the x axis is shared */
@@ -567,7 +331,7 @@ static int draw(const cli_command *cmd, const plot_args *a, plot_data *d) {
     }
     if (panel_points == 0) {
       cli_error(cmd, "%s: no row has numbers in both '%s' and '%s' to plot",
-                a->trace, d->h.names[d->xcol], d->h.names[d->ycol[k]]);
+                a->trace, xname, yname);
       lines_free(&g);
       return CLI_EXIT_INPUT;
     }
@@ -593,8 +357,9 @@ static int draw(const cli_command *cmd, const plot_args *a, plot_data *d) {
   return rc;
 }
 
-static int check_ids(const cli_command *cmd, const plot_args *a, plot_data *d) {
-  if (d->h.id < 0) return 0;
+static int check_ids(const cli_command *cmd, const plot_args *a,
+                     const plot_data *d) {
+  if (!d->has_id) return 0;
   if (a->ids) {
     for (int k = 0; k < d->n_sel; k++)
       if (d->sel_rows[k] == 0)
@@ -602,11 +367,12 @@ static int check_ids(const cli_command *cmd, const plot_args *a, plot_data *d) {
                                d->sel[k], a->trace);
     return 0;
   }
-  if (d->ids.n > (size_t)a->max_lines)
+  size_t n_ids = aev_table_id_count(d->t);
+  if (n_ids > (size_t)a->max_lines)
     cli_error(cmd,
               "plotting the first %d of %zu ids; %zu left out (use "
               "--max-lines or --ids)",
-              a->max_lines, d->ids.n, d->ids.n - (size_t)a->max_lines);
+              a->max_lines, n_ids, n_ids - (size_t)a->max_lines);
   return 0;
 }
 
@@ -625,7 +391,6 @@ static int plot_main(const cli_command *cmd, int argc, char **argv) {
   a.trace = pos[0];
   if (!a.y) return cli_usage_error(cmd, "missing required option --y COL");
   if (!a.out) return cli_usage_error(cmd, "missing required option --out FILE");
-  FILE *fp = NULL;
   ylist = malloc(strlen(a.y) + 1);
   idlist = a.ids ? malloc(strlen(a.ids) + 1) : NULL;
   if (!ylist || (a.ids && !idlist)) {
@@ -642,17 +407,15 @@ static int plot_main(const cli_command *cmd, int argc, char **argv) {
         0)
       goto done;
   }
-  fp = fopen(a.trace, "r");
-  if (!fp) {
-    cli_error(cmd, "%s: cannot open: %s", a.trace, strerror(errno));
-    rc = CLI_EXIT_INPUT;
+  aev_error err = {AEV_OK, ""};
+  if (aev_table_open(a.trace, &d.t, &err) != AEV_OK) {
+    rc = table_error(cmd, &err);
     goto done;
   }
-  if ((rc = read_header(cmd, fp, a.trace, &d)) != 0 ||
-      (rc = resolve_columns(cmd, &a, ynames, ny, &d)) != 0 ||
-      (rc = read_rows(cmd, &a, fp, a.trace, &d)) != 0)
+  if ((rc = resolve_columns(cmd, &a, ynames, ny, &d)) != 0 ||
+      (rc = read_rows(cmd, &a, &d)) != 0)
     goto done;
-  if (d.rows.n == 0 && d.rows_left_out == 0) {
+  if (aev_table_row_count(d.t) == 0 && aev_table_skipped_count(d.t) == 0) {
     cli_error(cmd, "%s: no data rows after the header", a.trace);
     rc = CLI_EXIT_INPUT;
     goto done;
@@ -660,13 +423,9 @@ static int plot_main(const cli_command *cmd, int argc, char **argv) {
   if ((rc = check_ids(cmd, &a, &d)) != 0) goto done;
   rc = draw(cmd, &a, &d);
 done:
-  if (fp) fclose(fp);
   free(ylist);
   free(idlist);
-  free(d.header_line);
-  free(d.h.names);
-  id_free(&d.ids);
-  rows_free(&d.rows);
+  aev_table_free(&d.t);
   return rc;
 }
 
