@@ -47,7 +47,8 @@ add_library(aev_model STATIC
   src/model/body.c
   src/model/battery.c
   src/model/powertrain.c
-  src/model/metrics.c)
+  src/model/metrics.c
+  src/model/epa_check.c)
 target_include_directories(aev_model PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
@@ -61,6 +62,7 @@ set_target_properties(aev_model PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_library(aev STATIC
   src/io/vehicle_xml.c
   src/io/cycle.c
+  src/io/epa_csv.c
   src/io/cycle_data.c
   src/io/trace_csv.c
   src/io/table_csv.c
@@ -70,6 +72,7 @@ add_library(aev STATIC
   src/app/couple.c
   src/app/compare.c
   src/app/compare_report.c
+  src/app/validate.c
   src/io/sumocfg.c
   src/io/couple_out.c
   src/io/fsutil.c
@@ -90,10 +93,12 @@ add_executable(aevsim
   src/cli/cmd_sumo.c
   src/cli/cli_sumo.c
   src/cli/cmd_compare.c
+  src/cli/cmd_validate.c
   src/cli/cmd_plot.c)
 target_link_libraries(aevsim PRIVATE aev PkgConfig::JANSSON)
 target_compile_definitions(aevsim PRIVATE
-  AEV_DEFAULT_VEHICLE="${PROJECT_SOURCE_DIR}/vehicles/paper-aev.xml")
+  AEV_DEFAULT_VEHICLE="${PROJECT_SOURCE_DIR}/vehicles/paper-aev.xml"
+  AEV_DEFAULT_ASSUMPTIONS="${PROJECT_SOURCE_DIR}/vehicles/epa-generic.xml")
 
 # ---- the SUMO shim: the only C++, a shared library loaded with dlopen ----
 # Built when Debian's sumo package (libsumocpp, libtracicpp, headers, CMake

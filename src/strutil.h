@@ -24,4 +24,18 @@ static inline char *aev__strndup(const char *s, size_t n) {
   return d;
 }
 
+/* ASCII lower case (locale-independent). */
+static inline int aev__ascii_lower(int c) {
+  return (c >= 'A' && c <= 'Z') ? c - 'A' + 'a' : c;
+}
+
+/* ASCII case-insensitive equality. */
+static inline int aev__str_ieq(const char *a, const char *b) {
+  for (; *a != '\0' && *b != '\0'; a++, b++)
+    if (aev__ascii_lower((unsigned char)*a) !=
+        aev__ascii_lower((unsigned char)*b))
+      return 0;
+  return *a == *b;
+}
+
 #endif

@@ -21,6 +21,7 @@ aev_add_test(test_equip)
 aev_add_test(test_metrics)
 aev_add_test(test_couple_out)
 aev_add_test(test_plot)
+aev_add_test(test_epa)
 aev_add_test(test_table)
 target_link_libraries(test_couple_out PRIVATE PkgConfig::LIBXML2)
 

@@ -337,4 +337,48 @@ fi
 expect "paper with a bad vehicle" 3 "neg-mass.xml" \
   -- paper --vehicle "$TMP/neg-mass.xml" --dt 0.5
 
+# ---- aevsim validate (the EPA test car list) ----
+
+EPA="$SRC/../shared/validation/epa-2022-bev-train.csv"
+expect "validate without --epa" 2 "--epa" -- validate
+expect "validate, missing file" 3 "$TMP/none.csv" "cannot open" \
+  -- validate --epa "$TMP/none.csv"
+expect "validate, unknown baseline" 2 "--baseline" "constant-efficiency" \
+  -- validate --epa "$EPA" --baseline linear
+printf 'make,model\nA,B\n' >"$TMP/short-epa.csv"
+expect "validate, missing column" 3 "short-epa.csv" "missing required column" \
+  -- validate --epa "$TMP/short-epa.csv"
+expect "validate, assumptions without a loss model" 3 "loss_model" \
+  -- validate --epa "$EPA" --assumptions "$VEH"
+if [ -f "$EPA" ]; then
+  run validate --epa "$EPA" --baseline constant-efficiency --json --outdir "$TMP/val1"
+  cp "$OUT" "$TMP/val1.json"
+  run validate --epa "$EPA" --baseline constant-efficiency --json --outdir "$TMP/val2"
+  if [ "$rc" -eq 0 ] && cmp -s "$TMP/val1.json" "$OUT" &&
+    cmp -s "$TMP/val1/validation.csv" "$TMP/val2/validation.csv"; then
+    ok "validate: deterministic (JSON and validation.csv identical over two runs)"
+  else
+    fail "validate determinism" "exit $rc: $(excerpt "$ERR")"
+  fi
+  if python3 - "$TMP/val1.json" <<'PY'; then
+import json, sys
+d = json.load(open(sys.argv[1]))
+v = d["vehicles"]
+bad = [x for x in v if x["data_error"]]
+assert d["rows"] == 56 and d["clean"] == 43 and len(bad) == 13, (d["rows"], d["clean"])
+assert all(x["reason"] for x in bad)
+for x in v:
+    for c in ("udds", "hwfet"):
+        p, m, e = x[c + "_predicted"], x[c + "_measured"], x[c + "_error_pct"]
+        assert abs(100 * (p - m) / m - e) < 1e-6 * max(1, abs(e)), x
+assert d["abs_error"]["udds"]["rows"] == 43
+PY
+    ok "validate: 56 rows, 13 data errors with reasons, errors = 100 (pred - meas) / meas"
+  else
+    fail "validate JSON" "see above"
+  fi
+else
+  echo "# skipped: the validate runs need $EPA (the shared data folder)"
+fi
+
 finish

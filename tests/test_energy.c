@@ -164,6 +164,43 @@ static void test_balance_hills(void **state) {
   aev_cycle_free(&hilly);
 }
 
+/* The coast-down road load and the generic loss model together (the
+ * assumptions of vehicles/epa-generic.xml on the paper's envelope): A, B, C
+ * of a mid-size car in SI (30 lbf, 0.2 lbf/mph, 0.018 lbf/mph^2), its
+ * 4000 lb test weight, and a second run with a negative B, whose linear
+ * part goes negative above 30 mph and moves into the aerodynamic part. */
+static void coastdown_loss_vehicle(aev_vehicle *v, double b_n_per_mps) {
+  paper_vehicle(v);
+  aev_body_params *b = &v->pt.body;
+  b->coastdown = 1;
+  b->coast_a_n = 133.446648457815;
+  b->coast_b_n_per_mps = b_n_per_mps;
+  b->coast_c_n_per_mps2 = 0.40065092741810;
+  b->mass_kg = 4000.0 * 0.45359237;
+  b->rotating_mass_factor = 1.02;
+  aev_motor_params *m = &v->pt.motor;
+  aev_motor_losses_generic(m->max_torque_nm, m->max_power_w, 1.0, &m->losses);
+  v->pt.brakes.regen_efficiency = 1.0;
+  v->pt.brakes.regen_fade_low_mps = 0.5;
+  v->pt.brakes.regen_fade_high_mps = 2.0;
+  v->pt.auxiliary_power_w = 300.0;
+  v->charger_efficiency = 1.0;
+}
+
+static void test_balance_coastdown_loss_model_udds(void **state) {
+  (void)state;
+  aev_vehicle v;
+  aev_cycle *c = NULL;
+  assert_int_equal(aev_cycle_builtin("udds", 0.1, &c, NULL), AEV_OK);
+  coastdown_loss_vehicle(&v, 1.9900776732554);
+  assert_int_equal(aev_vehicle_validate(&v, "coastdown", NULL), AEV_OK);
+  check_balance(&v, c, AEV_DRIVER_PI, 1);
+  check_balance(&v, c, AEV_DRIVER_EXACT, 1);
+  coastdown_loss_vehicle(&v, -4.4482216152605 / 0.44704); /* -1 lbf/mph */
+  check_balance(&v, c, AEV_DRIVER_PI, 1);
+  aev_cycle_free(&c);
+}
+
 /* The range run: the balance still closes when the SoC floor cuts the run
  * short in the middle of a cycle. */
 static void test_balance_to_soc_floor(void **state) {
@@ -199,6 +236,7 @@ int main(void) {
       cmocka_unit_test(test_balance_no_regen),
       cmocka_unit_test(test_balance_every_loss_us06),
       cmocka_unit_test(test_balance_hills),
+      cmocka_unit_test(test_balance_coastdown_loss_model_udds),
       cmocka_unit_test(test_balance_to_soc_floor),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

@@ -1,9 +1,10 @@
 /* test_model.c - the model's physics against analytic expectations: the PI
- * driver (eq. 1), the motor envelope and efficiency map (eq. 5-6), the gear
- * (eq. 7), the road load (eq. 9-10), the battery (eq. 2-4) with its limits,
- * a closed-form coast-down, the constant-torque launch, the exact driver,
- * the regen/friction split, SoC-window behaviour over UDDS, the powertrain's
- * acceleration limits and top speed, and the limit-flag names.
+ * driver (eq. 1), the motor envelope, efficiency map and loss model (eq.
+ * 5-6), the gear (eq. 7), the road load (eq. 9-10 and the coast-down form),
+ * the battery (eq. 2-4) with its limits, a closed-form coast-down, the
+ * constant-torque launch, the exact driver, the regen/friction split,
+ * SoC-window behaviour over UDDS, the powertrain's acceleration limits and
+ * top speed, and the limit-flag names.
  *
  * Tolerances: where the expectation is the same arithmetic in another order,
  * the tolerance is "rounding" (1e-12 relative, about 4 orders above the
@@ -349,6 +350,145 @@ static void test_efficiency_map(void **state) {
   assert_true(aev_motor_electrical_power_w(&m, 0.0, 0.0, 0.0) == 0.0);
 }
 
+/* ==== 3a. loss model ===================================================== */
+
+/* Explicit coefficients with round numbers: 100 W fixed, 0.1 W/(N m)^2
+ * copper, 0.05 W/(rad/s)^1.5 iron. At 100 N m and 400 rad/s (40 kW):
+ * copper 0.1 * 100^2 = 1000 W, iron 0.05 * 400^1.5 = 0.05 * 8000 = 400 W,
+ * so the loss is 1500 W. */
+static void loss_motor(aev_motor_params *m) {
+  memset(m, 0, sizeof *m);
+  m->max_torque_nm = 230.0;
+  m->max_power_w = 75000.0;
+  m->efficiency = 0.5; /* must not be used while the loss model is on */
+  m->losses.enabled = 1;
+  m->losses.fixed_w = 100.0;
+  m->losses.copper_w_per_nm2 = 0.1;
+  m->losses.iron_w_per_radps_k = 0.05;
+  m->losses.iron_exponent = 1.5;
+}
+
+static void test_loss_model(void **state) {
+  (void)state;
+  aev_motor_params m;
+  loss_motor(&m);
+  ASSERT_REL(aev_motor_loss_w(&m, 100.0, 400.0), 1500.0, ROUNDING);
+  /* the loss depends on T^2 and |w|: the same in all four quadrants */
+  ASSERT_REL(aev_motor_loss_w(&m, -100.0, 400.0), 1500.0, ROUNDING);
+  ASSERT_REL(aev_motor_loss_w(&m, 100.0, -400.0), 1500.0, ROUNDING);
+  ASSERT_REL(aev_motor_loss_w(&m, -100.0, -400.0), 1500.0, ROUNDING);
+  /* motoring (T and w of one sign, forwards or backwards): P / (P + loss) */
+  ASSERT_REL(aev_motor_efficiency(&m, 100.0, 400.0), 40000.0 / 41500.0,
+             ROUNDING);
+  ASSERT_REL(aev_motor_efficiency(&m, -100.0, -400.0), 40000.0 / 41500.0,
+             ROUNDING);
+  /* generating (opposite signs): (P - loss) / P = 38500 / 40000 */
+  ASSERT_REL(aev_motor_efficiency(&m, -100.0, 400.0), 0.9625, ROUNDING);
+  ASSERT_REL(aev_motor_efficiency(&m, 100.0, -400.0), 0.9625, ROUNDING);
+  /* electrical power: P + loss drawn, P - loss returned */
+  ASSERT_REL(aev_motor_electrical_power_w(&m, 100.0, 400.0, 40000.0), 41500.0,
+             ROUNDING);
+  ASSERT_REL(aev_motor_electrical_power_w(&m, -100.0, 400.0, -40000.0),
+             -38500.0, ROUNDING);
+  /* generating with the loss above the power: 10 N m at 4 rad/s is 40 W,
+   * the loss 100 + 0.1 * 100 + 0.05 * 8 = 110.4 W: nothing returns */
+  ASSERT_REL(aev_motor_loss_w(&m, -10.0, 4.0), 110.4, ROUNDING);
+  assert_true(aev_motor_efficiency(&m, -10.0, 4.0) == 0.0);
+  assert_true(aev_motor_electrical_power_w(&m, -10.0, 4.0, -40.0) == 0.0);
+  /* the same point motoring draws 40 + 110.4 W */
+  ASSERT_REL(aev_motor_electrical_power_w(&m, 10.0, 4.0, 40.0), 150.4,
+             ROUNDING);
+  /* T = 0: no loss at any speed, efficiency 1 */
+  assert_true(aev_motor_loss_w(&m, 0.0, 400.0) == 0.0);
+  assert_true(aev_motor_loss_w(&m, 0.0, 0.0) == 0.0);
+  assert_true(aev_motor_efficiency(&m, 0.0, 400.0) == 1.0);
+  assert_true(aev_motor_electrical_power_w(&m, 0.0, 400.0, 0.0) == 0.0);
+  /* standstill with torque: fixed + copper, no iron; no mechanical power,
+   * so the efficiency is 1 (either sign of torque) */
+  ASSERT_REL(aev_motor_loss_w(&m, 100.0, 0.0), 1100.0, ROUNDING);
+  assert_true(aev_motor_efficiency(&m, 100.0, 0.0) == 1.0);
+  assert_true(aev_motor_efficiency(&m, -100.0, 0.0) == 1.0);
+  /* the iron exponent: k = 2 gives 0.05 * 400^2 = 8000 W of iron */
+  m.losses.iron_exponent = 2.0;
+  ASSERT_REL(aev_motor_loss_w(&m, 100.0, 400.0), 100.0 + 1000.0 + 8000.0,
+             ROUNDING);
+  ASSERT_REL(aev_motor_efficiency(&m, 100.0, 400.0), 40000.0 / 49100.0,
+             ROUNDING);
+  /* switched off: no loss, and the constant efficiency again */
+  m.losses.enabled = 0;
+  assert_true(aev_motor_loss_w(&m, 100.0, 400.0) == 0.0);
+  assert_true(aev_motor_efficiency(&m, 100.0, 400.0) == 0.5);
+}
+
+/* The generic model of the paper's envelope (230 N m, 75 kW, base speed
+ * 326.09 rad/s): at the corner point the loss is (0.08 + 0.005 + 0.0015) P,
+ * so the efficiency is 1 / 1.0865 = 92.04 % motoring and 1 - 0.0865 =
+ * 91.35 % generating. */
+static void test_loss_model_generic(void **state) {
+  (void)state;
+  aev_motor_params m;
+  loss_motor(&m);
+  const double t_max = 230.0, p_max = 75000.0, base = p_max / t_max;
+  aev_motor_losses_generic(t_max, p_max, 1.0, &m.losses);
+  const aev_motor_losses *l = &m.losses;
+  assert_int_equal(l->enabled, 1);
+  assert_true(l->iron_exponent == 1.5);
+  assert_true(l->generic_scale == 1.0);
+  /* each share at its own reference point */
+  ASSERT_REL(l->copper_w_per_nm2 * t_max * t_max, AEV_LOSS_COPPER_SHARE * p_max,
+             ROUNDING);
+  ASSERT_REL(l->iron_w_per_radps_k * pow(base, 1.5),
+             AEV_LOSS_IRON_SHARE * p_max, ROUNDING);
+  ASSERT_REL(l->fixed_w, AEV_LOSS_FIXED_SHARE * p_max, ROUNDING);
+  ASSERT_REL(l->fixed_w, 112.5, ROUNDING);
+  ASSERT_REL(l->copper_w_per_nm2, 6000.0 / 52900.0, ROUNDING);
+  /* the corner point */
+  double shares =
+      AEV_LOSS_COPPER_SHARE + AEV_LOSS_IRON_SHARE + AEV_LOSS_FIXED_SHARE;
+  ASSERT_REL(aev_motor_loss_w(&m, t_max, base), 6487.5, ROUNDING);
+  ASSERT_REL(aev_motor_efficiency(&m, t_max, base), 1.0 / (1.0 + shares),
+             ROUNDING);
+  ASSERT_REL(aev_motor_efficiency(&m, t_max, base), 1.0 / 1.0865, ROUNDING);
+  ASSERT_NEAR(aev_motor_efficiency(&m, t_max, base), 0.92, 0.001);
+  ASSERT_REL(aev_motor_efficiency(&m, -t_max, base), 1.0 - shares, ROUNDING);
+  /* a third of peak torque at 60 % of base speed (P = 0.2 P_max): the loss
+   * is (0.08 / 9 + 0.005 * 0.6^1.5 + 0.0015) P_max, 94.0 % */
+  double part = 0.08 / 9.0 + 0.005 * pow(0.6, 1.5) + 0.0015;
+  ASSERT_REL(aev_motor_efficiency(&m, t_max / 3.0, 0.6 * base),
+             0.2 / (0.2 + part), ROUNDING);
+  ASSERT_NEAR(aev_motor_efficiency(&m, t_max / 3.0, 0.6 * base), 0.940,
+              0.001);
+  /* 3 % of peak power at a tenth of peak torque and 30 % of base speed:
+   * (0.0008 + 0.005 * 0.3^1.5 + 0.0015) P_max of loss, 90.6 % */
+  ASSERT_NEAR(aev_motor_efficiency(&m, t_max / 10.0, 0.3 * base), 0.906,
+              0.001);
+  /* losses scale linearly with scale, at every operating point */
+  const double points[][2] = {
+      {t_max, base}, {50.0, 100.0}, {-120.0, 700.0}, {10.0, 0.0}};
+  const double scales[] = {0.5, 2.0, 3.7};
+  for (size_t j = 0; j < sizeof scales / sizeof scales[0]; j++) {
+    aev_motor_params ms = m;
+    aev_motor_losses_generic(t_max, p_max, scales[j], &ms.losses);
+    assert_true(ms.losses.generic_scale == scales[j]);
+    assert_true(ms.losses.iron_exponent == 1.5);
+    ASSERT_REL(ms.losses.fixed_w, scales[j] * l->fixed_w, ROUNDING);
+    ASSERT_REL(ms.losses.copper_w_per_nm2, scales[j] * l->copper_w_per_nm2,
+               ROUNDING);
+    ASSERT_REL(ms.losses.iron_w_per_radps_k,
+               scales[j] * l->iron_w_per_radps_k, ROUNDING);
+    for (size_t i = 0; i < sizeof points / sizeof points[0]; i++)
+      ASSERT_REL(aev_motor_loss_w(&ms, points[i][0], points[i][1]),
+                 scales[j] * aev_motor_loss_w(&m, points[i][0], points[i][1]),
+                 ROUNDING);
+  }
+  /* the shares are of the envelope: a motor of twice the power (same base
+   * speed) loses twice as much at the same relative point */
+  aev_motor_params big = m;
+  aev_motor_losses_generic(2.0 * t_max, 2.0 * p_max, 1.0, &big.losses);
+  ASSERT_REL(aev_motor_loss_w(&big, 2.0 * t_max, base),
+             2.0 * aev_motor_loss_w(&m, t_max, base), ROUNDING);
+}
+
 /* ==== 4. transmission, eq. (7) ========================================== */
 
 static void test_transmission(void **state) {
@@ -429,6 +569,101 @@ static void test_body_grade(void **state) {
   ASSERT_REL(r.rolling_n, mg * 0.021 / sqrt(1.01), ROUNDING);
   /* inertial mass */
   ASSERT_REL(aev_body_inertial_mass_kg(b), 1549.0, ROUNDING);
+}
+
+/* ==== 5a. coast-down road load =========================================== */
+
+/* The US coefficients, converted by hand with the exact constants: 1 lbf =
+ * 4.4482216152605 N, 1 mph = 0.44704 m/s. */
+#define LBF_N 4.4482216152605
+#define MPH_MPS 0.44704
+
+static void coastdown_body(aev_body_params *b, double a_lbf,
+                           double b_lbf_per_mph, double c_lbf_per_mph2) {
+  b->coastdown = 1;
+  b->coast_a_n = a_lbf * LBF_N;
+  b->coast_b_n_per_mps = b_lbf_per_mph * LBF_N / MPH_MPS;
+  b->coast_c_n_per_mps2 = c_lbf_per_mph2 * LBF_N / (MPH_MPS * MPH_MPS);
+}
+
+static void test_body_coastdown(void **state) {
+  (void)state;
+  aev_vehicle v;
+  paper_vehicle(&v); /* its f0, Cd and A must be ignored */
+  aev_body_params *b = &v.pt.body;
+  coastdown_body(b, 30.0, 0.2, 0.018);
+  ASSERT_REL(b->coast_a_n, 133.446648457815, 1e-12);
+  ASSERT_REL(b->coast_b_n_per_mps, 1.9900776732554, 1e-12);
+  ASSERT_REL(b->coast_c_n_per_mps2, 0.40065092741810, 1e-12);
+  /* 50 mph = 22.352 m/s: 30 + 0.2 * 50 + 0.018 * 2500 = 85 lbf, of which
+   * 40 lbf rolling (A + B v) and 45 lbf aerodynamic (C v^2) */
+  const double v50 = 50.0 * MPH_MPS;
+  ASSERT_REL(v50, 22.352, ROUNDING);
+  aev_road_load r = aev_body_road_load(b, 22.352, 0.0);
+  ASSERT_REL(r.rolling_n + r.aero_n, 378.0988372971425, 1e-9);
+  ASSERT_REL(r.rolling_n + r.aero_n, 85.0 * LBF_N, 1e-9);
+  ASSERT_REL(r.rolling_n, 40.0 * LBF_N, 1e-9);
+  ASSERT_REL(r.aero_n, 45.0 * LBF_N, 1e-9);
+  assert_true(r.grade_n == 0.0);
+  /* standstill: A alone; reversing: the magnitude of |v| */
+  r = aev_body_road_load(b, 0.0, 0.0);
+  ASSERT_REL(r.rolling_n, 30.0 * LBF_N, ROUNDING);
+  assert_true(r.aero_n == 0.0);
+  r = aev_body_road_load(b, -22.352, 0.0);
+  ASSERT_REL(r.rolling_n + r.aero_n, 85.0 * LBF_N, 1e-9);
+  /* grade 5 %: A + B v scales with cos = 1 / sqrt(1.0025), C v^2 does not;
+   * the grade force is m g sin as without a coast-down */
+  double mg = b->mass_kg * b->gravity_mps2, cos5 = 1.0 / sqrt(1.0025);
+  r = aev_body_road_load(b, 22.352, 0.05);
+  ASSERT_REL(r.rolling_n, 40.0 * LBF_N * cos5, 1e-9);
+  ASSERT_REL(r.aero_n, 45.0 * LBF_N, 1e-9);
+  ASSERT_REL(r.grade_n, mg * 0.05 * cos5, ROUNDING);
+  r = aev_body_road_load(b, 22.352, -0.05);
+  ASSERT_REL(r.rolling_n, 40.0 * LBF_N * cos5, 1e-9);
+  ASSERT_REL(r.grade_n, -mg * 0.05 * cos5, ROUNDING);
+
+  /* a one-step coast on the powertrain: the step's road load is the hand
+   * value and the deceleration is 85 lbf / m */
+  aev_powertrain_state s;
+  aev_powertrain_output o;
+  state_at(&v, 22.352, &s);
+  aev_powertrain_input in = pedal_input(0.0);
+  aev_powertrain_step(&v.pt, &s, &in, 0.01, &o);
+  ASSERT_REL(o.road.rolling_n + o.road.aero_n, 85.0 * LBF_N, 1e-9);
+  ASSERT_REL(o.accel_mps2, -85.0 * LBF_N / b->mass_kg, 1e-9);
+}
+
+/* A negative B (as some measured coast-downs have): once A + B v < 0 the
+ * rolling part is 0 and the rest is taken off the aerodynamic part, so that
+ * the total stays A + B v + C v^2. */
+static void test_body_coastdown_negative_b(void **state) {
+  (void)state;
+  aev_vehicle v;
+  paper_vehicle(&v);
+  aev_body_params *b = &v.pt.body;
+  coastdown_body(b, 30.0, -1.0, 0.018);
+  /* 20 mph: A + B v = 10 lbf, C v^2 = 7.2 lbf, both as they are */
+  aev_road_load r = aev_body_road_load(b, 20.0 * MPH_MPS, 0.0);
+  ASSERT_REL(r.rolling_n, 10.0 * LBF_N, 1e-9);
+  ASSERT_REL(r.aero_n, 7.2 * LBF_N, 1e-9);
+  /* 50 mph: A + B v = -20 lbf, C v^2 = 45 lbf: 0 and 25 lbf */
+  r = aev_body_road_load(b, 22.352, 0.0);
+  assert_true(r.rolling_n == 0.0);
+  ASSERT_REL(r.aero_n, 25.0 * LBF_N, 1e-9);
+  ASSERT_REL(r.rolling_n + r.aero_n, (30.0 - 50.0 + 0.018 * 2500.0) * LBF_N,
+             1e-9);
+  /* on a grade the negative linear part scales with cos before it moves */
+  double cos5 = 1.0 / sqrt(1.0025);
+  r = aev_body_road_load(b, 22.352, 0.05);
+  assert_true(r.rolling_n == 0.0);
+  ASSERT_REL(r.aero_n, (45.0 - 20.0 * cos5) * LBF_N, 1e-9);
+  /* both parts stay >= 0: with A = 5 lbf at 20 mph the sum would be
+   * 5 - 20 + 7.2 = -7.8 lbf, and the road load is 0 instead (the road never
+   * pushes the vehicle) */
+  coastdown_body(b, 5.0, -1.0, 0.018);
+  r = aev_body_road_load(b, 20.0 * MPH_MPS, 0.0);
+  assert_true(r.rolling_n == 0.0);
+  assert_true(r.aero_n == 0.0);
 }
 
 /* ==== 6. battery, eq. (2)-(4) ============================================ */
@@ -1103,10 +1338,14 @@ int main(void) {
       cmocka_unit_test(test_driver_feedforward),
       cmocka_unit_test(test_motor_envelope),
       cmocka_unit_test(test_efficiency_map),
+      cmocka_unit_test(test_loss_model),
+      cmocka_unit_test(test_loss_model_generic),
       cmocka_unit_test(test_transmission),
       cmocka_unit_test(test_body_rolling),
       cmocka_unit_test(test_body_aero),
       cmocka_unit_test(test_body_grade),
+      cmocka_unit_test(test_body_coastdown),
+      cmocka_unit_test(test_body_coastdown_negative_b),
       cmocka_unit_test(test_battery_constant_power),
       cmocka_unit_test(test_battery_resistance),
       cmocka_unit_test(test_battery_power_limit),

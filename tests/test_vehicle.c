@@ -1238,7 +1238,7 @@ static void test_set_unknown_key(void **state) {
   set_fails(&v, "gearbox.ratio", "1", AEV_ERR_ARGUMENT,
             "unknown parameter 'gearbox.ratio' (known: body.*, "
             "transmission.*, motor.*, battery.*, brakes.*, auxiliary.*, "
-            "driver.*)");
+            "charger.*, driver.*)");
   set_fails(&v, "mass_kg", "1", AEV_ERR_ARGUMENT, "known: body.*");
   set_fails(&v, "Body.mass_kg", "1", AEV_ERR_ARGUMENT, "'Body.mass_kg'");
   set_fails(&v, "body.", "1", AEV_ERR_ARGUMENT, "known: body.mass_kg");

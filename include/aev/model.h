@@ -73,6 +73,20 @@ typedef struct {
   double eff[AEV_MAP_MAX][AEV_MAP_MAX]; /* eff[i_torque][i_speed], (0, 1] */
 } aev_efficiency_map;
 
+/* A physical loss model of motor and inverter, in place of an efficiency:
+ * with torque T and speed w, loss = fixed + copper T^2 + iron |w|^k while
+ * the motor carries torque (none at T = 0: a coasting motor's drag is part
+ * of the body's road load). Motoring draws P_mech + loss; generating
+ * returns |P_mech| - loss, and nothing when the loss is larger. */
+typedef struct {
+  int enabled;
+  double fixed_w;          /* inverter switching and control */
+  double copper_w_per_nm2; /* I^2 R, with I proportional to T */
+  double iron_w_per_radps_k;
+  double iron_exponent; /* k: 1 hysteresis .. 2 eddy currents */
+  double generic_scale; /* > 0: made by aev_motor_losses_generic */
+} aev_motor_losses;
+
 typedef struct {
   double max_torque_nm;       /* peak torque, constant up to base speed */
   double max_power_w;         /* peak power, constant above base speed */
@@ -84,14 +98,35 @@ typedef struct {
   double regen_max_torque_nm; /* generating torque limit (magnitude) */
   double regen_max_power_w;   /* generating mechanical power limit */
   aev_efficiency_map map;
+  aev_motor_losses losses; /* when enabled, used instead of map/efficiency */
 } aev_motor_params;
+
+/* The generic loss model of a motor with this envelope (docs/model.md
+ * section 2.1), as shares of the peak power P: copper losses at peak torque
+ * AEV_LOSS_COPPER_SHARE P, iron losses at the base speed
+ * AEV_LOSS_IRON_SHARE P (k = 1.5), fixed inverter losses
+ * AEV_LOSS_FIXED_SHARE P; all times scale (1 = nominal). Nominal: 92 %
+ * at the corner point, about 94 % at a third of peak torque and 60 % of
+ * base speed, about 90 % at 3 % of peak power. */
+#define AEV_LOSS_COPPER_SHARE 0.08
+#define AEV_LOSS_IRON_SHARE 0.005
+#define AEV_LOSS_FIXED_SHARE 0.0015
+void aev_motor_losses_generic(double max_torque_nm, double max_power_w,
+                              double scale, aev_motor_losses *out);
+/* Loss (W) at an operating point; 0 without a loss model or at T = 0. */
+double aev_motor_loss_w(const aev_motor_params *p, double torque_nm,
+                        double speed_radps);
 
 /* Base (corner) speed of the peak envelope: max_power / max_torque. */
 double aev_motor_base_speed_radps(const aev_motor_params *p);
 /* Peak motoring torque available at a speed (>= 0); 0 at/after max speed. */
 double aev_motor_max_torque_nm(const aev_motor_params *p, double speed_radps);
 /* Efficiency at |torque| and |speed|: the map (bilinear, clamped at its
- * edges) or the constant. Same table for motoring and generating. */
+ * edges) or the constant. Same table for motoring and generating. With a
+ * loss model the quadrant matters: torque and speed of opposite signs (or a
+ * negative torque at standstill) is generating; the efficiency is then
+ * (|P| - loss) / |P| (0 when the loss is larger), and P / (P + loss) when
+ * motoring; 1 at zero mechanical power. */
 double aev_motor_efficiency(const aev_motor_params *p, double torque_nm,
                             double speed_radps);
 /* Electrical power for a mechanical power at an operating point (eq. 5
@@ -116,6 +151,11 @@ double aev_transmission_motor_torque_nm(const aev_transmission_params *p,
 typedef struct {
   double mass_kg;
   double wheel_radius_m;
+  /* Coast-down (road-load) form: when set, F = a + b v + c v^2 on level
+   * road replaces eq. (9)-(10); a and b scale with cos(grade). b may be
+   * negative, as some measured coast-downs give. */
+  int coastdown;
+  double coast_a_n, coast_b_n_per_mps, coast_c_n_per_mps2;
   double frontal_area_m2;
   double drag_coefficient;
   double rolling_f0;           /* eq. (9), dimensionless */

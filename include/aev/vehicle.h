@@ -21,6 +21,9 @@ typedef struct {
   char id[AEV_ID_SIZE];
   aev_powertrain_params pt;
   aev_driver_params driver;
+  /* AC wall to battery when charging (<charger efficiency>), for the
+   * wall-energy figures of `aevsim validate`; 1 when not given. */
+  double charger_efficiency;
 } aev_vehicle;
 
 /* Loads and validates path into *out. On failure *out is unspecified and

@@ -73,6 +73,12 @@ enum {
   CLI_OPT_SOC_SAMPLE,
   CLI_OPT_BOOTSTRAP,
   CLI_OPT_NO_PLOTS,
+  CLI_OPT_EPA,
+  CLI_OPT_TRAIN,
+  CLI_OPT_ASSUMPTIONS,
+  CLI_OPT_FIT,
+  CLI_OPT_CROSS_VALIDATE,
+  CLI_OPT_BASELINE,
   CLI_OPT_Y,
   CLI_OPT_X,
   CLI_OPT_IDS,
@@ -112,6 +118,7 @@ extern const cli_command cli_cmd_topspeed;
 extern const cli_command cli_cmd_paper;
 extern const cli_command cli_cmd_sumo;
 extern const cli_command cli_cmd_compare;
+extern const cli_command cli_cmd_validate;
 extern const cli_command cli_cmd_plot;
 
 /* ---- the SUMO scenario options (cli_sumo.c), shared by sumo and compare */

@@ -6,8 +6,9 @@
 #include "cli.h"
 
 static const cli_command *const commands[] = {
-    &cli_cmd_cycle, &cli_cmd_range, &cli_cmd_accel,   &cli_cmd_topspeed,
-    &cli_cmd_paper, &cli_cmd_sumo,  &cli_cmd_compare, &cli_cmd_plot};
+    &cli_cmd_cycle,    &cli_cmd_range,    &cli_cmd_accel,
+    &cli_cmd_topspeed, &cli_cmd_paper,    &cli_cmd_sumo,
+    &cli_cmd_compare,  &cli_cmd_validate, &cli_cmd_plot};
 #define N_COMMANDS (sizeof commands / sizeof commands[0])
 
 static const cli_command *find_command(const char *name) {

@@ -33,6 +33,7 @@
  * fewer than 2 array samples). Numbers are read with strtod, so the C locale's
  * decimal point is expected. */
 #include "aev/cycle.h"
+#include "strutil.h"
 
 #include <errno.h>
 #include <math.h>
@@ -60,17 +61,6 @@ struct aev_cycle {
 #define KMH_PER_MPS 3.6
 
 /* ---- small helpers ---- */
-
-static int lower(int c) {
-  return (c >= 'A' && c <= 'Z') ? c - 'A' + 'a' : c;
-}
-
-static int str_ieq(const char *a, const char *b) {
-  for (; *a != '\0' && *b != '\0'; a++, b++) {
-    if (lower((unsigned char)*a) != lower((unsigned char)*b)) return 0;
-  }
-  return *a == *b;
-}
 
 static char *str_dup(const char *s) {
   size_t len = strlen(s) + 1;
@@ -350,9 +340,9 @@ aev_status aev_cycle_builtin(const char *name, double dt_s, aev_cycle **out,
                          "aev_cycle_builtin: name must not be NULL");
   const char *canonical = NULL;
   for (size_t i = 0; i < BUILTIN_COUNT; i++) {
-    if (str_ieq(name, builtin_names[i])) canonical = builtin_names[i];
+    if (aev__str_ieq(name, builtin_names[i])) canonical = builtin_names[i];
   }
-  if (str_ieq(name, "wltc_3b")) canonical = "wltc3b";
+  if (aev__str_ieq(name, "wltc_3b")) canonical = "wltc3b";
   if (canonical == NULL) return unknown_cycle(name, err);
   aev_status st = check_dt(canonical, dt_s, err);
   if (st != AEV_OK) return st;
@@ -469,7 +459,7 @@ static int parse_number(const char *s, double *x) {
 
 static int name_in(const char *name, const char *const *list) {
   for (; *list != NULL; list++) {
-    if (str_ieq(name, *list)) return 1;
+    if (aev__str_ieq(name, *list)) return 1;
   }
   return 0;
 }

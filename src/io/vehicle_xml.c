@@ -48,7 +48,8 @@ typedef enum {
   RULE_EFFICIENCY, /* (0, 1] */
   RULE_FRACTION,   /* [0, 1] */
   RULE_FACTOR,     /* >= 1 */
-  RULE_LIMIT       /* > 0; INFINITY (the default) = unlimited */
+  RULE_LIMIT,      /* > 0; INFINITY (the default) = unlimited */
+  RULE_FINITE      /* any finite number */
 } range_rule;
 
 typedef enum { REQUIRED, OPTIONAL, SAME_AS } presence;
@@ -237,6 +238,8 @@ static int rule_ok(range_rule rule, double x) {
     return x >= 0 && x <= 1;
   case RULE_FACTOR:
     return x >= 1;
+  case RULE_FINITE:
+    return isfinite(x);
   }
   return 0;
 }
@@ -254,6 +257,8 @@ static const char *rule_text(range_rule rule) {
     return "in [0, 1]";
   case RULE_FACTOR:
     return ">= 1";
+  case RULE_FINITE:
+    return "finite";
   }
   return "valid";
 }
@@ -578,12 +583,16 @@ static aev_status check_id(const report *r, long line, const aev_vehicle *v) {
   return AEV_OK;
 }
 
+static aev_status check_motor_losses(const report *r, long line,
+                                     const aev_vehicle *v);
+
 static aev_status check_motor(const report *r, long line,
                               const aev_vehicle *v) {
   const aev_motor_params *m = &v->pt.motor;
-  aev_status st =
-      check_order(r, line, "motor", "rated_speed_rpm", m->rated_speed_radps,
-                  "max_speed_rpm", m->max_speed_radps, 1, 1 / RPM_TO_RADPS);
+  aev_status st = check_motor_losses(r, line, v);
+  if (st == AEV_OK)
+    st = check_order(r, line, "motor", "rated_speed_rpm", m->rated_speed_radps,
+                     "max_speed_rpm", m->max_speed_radps, 1, 1 / RPM_TO_RADPS);
   if (st == AEV_OK)
     st = check_order(r, line, "motor", "rated_torque_nm", m->rated_torque_nm,
                      "max_torque_nm", m->max_torque_nm, 0, 1);
@@ -784,14 +793,18 @@ static aev_status load_ocv(const report *r, const xmlNode *el, aev_vehicle *v) {
 #define SAME(attr, member, rule, other)                                        \
   { attr, AT(member), rule, 1.0, SAME_AS, 0.0, AT(other) }
 
+/* The mass and the eq. (9)-(10) coefficients are required unless
+ * <road_load> gives coast-down coefficients (and, in its US form, the
+ * equivalent test weight): they default to NaN here, and check_body says
+ * which is missing or given twice. */
 static const field_spec BODY_FIELDS[] = {
-    REQ("mass_kg", pt.body.mass_kg, RULE_POSITIVE, 0),
+    OPT("mass_kg", pt.body.mass_kg, RULE_POSITIVE, NAN),
     REQ("wheel_radius_m", pt.body.wheel_radius_m, RULE_POSITIVE, 0),
-    REQ("frontal_area_m2", pt.body.frontal_area_m2, RULE_POSITIVE, 0),
-    REQ("drag_coefficient", pt.body.drag_coefficient, RULE_NONNEG, 0),
-    REQ("rolling_f0", pt.body.rolling_f0, RULE_NONNEG, 0),
-    REQ("rolling_f1", pt.body.rolling_f1, RULE_NONNEG, 0),
-    REQ("rolling_f4", pt.body.rolling_f4, RULE_NONNEG, 0),
+    OPT("frontal_area_m2", pt.body.frontal_area_m2, RULE_POSITIVE, NAN),
+    OPT("drag_coefficient", pt.body.drag_coefficient, RULE_NONNEG, NAN),
+    OPT("rolling_f0", pt.body.rolling_f0, RULE_NONNEG, NAN),
+    OPT("rolling_f1", pt.body.rolling_f1, RULE_NONNEG, 0),
+    OPT("rolling_f4", pt.body.rolling_f4, RULE_NONNEG, 0),
     OPT("air_density_kg_m3", pt.body.air_density_kg_m3, RULE_POSITIVE, 1.2255),
     OPT("rotating_mass_factor", pt.body.rotating_mass_factor, RULE_FACTOR, 1),
     OPT("gravity_mps2", pt.body.gravity_mps2, RULE_POSITIVE, AEV_GRAVITY_MPS2),
@@ -810,7 +823,7 @@ static const field_spec MOTOR_FIELDS[] = {
     REQ("rated_power_w", pt.motor.rated_power_w, RULE_POSITIVE, 0),
     RPM("rated_speed_rpm", pt.motor.rated_speed_radps),
     RPM("max_speed_rpm", pt.motor.max_speed_radps),
-    REQ("efficiency", pt.motor.efficiency, RULE_EFFICIENCY, 0),
+    OPT("efficiency", pt.motor.efficiency, RULE_EFFICIENCY, NAN),
     SAME("regen_max_torque_nm", pt.motor.regen_max_torque_nm, RULE_POSITIVE,
          pt.motor.max_torque_nm),
     SAME("regen_max_power_w", pt.motor.regen_max_power_w, RULE_POSITIVE,
@@ -848,6 +861,10 @@ static const field_spec AUX_FIELDS[] = {
     REQ("power_w", pt.auxiliary_power_w, RULE_NONNEG, 0),
 };
 
+static const field_spec CHARGER_FIELDS[] = {
+    REQ("efficiency", charger_efficiency, RULE_EFFICIENCY, 1.0),
+};
+
 static const field_spec DRIVER_FIELDS[] = {
     REQ("kp_per_mps", driver.kp_per_mps, RULE_NONNEG, 1.0),
     REQ("ki_per_m", driver.ki_per_m, RULE_NONNEG, 0.1),
@@ -855,13 +872,6 @@ static const field_spec DRIVER_FIELDS[] = {
 };
 
 static const char *const MAP_ATTRS[] = {"speeds_rpm", "torques_nm"};
-static const element_spec MAP_SPEC = {.name = "efficiency_map",
-                                      .extra_attrs = MAP_ATTRS,
-                                      .n_extra = COUNT_OF(MAP_ATTRS),
-                                      .own_children = 1,
-                                      .load_extra = load_map,
-                                      .check = check_map};
-
 static const char *const OCV_ATTRS[] = {"soc", "voltage_v"};
 static const element_spec OCV_SPEC = {.name = "ocv",
                                       .extra_attrs = OCV_ATTRS,
@@ -871,15 +881,235 @@ static const element_spec OCV_SPEC = {.name = "ocv",
 
 static const text_spec BRAKE_TEXTS[] = {{"regen", parse_regen}};
 
+/* ---- <road_load> and <loss_model>: alternatives to other attributes ---- */
+
+#define LBF_N 4.4482216152605
+#define MPH_MPS 0.44704
+#define LB_KG 0.45359237
+
+/* An optional number attribute of el into *out (unchanged when absent);
+ * *given says whether it was there. */
+static aev_status opt_number(const report *r, const xmlNode *el,
+                             const char *attr, range_rule rule, double to_si,
+                             double *out, int *given) {
+  xmlChar *text = xmlGetNoNsProp(el, BAD_CAST attr);
+  *given = text != NULL;
+  if (!text) return AEV_OK;
+  double x;
+  int len;
+  const char *shown = trimmed((const char *)text, &len);
+  aev_status st = AEV_OK;
+  if (!parse_number((const char *)text, &x))
+    st = fail_attr(r, line_of(el, 0), AEV_ERR_PARSE, name_of(el), attr,
+                   ": expected a number, got '%.*s'", len, shown);
+  else if (!rule_ok(rule, x))
+    st = fail_attr(r, line_of(el, 0), AEV_ERR_RANGE, name_of(el), attr,
+                   " = %.*s: must be %s", len, shown, rule_text(rule));
+  else
+    *out = x * to_si;
+  xmlFree(text);
+  return st;
+}
+
+static const char *const ROAD_LOAD_ATTRS[] = {
+    "a_n",           "b_n_per_mps",    "c_n_per_mps2", "a_lbf",
+    "b_lbf_per_mph", "c_lbf_per_mph2", "etw_lb"};
+
+/* Either the SI form (a_n, b_n_per_mps, c_n_per_mps2) or the US one
+ * (a_lbf, b_lbf_per_mph, c_lbf_per_mph2, optional etw_lb), complete. */
+static aev_status load_road_load(const report *r, const xmlNode *el,
+                                 aev_vehicle *v) {
+  aev_body_params *b = &v->pt.body;
+  const double si[3] = {1.0, 1.0, 1.0};
+  const double us[3] = {LBF_N, LBF_N / MPH_MPS, LBF_N / (MPH_MPS * MPH_MPS)};
+  const range_rule rules[3] = {RULE_NONNEG, RULE_FINITE, RULE_NONNEG};
+  double *dst[3] = {&b->coast_a_n, &b->coast_b_n_per_mps,
+                    &b->coast_c_n_per_mps2};
+  int given_si[3], given_us[3], n_si = 0, n_us = 0, etw;
+  aev_status st = AEV_OK;
+  long line = line_of(el, 0);
+  for (int i = 0; st == AEV_OK && i < 3; i++) {
+    st = opt_number(r, el, ROAD_LOAD_ATTRS[i], rules[i], si[i], dst[i],
+                    &given_si[i]);
+    n_si += given_si[i];
+  }
+  for (int i = 0; st == AEV_OK && i < 3; i++) {
+    double x = 0.0;
+    st = opt_number(r, el, ROAD_LOAD_ATTRS[3 + i], rules[i], us[i], &x,
+                    &given_us[i]);
+    if (given_us[i]) *dst[i] = x;
+    n_us += given_us[i];
+  }
+  if (st != AEV_OK) return st;
+  if (n_si && n_us)
+    return fail(r, line, AEV_ERR_RANGE,
+                "<road_load> mixes the SI attributes (a_n, b_n_per_mps, "
+                "c_n_per_mps2) and the US ones (a_lbf, b_lbf_per_mph, "
+                "c_lbf_per_mph2): give one form");
+  const int *given = n_us ? given_us : given_si;
+  const char *const *names = n_us ? ROAD_LOAD_ATTRS + 3 : ROAD_LOAD_ATTRS;
+  for (int i = 0; i < 3; i++)
+    if (!given[i])
+      return fail_attr(r, line, AEV_ERR_MISSING, "road_load", names[i],
+                       " is missing");
+  double mass = NAN;
+  st = opt_number(r, el, "etw_lb", RULE_POSITIVE, LB_KG, &mass, &etw);
+  if (st != AEV_OK) return st;
+  if (etw && n_si)
+    return fail_attr(r, line, AEV_ERR_RANGE, "road_load", "etw_lb",
+                     ": goes with the US form; with a_n, b_n_per_mps and "
+                     "c_n_per_mps2 give <body mass_kg>");
+  if (etw) {
+    if (isfinite(b->mass_kg))
+      return fail_attr(r, line, AEV_ERR_RANGE, "road_load", "etw_lb",
+                       ": the mass is given twice (<body mass_kg> too)");
+    b->mass_kg = mass;
+  }
+  /* The coast-down replaces eq. (9)-(10): those must not be given too. */
+  const char *const eq[] = {"frontal_area_m2", "drag_coefficient",
+                            "rolling_f0"};
+  const double vals[] = {b->frontal_area_m2, b->drag_coefficient,
+                         b->rolling_f0};
+  for (int i = 0; i < 3; i++)
+    if (isfinite(vals[i]))
+      return fail_attr(r, line, AEV_ERR_RANGE, "body", eq[i],
+                       ": not used with <road_load>, which replaces the "
+                       "rolling and aerodynamic terms: remove one");
+  b->frontal_area_m2 = 1.0; /* unused, kept valid */
+  b->drag_coefficient = 0.0;
+  b->rolling_f0 = b->rolling_f1 = b->rolling_f4 = 0.0;
+  b->coastdown = 1;
+  return AEV_OK;
+}
+
+static aev_status check_body(const report *r, long line, const aev_vehicle *v) {
+  const aev_body_params *b = &v->pt.body;
+  if (!isfinite(b->mass_kg))
+    return fail_attr(r, line, AEV_ERR_MISSING, "body", "mass_kg",
+                     " is missing (or give <road_load etw_lb>)");
+  const char *const eq[] = {"frontal_area_m2", "drag_coefficient",
+                            "rolling_f0"};
+  const double vals[] = {b->frontal_area_m2, b->drag_coefficient,
+                         b->rolling_f0};
+  for (int i = 0; !b->coastdown && i < 3; i++)
+    if (!isfinite(vals[i]))
+      return fail_attr(r, line, AEV_ERR_MISSING, "body", eq[i],
+                       " is missing (or give <road_load> coast-down "
+                       "coefficients instead)");
+  return AEV_OK;
+}
+
+static const char *const LOSS_ATTRS[] = {"generic",
+                                         "scale",
+                                         "fixed_w",
+                                         "copper_w_per_nm2",
+                                         "iron_w_per_radps_k",
+                                         "iron_exponent"};
+
+/* generic="true" with an optional scale (default 1), or the coefficients
+ * (fixed_w, copper_w_per_nm2, iron_w_per_radps_k, optional iron_exponent,
+ * default 1.5). */
+static aev_status load_losses(const report *r, const xmlNode *el,
+                              aev_vehicle *v) {
+  aev_motor_params *m = &v->pt.motor;
+  aev_motor_losses *l = &m->losses;
+  long line = line_of(el, 0);
+  int generic = 0, given, n = 0, g[4];
+  xmlChar *text = xmlGetNoNsProp(el, BAD_CAST "generic");
+  if (text) {
+    int ok = parse_bool((const char *)text, &generic);
+    int len;
+    const char *shown = trimmed((const char *)text, &len);
+    aev_status bad =
+        ok ? AEV_OK
+           : fail_attr(r, line, AEV_ERR_PARSE, "loss_model", "generic",
+                       ": expected true, false, 1 or 0, got '%.*s'", len,
+                       shown);
+    xmlFree(text);
+    if (bad != AEV_OK) return bad;
+  }
+  double scale = 1.0;
+  aev_status st =
+      opt_number(r, el, "scale", RULE_POSITIVE, 1.0, &scale, &given);
+  double *dst[4] = {&l->fixed_w, &l->copper_w_per_nm2, &l->iron_w_per_radps_k,
+                    &l->iron_exponent};
+  l->iron_exponent = 1.5;
+  for (int i = 0; st == AEV_OK && i < 4; i++) {
+    st = opt_number(r, el, LOSS_ATTRS[2 + i],
+                    i == 3 ? RULE_POSITIVE : RULE_NONNEG, 1.0, dst[i], &g[i]);
+    n += i < 3 && g[i];
+  }
+  if (st != AEV_OK) return st;
+  if (generic && (n || g[3]))
+    return fail(r, line, AEV_ERR_RANGE,
+                "<loss_model generic=\"true\"> scales with the motor's peak "
+                "torque and power: it takes a scale only, not "
+                "coefficients");
+  if (!generic && given)
+    return fail_attr(r, line, AEV_ERR_RANGE, "loss_model", "scale",
+                     ": goes with generic=\"true\"");
+  if (!generic && n < 3)
+    for (int i = 0; i < 3; i++)
+      if (!g[i])
+        return fail_attr(r, line, AEV_ERR_MISSING, "loss_model",
+                         LOSS_ATTRS[2 + i],
+                         " is missing (or give generic=\"true\")");
+  if (isfinite(m->efficiency))
+    return fail_attr(r, line, AEV_ERR_RANGE, "motor", "efficiency",
+                     ": not used with <loss_model>: remove one");
+  if (m->map.n_speed || m->map.n_torque)
+    return fail(r, line, AEV_ERR_RANGE,
+                "<loss_model> and <efficiency_map> both describe the motor's "
+                "losses: give one");
+  if (generic)
+    aev_motor_losses_generic(m->max_torque_nm, m->max_power_w, scale, l);
+  l->enabled = 1;
+  m->efficiency = 1.0; /* unused, kept valid */
+  return AEV_OK;
+}
+
+static aev_status check_motor_losses(const report *r, long line,
+                                     const aev_vehicle *v) {
+  if (!v->pt.motor.losses.enabled && !isfinite(v->pt.motor.efficiency))
+    return fail_attr(r, line, AEV_ERR_MISSING, "motor", "efficiency",
+                     " is missing (or give <loss_model>)");
+  return AEV_OK;
+}
+
+static const element_spec BODY_CHILDREN[] = {
+    {.name = "road_load",
+     .extra_attrs = ROAD_LOAD_ATTRS,
+     .n_extra = COUNT_OF(ROAD_LOAD_ATTRS),
+     .load_extra = load_road_load},
+};
+
+static const element_spec MOTOR_CHILDREN[] = {
+    {.name = "efficiency_map",
+     .extra_attrs = MAP_ATTRS,
+     .n_extra = COUNT_OF(MAP_ATTRS),
+     .own_children = 1,
+     .load_extra = load_map,
+     .check = check_map},
+    {.name = "loss_model",
+     .extra_attrs = LOSS_ATTRS,
+     .n_extra = COUNT_OF(LOSS_ATTRS),
+     .load_extra = load_losses},
+};
+
 #define FIELDS(table) .fields = table, .n_fields = COUNT_OF(table)
 static const element_spec VEHICLE_CHILDREN[] = {
-    {.name = "body", .required = 1, FIELDS(BODY_FIELDS)},
+    {.name = "body",
+     .required = 1,
+     FIELDS(BODY_FIELDS),
+     .children = BODY_CHILDREN,
+     .n_children = COUNT_OF(BODY_CHILDREN),
+     .check = check_body},
     {.name = "transmission", .required = 1, FIELDS(TRANSMISSION_FIELDS)},
     {.name = "motor",
      .required = 1,
      FIELDS(MOTOR_FIELDS),
-     .children = &MAP_SPEC,
-     .n_children = 1,
+     .children = MOTOR_CHILDREN,
+     .n_children = COUNT_OF(MOTOR_CHILDREN),
      .check = check_motor},
     {.name = "battery",
      .required = 1,
@@ -894,6 +1124,7 @@ static const element_spec VEHICLE_CHILDREN[] = {
      .n_texts = COUNT_OF(BRAKE_TEXTS),
      .check = check_brakes},
     {.name = "auxiliary", FIELDS(AUX_FIELDS)},
+    {.name = "charger", FIELDS(CHARGER_FIELDS)},
     {.name = "driver", FIELDS(DRIVER_FIELDS)},
 };
 _Static_assert(COUNT_OF(VEHICLE_CHILDREN) <= MAX_CHILDREN,

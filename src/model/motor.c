@@ -39,10 +39,44 @@ static int map_cell(const double *axis, int n, double x, double *frac) {
   return lo;
 }
 
+void aev_motor_losses_generic(double max_torque_nm, double max_power_w,
+                              double scale, aev_motor_losses *out) {
+  double base = max_power_w / max_torque_nm;
+  out->enabled = 1;
+  out->iron_exponent = 1.5;
+  out->copper_w_per_nm2 = AEV_LOSS_COPPER_SHARE * scale * max_power_w /
+                          (max_torque_nm * max_torque_nm);
+  out->iron_w_per_radps_k =
+      AEV_LOSS_IRON_SHARE * scale * max_power_w / pow(base, out->iron_exponent);
+  out->fixed_w = AEV_LOSS_FIXED_SHARE * scale * max_power_w;
+  out->generic_scale = scale;
+}
+
+double aev_motor_loss_w(const aev_motor_params *p, double torque_nm,
+                        double speed_radps) {
+  const aev_motor_losses *l = &p->losses;
+  if (!l->enabled || torque_nm == 0.0) return 0.0;
+  double w = fabs(speed_radps);
+  return l->fixed_w + l->copper_w_per_nm2 * torque_nm * torque_nm +
+         (w > 0.0 ? l->iron_w_per_radps_k * pow(w, l->iron_exponent) : 0.0);
+}
+
+static double loss_model_efficiency(const aev_motor_params *p, double torque_nm,
+                                    double speed_radps) {
+  double pm = fabs(torque_nm * speed_radps);
+  if (pm <= 0.0) return 1.0;
+  double loss = aev_motor_loss_w(p, torque_nm, speed_radps);
+  int generating = torque_nm * speed_radps < 0.0;
+  if (!generating) return pm / (pm + loss);
+  return loss < pm ? (pm - loss) / pm : 0.0;
+}
+
 double aev_motor_efficiency(const aev_motor_params *p, double torque_nm,
                             double speed_radps) {
   const aev_efficiency_map *m = &p->map;
   double ft, fw;
+  if (p->losses.enabled)
+    return loss_model_efficiency(p, torque_nm, speed_radps);
   if (m->n_speed < 2 || m->n_torque < 2) return p->efficiency;
   int it = map_cell(m->torque_nm, m->n_torque, fabs(torque_nm), &ft);
   int iw = map_cell(m->speed_radps, m->n_speed, fabs(speed_radps), &fw);

@@ -110,7 +110,7 @@ static double regen_limit(const aev_powertrain_params *p, const step_ctx *c,
   /* Bus acceptance: the battery's charge limit plus what the auxiliaries
    * draw directly. */
   double accept_w = c->max_charge_w + p->auxiliary_power_w;
-  double eta_m = aev_motor_efficiency(m, f * eta_t / gr, w);
+  double eta_m = aev_motor_efficiency(m, -f * eta_t / gr, w); /* generating */
   double f_batt = accept_w / (eta_t * eta_m * v_avg);
   if (f_batt < f) f = f_batt;
   return f > 0.0 ? f : 0.0;
@@ -234,7 +234,7 @@ static void split_braking(const aev_powertrain_params *p, const step_ctx *c,
       /* The share that returns regen_efficiency of the braking work to the
        * bus, with the motor efficiency at the regen operating point. */
       double torque = (r > 0.0 ? r : brake_n) * eta_t / gr;
-      double eta_m = aev_motor_efficiency(&p->motor, torque, v_avg * gr);
+      double eta_m = aev_motor_efficiency(&p->motor, -torque, v_avg * gr);
       double share = b->regen_efficiency / (eta_t * eta_m);
       share = (share > 1.0 ? 1.0 : share) * fade;
       double want = share * brake_n;

@@ -1,0 +1,83 @@
+/* aev/validate.h - the model against measured dynamometer results (EPA test
+ * car list): every row becomes a vehicle (test weight, coast-down road
+ * load, rated power, drive layout) on one generic set of assumptions (a
+ * vehicle file: loss-model shape, battery, regen, accessories, charger),
+ * runs UDDS and HWFET with the cycle imposed, and its AC wall energy per
+ * mile is compared with the measured one. Rows whose figures cannot be
+ * unadjusted results are reported as data errors (aev_epa_check) and kept
+ * out of the statistics. docs/validation.md has the method. */
+#ifndef AEV_VALIDATE_H
+#define AEV_VALIDATE_H
+
+#include <stddef.h>
+
+#include "aev/epa.h"
+#include "aev/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+enum { AEV_VAL_UDDS, AEV_VAL_HWFET, AEV_VAL_CYCLES };
+
+typedef struct {
+  const char *epa_path;         /* the rows to predict */
+  const char *train_path;       /* fits (--fit, the baseline); NULL: epa */
+  const char *assumptions_path; /* the generic vehicle file */
+  const char *outdir;           /* NULL: no files */
+  int fit; /* refit the two global scalars (loss-model scale, regen share)
+              on the training rows */
+  int cross_validate; /* leave-one-make-out on the training rows */
+  int baseline;       /* the constant-efficiency baseline beside ours */
+  double dt_s;        /* step of the cycle runs (0.1) */
+  int plots;
+} aev_validate_options;
+
+void aev_validate_options_init(aev_validate_options *o);
+
+typedef struct {
+  aev_epa_row epa;
+  char make_key[32]; /* the make, normalised (for leave-one-make-out) */
+  int data_error;    /* aev_epa_check bits; 0 = clean */
+  char reason[512];
+  double wheel_pos_wh_per_mi[AEV_VAL_CYCLES],
+      wheel_neg_wh_per_mi[AEV_VAL_CYCLES];
+  double measured[AEV_VAL_CYCLES];  /* Wh/mi, AC */
+  double predicted[AEV_VAL_CYCLES]; /* ours */
+  double error_pct[AEV_VAL_CYCLES];
+  double ratio_measured, ratio_predicted, ratio_error_pct; /* UDDS/HWFET */
+  double baseline[AEV_VAL_CYCLES], baseline_error_pct[AEV_VAL_CYCLES];
+  double cv[AEV_VAL_CYCLES], cv_error_pct[AEV_VAL_CYCLES];
+  double baseline_cv[AEV_VAL_CYCLES], baseline_cv_error_pct[AEV_VAL_CYCLES];
+} aev_validate_row;
+
+/* Absolute errors (%) over the clean rows. */
+typedef struct {
+  int n;
+  double median, p90, max;
+} aev_abs_error;
+
+typedef struct {
+  aev_validate_row *rows;
+  size_t n_rows, n_clean;
+  /* Used for "ours": the two fitted scalars (loss-model scale, regen share
+   * of braking work) and the charger efficiency, from the assumptions file
+   * or (fit) fitted here. */
+  double loss_scale, regen_share, charger_efficiency;
+  int fitted;
+  double base_drive_efficiency, base_regen_efficiency; /* the baseline's */
+  aev_abs_error ours[AEV_VAL_CYCLES], ratio;
+  aev_abs_error baseline[AEV_VAL_CYCLES];
+  aev_abs_error cv[AEV_VAL_CYCLES], baseline_cv[AEV_VAL_CYCLES];
+  int n_makes; /* groups of the cross-validation */
+  char csv_path[4096], plot_path[4096];
+} aev_validate_result;
+
+aev_status aev_validate_run(const aev_validate_options *o,
+                            aev_validate_result *r, aev_error *err);
+void aev_validate_result_free(aev_validate_result *r);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

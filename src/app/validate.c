@@ -1,0 +1,582 @@
+/* validate.c - the model against the EPA test car list (aev/validate.h).
+ *
+ * Every clean training row is simulated once per loss-model scale of a
+ * fixed logarithmic grid; the fits (the two global scalars, on all rows or
+ * on all makes but one) are then searches over that table, with the
+ * charger efficiency in closed form for each scale. The constant-efficiency
+ * baseline is linear in its two parameters and fitted by least squares. */
+#define _POSIX_C_SOURCE 200809L
+#include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "aev/cycle.h"
+#include "aev/metrics.h"
+#include "aev/plot.h"
+#include "aev/sim.h"
+#include "aev/validate.h"
+#include "aev/vehicle.h"
+#include "io/fsutil.h"
+
+#define MI_M 1609.344
+#define HP_W 745.69987158227
+#define G_MPS2 9.80665
+/* The fitted pair: the generic loss model's scale (0.1 .. 4, a factor
+ * 1.2 apart) and the regen share of braking work (0.40 .. 1, 0.05 apart). */
+#define N_SCALE 21
+#define SCALE_LO 0.1
+#define SCALE_HI 4.0
+#define N_REGEN 13
+#define REGEN_LO 0.40
+#define REGEN_STEP 0.05
+#define N_SCALES (N_SCALE * N_REGEN)
+/* 2WD: regen on the driven axle only, capped at this deceleration (a rear
+ * axle takes less braking than a front one before the car is unstable).
+ * UDDS and HWFET never brake harder than 1.5 m/s^2, so on these cycles the
+ * cap does not bind; it is there for other cycles. */
+#define REGEN_DECEL_FWD_MPS2 (0.3 * G_MPS2)
+#define REGEN_DECEL_RWD_MPS2 (0.2 * G_MPS2)
+
+static const char *const cycle_names[AEV_VAL_CYCLES] = {"udds", "hwfet"};
+
+void aev_validate_options_init(aev_validate_options *o) {
+  memset(o, 0, sizeof *o);
+  o->dt_s = 0.1;
+  o->plots = 1;
+}
+
+void aev_validate_result_free(aev_validate_result *r) {
+  free(r->rows);
+  r->rows = NULL;
+  r->n_rows = 0;
+}
+
+static double scale_at(int g) {
+  int i = g / N_REGEN;
+  return SCALE_LO * pow(SCALE_HI / SCALE_LO, (double)i / (N_SCALE - 1));
+}
+
+static double regen_at(int g) {
+  return REGEN_LO + REGEN_STEP * (g % N_REGEN);
+}
+
+/* "Lucid USA, Inc" -> "lucid", "AUDI" -> "audi", "Polestar2 Dual Motor" ->
+ * "polestar": the first word, lower case, without trailing digits. */
+static void make_key(const char *make, char *key, size_t size) {
+  size_t k = 0;
+  while (*make && isspace((unsigned char)*make))
+    make++;
+  for (; *make && k + 1 < size; make++) {
+    unsigned char ch = (unsigned char)*make;
+    if (!isalnum(ch) && ch != '-') break;
+    key[k++] = (char)tolower(ch);
+  }
+  while (k > 0 && isdigit((unsigned char)key[k - 1]))
+    k--;
+  key[k] = '\0';
+}
+
+typedef enum { LAYOUT_AWD, LAYOUT_FWD, LAYOUT_RWD } layout;
+
+static layout drive_layout(const char *drive) {
+  char low[64];
+  size_t i = 0;
+  for (; drive[i] && i + 1 < sizeof low; i++)
+    low[i] = (char)tolower((unsigned char)drive[i]);
+  low[i] = '\0';
+  if (strstr(low, "front")) return LAYOUT_FWD;
+  if (strstr(low, "rear")) return LAYOUT_RWD;
+  return LAYOUT_AWD; /* "All Wheel Drive", "4-Wheel Drive", ... */
+}
+
+/* The row's vehicle on the generic assumptions, with the loss model at
+ * scale. */
+static aev_status build_vehicle(const aev_vehicle *tpl, const aev_epa_row *row,
+                                double scale, double regen, aev_vehicle *v,
+                                aev_error *err) {
+  *v = *tpl;
+  v->pt.brakes.regen_efficiency = regen;
+  aev_body_params *b = &v->pt.body;
+  aev_motor_params *m = &v->pt.motor;
+  b->mass_kg = aev_lb_to_kg(row->etw_lb);
+  b->coastdown = 1;
+  aev_epa_road_load_si(row, &b->coast_a_n, &b->coast_b_n_per_mps,
+                       &b->coast_c_n_per_mps2);
+  double base = aev_motor_base_speed_radps(&tpl->pt.motor);
+  double p = row->rated_hp * HP_W;
+  m->max_power_w = p;
+  m->max_torque_nm = p / base;
+  m->rated_power_w =
+      p * tpl->pt.motor.rated_power_w / tpl->pt.motor.max_power_w;
+  m->rated_torque_nm = m->max_torque_nm * tpl->pt.motor.rated_torque_nm /
+                       tpl->pt.motor.max_torque_nm;
+  m->regen_max_power_w = p;
+  m->regen_max_torque_nm = m->max_torque_nm;
+  layout l = drive_layout(row->drive);
+  if (l != LAYOUT_AWD) {
+    double a = l == LAYOUT_FWD ? REGEN_DECEL_FWD_MPS2 : REGEN_DECEL_RWD_MPS2;
+    double cap =
+        a * b->mass_kg * b->wheel_radius_m / v->pt.transmission.gear_ratio;
+    if (cap < m->regen_max_torque_nm) m->regen_max_torque_nm = cap;
+  }
+  aev_motor_losses_generic(m->max_torque_nm, p, scale, &m->losses);
+  snprintf(v->id, sizeof v->id, "epa-%.40s", row->test_id);
+  return aev_vehicle_validate(v, row->model, err);
+}
+
+/* DC energy (what recharging must put back: the chemical energy, OCV x I,
+ * net) per mile on each cycle. */
+static aev_status simulate(const aev_vehicle *v, aev_cycle *const *cycles,
+                           double *dc_wh_per_mi, aev_error *err) {
+  for (int k = 0; k < AEV_VAL_CYCLES; k++) {
+    aev_run_options ro;
+    aev_run_options_init(&ro);
+    ro.driver = AEV_DRIVER_EXACT;
+    aev_run_summary s;
+    aev_status st = aev_run_cycle(v, cycles[k], &ro, &s, err);
+    if (st != AEV_OK) return st;
+    dc_wh_per_mi[k] = s.energy.chemical_j / 3600.0 / (s.distance_m / MI_M);
+  }
+  return AEV_OK;
+}
+
+/* Road load plus inertia (ETW) at the wheels over a cycle, per mile. */
+static aev_cycle_wheel_energy wheel_energy(const aev_epa_row *row,
+                                           const aev_cycle *c) {
+  double a_n, b_n, c_n;
+  aev_epa_road_load_si(row, &a_n, &b_n, &c_n);
+  double m = aev_lb_to_kg(row->etw_lb), dt = aev_cycle_dt_s(c);
+  const double *v = aev_cycle_speed_mps(c);
+  size_t n = aev_cycle_length(c);
+  double pos = 0.0, neg = 0.0;
+  for (size_t i = 1; i < n; i++) {
+    double va = 0.5 * (v[i - 1] + v[i]), acc = (v[i] - v[i - 1]) / dt;
+    double f = va > 0.0 ? a_n + b_n * va + c_n * va * va + m * acc : m * acc;
+    double w = f * va * dt;
+    if (w > 0.0)
+      pos += w;
+    else
+      neg -= w;
+  }
+  double mi = aev_cycle_distance_m(c) / MI_M;
+  aev_cycle_wheel_energy e = {pos / 3600.0 / mi, neg / 3600.0 / mi};
+  return e;
+}
+
+/* ---- fits ---- */
+
+typedef struct {
+  const aev_validate_row *rows;
+  const double (*dc)[N_SCALES][AEV_VAL_CYCLES]; /* per row */
+  const int *use;                               /* per row: 1 = in the fit */
+  size_t n;
+} fit_set;
+
+/* The grid point (scale, regen share) with the least sum of squared
+ * relative errors over both cycles, at the given charger efficiency. */
+static int fit_ours(const fit_set *f, double charger) {
+  double best = INFINITY;
+  int g_best = -1;
+  for (int g = 0; g < N_SCALES; g++) {
+    double j = 0.0;
+    for (size_t i = 0; i < f->n; i++) {
+      if (!f->use[i]) continue;
+      for (int k = 0; k < AEV_VAL_CYCLES; k++) {
+        double e = f->dc[i][g][k] / charger / f->rows[i].measured[k] - 1.0;
+        j += e * e;
+      }
+    }
+    if (j < best) best = j, g_best = g;
+  }
+  return g_best;
+}
+
+/* Baseline: wall = pos / eta_drive - eta_regen * neg, least squares on the
+ * relative errors: [pos/m, -neg/m] . [1/eta_drive, eta_regen] = 1. */
+static void fit_baseline(const aev_validate_row *rows, const int *use, size_t n,
+                         double *x1, double *x2) {
+  double a11 = 0, a12 = 0, a22 = 0, b1 = 0, b2 = 0;
+  for (size_t i = 0; i < n; i++) {
+    if (!use[i]) continue;
+    for (int k = 0; k < AEV_VAL_CYCLES; k++) {
+      double p = rows[i].wheel_pos_wh_per_mi[k] / rows[i].measured[k];
+      double q = -rows[i].wheel_neg_wh_per_mi[k] / rows[i].measured[k];
+      a11 += p * p, a12 += p * q, a22 += q * q, b1 += p, b2 += q;
+    }
+  }
+  double det = a11 * a22 - a12 * a12;
+  if (fabs(det) < 1e-300) {
+    *x1 = NAN, *x2 = NAN;
+    return;
+  }
+  *x1 = (b1 * a22 - b2 * a12) / det;
+  *x2 = (a11 * b2 - a12 * b1) / det;
+}
+
+static double baseline_predict(const aev_validate_row *r, int k, double x1,
+                               double x2) {
+  return x1 * r->wheel_pos_wh_per_mi[k] - x2 * r->wheel_neg_wh_per_mi[k];
+}
+
+static double pct(double pred, double meas) {
+  return 100.0 * (pred - meas) / meas;
+}
+
+static void abs_stats(const aev_validate_row *rows, size_t n, size_t offset_pct,
+                      int k, aev_abs_error *out, double *scratch) {
+  size_t m = 0;
+  for (size_t i = 0; i < n; i++) {
+    if (rows[i].data_error) continue;
+    const double *e =
+        (const double *)(const void *)((const char *)&rows[i] + offset_pct);
+    if (isfinite(e[k])) scratch[m++] = fabs(e[k]);
+  }
+  aev_sort_doubles(scratch, m);
+  out->n = (int)m;
+  out->median = aev_quantile_sorted(scratch, m, 0.5);
+  out->p90 = aev_quantile_sorted(scratch, m, 0.9);
+  out->max = m ? scratch[m - 1] : NAN;
+}
+
+/* ---- outputs ---- */
+
+static void csv_field(FILE *fp, const char *s) {
+  fputc('"', fp);
+  for (; *s; s++) {
+    if (*s == '"') fputc('"', fp);
+    fputc(*s, fp);
+  }
+  fputc('"', fp);
+}
+
+static void csv_num(FILE *fp, double x) {
+  if (isfinite(x))
+    fprintf(fp, ",%.4f", x);
+  else
+    fputs(",", fp);
+}
+
+static aev_status write_csv(const aev_validate_options *o,
+                            aev_validate_result *r, aev_error *err) {
+  char tmp[4200];
+  snprintf(r->csv_path, sizeof r->csv_path, "%s/validation.csv", o->outdir);
+  snprintf(tmp, sizeof tmp, "%s.tmp", r->csv_path);
+  FILE *fp = fopen(tmp, "w");
+  if (!fp)
+    return aev_error_set(err, AEV_ERR_IO, "%s: cannot write: %s", tmp,
+                         strerror(errno));
+  fputs("line,make,model,test_id,config,drive,data_error,reason,"
+        "udds_measured_wh_per_mi,udds_predicted_wh_per_mi,udds_error_pct,"
+        "hwfet_measured_wh_per_mi,hwfet_predicted_wh_per_mi,hwfet_error_pct,"
+        "ratio_measured,ratio_predicted,ratio_error_pct,"
+        "udds_baseline_wh_per_mi,udds_baseline_error_pct,"
+        "hwfet_baseline_wh_per_mi,hwfet_baseline_error_pct,"
+        "udds_cv_error_pct,hwfet_cv_error_pct,udds_baseline_cv_error_pct,"
+        "hwfet_baseline_cv_error_pct,udds_wheel_pos_wh_per_mi,"
+        "hwfet_wheel_pos_wh_per_mi\n",
+        fp);
+  for (size_t i = 0; i < r->n_rows; i++) {
+    const aev_validate_row *w = &r->rows[i];
+    fprintf(fp, "%d,", w->epa.line);
+    csv_field(fp, w->epa.make);
+    fputc(',', fp);
+    csv_field(fp, w->epa.model);
+    fputc(',', fp);
+    csv_field(fp, w->epa.test_id);
+    fprintf(fp, ",%d,", w->epa.config);
+    csv_field(fp, w->epa.drive);
+    fprintf(fp, ",%d,", w->data_error ? 1 : 0);
+    csv_field(fp, w->reason);
+    for (int k = 0; k < AEV_VAL_CYCLES; k++) {
+      csv_num(fp, w->measured[k]);
+      csv_num(fp, w->predicted[k]);
+      csv_num(fp, w->error_pct[k]);
+    }
+    csv_num(fp, w->ratio_measured);
+    csv_num(fp, w->ratio_predicted);
+    csv_num(fp, w->ratio_error_pct);
+    for (int k = 0; k < AEV_VAL_CYCLES; k++) {
+      csv_num(fp, w->baseline[k]);
+      csv_num(fp, w->baseline_error_pct[k]);
+    }
+    for (int k = 0; k < AEV_VAL_CYCLES; k++)
+      csv_num(fp, w->cv_error_pct[k]);
+    for (int k = 0; k < AEV_VAL_CYCLES; k++)
+      csv_num(fp, w->baseline_cv_error_pct[k]);
+    for (int k = 0; k < AEV_VAL_CYCLES; k++)
+      csv_num(fp, w->wheel_pos_wh_per_mi[k]);
+    fputc('\n', fp);
+  }
+  int bad = ferror(fp);
+  int e = errno;
+  if (fclose(fp) != 0) bad = 1, e = errno;
+  if (!bad && rename(tmp, r->csv_path) != 0) bad = 1, e = errno;
+  if (bad) {
+    remove(tmp);
+    return aev_error_set(err, AEV_ERR_IO, "%s: cannot write: %s", r->csv_path,
+                         strerror(e));
+  }
+  return AEV_OK;
+}
+
+static aev_status write_plot(const aev_validate_options *o,
+                             aev_validate_result *r, aev_error *err) {
+  size_t n = r->n_rows;
+  double *buf = malloc((n ? n : 1) * 8 * sizeof *buf);
+  if (!buf) return aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
+  aev_plot_panel p[AEV_VAL_CYCLES];
+  aev_plot_series s[AEV_VAL_CYCLES][3];
+  double diag[AEV_VAL_CYCLES][2][2];
+  char titles[AEV_VAL_CYCLES][160];
+  for (int k = 0; k < AEV_VAL_CYCLES; k++) {
+    double *mx = buf + (size_t)(4 * k) * n, *py = mx + n, *bx = py + n,
+           *by = bx + n;
+    size_t m = 0;
+    double lo = INFINITY, hi = -INFINITY;
+    for (size_t i = 0; i < n; i++) {
+      const aev_validate_row *w = &r->rows[i];
+      if (w->data_error || !isfinite(w->predicted[k])) continue;
+      mx[m] = w->measured[k];
+      py[m] = w->predicted[k];
+      bx[m] = w->measured[k];
+      by[m] = w->baseline[k];
+      lo = fmin(lo, fmin(mx[m], py[m]));
+      hi = fmax(hi, fmax(mx[m], py[m]));
+      m++;
+    }
+    if (!m) lo = 0.0, hi = 1.0;
+    lo = floor(lo / 20.0) * 20.0;
+    hi = ceil(hi / 20.0) * 20.0;
+    diag[k][0][0] = lo, diag[k][0][1] = hi;
+    diag[k][1][0] = lo, diag[k][1][1] = hi;
+    int ns = 0;
+    s[k][ns++] = (aev_plot_series){
+        diag[k][0], diag[k][1], 2, "measured = predicted", AEV_PLOT_DASHED, 7};
+    s[k][ns++] = (aev_plot_series){mx, py, m, "aevsim", AEV_PLOT_POINTS, 0};
+    if (o->baseline)
+      s[k][ns++] = (aev_plot_series){
+          bx, by, m, "constant-efficiency baseline", AEV_PLOT_POINTS, 1};
+    snprintf(titles[k], sizeof titles[k],
+             "%s: %d clean rows, median |error| %.1f %% (ours)",
+             k ? "HWFET" : "UDDS", r->ours[k].n, r->ours[k].median);
+    memset(&p[k], 0, sizeof p[k]);
+    p[k].kind = AEV_PANEL_XY;
+    p[k].title = titles[k];
+    p[k].xlabel = "measured AC energy (Wh/mi)";
+    p[k].ylabel = "predicted (Wh/mi)";
+    p[k].xmin = p[k].ymin = lo;
+    p[k].xmax = p[k].ymax = hi;
+    p[k].series = s[k];
+    p[k].n_series = ns;
+  }
+  aev_plot_figure f = {"aevsim validate: predicted against measured", p,
+                       AEV_VAL_CYCLES, 1000, 1100};
+  snprintf(r->plot_path, sizeof r->plot_path, "%s/validation", o->outdir);
+  aev_status st = aev_plot_write_both(&f, r->plot_path, err);
+  strncat(r->plot_path, ".png", sizeof r->plot_path - strlen(r->plot_path) - 1);
+  free(buf);
+  return st;
+}
+
+/* ---- the run ---- */
+
+static int same_path(const char *a, const char *b) {
+  return !b || strcmp(a, b) == 0;
+}
+
+aev_status aev_validate_run(const aev_validate_options *o,
+                            aev_validate_result *r, aev_error *err) {
+  aev_error local;
+  if (!err) err = &local;
+  memset(r, 0, sizeof *r);
+  if (!o->epa_path || !o->assumptions_path)
+    return aev_error_set(err, AEV_ERR_ARGUMENT,
+                         "validate: an EPA file and an assumptions file are "
+                         "needed");
+  aev_vehicle tpl;
+  aev_status st = aev_vehicle_load(o->assumptions_path, &tpl, err);
+  if (st != AEV_OK) return st;
+  if (!tpl.pt.motor.losses.enabled || !(tpl.pt.motor.losses.generic_scale > 0))
+    return aev_error_set(err, AEV_ERR_RANGE,
+                         "%s: <motor> needs <loss_model generic=\"true\">: "
+                         "validate scales the generic loss model to each "
+                         "car's power",
+                         o->assumptions_path);
+  if (!tpl.pt.body.coastdown)
+    return aev_error_set(err, AEV_ERR_RANGE,
+                         "%s: <body> needs <road_load>: validate replaces it "
+                         "with each car's coast-down coefficients",
+                         o->assumptions_path);
+  aev_cycle *cycles[AEV_VAL_CYCLES] = {NULL, NULL};
+  for (int k = 0; st == AEV_OK && k < AEV_VAL_CYCLES; k++)
+    st = aev_cycle_builtin(cycle_names[k], o->dt_s, &cycles[k], err);
+  aev_epa_row *epa = NULL, *train = NULL;
+  size_t n_epa = 0, n_train = 0;
+  int separate = !same_path(o->epa_path, o->train_path);
+  if (st == AEV_OK) st = aev_epa_load(o->epa_path, &epa, &n_epa, err);
+  if (st == AEV_OK && separate)
+    st = aev_epa_load(o->train_path, &train, &n_train, err);
+  aev_validate_row *rows = NULL, *trows = NULL;
+  double(*dc)[N_SCALES][AEV_VAL_CYCLES] = NULL;
+  int *use = NULL;
+  double *scratch = NULL;
+  if (st == AEV_OK) {
+    rows = calloc(n_epa ? n_epa : 1, sizeof *rows);
+    trows = separate ? calloc(n_train ? n_train : 1, sizeof *trows) : rows;
+    size_t nt = separate ? n_train : n_epa;
+    dc = calloc(nt ? nt : 1, sizeof *dc);
+    use = calloc(nt ? nt : 1, sizeof *use);
+    scratch = calloc((n_epa > nt ? n_epa : nt) + 1, sizeof *scratch);
+    if (!rows || !trows || !dc || !use || !scratch)
+      st = aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
+  }
+  /* Rows: wheel energy, data errors, measured figures. */
+  for (int pass = 0; st == AEV_OK && pass < 1 + separate; pass++) {
+    aev_validate_row *set = pass ? trows : rows;
+    const aev_epa_row *src = pass ? train : epa;
+    size_t n = pass ? n_train : n_epa;
+    for (size_t i = 0; i < n; i++) {
+      aev_validate_row *w = &set[i];
+      w->epa = src[i];
+      make_key(src[i].make, w->make_key, sizeof w->make_key);
+      aev_cycle_wheel_energy e[AEV_VAL_CYCLES];
+      for (int k = 0; k < AEV_VAL_CYCLES; k++) {
+        e[k] = wheel_energy(&src[i], cycles[k]);
+        w->wheel_pos_wh_per_mi[k] = e[k].pos_wh_per_mi;
+        w->wheel_neg_wh_per_mi[k] = e[k].neg_wh_per_mi;
+        w->predicted[k] = w->error_pct[k] = w->baseline[k] = NAN;
+        w->baseline_error_pct[k] = w->cv[k] = w->cv_error_pct[k] = NAN;
+        w->baseline_cv[k] = w->baseline_cv_error_pct[k] = NAN;
+      }
+      w->measured[AEV_VAL_UDDS] = src[i].udds_wh_per_mi;
+      w->measured[AEV_VAL_HWFET] = src[i].hwfet_wh_per_mi;
+      w->ratio_measured = w->measured[0] / w->measured[1];
+      w->ratio_predicted = w->ratio_error_pct = NAN;
+      int bits =
+          aev_epa_check(&src[i], &e[0], &e[1], w->reason, sizeof w->reason);
+      w->data_error = bits != 0;
+    }
+  }
+  size_t nt = separate ? n_train : n_epa;
+  /* The table of DC energies of the clean training rows over the scales,
+   * when a fit needs it. */
+  int need_table = o->fit || o->cross_validate;
+  for (size_t i = 0; st == AEV_OK && i < nt; i++) {
+    use[i] = !trows[i].data_error;
+    if (!need_table || !use[i]) continue;
+    for (int g = 0; st == AEV_OK && g < N_SCALES; g++) {
+      aev_vehicle v;
+      st =
+          build_vehicle(&tpl, &trows[i].epa, scale_at(g), regen_at(g), &v, err);
+      if (st == AEV_OK) st = simulate(&v, cycles, dc[i][g], err);
+    }
+  }
+  fit_set fs = {trows, (const double(*)[N_SCALES][AEV_VAL_CYCLES])dc, use, nt};
+  r->loss_scale = tpl.pt.motor.losses.generic_scale;
+  r->regen_share = tpl.pt.brakes.regen_efficiency;
+  r->charger_efficiency = tpl.charger_efficiency;
+  if (st == AEV_OK && o->fit) {
+    int g = fit_ours(&fs, r->charger_efficiency);
+    if (g >= 0) {
+      r->loss_scale = scale_at(g);
+      r->regen_share = regen_at(g);
+      r->fitted = 1;
+    }
+  }
+  double x1 = NAN, x2 = NAN;
+  if (st == AEV_OK) {
+    fit_baseline(trows, use, nt, &x1, &x2);
+    r->base_drive_efficiency = 1.0 / x1;
+    r->base_regen_efficiency = x2;
+  }
+  /* Predictions of every row (data errors too: shown, not counted). */
+  for (size_t i = 0; st == AEV_OK && i < n_epa; i++) {
+    aev_validate_row *w = &rows[i];
+    aev_vehicle v;
+    double d[AEV_VAL_CYCLES];
+    st = build_vehicle(&tpl, &w->epa, r->loss_scale, r->regen_share, &v, err);
+    if (st == AEV_OK) st = simulate(&v, cycles, d, err);
+    for (int k = 0; st == AEV_OK && k < AEV_VAL_CYCLES; k++) {
+      w->predicted[k] = d[k] / r->charger_efficiency;
+      w->error_pct[k] = pct(w->predicted[k], w->measured[k]);
+      w->baseline[k] = baseline_predict(w, k, x1, x2);
+      w->baseline_error_pct[k] = pct(w->baseline[k], w->measured[k]);
+    }
+    if (st == AEV_OK) {
+      w->ratio_predicted = w->predicted[0] / w->predicted[1];
+      w->ratio_error_pct = pct(w->ratio_predicted, w->ratio_measured);
+    }
+  }
+  /* Leave one make out, on the training rows. */
+  if (st == AEV_OK && o->cross_validate) {
+    int *keep = calloc(nt ? nt : 1, sizeof *keep);
+    int *done = calloc(nt ? nt : 1, sizeof *done);
+    if (!keep || !done) st = aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
+    for (size_t i = 0; st == AEV_OK && i < nt; i++) {
+      if (!use[i] || done[i]) continue;
+      const char *mk = trows[i].make_key;
+      for (size_t j = 0; j < nt; j++)
+        keep[j] = use[j] && strcmp(trows[j].make_key, mk) != 0;
+      fit_set f = fs;
+      f.use = keep;
+      double b1, b2, charger = r->charger_efficiency;
+      int g = fit_ours(&f, charger);
+      fit_baseline(trows, keep, nt, &b1, &b2);
+      if (g < 0) continue;
+      r->n_makes++;
+      for (size_t j = 0; j < nt; j++) {
+        if (!use[j] || strcmp(trows[j].make_key, mk) != 0) continue;
+        done[j] = 1;
+        aev_validate_row *w = &trows[j];
+        for (int k = 0; k < AEV_VAL_CYCLES; k++) {
+          w->cv[k] = dc[j][g][k] / charger;
+          w->cv_error_pct[k] = pct(w->cv[k], w->measured[k]);
+          w->baseline_cv[k] = baseline_predict(w, k, b1, b2);
+          w->baseline_cv_error_pct[k] = pct(w->baseline_cv[k], w->measured[k]);
+        }
+      }
+    }
+    free(keep);
+    free(done);
+  }
+  if (st == AEV_OK) {
+    r->rows = rows;
+    r->n_rows = n_epa;
+    rows = NULL;
+    for (size_t i = 0; i < r->n_rows; i++)
+      r->n_clean += !r->rows[i].data_error;
+    for (int k = 0; k < AEV_VAL_CYCLES; k++) {
+      abs_stats(r->rows, r->n_rows, offsetof(aev_validate_row, error_pct), k,
+                &r->ours[k], scratch);
+      abs_stats(r->rows, r->n_rows,
+                offsetof(aev_validate_row, baseline_error_pct), k,
+                &r->baseline[k], scratch);
+      abs_stats(trows == r->rows ? r->rows : trows, nt,
+                offsetof(aev_validate_row, cv_error_pct), k, &r->cv[k],
+                scratch);
+      abs_stats(trows == r->rows ? r->rows : trows, nt,
+                offsetof(aev_validate_row, baseline_cv_error_pct), k,
+                &r->baseline_cv[k], scratch);
+    }
+    abs_stats(r->rows, r->n_rows, offsetof(aev_validate_row, ratio_error_pct),
+              0, &r->ratio, scratch);
+  }
+  if (st == AEV_OK && o->outdir) st = aev__make_dirs(o->outdir, err);
+  if (st == AEV_OK && o->outdir) st = write_csv(o, r, err);
+  if (st == AEV_OK && o->outdir && o->plots) st = write_plot(o, r, err);
+  if (separate) free(trows);
+  free(rows);
+  free(dc);
+  free(use);
+  free(scratch);
+  aev_epa_free(&epa);
+  aev_epa_free(&train);
+  for (int k = 0; k < AEV_VAL_CYCLES; k++)
+    aev_cycle_free(&cycles[k]);
+  if (st != AEV_OK) aev_validate_result_free(r);
+  return st;
+}

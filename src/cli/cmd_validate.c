@@ -1,0 +1,268 @@
+/* cmd_validate.c - `aevsim validate`: predictions against the EPA test car
+ * list. */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "aev/validate.h"
+#include "cli.h"
+
+#ifndef AEV_DEFAULT_ASSUMPTIONS
+#define AEV_DEFAULT_ASSUMPTIONS "vehicles/epa-generic.xml"
+#endif
+
+typedef struct {
+  aev_validate_options o;
+  int json;
+} validate_args;
+
+static const char *const baseline_words[] = {"constant-efficiency", NULL};
+
+static int on_option(void *ctx, const cli_command *cmd, const cli_option *opt,
+                     const char *arg) {
+  validate_args *a = ctx;
+  int i;
+  switch (opt->id) {
+  case CLI_OPT_EPA:
+    a->o.epa_path = arg;
+    return 0;
+  case CLI_OPT_TRAIN:
+    a->o.train_path = arg;
+    return 0;
+  case CLI_OPT_ASSUMPTIONS:
+    a->o.assumptions_path = arg;
+    return 0;
+  case CLI_OPT_OUTDIR:
+    if (!arg[0]) return cli_usage_error(cmd, "--outdir: empty path");
+    a->o.outdir = arg;
+    return 0;
+  case CLI_OPT_FIT:
+    a->o.fit = 1;
+    return 0;
+  case CLI_OPT_CROSS_VALIDATE:
+    a->o.cross_validate = 1;
+    return 0;
+  case CLI_OPT_BASELINE:
+    a->o.baseline = 1;
+    return cli_parse_word(cmd, opt, arg, baseline_words, &i);
+  case CLI_OPT_DT:
+    return cli_parse_double(cmd, opt, arg, 0.0, 1, 1.0, &a->o.dt_s);
+  case CLI_OPT_NO_PLOTS:
+    a->o.plots = 0;
+    return 0;
+  case CLI_OPT_JSON:
+    a->json = 1;
+    return 0;
+  default:
+    return cli_usage_error(cmd, "option '--%s' is not handled", opt->name);
+  }
+}
+
+static const char *const cyc[AEV_VAL_CYCLES] = {"UDDS", "HWFET"};
+
+static void err_line(const char *label, const aev_abs_error *e) {
+  if (e->n == 0) {
+    cli_line(stdout, label, "-");
+    return;
+  }
+  cli_line(stdout, label, "median %.2f %%, p90 %.2f %%, max %.2f %% (%d rows)",
+           e->median, e->p90, e->max, e->n);
+}
+
+static void print_text(const validate_args *a, const aev_validate_result *r) {
+  printf("aevsim validate: %s, %zu rows (%zu clean, %zu data errors)\n",
+         a->o.epa_path, r->n_rows, r->n_clean, r->n_rows - r->n_clean);
+  printf("  %-28s %-34s %9s %9s %7s %9s %9s %7s\n", "make", "model",
+         "UDDS meas", "pred", "err %", "HWFET meas", "pred", "err %");
+  for (size_t i = 0; i < r->n_rows; i++) {
+    const aev_validate_row *w = &r->rows[i];
+    printf("  %-28.28s %-34.34s %9.1f %9.1f %7.2f %9.1f %9.1f %7.2f%s\n",
+           w->epa.make, w->epa.model, w->measured[0], w->predicted[0],
+           w->error_pct[0], w->measured[1], w->predicted[1], w->error_pct[1],
+           w->data_error ? "  DATA ERROR" : "");
+  }
+  for (size_t i = 0; i < r->n_rows; i++)
+    if (r->rows[i].data_error)
+      printf("  data error, line %d (%s %s): %s\n", r->rows[i].epa.line,
+             r->rows[i].epa.make, r->rows[i].epa.model, r->rows[i].reason);
+  cli_line(stdout, "assumptions",
+           "%s: loss-model scale %.3f, regen share %.2f, charger efficiency "
+           "%.3f%s",
+           a->o.assumptions_path, r->loss_scale, r->regen_share,
+           r->charger_efficiency, r->fitted ? " (fitted on these rows)" : "");
+  for (int k = 0; k < AEV_VAL_CYCLES; k++) {
+    char label[64];
+    snprintf(label, sizeof label, "%s |error|", cyc[k]);
+    err_line(label, &r->ours[k]);
+  }
+  err_line("UDDS/HWFET ratio |error|", &r->ratio);
+  if (a->o.baseline) {
+    cli_line(stdout, "baseline",
+             "constant efficiency: drive %.4f, regen %.4f (fitted on %s)",
+             r->base_drive_efficiency, r->base_regen_efficiency,
+             a->o.train_path ? a->o.train_path : a->o.epa_path);
+    for (int k = 0; k < AEV_VAL_CYCLES; k++) {
+      char label[64];
+      snprintf(label, sizeof label, "baseline %s |error|", cyc[k]);
+      err_line(label, &r->baseline[k]);
+    }
+  }
+  if (a->o.cross_validate) {
+    for (int k = 0; k < AEV_VAL_CYCLES; k++) {
+      char label[64];
+      snprintf(label, sizeof label, "leave-make-out %s", cyc[k]);
+      err_line(label, &r->cv[k]);
+    }
+    if (a->o.baseline)
+      for (int k = 0; k < AEV_VAL_CYCLES; k++) {
+        char label[64];
+        snprintf(label, sizeof label, "baseline leave-make-out %s", cyc[k]);
+        err_line(label, &r->baseline_cv[k]);
+      }
+    cli_line(stdout, "makes left out", "%d, one at a time", r->n_makes);
+  }
+  if (a->o.outdir) {
+    cli_line(stdout, "table", "%s", r->csv_path);
+    if (a->o.plots) cli_line(stdout, "plot", "%s (and .svg)", r->plot_path);
+  }
+}
+
+static json_t *abs_json(const aev_abs_error *e) {
+  json_t *j = json_object();
+  json_object_set_new(j, "rows", json_integer(e->n));
+  json_object_set_new(j, "median_pct", cli_json_real(e->median));
+  json_object_set_new(j, "p90_pct", cli_json_real(e->p90));
+  json_object_set_new(j, "max_pct", cli_json_real(e->max));
+  return j;
+}
+
+static int print_json(const cli_command *cmd, const validate_args *a,
+                      const aev_validate_result *r) {
+  json_t *j = json_object();
+  json_object_set_new(j, "epa", json_string(a->o.epa_path));
+  json_object_set_new(j, "assumptions", json_string(a->o.assumptions_path));
+  json_object_set_new(j, "rows", json_integer((json_int_t)r->n_rows));
+  json_object_set_new(j, "clean", json_integer((json_int_t)r->n_clean));
+  json_object_set_new(j, "loss_scale", cli_json_real(r->loss_scale));
+  json_object_set_new(j, "regen_share", cli_json_real(r->regen_share));
+  json_object_set_new(j, "charger_efficiency",
+                      cli_json_real(r->charger_efficiency));
+  json_object_set_new(j, "fitted", json_boolean(r->fitted));
+  json_t *e = json_object();
+  json_object_set_new(e, "udds", abs_json(&r->ours[0]));
+  json_object_set_new(e, "hwfet", abs_json(&r->ours[1]));
+  json_object_set_new(e, "ratio", abs_json(&r->ratio));
+  json_object_set_new(j, "abs_error", e);
+  if (a->o.baseline) {
+    json_t *b = json_object();
+    json_object_set_new(b, "drive_efficiency",
+                        cli_json_real(r->base_drive_efficiency));
+    json_object_set_new(b, "regen_efficiency",
+                        cli_json_real(r->base_regen_efficiency));
+    json_object_set_new(b, "udds", abs_json(&r->baseline[0]));
+    json_object_set_new(b, "hwfet", abs_json(&r->baseline[1]));
+    json_object_set_new(j, "baseline", b);
+  }
+  if (a->o.cross_validate) {
+    json_t *c = json_object();
+    json_object_set_new(c, "makes", json_integer(r->n_makes));
+    json_object_set_new(c, "udds", abs_json(&r->cv[0]));
+    json_object_set_new(c, "hwfet", abs_json(&r->cv[1]));
+    json_object_set_new(c, "baseline_udds", abs_json(&r->baseline_cv[0]));
+    json_object_set_new(c, "baseline_hwfet", abs_json(&r->baseline_cv[1]));
+    json_object_set_new(j, "leave_one_make_out", c);
+  }
+  json_t *rows = json_array();
+  for (size_t i = 0; i < r->n_rows; i++) {
+    const aev_validate_row *w = &r->rows[i];
+    json_t *x = json_object();
+    json_object_set_new(x, "line", json_integer(w->epa.line));
+    json_object_set_new(x, "make", json_string(w->epa.make));
+    json_object_set_new(x, "model", json_string(w->epa.model));
+    json_object_set_new(x, "data_error", json_boolean(w->data_error));
+    if (w->data_error) json_object_set_new(x, "reason", json_string(w->reason));
+    json_object_set_new(x, "udds_measured", cli_json_real(w->measured[0]));
+    json_object_set_new(x, "udds_predicted", cli_json_real(w->predicted[0]));
+    json_object_set_new(x, "udds_error_pct", cli_json_real(w->error_pct[0]));
+    json_object_set_new(x, "hwfet_measured", cli_json_real(w->measured[1]));
+    json_object_set_new(x, "hwfet_predicted", cli_json_real(w->predicted[1]));
+    json_object_set_new(x, "hwfet_error_pct", cli_json_real(w->error_pct[1]));
+    json_object_set_new(x, "ratio_error_pct",
+                        cli_json_real(w->ratio_error_pct));
+    json_array_append_new(rows, x);
+  }
+  json_object_set_new(j, "vehicles", rows);
+  return cli_json_print(cmd, j, NULL);
+}
+
+static int validate_main(const cli_command *cmd, int argc, char **argv) {
+  validate_args a;
+  memset(&a, 0, sizeof a);
+  aev_validate_options_init(&a.o);
+  a.o.assumptions_path = AEV_DEFAULT_ASSUMPTIONS;
+  int rc = cli_parse(cmd, argc, argv, on_option, &a);
+  if (rc != 0) return rc < 0 ? 0 : rc;
+  if (!a.o.epa_path)
+    return cli_usage_error(cmd, "missing required option --epa FILE");
+  aev_validate_result r;
+  aev_error err = {AEV_OK, ""};
+  aev_status st = aev_validate_run(&a.o, &r, &err);
+  if (st != AEV_OK) {
+    cli_error(cmd, "%s", err.message);
+    return st == AEV_ERR_NOMEM ? CLI_EXIT_RUN : CLI_EXIT_INPUT;
+  }
+  rc = a.json ? print_json(cmd, &a, &r) : (print_text(&a, &r), 0);
+  aev_validate_result_free(&r);
+  return rc;
+}
+
+static const cli_option validate_options[] = {
+    {"epa", CLI_OPT_EPA, "FILE",
+     "EPA test car list CSV (make, model, ..., etw_lb, target_a_lbf, ..., "
+     "udds_wh_per_mi_ac, hwfet_wh_per_mi_ac)",
+     "required"},
+    {"assumptions", CLI_OPT_ASSUMPTIONS, "FILE",
+     "the generic vehicle file every row is built on", AEV_DEFAULT_ASSUMPTIONS},
+    {"train", CLI_OPT_TRAIN, "FILE",
+     "rows the fits use (--fit, the baseline, --cross-validate)",
+     "the --epa file"},
+    {"fit", CLI_OPT_FIT, NULL,
+     "refit the two global scalars (loss-model scale, regen share of braking "
+     "work) on the training rows instead of using the assumptions file's",
+     "off"},
+    {"cross-validate", CLI_OPT_CROSS_VALIDATE, NULL,
+     "leave-one-make-out: refit on all makes but one, predict that one", "off"},
+    {"baseline", CLI_OPT_BASELINE, "constant-efficiency",
+     "also report a constant-efficiency model (two efficiencies fitted on the "
+     "training rows)",
+     "off"},
+    {"outdir", CLI_OPT_OUTDIR, "DIR",
+     "write validation.csv and the predicted-vs-measured plot here", "none"},
+    {"dt", CLI_OPT_DT, "S", "time step of the cycle runs", "0.1"},
+    {"no-plots", CLI_OPT_NO_PLOTS, NULL, "skip the plot", "off"},
+    CLI_OPTION_JSON,
+    CLI_OPTION_END};
+
+const cli_command cli_cmd_validate = {
+    "validate",
+    "predict EPA dynamometer results and compare with the measured ones",
+    "--epa FILE [--assumptions FILE] [--fit] [--cross-validate] [--baseline "
+    "constant-efficiency] [--outdir DIR] [--json]",
+    "Builds a vehicle from each row of an EPA test car list (equivalent test "
+    "weight, coast-down road load A/B/C, rated power, drive layout) on one "
+    "generic set of assumptions (a vehicle file: loss-model shape, battery, "
+    "regen, accessories, charger), runs UDDS and HWFET with the schedule "
+    "imposed, and compares the predicted AC wall energy per mile with the "
+    "measured one. Rows whose figures cannot be unadjusted results (MPGe x "
+    "Wh/mi is not 33,705; kWh/100 mi in the MPGe column; energies the car's "
+    "road load rules out) are reported as data errors and kept out of the "
+    "statistics. Prints median, p90 and max absolute error per cycle.",
+    validate_options,
+    "  aevsim validate --epa ../shared/validation/epa-2022-bev-train.csv "
+    "--baseline constant-efficiency --cross-validate --outdir out/validation\n"
+    "  aevsim validate --epa new-cars.csv --train "
+    "../shared/validation/epa-2022-bev-train.csv --baseline "
+    "constant-efficiency --json",
+    validate_main};

@@ -1,0 +1,548 @@
+/* io/epa_csv.c - the EPA BEV dynamometer results CSV (aev/epa.h), and the
+ * US customary to SI conversions its users need.
+ *
+ * Parsing. Lines are read whole into a growing buffer (no length limit); a
+ * NUL byte means the file is not text. A field is either unquoted (its text,
+ * trimmed of spaces and tabs) or starts with '"' and runs to the next lone
+ * '"', with "" standing for a quote; only blanks may follow the closing quote.
+ * A quoted field must close on its line: make and model names never span
+ * lines, and an open quote is far more often a typo, which is then reported
+ * on the line that has it instead of swallowing the rest of the file.
+ *
+ * The header is the first line that is not blank or a '#' comment. It is a
+ * header when at least one of its fields is a known column name; otherwise
+ * the file is not this layout (or has no header) and is rejected. Columns are
+ * found by name, so their order does not matter and unknown columns are
+ * ignored; a known column given twice is an error, as the loader could not
+ * know which to use.
+ *
+ * Errors read "FILE:LINE: column 'NAME': ...", NAME as written in the header,
+ * so that the user can find the cell. Numbers are read with strtod (C locale
+ * decimal point) and must use the whole field. */
+#include "aev/epa.h"
+#include "strutil.h"
+
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define N_PER_LBF 4.4482216152605 /* exact: 0.45359237 kg x 9.80665 m/s2 */
+#define MPS_PER_MPH 0.44704       /* exact: 1609.344 m / 3600 s */
+#define KG_PER_LB 0.45359237      /* exact */
+
+/* The road load must stay positive over the speeds of the test cycles (US06
+ * peaks at 80.3 mph), with a margin. */
+#define ROAD_LOAD_CHECK_MPH 100.0
+
+double aev_lbf_to_n(double lbf) {
+  return lbf * N_PER_LBF;
+}
+double aev_mph_to_mps(double mph) {
+  return mph * MPS_PER_MPH;
+}
+double aev_lb_to_kg(double lb) {
+  return lb * KG_PER_LB;
+}
+
+void aev_epa_road_load_si(const aev_epa_row *r, double *a_n,
+                          double *b_n_per_mps, double *c_n_per_mps2) {
+  if (a_n != NULL) *a_n = r->a_lbf * N_PER_LBF;
+  if (b_n_per_mps != NULL)
+    *b_n_per_mps = r->b_lbf_per_mph * N_PER_LBF / MPS_PER_MPH;
+  if (c_n_per_mps2 != NULL)
+    *c_n_per_mps2 = r->c_lbf_per_mph2 * N_PER_LBF / (MPS_PER_MPH * MPS_PER_MPH);
+}
+
+/* ---- columns ---- */
+
+enum {
+  COL_MAKE,
+  COL_MODEL,
+  COL_TEST_ID,
+  COL_CONFIG,
+  COL_DRIVE,
+  COL_RATED_HP,
+  COL_ETW,
+  COL_A,
+  COL_B,
+  COL_C,
+  COL_UDDS_MPGE,
+  COL_HWFET_MPGE,
+  COL_UDDS_WH,
+  COL_HWFET_WH,
+  COL_COUNT
+};
+
+static const char *const col_names[COL_COUNT] = {"make",
+                                                 "model",
+                                                 "test_vehicle_id",
+                                                 "config",
+                                                 "drive",
+                                                 "rated_hp",
+                                                 "etw_lb",
+                                                 "target_a_lbf",
+                                                 "target_b_lbf_per_mph",
+                                                 "target_c_lbf_per_mph2",
+                                                 "udds_mpge_unadj",
+                                                 "hwfet_mpge_unadj",
+                                                 "udds_wh_per_mi_ac",
+                                                 "hwfet_wh_per_mi_ac"};
+
+/* ---- the reader ---- */
+
+typedef struct {
+  FILE *fp;
+  const char *path;
+  char *buf;
+  size_t cap;
+  size_t line; /* of the line in buf, from 1 */
+  char **fields;
+  size_t nfields, fields_cap;
+  char sep;
+  size_t header_line, header_fields;
+  size_t index[COL_COUNT];     /* field of each column */
+  const char *name[COL_COUNT]; /* as written in the header */
+  char *header;                /* a copy of the header line's fields */
+} epa_reader;
+
+/* Reads the next line into r->buf without its "\n" or "\r\n". Returns 1 on a
+ * line, 0 at the end of the file, or the failure status (err is set). */
+static int read_line(epa_reader *r, aev_status *st, aev_error *err) {
+  size_t len = 0;
+  int c;
+  while ((c = getc(r->fp)) != EOF && c != '\n') {
+    /* Control bytes other than tab (and the '\r' of "\r\n", checked
+     * below) do not occur in text: binary data, or '\r'-only line ends. */
+    if ((c < 0x20 && c != '\t' && c != '\r') || c == 0x7f) {
+      *st = aev_error_set(err, AEV_ERR_PARSE,
+                          "%s:%zu: not a text CSV file (byte 0x%02X)", r->path,
+                          r->line + 1, (unsigned)c);
+      return -1;
+    }
+    if (len > 0 && r->buf[len - 1] == '\r') {
+      *st = aev_error_set(err, AEV_ERR_PARSE,
+                          "%s:%zu: not a text CSV file ('\\r' inside a line: "
+                          "save it with \"\\n\" or \"\\r\\n\" line ends)",
+                          r->path, r->line + 1);
+      return -1;
+    }
+    if (len + 1 >= r->cap) {
+      size_t cap = r->cap != 0 ? 2 * r->cap : 256;
+      char *buf = cap > r->cap ? realloc(r->buf, cap) : NULL;
+      if (buf == NULL) {
+        *st = aev_error_set(err, AEV_ERR_NOMEM, "%s:%zu: out of memory",
+                            r->path, r->line + 1);
+        return -1;
+      }
+      r->buf = buf;
+      r->cap = cap;
+    }
+    r->buf[len++] = (char)c;
+  }
+  if (ferror(r->fp)) {
+    *st = aev_error_set(err, AEV_ERR_IO, "%s:%zu: read error: %s", r->path,
+                        r->line + 1, strerror(errno));
+    return -1;
+  }
+  if (c == EOF && len == 0) return 0;
+  if (r->buf == NULL) { /* an empty first line */
+    r->buf = malloc(1);
+    if (r->buf == NULL) {
+      *st = aev_error_set(err, AEV_ERR_NOMEM, "%s: out of memory", r->path);
+      return -1;
+    }
+    r->cap = 1;
+  }
+  if (len > 0 && r->buf[len - 1] == '\r') len--;
+  r->buf[len] = '\0';
+  r->line++;
+  if (r->line == 1 && strncmp(r->buf, "\xEF\xBB\xBF", 3) == 0)
+    memmove(r->buf, r->buf + 3, len - 2); /* a UTF-8 byte order mark */
+  return 1;
+}
+
+static int is_content(const char *line) {
+  while (*line == ' ' || *line == '\t')
+    line++;
+  return *line != '\0' && *line != '#';
+}
+
+static int is_blank(char c, char sep) {
+  return (c == ' ' || c == '\t') && c != sep;
+}
+
+/* The header's name of field i, for messages. */
+static const char *field_name(const epa_reader *r, size_t i) {
+  for (int k = 0; k < COL_COUNT; k++) {
+    if (r->name[k] != NULL && r->index[k] == i) return r->name[k];
+  }
+  return NULL;
+}
+
+static aev_status push_field(epa_reader *r, char *field, aev_error *err) {
+  if (r->nfields == r->fields_cap) {
+    size_t cap = r->fields_cap != 0 ? 2 * r->fields_cap : 16;
+    char **fields = realloc(r->fields, cap * sizeof *fields);
+    if (fields == NULL)
+      return aev_error_set(err, AEV_ERR_NOMEM, "%s:%zu: out of memory", r->path,
+                           r->line);
+    r->fields = fields;
+    r->fields_cap = cap;
+  }
+  r->fields[r->nfields++] = field;
+  return AEV_OK;
+}
+
+/* Splits r->buf in place into unquoted, trimmed fields. */
+static aev_status split(epa_reader *r, aev_error *err) {
+  r->nfields = 0;
+  char *p = r->buf;
+  for (;;) {
+    while (is_blank(*p, r->sep))
+      p++;
+    char *field = p;
+    aev_status st;
+    if (*p == '"') {
+      char *out = p;
+      const char *in = p + 1;
+      for (;;) {
+        if (*in == '\0') {
+          const char *name = field_name(r, r->nfields);
+          char col[160] = "";
+          if (name != NULL) snprintf(col, sizeof col, " (column '%s')", name);
+          return aev_error_set(err, AEV_ERR_PARSE,
+                               "%s:%zu: field %zu%s: unterminated quote: a "
+                               "field that starts with '\"' must end with "
+                               "'\"' on the same line",
+                               r->path, r->line, r->nfields + 1, col);
+        }
+        if (*in == '"' && in[1] == '"') {
+          *out++ = '"';
+          in += 2;
+        } else if (*in == '"') {
+          in++;
+          break;
+        } else {
+          *out++ = *in++;
+        }
+      }
+      while (is_blank(*in, r->sep))
+        in++;
+      if (*in != '\0' && *in != r->sep)
+        return aev_error_set(err, AEV_ERR_PARSE,
+                             "%s:%zu: field %zu: unexpected '%c' after the "
+                             "closing quote (write a quote inside a quoted "
+                             "field as \"\")",
+                             r->path, r->line, r->nfields + 1, *in);
+      const int more = *in == r->sep;
+      *out = '\0'; /* out < in: the closing quote was read */
+      if ((st = push_field(r, field, err)) != AEV_OK) return st;
+      if (!more) return AEV_OK;
+      p = (char *)in + 1;
+    } else {
+      char *end = p;
+      while (*end != '\0' && *end != r->sep)
+        end++;
+      const int more = *end == r->sep;
+      char *stop = end;
+      while (stop > field && is_blank(stop[-1], r->sep))
+        stop--;
+      *stop = '\0';
+      if ((st = push_field(r, field, err)) != AEV_OK) return st;
+      if (!more) return AEV_OK;
+      p = end + 1;
+    }
+  }
+}
+
+/* The separator: ',' unless the header has none outside quotes; then a tab,
+ * else ';' (as a spreadsheet in a decimal-comma locale writes). */
+static char find_separator(const char *line) {
+  int quoted = 0, tab = 0, semicolon = 0;
+  for (const char *p = line; *p != '\0'; p++) {
+    if (*p == '"') quoted = !quoted;
+    if (quoted) continue;
+    if (*p == ',') return ',';
+    tab = tab || *p == '\t';
+    semicolon = semicolon || *p == ';';
+  }
+  return tab ? '\t' : (semicolon ? ';' : ',');
+}
+
+static aev_status read_header(epa_reader *r, aev_error *err) {
+  aev_status st = AEV_OK;
+  int rc;
+  while ((rc = read_line(r, &st, err)) == 1 && !is_content(r->buf)) {
+  }
+  if (rc < 0) return st;
+  if (rc == 0)
+    return aev_error_set(err, AEV_ERR_PARSE,
+                         "%s: empty file: expected a header line naming the "
+                         "columns (make, model, ..., hwfet_wh_per_mi_ac)",
+                         r->path);
+  r->sep = find_separator(r->buf);
+  r->header_line = r->line;
+  /* Keep the header's text: the names are used in every later message. */
+  const size_t len = strlen(r->buf) + 1;
+  r->header = malloc(len);
+  if (r->header == NULL)
+    return aev_error_set(err, AEV_ERR_NOMEM, "%s: out of memory", r->path);
+  memcpy(r->header, r->buf, len);
+  char *line = r->buf;
+  r->buf = r->header; /* split the copy */
+  st = split(r, err);
+  r->buf = line;
+  if (st != AEV_OK) return st;
+  r->header_fields = r->nfields;
+
+  int known = 0;
+  for (size_t i = 0; i < r->nfields; i++) {
+    for (int k = 0; k < COL_COUNT; k++) {
+      if (!aev__str_ieq(r->fields[i], col_names[k])) continue;
+      if (r->name[k] != NULL)
+        return aev_error_set(err, AEV_ERR_PARSE,
+                             "%s:%zu: column '%s' appears twice in the header "
+                             "(fields %zu and %zu)",
+                             r->path, r->line, col_names[k], r->index[k] + 1,
+                             i + 1);
+      r->index[k] = i;
+      r->name[k] = r->fields[i];
+      known++;
+    }
+  }
+  if (known == 0)
+    return aev_error_set(err, AEV_ERR_PARSE,
+                         "%s:%zu: no header: the first line must name the "
+                         "columns (make, model, test_vehicle_id, ..., "
+                         "hwfet_wh_per_mi_ac), got '%.60s'",
+                         r->path, r->line, r->buf);
+  for (int k = 0; k < COL_COUNT; k++) {
+    if (r->name[k] != NULL) continue;
+    int others = 0;
+    for (int j = k + 1; j < COL_COUNT; j++)
+      others += r->name[j] == NULL;
+    char more[64] = "";
+    if (others > 0)
+      snprintf(more, sizeof more, " (and %d other%s)", others,
+               others == 1 ? "" : "s");
+    return aev_error_set(err, AEV_ERR_MISSING,
+                         "%s:%zu: header: missing required column '%s'%s",
+                         r->path, r->line, col_names[k], more);
+  }
+  return AEV_OK;
+}
+
+/* ---- one row ---- */
+
+static const char *cell(const epa_reader *r, int k) {
+  return r->fields[r->index[k]];
+}
+
+static aev_status get_text(const epa_reader *r, int k, char *dst, size_t size,
+                           aev_error *err) {
+  const char *s = cell(r, k);
+  const size_t len = strlen(s);
+  if (len >= size)
+    return aev_error_set(err, AEV_ERR_RANGE,
+                         "%s:%zu: column '%s': '%.40s...' has %zu characters, "
+                         "more than the %zu allowed",
+                         r->path, r->line, r->name[k], s, len, size - 1);
+  memcpy(dst, s, len + 1);
+  return AEV_OK;
+}
+
+/* Reads column k as a finite number; an empty cell gives NAN when optional,
+ * else AEV_ERR_MISSING. */
+static aev_status get_number(const epa_reader *r, int k, int optional,
+                             double *x, aev_error *err) {
+  const char *s = cell(r, k);
+  if (*s == '\0') {
+    *x = NAN;
+    if (optional) return AEV_OK;
+    return aev_error_set(err, AEV_ERR_MISSING,
+                         "%s:%zu: column '%s': empty, a value is required",
+                         r->path, r->line, r->name[k]);
+  }
+  char *end;
+  *x = strtod(s, &end);
+  if (end == s || *end != '\0')
+    return aev_error_set(err, AEV_ERR_PARSE,
+                         "%s:%zu: column '%s': '%.40s' is not a number",
+                         r->path, r->line, r->name[k], s);
+  if (!isfinite(*x))
+    return aev_error_set(err, AEV_ERR_PARSE,
+                         "%s:%zu: column '%s': '%.40s' is not a finite number",
+                         r->path, r->line, r->name[k], s);
+  return AEV_OK;
+}
+
+static aev_status get_int(const epa_reader *r, int k, int *x, aev_error *err) {
+  const char *s = cell(r, k);
+  if (*s == '\0')
+    return aev_error_set(err, AEV_ERR_MISSING,
+                         "%s:%zu: column '%s': empty, a value is required",
+                         r->path, r->line, r->name[k]);
+  char *end;
+  errno = 0;
+  const long v = strtol(s, &end, 10);
+  if (end == s || *end != '\0')
+    return aev_error_set(err, AEV_ERR_PARSE,
+                         "%s:%zu: column '%s': '%.40s' is not an integer",
+                         r->path, r->line, r->name[k], s);
+  if (errno == ERANGE || v < 0 || v > INT_MAX)
+    return aev_error_set(err, AEV_ERR_RANGE,
+                         "%s:%zu: column '%s': %.40s is out of range "
+                         "(0 to %d)",
+                         r->path, r->line, r->name[k], s, INT_MAX);
+  *x = (int)v;
+  return AEV_OK;
+}
+
+/* x must be > 0 (strict) or >= 0; NAN (an empty optional cell) passes. */
+static aev_status check_sign(const epa_reader *r, int k, double x, int strict,
+                             const char *what, aev_error *err) {
+  if (isnan(x) || (strict ? x > 0.0 : x >= 0.0)) return AEV_OK;
+  return aev_error_set(err, AEV_ERR_RANGE,
+                       "%s:%zu: column '%s': %g must be %s (%s)", r->path,
+                       r->line, r->name[k], x, strict ? "> 0" : ">= 0", what);
+}
+
+/* A + B v + C v^2 > 0 on (0, ROAD_LOAD_CHECK_MPH]; A, C >= 0 already. Returns
+ * the speed where it is not, or -1. */
+static double road_load_not_positive_at(double a, double b, double c) {
+  const double vmax = ROAD_LOAD_CHECK_MPH;
+  if (a + b * vmax + c * vmax * vmax <= 0.0) return vmax;
+  if (a == 0.0 && b < 0.0) return 0.0;
+  if (a == 0.0 && b == 0.0 && c == 0.0) return 0.0;
+  if (b < 0.0 && c > 0.0) {
+    const double v = -b / (2.0 * c); /* the minimum */
+    if (v < vmax && a + b * v + c * v * v <= 0.0) return v;
+  }
+  return -1.0;
+}
+
+static aev_status parse_row(const epa_reader *r, aev_epa_row *row,
+                            aev_error *err) {
+  if (r->nfields != r->header_fields)
+    return aev_error_set(err, AEV_ERR_PARSE,
+                         "%s:%zu: %zu field%s, but the header (line %zu) has "
+                         "%zu (quote a text that contains '%c')",
+                         r->path, r->line, r->nfields,
+                         r->nfields == 1 ? "" : "s", r->header_line,
+                         r->header_fields, r->sep);
+  if (r->line > INT_MAX)
+    return aev_error_set(err, AEV_ERR_RANGE, "%s:%zu: too many lines", r->path,
+                         r->line);
+  memset(row, 0, sizeof *row);
+  row->line = (int)r->line;
+  aev_status st;
+  if ((st = get_text(r, COL_MAKE, row->make, sizeof row->make, err)) ||
+      (st = get_text(r, COL_MODEL, row->model, sizeof row->model, err)) ||
+      (st = get_text(r, COL_TEST_ID, row->test_id, sizeof row->test_id, err)) ||
+      (st = get_text(r, COL_DRIVE, row->drive, sizeof row->drive, err)) ||
+      (st = get_int(r, COL_CONFIG, &row->config, err)) ||
+      (st = get_number(r, COL_RATED_HP, 0, &row->rated_hp, err)) ||
+      (st = get_number(r, COL_ETW, 0, &row->etw_lb, err)) ||
+      (st = get_number(r, COL_A, 0, &row->a_lbf, err)) ||
+      (st = get_number(r, COL_B, 0, &row->b_lbf_per_mph, err)) ||
+      (st = get_number(r, COL_C, 0, &row->c_lbf_per_mph2, err)) ||
+      (st = get_number(r, COL_UDDS_MPGE, 1, &row->udds_mpge, err)) ||
+      (st = get_number(r, COL_HWFET_MPGE, 1, &row->hwfet_mpge, err)) ||
+      (st = get_number(r, COL_UDDS_WH, 1, &row->udds_wh_per_mi, err)) ||
+      (st = get_number(r, COL_HWFET_WH, 1, &row->hwfet_wh_per_mi, err)))
+    return st;
+  if ((st = check_sign(r, COL_RATED_HP, row->rated_hp, 1, "rated power, hp",
+                       err)) ||
+      (st = check_sign(r, COL_ETW, row->etw_lb, 1, "equivalent test weight, lb",
+                       err)) ||
+      (st = check_sign(r, COL_A, row->a_lbf, 0, "road-load target A, lbf",
+                       err)) ||
+      (st = check_sign(r, COL_C, row->c_lbf_per_mph2, 0,
+                       "road-load target C, lbf/mph^2", err)) ||
+      (st = check_sign(r, COL_UDDS_MPGE, row->udds_mpge, 1, "or empty", err)) ||
+      (st = check_sign(r, COL_HWFET_MPGE, row->hwfet_mpge, 1, "or empty",
+                       err)) ||
+      (st = check_sign(r, COL_UDDS_WH, row->udds_wh_per_mi, 1, "or empty",
+                       err)) ||
+      (st = check_sign(r, COL_HWFET_WH, row->hwfet_wh_per_mi, 1, "or empty",
+                       err)))
+    return st;
+  const double v = road_load_not_positive_at(row->a_lbf, row->b_lbf_per_mph,
+                                             row->c_lbf_per_mph2);
+  if (v >= 0.0)
+    return aev_error_set(
+        err, AEV_ERR_RANGE,
+        "%s:%zu: columns '%s', '%s', '%s': the road load %g + %g v + %g v^2 "
+        "lbf is not positive at %.1f mph (it must be from 0 to %.0f mph)",
+        r->path, r->line, r->name[COL_A], r->name[COL_B], r->name[COL_C],
+        row->a_lbf, row->b_lbf_per_mph, row->c_lbf_per_mph2, v,
+        ROAD_LOAD_CHECK_MPH);
+  return AEV_OK;
+}
+
+static aev_status read_rows(epa_reader *r, aev_epa_row **rows, size_t *n,
+                            aev_error *err) {
+  aev_status st = read_header(r, err);
+  if (st != AEV_OK) return st;
+  size_t cap = 0;
+  int rc;
+  while ((rc = read_line(r, &st, err)) == 1) {
+    if (!is_content(r->buf)) continue;
+    if ((st = split(r, err)) != AEV_OK) return st;
+    if (*n == cap) {
+      size_t ncap = cap != 0 ? 2 * cap : 64;
+      aev_epa_row *grown = ncap < SIZE_MAX / sizeof **rows
+                               ? realloc(*rows, ncap * sizeof **rows)
+                               : NULL;
+      if (grown == NULL)
+        return aev_error_set(err, AEV_ERR_NOMEM, "%s:%zu: out of memory",
+                             r->path, r->line);
+      *rows = grown;
+      cap = ncap;
+    }
+    if ((st = parse_row(r, &(*rows)[*n], err)) != AEV_OK) return st;
+    (*n)++;
+  }
+  if (rc < 0) return st;
+  if (*n == 0)
+    return aev_error_set(err, AEV_ERR_PARSE,
+                         "%s: no data rows after the header (line %zu)",
+                         r->path, r->header_line);
+  return AEV_OK;
+}
+
+aev_status aev_epa_load(const char *path, aev_epa_row **rows, size_t *n,
+                        aev_error *err) {
+  if (rows != NULL) *rows = NULL;
+  if (n != NULL) *n = 0;
+  if (path == NULL || rows == NULL || n == NULL)
+    return aev_error_set(err, AEV_ERR_ARGUMENT,
+                         "aev_epa_load: path, rows and n must not be NULL");
+  epa_reader r = {0};
+  r.path = path;
+  r.fp = fopen(path, "rb");
+  if (r.fp == NULL)
+    return aev_error_set(err, AEV_ERR_IO, "%s: cannot open EPA results: %s",
+                         path, strerror(errno));
+  aev_status st = read_rows(&r, rows, n, err);
+  fclose(r.fp);
+  free(r.buf);
+  free(r.fields);
+  free(r.header);
+  if (st != AEV_OK) {
+    free(*rows);
+    *rows = NULL;
+    *n = 0;
+  }
+  return st;
+}
+
+void aev_epa_free(aev_epa_row **rows) {
+  if (rows == NULL) return;
+  free(*rows);
+  *rows = NULL;
+}
