@@ -339,7 +339,9 @@ expect "paper with a bad vehicle" 3 "neg-mass.xml" \
 
 # ---- aevsim validate (the EPA test car list) ----
 
-EPA="$SRC/../shared/validation/epa-2022-bev-train.csv"
+# A copy of ../shared/validation/epa-2022-bev-train.csv (public EPA data), so
+# that a clone alone runs the tests.
+EPA="$SRC/tests/fixtures/epa-2022-bev-train.csv"
 expect "validate without --epa" 2 "--epa" -- validate
 expect "validate, missing file" 3 "$TMP/none.csv" "cannot open" \
   -- validate --epa "$TMP/none.csv"

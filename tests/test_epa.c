@@ -18,7 +18,7 @@
 #include "aev/cycle.h"
 #include "aev/epa.h"
 
-#define TRAIN_CSV AEV_SOURCE_DIR "/../shared/validation/epa-2022-bev-train.csv"
+#define TRAIN_CSV AEV_SOURCE_DIR "/tests/fixtures/epa-2022-bev-train.csv"
 #define WH_PER_J (1.0 / 3600.0)
 #define M_PER_MI 1609.344
 
