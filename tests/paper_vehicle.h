@@ -51,6 +51,7 @@ static inline void paper_vehicle(aev_vehicle *v) {
   v->pt.brakes.full_pedal_decel_mps2 = 3.0;
   v->driver.kp_per_mps = 3.0;
   v->driver.ki_per_m = 0.3;
+  v->charger_efficiency = 1.0; /* the paper has no charger */
 }
 
 #endif

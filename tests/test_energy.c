@@ -164,11 +164,12 @@ static void test_balance_hills(void **state) {
   aev_cycle_free(&hilly);
 }
 
-/* The coast-down road load and the generic loss model together (the
- * assumptions of vehicles/epa-generic.xml on the paper's envelope): A, B, C
- * of a mid-size car in SI (30 lbf, 0.2 lbf/mph, 0.018 lbf/mph^2), its
- * 4000 lb test weight, and a second run with a negative B, whose linear
- * part goes negative above 30 mph and moves into the aerodynamic part. */
+/* The coast-down road load and the generic loss model together, as in
+ * vehicles/epa-generic.xml but on the paper's envelope at nominal scale:
+ * A, B, C of a mid-size car in SI (30 lbf, 0.2 lbf/mph, 0.018 lbf/mph^2),
+ * its 4000 lb test weight; and a second run with a negative B (-1 lbf/mph),
+ * whose linear part goes negative above 30 mph and moves into the
+ * aerodynamic part. */
 static void coastdown_loss_vehicle(aev_vehicle *v, double b_n_per_mps) {
   paper_vehicle(v);
   aev_body_params *b = &v->pt.body;

@@ -456,12 +456,10 @@ static void test_loss_model_generic(void **state) {
   double part = 0.08 / 9.0 + 0.005 * pow(0.6, 1.5) + 0.0015;
   ASSERT_REL(aev_motor_efficiency(&m, t_max / 3.0, 0.6 * base),
              0.2 / (0.2 + part), ROUNDING);
-  ASSERT_NEAR(aev_motor_efficiency(&m, t_max / 3.0, 0.6 * base), 0.940,
-              0.001);
+  ASSERT_NEAR(aev_motor_efficiency(&m, t_max / 3.0, 0.6 * base), 0.940, 0.001);
   /* 3 % of peak power at a tenth of peak torque and 30 % of base speed:
    * (0.0008 + 0.005 * 0.3^1.5 + 0.0015) P_max of loss, 90.6 % */
-  ASSERT_NEAR(aev_motor_efficiency(&m, t_max / 10.0, 0.3 * base), 0.906,
-              0.001);
+  ASSERT_NEAR(aev_motor_efficiency(&m, t_max / 10.0, 0.3 * base), 0.906, 0.001);
   /* losses scale linearly with scale, at every operating point */
   const double points[][2] = {
       {t_max, base}, {50.0, 100.0}, {-120.0, 700.0}, {10.0, 0.0}};
@@ -474,8 +472,8 @@ static void test_loss_model_generic(void **state) {
     ASSERT_REL(ms.losses.fixed_w, scales[j] * l->fixed_w, ROUNDING);
     ASSERT_REL(ms.losses.copper_w_per_nm2, scales[j] * l->copper_w_per_nm2,
                ROUNDING);
-    ASSERT_REL(ms.losses.iron_w_per_radps_k,
-               scales[j] * l->iron_w_per_radps_k, ROUNDING);
+    ASSERT_REL(ms.losses.iron_w_per_radps_k, scales[j] * l->iron_w_per_radps_k,
+               ROUNDING);
     for (size_t i = 0; i < sizeof points / sizeof points[0]; i++)
       ASSERT_REL(aev_motor_loss_w(&ms, points[i][0], points[i][1]),
                  scales[j] * aev_motor_loss_w(&m, points[i][0], points[i][1]),
@@ -1328,6 +1326,31 @@ static void test_standstill(void **state) {
   assert_int_equal(o.flags, 0);
 }
 
+/* Regression: at low speed the loss model can eat the whole regen power
+ * (generating efficiency 0); braking then falls to the friction brake
+ * instead of dividing by that efficiency (which made the speed NaN). */
+static void test_loss_model_light_braking(void **state) {
+  (void)state;
+  for (int k = 0; k < 2; k++) {
+    aev_vehicle v;
+    paper_vehicle(&v);
+    aev_motor_losses_generic(230.0, 75000.0, 1.0, &v.pt.motor.losses);
+    v.pt.brakes.regen_efficiency = k ? 0.5 : 0.0;
+    aev_powertrain_state s = {0};
+    s.speed_mps = 0.5;
+    s.battery.soc = 0.9;
+    aev_powertrain_input in = {0};
+    in.mode = AEV_DEMAND_PEDAL;
+    in.pedal = -0.05;
+    aev_powertrain_output o;
+    aev_powertrain_step(&v.pt, &s, &in, 0.1, &o);
+    assert_true(isfinite(s.speed_mps));
+    assert_true(s.speed_mps < 0.5 && s.speed_mps >= 0.0);
+    assert_true(o.friction_force_n > 0.0);
+    assert_true(o.battery.power_w >= 0.0); /* nothing came back */
+  }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_driver_proportional),
@@ -1339,6 +1362,7 @@ int main(void) {
       cmocka_unit_test(test_motor_envelope),
       cmocka_unit_test(test_efficiency_map),
       cmocka_unit_test(test_loss_model),
+      cmocka_unit_test(test_loss_model_light_braking),
       cmocka_unit_test(test_loss_model_generic),
       cmocka_unit_test(test_transmission),
       cmocka_unit_test(test_body_rolling),

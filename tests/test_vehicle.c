@@ -2,7 +2,8 @@
  * the efficiency map and OCV table, one test per input error (status, and a
  * message naming file, line, element and attribute), the line reported for
  * a start tag spread over several lines, aev_vehicle_validate on structs
- * built in code, and aev_vehicle_set.
+ * built in code, aev_vehicle_set, and the coast-down <road_load>, the
+ * motor's <loss_model> and the <charger>, with their errors.
  *
  * Most documents are the seven-line BASE below with one line replaced or one
  * inserted, so that each test knows the line its error is on. */
@@ -1293,6 +1294,583 @@ static void test_set_null_arguments(void **state) {
   assert_near(v.pt.body.mass_kg, 1200);
 }
 
+/* ---- coast-down road load, loss model, charger ----------------------------
+ */
+
+#define LBF_N 4.4482216152605 /* exact, by definition of the pound-force */
+#define MPH_MPS 0.44704       /* exact */
+#define LB_KG 0.45359237      /* exact */
+
+/* Line 2 of BASE as a <body> on line 2 with a <road_load> on line 3; the
+ * body has only its wheel radius unless body_attrs add to it. */
+#define BODY_ROAD_LOAD(body_attrs, road_attrs)                                 \
+  "  <body wheel_radius_m=\"0.284\"" body_attrs ">\n"                          \
+  "    <road_load " road_attrs "/>\n"                                          \
+  "  </body>"
+#define US_ABC "a_lbf=\"30\" b_lbf_per_mph=\"0.2\" c_lbf_per_mph2=\"0.018\""
+/* The same coefficients in SI, to 15 digits. */
+#define SI_ABC                                                                 \
+  "a_n=\"133.446648457815\" b_n_per_mps=\"1.99007767325541\""                  \
+  " c_n_per_mps2=\"0.400650927418099\""
+
+/* Line 4 of BASE without its efficiency, on line 4, with a <loss_model> on
+ * line 5. */
+#define MOTOR_LOSS(motor_attrs, loss_attrs)                                    \
+  "  <motor max_torque_nm=\"230\" rated_torque_nm=\"95.5\""                    \
+  " max_power_w=\"75000\" rated_power_w=\"30000\" rated_speed_rpm=\"3000\""    \
+  " max_speed_rpm=\"8000\"" motor_attrs ">\n"                                  \
+  "    <loss_model " loss_attrs "/>\n"                                         \
+  "  </motor>"
+/* Line 4 of BASE without its efficiency, as an opening tag. */
+#define MOTOR_NO_EFFICIENCY_OPEN                                               \
+  "  <motor max_torque_nm=\"230\" rated_torque_nm=\"95.5\""                    \
+  " max_power_w=\"75000\" rated_power_w=\"30000\" rated_speed_rpm=\"3000\""    \
+  " max_speed_rpm=\"8000\">\n"
+#define MAP_2X2                                                                \
+  "    <efficiency_map speeds_rpm=\"0 8000\" torques_nm=\"0 230\">\n"          \
+  "      <row efficiency=\"0.9 0.9\"/>\n"                                      \
+  "      <row efficiency=\"0.9 0.9\"/>\n"                                      \
+  "    </efficiency_map>\n"
+
+static void rel_(double got, double want, double rel, const char *what,
+                 const char *file, int line) {
+  if (fabs(got - want) <= rel * fabs(want)) return;
+  print_error("%s:%d: %s = %.17g, expected %.17g (rel %g)\n", file, line, what,
+              got, want, rel);
+  _fail(file, line);
+}
+#define assert_rel(got, want, rel)                                             \
+  rel_((got), (want), (rel), #got, __FILE__, __LINE__)
+
+static void test_road_load_si_and_us(void **state) {
+  aev_vehicle si, us, v;
+  aev_error err;
+  (void)state;
+  assert_ok(
+      load_replaced(2, BODY_ROAD_LOAD(" mass_kg=\"1549\"", SI_ABC), &si, &err),
+      &err);
+  assert_ok(load_replaced(2, BODY_ROAD_LOAD("", US_ABC " etw_lb=\"4000\""), &us,
+                          &err),
+            &err);
+  /* The US form converted exactly: 1 lbf = 4.4482216152605 N, 1 mph =
+   * 0.44704 m/s. */
+  assert_near(us.pt.body.coast_a_n, 30 * LBF_N);
+  assert_near(us.pt.body.coast_b_n_per_mps, 0.2 * LBF_N / MPH_MPS);
+  assert_near(us.pt.body.coast_c_n_per_mps2,
+              0.018 * LBF_N / (MPH_MPS * MPH_MPS));
+  /* and the same as the SI form (written to 15 digits) */
+  assert_int_equal(si.pt.body.coastdown, 1);
+  assert_int_equal(us.pt.body.coastdown, 1);
+  assert_rel(si.pt.body.coast_a_n, us.pt.body.coast_a_n, 1e-14);
+  assert_rel(si.pt.body.coast_b_n_per_mps, us.pt.body.coast_b_n_per_mps, 1e-14);
+  assert_rel(si.pt.body.coast_c_n_per_mps2, us.pt.body.coast_c_n_per_mps2,
+             1e-14);
+  /* etw_lb sets the mass: 4000 lb = 1814.36948 kg exactly */
+  assert_near(us.pt.body.mass_kg, 4000 * LB_KG);
+  assert_near(us.pt.body.mass_kg, 1814.36948);
+  assert_near(si.pt.body.mass_kg, 1549);
+  /* the eq. (9)-(10) coefficients are unused, and left valid */
+  assert_near(us.pt.body.drag_coefficient, 0);
+  assert_near(us.pt.body.rolling_f0, 0);
+  assert_near(us.pt.body.rolling_f1, 0);
+  assert_near(us.pt.body.rolling_f4, 0);
+  assert_true(us.pt.body.frontal_area_m2 > 0);
+  /* the other attributes of <body> keep their defaults */
+  assert_near(us.pt.body.wheel_radius_m, 0.284);
+  assert_near(us.pt.body.air_density_kg_m3, 1.2255);
+  assert_near(us.pt.body.rotating_mass_factor, 1.0);
+  assert_ok(aev_vehicle_validate(&si, "si", &err), &err);
+  assert_ok(aev_vehicle_validate(&us, "us", &err), &err);
+
+  /* The US form without etw_lb takes the mass from <body mass_kg>. */
+  assert_ok(
+      load_replaced(2, BODY_ROAD_LOAD(" mass_kg=\"1549\"", US_ABC), &v, &err),
+      &err);
+  assert_near(v.pt.body.mass_kg, 1549);
+  assert_near(v.pt.body.coast_a_n, 30 * LBF_N);
+  /* b may be negative, in either form; a and c may be 0 */
+  assert_ok(
+      load_replaced(2,
+                    BODY_ROAD_LOAD("", "a_lbf=\"30\" b_lbf_per_mph=\"-0.2\""
+                                       " c_lbf_per_mph2=\"0.018\""
+                                       " etw_lb=\"4000\""),
+                    &v, &err),
+      &err);
+  assert_near(v.pt.body.coast_b_n_per_mps, -0.2 * LBF_N / MPH_MPS);
+  assert_ok(load_replaced(2,
+                          BODY_ROAD_LOAD(" mass_kg=\"1549\"",
+                                         "a_n=\"0\" b_n_per_mps=\"-1.5\""
+                                         " c_n_per_mps2=\"0\""),
+                          &v, &err),
+            &err);
+  assert_near(v.pt.body.coast_a_n, 0);
+  assert_near(v.pt.body.coast_b_n_per_mps, -1.5);
+  assert_near(v.pt.body.coast_c_n_per_mps2, 0);
+  /* without <road_load>, no coast-down */
+  assert_ok(load_replaced(0, NULL, &v, &err), &err);
+  assert_int_equal(v.pt.body.coastdown, 0);
+}
+
+static void test_loss_model_values(void **state) {
+  aev_vehicle v;
+  aev_motor_losses want;
+  aev_error err;
+  (void)state;
+  /* generic, nominal scale: aev_motor_losses_generic on the envelope */
+  assert_ok(load_replaced(4, MOTOR_LOSS("", "generic=\"true\""), &v, &err),
+            &err);
+  memset(&want, 0, sizeof want);
+  aev_motor_losses_generic(230, 75000, 1.0, &want);
+  assert_int_equal(v.pt.motor.losses.enabled, 1);
+  assert_near(v.pt.motor.losses.generic_scale, 1.0);
+  assert_near(v.pt.motor.losses.fixed_w, want.fixed_w);
+  assert_near(v.pt.motor.losses.fixed_w, 0.0015 * 75000);
+  assert_near(v.pt.motor.losses.copper_w_per_nm2, want.copper_w_per_nm2);
+  assert_near(v.pt.motor.losses.iron_w_per_radps_k, want.iron_w_per_radps_k);
+  assert_near(v.pt.motor.losses.iron_exponent, 1.5);
+  /* the unused constant efficiency is left valid */
+  assert_near(v.pt.motor.efficiency, 1.0);
+  assert_ok(aev_vehicle_validate(&v, "generic", &err), &err);
+
+  assert_ok(
+      load_replaced(4, MOTOR_LOSS("", "generic=\"1\" scale=\"1.3\""), &v, &err),
+      &err);
+  aev_motor_losses_generic(230, 75000, 1.3, &want);
+  assert_near(v.pt.motor.losses.generic_scale, 1.3);
+  assert_near(v.pt.motor.losses.fixed_w, want.fixed_w);
+  assert_near(v.pt.motor.losses.copper_w_per_nm2, want.copper_w_per_nm2);
+  assert_near(v.pt.motor.losses.iron_w_per_radps_k, want.iron_w_per_radps_k);
+
+  /* explicit coefficients, the exponent defaulting to 1.5 */
+  assert_ok(load_replaced(4,
+                          MOTOR_LOSS("", "fixed_w=\"100\""
+                                         " copper_w_per_nm2=\"0.1\""
+                                         " iron_w_per_radps_k=\"0.05\""),
+                          &v, &err),
+            &err);
+  assert_int_equal(v.pt.motor.losses.enabled, 1);
+  assert_near(v.pt.motor.losses.fixed_w, 100);
+  assert_near(v.pt.motor.losses.copper_w_per_nm2, 0.1);
+  assert_near(v.pt.motor.losses.iron_w_per_radps_k, 0.05);
+  assert_near(v.pt.motor.losses.iron_exponent, 1.5);
+  assert_near(v.pt.motor.losses.generic_scale, 0);
+  assert_ok(load_replaced(4,
+                          MOTOR_LOSS("", "generic=\"false\" fixed_w=\"0\""
+                                         " copper_w_per_nm2=\"0\""
+                                         " iron_w_per_radps_k=\"0.05\""
+                                         " iron_exponent=\"2\""),
+                          &v, &err),
+            &err);
+  assert_near(v.pt.motor.losses.iron_exponent, 2);
+  assert_ok(aev_vehicle_validate(&v, "explicit", &err), &err);
+  /* without <loss_model>, none */
+  assert_ok(load_replaced(0, NULL, &v, &err), &err);
+  assert_int_equal(v.pt.motor.losses.enabled, 0);
+}
+
+static void test_charger(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  assert_ok(load_replaced(0, NULL, &v, &err), &err);
+  assert_near(v.charger_efficiency, 1.0); /* no element: 1 */
+  assert_ok(load_inserted(6, "  <charger efficiency=\"0.9\"/>", &v, &err),
+            &err);
+  assert_near(v.charger_efficiency, 0.9);
+  assert_ok(load_inserted(6, "  <charger efficiency=\"1\"/>", &v, &err), &err);
+  assert_near(v.charger_efficiency, 1.0);
+  expect_error(load_inserted(6, "  <charger efficiency=\"0\"/>", &v, &err),
+               AEV_ERR_RANGE, &err,
+               "t.xml:7: <charger> attribute 'efficiency' = 0: must be in "
+               "(0, 1]");
+  expect_error(load_inserted(6, "  <charger efficiency=\"1.5\"/>", &v, &err),
+               AEV_ERR_RANGE, &err,
+               "t.xml:7: <charger> attribute 'efficiency' = 1.5: must be in "
+               "(0, 1]");
+  expect_error(load_inserted(6, "  <charger/>", &v, &err), AEV_ERR_MISSING,
+               &err, "t.xml:7: <charger> attribute 'efficiency' is missing");
+  expect_error(load_inserted(6, "  <charger efficiency=\"90%\"/>", &v, &err),
+               AEV_ERR_PARSE, &err,
+               "t.xml:7: <charger> attribute 'efficiency': expected a number, "
+               "got '90%'");
+  /* and by aev_vehicle_set, held to the same rule */
+  assert_ok(load_replaced(0, NULL, &v, &err), &err);
+  assert_ok(aev_vehicle_set(&v, "charger.efficiency", "0.85", &err), &err);
+  assert_near(v.charger_efficiency, 0.85);
+  set_fails(&v, "charger.efficiency", "0", AEV_ERR_RANGE,
+            "parameter 'charger.efficiency' = 0: must be in (0, 1]");
+  set_fails(&v, "charger.efficiency", "1.5", AEV_ERR_RANGE,
+            "parameter 'charger.efficiency' = 1.5: must be in (0, 1]");
+}
+
+static void test_epa_generic_file(void **state) {
+  const char *path = AEV_SOURCE_DIR "/vehicles/epa-generic.xml";
+  FILE *f = fopen(path, "r");
+  aev_vehicle v;
+  aev_motor_losses want;
+  aev_error err;
+  (void)state;
+  if (!f) skip();
+  fclose(f);
+  assert_ok(aev_vehicle_load(path, &v, &err), &err);
+  assert_string_equal(v.id, "epa-generic");
+  assert_int_equal(v.pt.body.coastdown, 1);
+  assert_near(v.pt.body.mass_kg, 4000 * LB_KG);
+  assert_near(v.pt.body.coast_a_n, 30 * LBF_N);
+  assert_near(v.pt.body.coast_b_n_per_mps, 0.2 * LBF_N / MPH_MPS);
+  assert_near(v.pt.body.coast_c_n_per_mps2,
+              0.018 * LBF_N / (MPH_MPS * MPH_MPS));
+  /* the generic loss model on the file's envelope, at its (fitted) scale */
+  const aev_motor_params *m = &v.pt.motor;
+  assert_int_equal(m->losses.enabled, 1);
+  assert_true(m->losses.generic_scale > 0);
+  memset(&want, 0, sizeof want);
+  aev_motor_losses_generic(m->max_torque_nm, m->max_power_w,
+                           m->losses.generic_scale, &want);
+  assert_near(m->losses.copper_w_per_nm2, want.copper_w_per_nm2);
+  assert_near(m->losses.iron_w_per_radps_k, want.iron_w_per_radps_k);
+  assert_near(m->losses.fixed_w, want.fixed_w);
+  assert_near(m->losses.iron_exponent, 1.5);
+  assert_int_equal(m->map.n_speed, 0);
+  /* a <charger> is given: not the default */
+  assert_true(v.charger_efficiency > 0 && v.charger_efficiency < 1);
+  assert_ok(aev_vehicle_validate(&v, path, &err), &err);
+}
+
+/* <road_load> on line 3, inside the <body> of line 2. */
+static void test_road_load_errors(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  /* one form or the other */
+  expect_error(load_replaced(2,
+                             BODY_ROAD_LOAD(" mass_kg=\"1549\"",
+                                            "a_n=\"133\" b_lbf_per_mph=\"0.2\""
+                                            " c_lbf_per_mph2=\"0.018\""),
+                             &v, &err),
+               AEV_ERR_RANGE, &err,
+               "t.xml:3: <road_load> mixes the SI attributes (a_n, "
+               "b_n_per_mps, c_n_per_mps2) and the US ones (a_lbf, "
+               "b_lbf_per_mph, c_lbf_per_mph2): give one form");
+  expect_error(load_replaced(2,
+                             BODY_ROAD_LOAD("", US_ABC " etw_lb=\"4000\""
+                                                       " c_n_per_mps2=\"0.4\""),
+                             &v, &err),
+               AEV_ERR_RANGE, &err, "t.xml:3: <road_load> mixes");
+  /* complete */
+  expect_error(load_replaced(2,
+                             BODY_ROAD_LOAD(" mass_kg=\"1549\"",
+                                            "a_n=\"133\" b_n_per_mps=\"2\""),
+                             &v, &err),
+               AEV_ERR_MISSING, &err,
+               "t.xml:3: <road_load> attribute 'c_n_per_mps2' is missing");
+  expect_error(load_replaced(2,
+                             BODY_ROAD_LOAD("", "a_lbf=\"30\""
+                                                " c_lbf_per_mph2=\"0.018\""
+                                                " etw_lb=\"4000\""),
+                             &v, &err),
+               AEV_ERR_MISSING, &err,
+               "t.xml:3: <road_load> attribute 'b_lbf_per_mph' is missing");
+  expect_error(
+      load_replaced(2, BODY_ROAD_LOAD(" mass_kg=\"1549\"", ""), &v, &err),
+      AEV_ERR_MISSING, &err, "t.xml:3: <road_load> attribute 'a_n' is missing");
+  /* the mass once */
+  expect_error(load_replaced(2,
+                             BODY_ROAD_LOAD(" mass_kg=\"1549\"",
+                                            US_ABC " etw_lb=\"4000\""),
+                             &v, &err),
+               AEV_ERR_RANGE, &err,
+               "t.xml:3: <road_load> attribute 'etw_lb': the mass is given "
+               "twice (<body mass_kg> too)");
+  /* etw_lb only with the US form */
+  expect_error(
+      load_replaced(2, BODY_ROAD_LOAD("", SI_ABC " etw_lb=\"4000\""), &v, &err),
+      AEV_ERR_RANGE, &err,
+      "t.xml:3: <road_load> attribute 'etw_lb': goes with the US "
+      "form; with a_n, b_n_per_mps and c_n_per_mps2 give <body "
+      "mass_kg>");
+  /* numbers and ranges */
+  expect_error(load_replaced(2,
+                             BODY_ROAD_LOAD(" mass_kg=\"1549\"",
+                                            "a_n=\"abc\" b_n_per_mps=\"2\""
+                                            " c_n_per_mps2=\"0.4\""),
+                             &v, &err),
+               AEV_ERR_PARSE, &err,
+               "t.xml:3: <road_load> attribute 'a_n': expected a number, got "
+               "'abc'");
+  expect_error(load_replaced(2,
+                             BODY_ROAD_LOAD("", "a_lbf=\"-30\""
+                                                " b_lbf_per_mph=\"0.2\""
+                                                " c_lbf_per_mph2=\"0.018\""
+                                                " etw_lb=\"4000\""),
+                             &v, &err),
+               AEV_ERR_RANGE, &err,
+               "t.xml:3: <road_load> attribute 'a_lbf' = -30: must be >= 0");
+  expect_error(load_replaced(2,
+                             BODY_ROAD_LOAD(" mass_kg=\"1549\"",
+                                            "a_n=\"133\" b_n_per_mps=\"2\""
+                                            " c_n_per_mps2=\"-0.4\""),
+                             &v, &err),
+               AEV_ERR_RANGE, &err,
+               "t.xml:3: <road_load> attribute 'c_n_per_mps2' = -0.4: must "
+               "be >= 0");
+  expect_error(load_replaced(2,
+                             BODY_ROAD_LOAD(" mass_kg=\"1549\"",
+                                            "a_n=\"133\" b_n_per_mps=\"inf\""
+                                            " c_n_per_mps2=\"0.4\""),
+                             &v, &err),
+               AEV_ERR_PARSE, &err,
+               "t.xml:3: <road_load> attribute 'b_n_per_mps': expected a "
+               "number, got 'inf'");
+  expect_error(
+      load_replaced(2, BODY_ROAD_LOAD("", US_ABC " etw_lb=\"0\""), &v, &err),
+      AEV_ERR_RANGE, &err,
+      "t.xml:3: <road_load> attribute 'etw_lb' = 0: must be > 0");
+  /* structure */
+  expect_error(load_replaced(2,
+                             BODY_ROAD_LOAD(" mass_kg=\"1549\"",
+                                            SI_ABC " d_n_per_mps3=\"0\""),
+                             &v, &err),
+               AEV_ERR_PARSE, &err,
+               "t.xml:3: <road_load> has unknown attribute 'd_n_per_mps3' "
+               "(accepted: a_n, b_n_per_mps, c_n_per_mps2, a_lbf, "
+               "b_lbf_per_mph, c_lbf_per_mph2, etw_lb)");
+  expect_error(
+      load_replaced(2,
+                    "  <body mass_kg=\"1549\" wheel_radius_m=\"0.284\">"
+                    "\n    <road_load " SI_ABC "/>"
+                    "\n    <road_load " SI_ABC "/>\n  </body>",
+                    &v, &err),
+      AEV_ERR_PARSE, &err,
+      "t.xml:4: <body> has a second <road_load> element (the first "
+      "is on line 3)");
+}
+
+/* <road_load> replaces some attributes of <body> and makes others optional. */
+static void test_road_load_body_attributes(void **state) {
+  static const char *const names[] = {"drag_coefficient", "frontal_area_m2",
+                                      "rolling_f0"};
+  char body[512], want[256];
+  aev_vehicle v;
+  aev_error err;
+  size_t i;
+  (void)state;
+  /* The eq. (9)-(10) coefficients are not allowed with a coast-down. The
+   * attribute is on <body> (line 2), the message has the line of
+   * <road_load> (line 3). */
+  for (i = 0; i < sizeof names / sizeof names[0]; i++) {
+    snprintf(body, sizeof body,
+             "  <body mass_kg=\"1549\" wheel_radius_m=\"0.284\" %s=\"0.5\">\n"
+             "    <road_load " SI_ABC "/>\n"
+             "  </body>",
+             names[i]);
+    snprintf(want, sizeof want,
+             "t.xml:3: <body> attribute '%s': not used with <road_load>, "
+             "which replaces the rolling and aerodynamic terms: remove one",
+             names[i]);
+    expect_error(load_replaced(2, body, &v, &err), AEV_ERR_RANGE, &err, want);
+  }
+  /* rolling_f1 and rolling_f4 are optional now, and allowed (unused) */
+  assert_ok(load_replaced(2,
+                          BODY_ROAD_LOAD(" mass_kg=\"1549\" rolling_f1=\"0\""
+                                         " rolling_f4=\"0\"",
+                                         SI_ABC),
+                          &v, &err),
+            &err);
+  /* no mass: neither <body mass_kg> nor <road_load etw_lb> */
+  expect_error(load_replaced(2, BODY_ROAD_LOAD("", US_ABC), &v, &err),
+               AEV_ERR_MISSING, &err,
+               "t.xml:2: <body> attribute 'mass_kg' is missing (or give "
+               "<road_load etw_lb>)");
+  expect_error(load_replaced(2,
+                             "  <body wheel_radius_m=\"0.284\""
+                             " frontal_area_m2=\"1.87\""
+                             " drag_coefficient=\"0.42\""
+                             " rolling_f0=\"0.021\"/>",
+                             &v, &err),
+               AEV_ERR_MISSING, &err,
+               "t.xml:2: <body> attribute 'mass_kg' is missing (or give "
+               "<road_load etw_lb>)");
+  /* without <road_load>, each of the eq. (9)-(10) coefficients is required */
+  expect_error(load_replaced(2,
+                             "  <body mass_kg=\"1549\" wheel_radius_m=\"0.284\""
+                             " frontal_area_m2=\"1.87\" rolling_f0=\"0.021\"/>",
+                             &v, &err),
+               AEV_ERR_MISSING, &err,
+               "t.xml:2: <body> attribute 'drag_coefficient' is missing (or "
+               "give <road_load> coast-down coefficients instead)");
+  expect_error(
+      load_replaced(2,
+                    "  <body mass_kg=\"1549\" wheel_radius_m=\"0.284\""
+                    " drag_coefficient=\"0.42\" rolling_f0=\"0.021\"/>",
+                    &v, &err),
+      AEV_ERR_MISSING, &err,
+      "t.xml:2: <body> attribute 'frontal_area_m2' is missing (or "
+      "give <road_load> coast-down coefficients instead)");
+  expect_error(load_replaced(2,
+                             "  <body mass_kg=\"1549\" wheel_radius_m=\"0.284\""
+                             " frontal_area_m2=\"1.87\""
+                             " drag_coefficient=\"0.42\"/>",
+                             &v, &err),
+               AEV_ERR_MISSING, &err,
+               "t.xml:2: <body> attribute 'rolling_f0' is missing (or give "
+               "<road_load> coast-down coefficients instead)");
+  /* and the wheel radius is required in either case */
+  expect_error(load_replaced(2,
+                             "  <body mass_kg=\"1549\">\n"
+                             "    <road_load " SI_ABC "/>\n"
+                             "  </body>",
+                             &v, &err),
+               AEV_ERR_MISSING, &err,
+               "t.xml:2: <body> attribute 'wheel_radius_m' is missing");
+}
+
+/* <loss_model> on line 5, inside the <motor> of line 4. */
+static void test_loss_model_errors(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  /* generic or coefficients, not both */
+  expect_error(load_replaced(4,
+                             MOTOR_LOSS("", "generic=\"true\""
+                                            " copper_w_per_nm2=\"0.1\""),
+                             &v, &err),
+               AEV_ERR_RANGE, &err,
+               "t.xml:5: <loss_model generic=\"true\"> scales with the "
+               "motor's peak torque and power: it takes a scale only, not "
+               "coefficients");
+  expect_error(
+      load_replaced(4, MOTOR_LOSS("", "generic=\"true\" iron_exponent=\"2\""),
+                    &v, &err),
+      AEV_ERR_RANGE, &err, "t.xml:5: <loss_model generic=\"true\">",
+      "not coefficients");
+  /* without generic, the three coefficients */
+  expect_error(load_replaced(4,
+                             MOTOR_LOSS("", "fixed_w=\"100\""
+                                            " iron_w_per_radps_k=\"0.05\""),
+                             &v, &err),
+               AEV_ERR_MISSING, &err,
+               "t.xml:5: <loss_model> attribute 'copper_w_per_nm2' is "
+               "missing (or give generic=\"true\")");
+  expect_error(load_replaced(4,
+                             MOTOR_LOSS("", "generic=\"false\" fixed_w=\"100\""
+                                            " copper_w_per_nm2=\"0.1\""),
+                             &v, &err),
+               AEV_ERR_MISSING, &err,
+               "t.xml:5: <loss_model> attribute 'iron_w_per_radps_k' is "
+               "missing (or give generic=\"true\")");
+  expect_error(load_replaced(4, MOTOR_LOSS("", ""), &v, &err), AEV_ERR_MISSING,
+               &err,
+               "t.xml:5: <loss_model> attribute 'fixed_w' is missing (or give "
+               "generic=\"true\")");
+  /* scale > 0, and only with generic */
+  expect_error(load_replaced(4, MOTOR_LOSS("", "generic=\"true\" scale=\"0\""),
+                             &v, &err),
+               AEV_ERR_RANGE, &err,
+               "t.xml:5: <loss_model> attribute 'scale' = 0: must be > 0");
+  expect_error(load_replaced(4,
+                             MOTOR_LOSS("", "generic=\"true\" scale=\"-0.5\""),
+                             &v, &err),
+               AEV_ERR_RANGE, &err,
+               "t.xml:5: <loss_model> attribute 'scale' = -0.5: must be > 0");
+  expect_error(load_replaced(4,
+                             MOTOR_LOSS("", "scale=\"2\" fixed_w=\"100\""
+                                            " copper_w_per_nm2=\"0.1\""
+                                            " iron_w_per_radps_k=\"0.05\""),
+                             &v, &err),
+               AEV_ERR_RANGE, &err,
+               "t.xml:5: <loss_model> attribute 'scale': goes with "
+               "generic=\"true\"");
+  /* values */
+  expect_error(
+      load_replaced(4, MOTOR_LOSS("", "generic=\"yes\""), &v, &err),
+      AEV_ERR_PARSE, &err,
+      "t.xml:5: <loss_model> attribute 'generic': expected true, false, 1 or "
+      "0, got 'yes'");
+  expect_error(load_replaced(4,
+                             MOTOR_LOSS("", "fixed_w=\"-1\""
+                                            " copper_w_per_nm2=\"0.1\""
+                                            " iron_w_per_radps_k=\"0.05\""),
+                             &v, &err),
+               AEV_ERR_RANGE, &err,
+               "t.xml:5: <loss_model> attribute 'fixed_w' = -1: must be >= 0");
+  expect_error(load_replaced(4,
+                             MOTOR_LOSS("", "fixed_w=\"100\""
+                                            " copper_w_per_nm2=\"0.1\""
+                                            " iron_w_per_radps_k=\"0.05\""
+                                            " iron_exponent=\"0\""),
+                             &v, &err),
+               AEV_ERR_RANGE, &err,
+               "t.xml:5: <loss_model> attribute 'iron_exponent' = 0: must be "
+               "> 0");
+  expect_error(load_replaced(4,
+                             MOTOR_LOSS("", "fixed_w=\"100\""
+                                            " copper_w_per_nm2=\"x\""
+                                            " iron_w_per_radps_k=\"0.05\""),
+                             &v, &err),
+               AEV_ERR_PARSE, &err,
+               "t.xml:5: <loss_model> attribute 'copper_w_per_nm2': expected "
+               "a number, got 'x'");
+}
+
+/* <loss_model> replaces the motor's efficiency and its map. */
+static void test_loss_model_motor_attributes(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  /* The attribute is on <motor> (line 4), the message has the line of
+   * <loss_model> (line 5). */
+  expect_error(
+      load_replaced(4, MOTOR_LOSS(" efficiency=\"0.9\"", "generic=\"true\""),
+                    &v, &err),
+      AEV_ERR_RANGE, &err,
+      "t.xml:5: <motor> attribute 'efficiency': not used with <loss_model>: "
+      "remove one");
+  /* with an efficiency map, after the <loss_model> or before it: the line
+   * is that of <loss_model> */
+  expect_error(load_replaced(4,
+                             MOTOR_NO_EFFICIENCY_OPEN
+                             "    <loss_model generic=\"true\"/>\n" MAP_2X2
+                             "  </motor>",
+                             &v, &err),
+               AEV_ERR_RANGE, &err,
+               "t.xml:5: <loss_model> and <efficiency_map> both describe the "
+               "motor's losses: give one");
+  expect_error(load_replaced(4,
+                             MOTOR_NO_EFFICIENCY_OPEN MAP_2X2
+                             "    <loss_model generic=\"true\"/>\n"
+                             "  </motor>",
+                             &v, &err),
+               AEV_ERR_RANGE, &err,
+               "t.xml:9: <loss_model> and <efficiency_map> both describe");
+  /* neither an efficiency nor a loss model */
+  expect_error(load_replaced(4,
+                             "  <motor max_torque_nm=\"230\""
+                             " rated_torque_nm=\"95.5\" max_power_w=\"75000\""
+                             " rated_power_w=\"30000\" rated_speed_rpm=\"3000\""
+                             " max_speed_rpm=\"8000\"/>",
+                             &v, &err),
+               AEV_ERR_MISSING, &err,
+               "t.xml:4: <motor> attribute 'efficiency' is missing (or give "
+               "<loss_model>)");
+  /* a map alone still needs the efficiency, as before */
+  expect_error(
+      load_replaced(4, MOTOR_NO_EFFICIENCY_OPEN MAP_2X2 "  </motor>", &v, &err),
+      AEV_ERR_MISSING, &err,
+      "t.xml:4: <motor> attribute 'efficiency' is missing (or give "
+      "<loss_model>)");
+  /* a second <loss_model> */
+  expect_error(load_replaced(4,
+                             MOTOR_NO_EFFICIENCY_OPEN
+                             "    <loss_model generic=\"true\"/>\n"
+                             "    <loss_model generic=\"true\"/>\n"
+                             "  </motor>",
+                             &v, &err),
+               AEV_ERR_PARSE, &err,
+               "t.xml:6: <motor> has a second <loss_model> element (the first "
+               "is on line 5)");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_base_fields_and_defaults),
@@ -1353,6 +1931,14 @@ int main(void) {
       cmocka_unit_test(test_set_unknown_key),
       cmocka_unit_test(test_set_cross_field),
       cmocka_unit_test(test_set_null_arguments),
+      cmocka_unit_test(test_road_load_si_and_us),
+      cmocka_unit_test(test_loss_model_values),
+      cmocka_unit_test(test_charger),
+      cmocka_unit_test(test_epa_generic_file),
+      cmocka_unit_test(test_road_load_errors),
+      cmocka_unit_test(test_road_load_body_attributes),
+      cmocka_unit_test(test_loss_model_errors),
+      cmocka_unit_test(test_loss_model_motor_attributes),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -20,7 +20,8 @@ static const cli_command *find_command(const char *name) {
 static void print_usage(FILE *fp) {
   fprintf(fp, "Usage: aevsim <command> [options]\n\n"
               "Simulates a battery electric vehicle's longitudinal powertrain "
-              "on drive cycles\nand in the experiments of the paper.\n\n"
+              "on drive cycles,\nin the experiments of the paper, in SUMO "
+              "traffic, and against EPA\ndynamometer results.\n\n"
               "Commands:\n");
   for (size_t i = 0; i < N_COMMANDS; i++)
     fprintf(fp, "  %-10s %s\n", commands[i]->name, commands[i]->summary);

@@ -111,8 +111,11 @@ static double regen_limit(const aev_powertrain_params *p, const step_ctx *c,
    * draw directly. */
   double accept_w = c->max_charge_w + p->auxiliary_power_w;
   double eta_m = aev_motor_efficiency(m, -f * eta_t / gr, w); /* generating */
-  double f_batt = accept_w / (eta_t * eta_m * v_avg);
-  if (f_batt < f) f = f_batt;
+  /* No charge reaches the bus when the losses take it all: no limit. */
+  if (eta_m > 0.0) {
+    double f_batt = accept_w / (eta_t * eta_m * v_avg);
+    if (f_batt < f) f = f_batt;
+  }
   return f > 0.0 ? f : 0.0;
 }
 
@@ -235,7 +238,9 @@ static void split_braking(const aev_powertrain_params *p, const step_ctx *c,
        * bus, with the motor efficiency at the regen operating point. */
       double torque = (r > 0.0 ? r : brake_n) * eta_t / gr;
       double eta_m = aev_motor_efficiency(&p->motor, -torque, v_avg * gr);
-      double share = b->regen_efficiency / (eta_t * eta_m);
+      /* Where the motor's losses eat the whole regen power (a loss model
+       * at low speed) regen returns nothing: friction brakes instead. */
+      double share = eta_m > 0.0 ? b->regen_efficiency / (eta_t * eta_m) : 0.0;
       share = (share > 1.0 ? 1.0 : share) * fade;
       double want = share * brake_n;
       if (brake_n - want > f_max) want = brake_n - f_max;
