@@ -1655,9 +1655,8 @@ static void test_road_load_body_attributes(void **state) {
   aev_error err;
   size_t i;
   (void)state;
-  /* The eq. (9)-(10) coefficients are not allowed with a coast-down. The
-   * attribute is on <body> (line 2), the message has the line of
-   * <road_load> (line 3). */
+  /* The eq. (9)-(10) coefficients are not allowed with a coast-down; the
+   * message has the line of <body> (line 2), where the attribute is. */
   for (i = 0; i < sizeof names / sizeof names[0]; i++) {
     snprintf(body, sizeof body,
              "  <body mass_kg=\"1549\" wheel_radius_m=\"0.284\" %s=\"0.5\">\n"
@@ -1665,18 +1664,28 @@ static void test_road_load_body_attributes(void **state) {
              "  </body>",
              names[i]);
     snprintf(want, sizeof want,
-             "t.xml:3: <body> attribute '%s': not used with <road_load>, "
+             "t.xml:2: <body> attribute '%s': not used with <road_load>, "
              "which replaces the rolling and aerodynamic terms: remove one",
              names[i]);
     expect_error(load_replaced(2, body, &v, &err), AEV_ERR_RANGE, &err, want);
   }
-  /* rolling_f1 and rolling_f4 are optional now, and allowed (unused) */
-  assert_ok(load_replaced(2,
-                          BODY_ROAD_LOAD(" mass_kg=\"1549\" rolling_f1=\"0\""
-                                         " rolling_f4=\"0\"",
-                                         SI_ABC),
-                          &v, &err),
-            &err);
+  /* rolling_f1, rolling_f4 and air_density_kg_m3 would be ignored with a
+   * coast-down: errors too, not silently dropped */
+  expect_error(load_replaced(
+                   2,
+                   BODY_ROAD_LOAD(" mass_kg=\"1549\" rolling_f1=\"0\"", SI_ABC),
+                   &v, &err),
+               AEV_ERR_RANGE, &err,
+               "t.xml:2: <body> attribute 'rolling_f1': not used with "
+               "<road_load>");
+  expect_error(load_replaced(2,
+                             BODY_ROAD_LOAD(" mass_kg=\"1549\""
+                                            " air_density_kg_m3=\"1.2\"",
+                                            SI_ABC),
+                             &v, &err),
+               AEV_ERR_RANGE, &err,
+               "t.xml:2: <body> attribute 'air_density_kg_m3': not used with "
+               "<road_load>");
   /* no mass: neither <body mass_kg> nor <road_load etw_lb> */
   expect_error(load_replaced(2, BODY_ROAD_LOAD("", US_ABC), &v, &err),
                AEV_ERR_MISSING, &err,
@@ -1818,13 +1827,12 @@ static void test_loss_model_motor_attributes(void **state) {
   aev_vehicle v;
   aev_error err;
   (void)state;
-  /* The attribute is on <motor> (line 4), the message has the line of
-   * <loss_model> (line 5). */
+  /* The message has the line of <motor> (line 4), where the attribute is. */
   expect_error(
       load_replaced(4, MOTOR_LOSS(" efficiency=\"0.9\"", "generic=\"true\""),
                     &v, &err),
       AEV_ERR_RANGE, &err,
-      "t.xml:5: <motor> attribute 'efficiency': not used with <loss_model>: "
+      "t.xml:4: <motor> attribute 'efficiency': not used with <loss_model>: "
       "remove one");
   /* with an efficiency map, after the <loss_model> or before it: the line
    * is that of <loss_model> */

@@ -803,9 +803,9 @@ static const field_spec BODY_FIELDS[] = {
     OPT("frontal_area_m2", pt.body.frontal_area_m2, RULE_POSITIVE, NAN),
     OPT("drag_coefficient", pt.body.drag_coefficient, RULE_NONNEG, NAN),
     OPT("rolling_f0", pt.body.rolling_f0, RULE_NONNEG, NAN),
-    OPT("rolling_f1", pt.body.rolling_f1, RULE_NONNEG, 0),
-    OPT("rolling_f4", pt.body.rolling_f4, RULE_NONNEG, 0),
-    OPT("air_density_kg_m3", pt.body.air_density_kg_m3, RULE_POSITIVE, 1.2255),
+    OPT("rolling_f1", pt.body.rolling_f1, RULE_NONNEG, NAN),
+    OPT("rolling_f4", pt.body.rolling_f4, RULE_NONNEG, NAN),
+    OPT("air_density_kg_m3", pt.body.air_density_kg_m3, RULE_POSITIVE, NAN),
     OPT("rotating_mass_factor", pt.body.rotating_mass_factor, RULE_FACTOR, 1),
     OPT("gravity_mps2", pt.body.gravity_mps2, RULE_POSITIVE, AEV_GRAVITY_MPS2),
 };
@@ -965,20 +965,42 @@ static aev_status load_road_load(const report *r, const xmlNode *el,
                        ": the mass is given twice (<body mass_kg> too)");
     b->mass_kg = mass;
   }
-  /* The coast-down replaces eq. (9)-(10): those must not be given too. */
+  /* The coast-down replaces eq. (9)-(10): none of their coefficients may
+   * be given too (named at the <body> line, where they are). */
   const char *const eq[] = {"frontal_area_m2", "drag_coefficient",
-                            "rolling_f0"};
+                            "rolling_f0",      "rolling_f1",
+                            "rolling_f4",      "air_density_kg_m3"};
   const double vals[] = {b->frontal_area_m2, b->drag_coefficient,
-                         b->rolling_f0};
-  for (int i = 0; i < 3; i++)
+                         b->rolling_f0,      b->rolling_f1,
+                         b->rolling_f4,      b->air_density_kg_m3};
+  long body_line = el->parent ? line_of(el->parent, line) : line;
+  for (int i = 0; i < 6; i++)
     if (isfinite(vals[i]))
-      return fail_attr(r, line, AEV_ERR_RANGE, "body", eq[i],
+      return fail_attr(r, body_line, AEV_ERR_RANGE, "body", eq[i],
                        ": not used with <road_load>, which replaces the "
                        "rolling and aerodynamic terms: remove one");
   b->frontal_area_m2 = 1.0; /* unused, kept valid */
   b->drag_coefficient = 0.0;
   b->rolling_f0 = b->rolling_f1 = b->rolling_f4 = 0.0;
+  b->air_density_kg_m3 = 1.2255;
   b->coastdown = 1;
+  return AEV_OK;
+}
+
+/* Runs before the children: without a <road_load> child, eq. (9)-(10)'s
+ * optional coefficients take their defaults (with one, load_road_load
+ * checks that none was given). */
+static aev_status body_defaults(const report *r, const xmlNode *el,
+                                aev_vehicle *v) {
+  aev_body_params *b = &v->pt.body;
+  (void)r;
+  for (const xmlNode *c = el->children; c; c = c->next)
+    if (c->type == XML_ELEMENT_NODE &&
+        xmlStrEqual(c->name, BAD_CAST "road_load"))
+      return AEV_OK;
+  if (isnan(b->rolling_f1)) b->rolling_f1 = 0.0;
+  if (isnan(b->rolling_f4)) b->rolling_f4 = 0.0;
+  if (isnan(b->air_density_kg_m3)) b->air_density_kg_m3 = 1.2255;
   return AEV_OK;
 }
 
@@ -1055,7 +1077,8 @@ static aev_status load_losses(const report *r, const xmlNode *el,
                          LOSS_ATTRS[2 + i],
                          " is missing (or give generic=\"true\")");
   if (isfinite(m->efficiency))
-    return fail_attr(r, line, AEV_ERR_RANGE, "motor", "efficiency",
+    return fail_attr(r, el->parent ? line_of(el->parent, line) : line,
+                     AEV_ERR_RANGE, "motor", "efficiency",
                      ": not used with <loss_model>: remove one");
   if (m->map.n_speed || m->map.n_torque)
     return fail(r, line, AEV_ERR_RANGE,
@@ -1103,6 +1126,7 @@ static const element_spec VEHICLE_CHILDREN[] = {
      FIELDS(BODY_FIELDS),
      .children = BODY_CHILDREN,
      .n_children = COUNT_OF(BODY_CHILDREN),
+     .load_extra = body_defaults,
      .check = check_body},
     {.name = "transmission", .required = 1, FIELDS(TRANSMISSION_FIELDS)},
     {.name = "motor",
