@@ -975,7 +975,11 @@ print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)
 PY
 }
 CORRIDOR=$SC/corridor/corridor.sumocfg
-if short_kb=$(peak_kb sumo -c "$CORRIDOR" --vehicle "$VEH" --outdir "$TMP/mem-short" --quiet --end 300) &&
+if [ -n "${AEV_SANITIZED:-}" ]; then
+  # ASan keeps freed memory in quarantine and adds shadow memory: its peak
+  # RSS says nothing about our allocations (the plain build checks this).
+  echo "# skipped under the sanitizers: memory does not grow with simulated time"
+elif short_kb=$(peak_kb sumo -c "$CORRIDOR" --vehicle "$VEH" --outdir "$TMP/mem-short" --quiet --end 300) &&
   long_kb=$(peak_kb sumo -c "$CORRIDOR" --vehicle "$VEH" --outdir "$TMP/mem-long" --quiet); then
   if [ $((long_kb - short_kb)) -lt 8192 ]; then
     ok "memory: corridor to 300 s ${short_kb} kB, to the end ${long_kb} kB peak RSS (< 8 MB apart)"

@@ -1860,13 +1860,13 @@ static void test_loss_model_motor_attributes(void **state) {
                              &v, &err),
                AEV_ERR_MISSING, &err,
                "t.xml:4: <motor> attribute 'efficiency' is missing (or give "
-               "<loss_model>)");
+               "<loss_model> or <loss_map>)");
   /* a map alone still needs the efficiency, as before */
   expect_error(
       load_replaced(4, MOTOR_NO_EFFICIENCY_OPEN MAP_2X2 "  </motor>", &v, &err),
       AEV_ERR_MISSING, &err,
       "t.xml:4: <motor> attribute 'efficiency' is missing (or give "
-      "<loss_model>)");
+      "<loss_model> or <loss_map>)");
   /* a second <loss_model> */
   expect_error(load_replaced(4,
                              MOTOR_NO_EFFICIENCY_OPEN
@@ -1877,6 +1877,94 @@ static void test_loss_model_motor_attributes(void **state) {
                AEV_ERR_PARSE, &err,
                "t.xml:6: <motor> has a second <loss_model> element (the first "
                "is on line 5)");
+}
+
+#define LOSS_MAP_3X2                                                           \
+  "    <loss_map speeds_rpm=\"0 6000\" torques_nm=\"-200 0 200\">\n"           \
+  "      <row loss_w=\"400 1200\"/>\n"                                         \
+  "      <row loss_w=\"100 500\"/>\n"                                          \
+  "      <row loss_w=\"600 2000\"/>\n"                                         \
+  "    </loss_map>\n"
+
+/* <loss_map>: a measured loss table over both quadrants. */
+static void test_loss_map(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  assert_ok(load_replaced(4, MOTOR_NO_EFFICIENCY_OPEN LOSS_MAP_3X2 "  </motor>",
+                          &v, &err),
+            &err);
+  const aev_motor_params *m = &v.pt.motor;
+  assert_int_equal(m->loss_map.n_torque, 3);
+  assert_int_equal(m->loss_map.n_speed, 2);
+  double w = 6000.0 * 2.0 * 3.14159265358979323846 / 60.0; /* 628.3 rad/s */
+  /* table points: motoring at 200 N m, generating at -200 N m */
+  assert_true(fabs(aev_motor_loss_w(m, 200.0, w) - 2000.0) < 1e-9);
+  assert_true(fabs(aev_motor_loss_w(m, -200.0, w) - 1200.0) < 1e-9);
+  /* bilinear: T = 100 (half way 0..200), w half way: (100 + 500 + 600 +
+   * 2000) / 4 = 800 W */
+  assert_true(fabs(aev_motor_loss_w(m, 100.0, w / 2.0) - 800.0) < 1e-9);
+  /* no loss at zero torque; clamped beyond the axes */
+  assert_true(aev_motor_loss_w(m, 0.0, w) == 0.0);
+  assert_true(fabs(aev_motor_loss_w(m, 400.0, 2.0 * w) - 2000.0) < 1e-9);
+  /* reverse rotation mirrors the torque: motoring in reverse is T < 0 */
+  assert_true(fabs(aev_motor_loss_w(m, -200.0, -w) - 2000.0) < 1e-9);
+  /* efficiency from the loss: motoring P / (P + L), generating (P - L) / P */
+  double p = 200.0 * w;
+  assert_true(fabs(aev_motor_efficiency(m, 200.0, w) - p / (p + 2000.0)) <
+              1e-12);
+  assert_true(fabs(aev_motor_efficiency(m, -200.0, w) - (p - 1200.0) / p) <
+              1e-12);
+  /* errors */
+  expect_error(
+      load_replaced(4,
+                    "  <motor max_torque_nm=\"230\""
+                    " rated_torque_nm=\"95.5\" max_power_w=\"75000\""
+                    " rated_power_w=\"30000\" rated_speed_rpm=\"3000\""
+                    " max_speed_rpm=\"8000\" efficiency=\"0.9\">\n" LOSS_MAP_3X2
+                    "  </motor>",
+                    &v, &err),
+      AEV_ERR_RANGE, &err,
+      "t.xml:4: <motor> attribute 'efficiency': not used with "
+      "<loss_map>: remove one");
+  expect_error(load_replaced(4,
+                             MOTOR_NO_EFFICIENCY_OPEN
+                             "    <loss_model generic=\"true\"/>\n" LOSS_MAP_3X2
+                             "  </motor>",
+                             &v, &err),
+               AEV_ERR_RANGE, &err,
+               "<loss_map> and <loss_model> both describe the motor's losses");
+  expect_error(load_replaced(4,
+                             MOTOR_NO_EFFICIENCY_OPEN
+                             "    <loss_map speeds_rpm=\"0 6000\""
+                             " torques_nm=\"0 -200\">\n"
+                             "      <row loss_w=\"1 1\"/>\n"
+                             "      <row loss_w=\"1 1\"/>\n"
+                             "    </loss_map>\n  </motor>",
+                             &v, &err),
+               AEV_ERR_RANGE, &err,
+               "t.xml:5: <loss_map> attribute 'torques_nm' must be strictly "
+               "increasing: entry 2 = -200 follows 0");
+  expect_error(load_replaced(4,
+                             MOTOR_NO_EFFICIENCY_OPEN
+                             "    <loss_map speeds_rpm=\"0 6000\""
+                             " torques_nm=\"-200 200\">\n"
+                             "      <row loss_w=\"1 -1\"/>\n"
+                             "      <row loss_w=\"1 1\"/>\n"
+                             "    </loss_map>\n  </motor>",
+                             &v, &err),
+               AEV_ERR_RANGE, &err,
+               "t.xml:6: <row> attribute 'loss_w' entry 2 = -1: must be >= 0");
+  expect_error(load_replaced(4,
+                             MOTOR_NO_EFFICIENCY_OPEN
+                             "    <loss_map speeds_rpm=\"0 6000\""
+                             " torques_nm=\"-200 200\">\n"
+                             "      <row loss_w=\"1 1\"/>\n"
+                             "    </loss_map>\n  </motor>",
+                             &v, &err),
+               AEV_ERR_RANGE, &err,
+               "t.xml:5: <loss_map> has 1 <row> elements, expected 2 (one per "
+               "entry of 'torques_nm')");
 }
 
 int main(void) {
@@ -1947,6 +2035,7 @@ int main(void) {
       cmocka_unit_test(test_road_load_body_attributes),
       cmocka_unit_test(test_loss_model_errors),
       cmocka_unit_test(test_loss_model_motor_attributes),
+      cmocka_unit_test(test_loss_map),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

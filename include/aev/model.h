@@ -87,6 +87,18 @@ typedef struct {
   double generic_scale; /* > 0: made by aev_motor_losses_generic */
 } aev_motor_losses;
 
+/* A measured loss map of motor and inverter over torque x speed, both
+ * quadrants: the torque axis runs from generating (< 0) to motoring
+ * (> 0) for forward rotation; loss_w[i_torque][i_speed] >= 0, interpolated
+ * bilinearly and clamped at the edges. Used like the loss model: no loss
+ * at T = 0 (the coasting drag is in the road load). */
+typedef struct {
+  int n_speed, n_torque;           /* 0 = none */
+  double speed_radps[AEV_MAP_MAX]; /* strictly increasing, >= 0 */
+  double torque_nm[AEV_MAP_MAX];   /* strictly increasing, any sign */
+  double loss_w[AEV_MAP_MAX][AEV_MAP_MAX];
+} aev_loss_map;
+
 typedef struct {
   double max_torque_nm;       /* peak torque, constant up to base speed */
   double max_power_w;         /* peak power, constant above base speed */
@@ -99,6 +111,7 @@ typedef struct {
   double regen_max_power_w;   /* generating mechanical power limit */
   aev_efficiency_map map;
   aev_motor_losses losses; /* when enabled, used instead of map/efficiency */
+  aev_loss_map loss_map;   /* when given, used instead of all the above */
 } aev_motor_params;
 
 /* The generic loss model of a motor with this envelope (docs/model.md
@@ -113,7 +126,8 @@ typedef struct {
 #define AEV_LOSS_FIXED_SHARE 0.0015
 void aev_motor_losses_generic(double max_torque_nm, double max_power_w,
                               double scale, aev_motor_losses *out);
-/* Loss (W) at an operating point; 0 without a loss model or at T = 0. */
+/* Loss (W) at an operating point: the loss map, else the loss model; 0
+ * without either, or at T = 0. */
 double aev_motor_loss_w(const aev_motor_params *p, double torque_nm,
                         double speed_radps);
 

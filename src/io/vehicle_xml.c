@@ -707,44 +707,46 @@ static const char *const ROW_ATTRS[] = {"efficiency"};
 static const element_spec ROW_SPEC = {
     .name = "row", .extra_attrs = ROW_ATTRS, .n_extra = COUNT_OF(ROW_ATTRS)};
 
-/* One <row> per torque, in order, one efficiency per speed; counted here
+/* One <row> per torque, in order, one value per speed; counted here
  * because only here are the rows' own line numbers known. */
 static aev_status load_rows(const report *r, const xmlNode *el,
-                            aev_efficiency_map *m) {
+                            const char *what, const char *attr,
+                            const element_spec *row_spec, range_rule rule,
+                            double (*rows)[AEV_MAP_MAX], int n_speed,
+                            int n_torque) {
   const xmlNode *c;
   int n_rows = 0, n = 0;
   aev_status st = AEV_OK;
   long line = line_of(el, 0);
   for (c = el->children; c && st == AEV_OK; c = c->next) {
     if (c->type != XML_ELEMENT_NODE) {
-      st = check_non_element(r, "efficiency_map", c, line);
+      st = check_non_element(r, what, c, line);
       continue;
     }
     if (!xmlStrEqual(c->name, BAD_CAST "row"))
       return fail(r, line_of(c, 0), AEV_ERR_PARSE,
-                  "<efficiency_map> has unknown element <%s> (accepted: row)",
+                  "<%s> has unknown element <%s> (accepted: row)", what,
                   name_of(c));
-    if (n_rows == m->n_torque)
+    if (n_rows == n_torque)
       return fail(r, line_of(c, 0), AEV_ERR_RANGE,
-                  "<efficiency_map> has more <row> elements than "
+                  "<%s> has more <row> elements than "
                   "'torques_nm' has entries (%d)",
-                  m->n_torque);
-    st = check_attributes(r, c, &ROW_SPEC);
+                  what, n_torque);
+    st = check_attributes(r, c, row_spec);
     if (st == AEV_OK)
-      st = load_list(r, c, "efficiency", RULE_EFFICIENCY, m->eff[n_rows],
-                     AEV_MAP_MAX, &n);
-    if (st == AEV_OK && n != m->n_speed)
-      st = fail_attr(r, line_of(c, 0), AEV_ERR_RANGE, "row", "efficiency",
+      st = load_list(r, c, attr, rule, rows[n_rows], AEV_MAP_MAX, &n);
+    if (st == AEV_OK && n != n_speed)
+      st = fail_attr(r, line_of(c, 0), AEV_ERR_RANGE, "row", attr,
                      " has %d entries, expected %d (one per entry of "
                      "'speeds_rpm')",
-                     n, m->n_speed);
+                     n, n_speed);
     n_rows++;
   }
-  if (st == AEV_OK && n_rows != m->n_torque)
+  if (st == AEV_OK && n_rows != n_torque)
     st = fail(r, line, AEV_ERR_RANGE,
-              "<efficiency_map> has %d <row> elements, expected %d (one per "
+              "<%s> has %d <row> elements, expected %d (one per "
               "entry of 'torques_nm')",
-              n_rows, m->n_torque);
+              what, n_rows, n_torque);
   return st;
 }
 
@@ -759,7 +761,49 @@ static aev_status load_map(const report *r, const xmlNode *el, aev_vehicle *v) {
   st = load_list(r, el, "torques_nm", RULE_NONNEG, m->torque_nm, AEV_MAP_MAX,
                  &m->n_torque);
   if (st != AEV_OK) return st;
-  return load_rows(r, el, m);
+  return load_rows(r, el, "efficiency_map", "efficiency", &ROW_SPEC,
+                   RULE_EFFICIENCY, m->eff, m->n_speed, m->n_torque);
+}
+
+static const char *const LOSS_ROW_ATTRS[] = {"loss_w"};
+static const element_spec LOSS_ROW_SPEC = {.name = "row",
+                                           .extra_attrs = LOSS_ROW_ATTRS,
+                                           .n_extra = COUNT_OF(LOSS_ROW_ATTRS)};
+
+/* A torque axis that may run negative (generating): entries any finite
+ * number, strictly increasing. */
+static aev_status load_loss_map(const report *r, const xmlNode *el,
+                                aev_vehicle *v) {
+  aev_motor_params *mo = &v->pt.motor;
+  aev_loss_map *m = &mo->loss_map;
+  long line = line_of(el, 0);
+  long motor_line = el->parent ? line_of(el->parent, line) : line;
+  if (mo->map.n_speed || mo->map.n_torque || mo->losses.enabled)
+    return fail(r, line, AEV_ERR_RANGE,
+                "<loss_map> and <%s> both describe the motor's losses: give "
+                "one",
+                mo->losses.enabled ? "loss_model" : "efficiency_map");
+  if (isfinite(mo->efficiency))
+    return fail_attr(r, motor_line, AEV_ERR_RANGE, "motor", "efficiency",
+                     ": not used with <loss_map>: remove one");
+  aev_status st = load_list(r, el, "speeds_rpm", RULE_NONNEG, m->speed_radps,
+                            AEV_MAP_MAX, &m->n_speed);
+  if (st != AEV_OK) return st;
+  for (int i = 0; i < m->n_speed; i++)
+    m->speed_radps[i] *= RPM_TO_RADPS;
+  st = load_list(r, el, "torques_nm", RULE_FINITE, m->torque_nm, AEV_MAP_MAX,
+                 &m->n_torque);
+  if (st == AEV_OK)
+    st = check_axis(r, line, "loss_map", "speeds_rpm", m->speed_radps,
+                    m->n_speed, AEV_MAP_MAX, 0, INFINITY, 1 / RPM_TO_RADPS);
+  if (st == AEV_OK)
+    st = check_axis(r, line, "loss_map", "torques_nm", m->torque_nm,
+                    m->n_torque, AEV_MAP_MAX, -INFINITY, INFINITY, 1);
+  if (st == AEV_OK)
+    st = load_rows(r, el, "loss_map", "loss_w", &LOSS_ROW_SPEC, RULE_NONNEG,
+                   m->loss_w, m->n_speed, m->n_torque);
+  if (st == AEV_OK) mo->efficiency = 1.0; /* unused, kept valid */
+  return st;
 }
 
 static aev_status load_ocv(const report *r, const xmlNode *el, aev_vehicle *v) {
@@ -1093,9 +1137,10 @@ static aev_status load_losses(const report *r, const xmlNode *el,
 
 static aev_status check_motor_losses(const report *r, long line,
                                      const aev_vehicle *v) {
-  if (!v->pt.motor.losses.enabled && !isfinite(v->pt.motor.efficiency))
+  if (!v->pt.motor.losses.enabled && v->pt.motor.loss_map.n_torque == 0 &&
+      !isfinite(v->pt.motor.efficiency))
     return fail_attr(r, line, AEV_ERR_MISSING, "motor", "efficiency",
-                     " is missing (or give <loss_model>)");
+                     " is missing (or give <loss_model> or <loss_map>)");
   return AEV_OK;
 }
 
@@ -1117,6 +1162,11 @@ static const element_spec MOTOR_CHILDREN[] = {
      .extra_attrs = LOSS_ATTRS,
      .n_extra = COUNT_OF(LOSS_ATTRS),
      .load_extra = load_losses},
+    {.name = "loss_map",
+     .extra_attrs = MAP_ATTRS,
+     .n_extra = COUNT_OF(MAP_ATTRS),
+     .own_children = 1,
+     .load_extra = load_loss_map},
 };
 
 #define FIELDS(table) .fields = table, .n_fields = COUNT_OF(table)

@@ -52,10 +52,28 @@ void aev_motor_losses_generic(double max_torque_nm, double max_power_w,
   out->generic_scale = scale;
 }
 
+static int map_cell(const double *axis, int n, double x, double *frac);
+
+/* The map is over forward rotation: in reverse, motoring has T < 0, so the
+ * torque is mirrored with the speed. */
+static double loss_map_w(const aev_loss_map *m, double torque_nm,
+                         double speed_radps) {
+  double t = speed_radps < 0.0 ? -torque_nm : torque_nm, ft, fw;
+  int it = map_cell(m->torque_nm, m->n_torque, t, &ft);
+  int iw = map_cell(m->speed_radps, m->n_speed, fabs(speed_radps), &fw);
+  double l00 = m->loss_w[it][iw], l01 = m->loss_w[it][iw + 1];
+  double l10 = m->loss_w[it + 1][iw], l11 = m->loss_w[it + 1][iw + 1];
+  return (1.0 - ft) * ((1.0 - fw) * l00 + fw * l01) +
+         ft * ((1.0 - fw) * l10 + fw * l11);
+}
+
 double aev_motor_loss_w(const aev_motor_params *p, double torque_nm,
                         double speed_radps) {
   const aev_motor_losses *l = &p->losses;
-  if (!l->enabled || torque_nm == 0.0) return 0.0;
+  if (torque_nm == 0.0) return 0.0;
+  if (p->loss_map.n_torque >= 2 && p->loss_map.n_speed >= 2)
+    return loss_map_w(&p->loss_map, torque_nm, speed_radps);
+  if (!l->enabled) return 0.0;
   double w = fabs(speed_radps);
   return l->fixed_w + l->copper_w_per_nm2 * torque_nm * torque_nm +
          (w > 0.0 ? l->iron_w_per_radps_k * pow(w, l->iron_exponent) : 0.0);
@@ -75,7 +93,7 @@ double aev_motor_efficiency(const aev_motor_params *p, double torque_nm,
                             double speed_radps) {
   const aev_efficiency_map *m = &p->map;
   double ft, fw;
-  if (p->losses.enabled)
+  if (p->losses.enabled || p->loss_map.n_torque >= 2)
     return loss_model_efficiency(p, torque_nm, speed_radps);
   if (m->n_speed < 2 || m->n_torque < 2) return p->efficiency;
   int it = map_cell(m->torque_nm, m->n_torque, fabs(torque_nm), &ft);
