@@ -10,11 +10,11 @@
   vehicle file.
 
   Two global scalars are fitted on epa-2022-bev-train.csv (aevsim validate
-  - -fit, docs/validation.md): the loss_model scale (0.174) and the regen
-  share of braking work (brakes regen_efficiency, 0.55). Nothing else is
-  fitted to the data. A scale of 0.174 leaves the generic motor 98.5 %
-  efficient at its corner point, which no real drive is: the fit uses the
-  scale to make up for what the generic loss shape gets wrong
+  - -fit, docs/validation.md): the loss_model scale (0.364) and the regen
+  share of braking work (brakes regen_efficiency, 0.65). Nothing else is
+  fitted to the data. A scale of 0.364 leaves the generic motor 96.9 %
+  efficient at its corner point, more than real drives are: the fit uses
+  the scale to make up for what the generic loss shape gets wrong
   (docs/validation.md, "What limits accuracy").
 -->
 <aev-vehicle id="epa-generic">
@@ -40,7 +40,7 @@
        (see above). -->
   <motor max_torque_nm="334" rated_torque_nm="150" max_power_w="186000"
          rated_power_w="90000" rated_speed_rpm="5333" max_speed_rpm="16000">
-    <loss_model generic="true" scale="0.174"/>
+    <loss_model generic="true" scale="0.364"/>
   </motor>
 
   <!-- Generic Li-ion (NMC) pack: 96 cells in series, 75 kWh; OCV from 3.3 V
@@ -57,7 +57,7 @@
   <!-- regen_efficiency is the share of the braking work at the wheels that
        reaches the bus (fitted, see above); regen fades out between 2 and
        0.5 m/s, where the friction brakes finish the stop. -->
-  <brakes max_friction_force_n="15000" regen_efficiency="0.55" regen="true"
+  <brakes max_friction_force_n="15000" regen_efficiency="0.65" regen="true"
           regen_fade_low_mps="0.5" regen_fade_high_mps="2.0"
           full_pedal_decel_mps2="8.0"/>
 

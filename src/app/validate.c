@@ -176,8 +176,10 @@ typedef struct {
   size_t n;
 } fit_set;
 
-/* The grid point (scale, regen share) with the least sum of squared
- * relative errors over both cycles, at the given charger efficiency. */
+/* The grid point (scale, regen share) with the least sum of absolute
+ * relative errors over both cycles, at the given charger efficiency: the
+ * target is a median absolute error, which squared errors would trade for
+ * the few rows no model of these inputs fits (docs/validation.md). */
 static int fit_ours(const fit_set *f, double charger) {
   double best = INFINITY;
   int g_best = -1;
@@ -186,8 +188,7 @@ static int fit_ours(const fit_set *f, double charger) {
     for (size_t i = 0; i < f->n; i++) {
       if (!f->use[i]) continue;
       for (int k = 0; k < AEV_VAL_CYCLES; k++) {
-        double e = f->dc[i][g][k] / charger / f->rows[i].measured[k] - 1.0;
-        j += e * e;
+        j += fabs(f->dc[i][g][k] / charger / f->rows[i].measured[k] - 1.0);
       }
     }
     if (j < best) best = j, g_best = g;
