@@ -1326,6 +1326,31 @@ static void test_standstill(void **state) {
   assert_int_equal(o.flags, 0);
 }
 
+/* Two drive units: below one unit's peak torque the cheaper of one unit
+ * alone and both at half the torque, by hand. */
+static void test_loss_model_two_units(void **state) {
+  (void)state;
+  aev_motor_params m;
+  memset(&m, 0, sizeof m);
+  m.max_torque_nm = 400.0;
+  m.losses.enabled = 1;
+  m.losses.fixed_w = 200.0;
+  m.losses.copper_w_per_nm2 = 0.02;
+  m.losses.iron_w_per_radps_k = 0.1;
+  m.losses.iron_exponent = 1.0;
+  m.losses.units = 2;
+  double w = 500.0; /* iron of the pair 50 W */
+  /* 50 N m: one unit 100 + 2 * 0.02 * 2500 + 25 = 225 W; both 200 + 50 +
+   * 50 = 300 W: one unit */
+  ASSERT_NEAR(aev_motor_loss_w(&m, 50.0, w), 225.0, 1e-12);
+  /* 150 N m: one 100 + 900 + 25 = 1025; both 200 + 450 + 50 = 700: both */
+  ASSERT_NEAR(aev_motor_loss_w(&m, 150.0, w), 700.0, 1e-12);
+  /* above one unit's 200 N m both must work: 200 + 0.02 * 62500 + 50 */
+  ASSERT_NEAR(aev_motor_loss_w(&m, 250.0, w), 1500.0, 1e-12);
+  m.losses.units = 1;
+  ASSERT_NEAR(aev_motor_loss_w(&m, 50.0, w), 300.0, 1e-12);
+}
+
 /* Regression: at low speed the loss model can eat the whole regen power
  * (generating efficiency 0); braking then falls to the friction brake
  * instead of dividing by that efficiency (which made the speed NaN). */
@@ -1363,6 +1388,7 @@ int main(void) {
       cmocka_unit_test(test_efficiency_map),
       cmocka_unit_test(test_loss_model),
       cmocka_unit_test(test_loss_model_light_braking),
+      cmocka_unit_test(test_loss_model_two_units),
       cmocka_unit_test(test_loss_model_generic),
       cmocka_unit_test(test_transmission),
       cmocka_unit_test(test_body_rolling),

@@ -1967,6 +1967,27 @@ static void test_loss_map(void **state) {
                "entry of 'torques_nm')");
 }
 
+/* <loss_model drive_units>: 1 or 2. */
+static void test_loss_model_drive_units(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  assert_ok(load_replaced(4,
+                          MOTOR_LOSS("", "generic=\"true\" drive_units=\"2\""),
+                          &v, &err),
+            &err);
+  assert_int_equal(v.pt.motor.losses.units, 2);
+  assert_ok(load_replaced(4, MOTOR_LOSS("", "generic=\"true\""), &v, &err),
+            &err);
+  assert_int_equal(v.pt.motor.losses.units, 1);
+  expect_error(
+      load_replaced(4, MOTOR_LOSS("", "generic=\"true\" drive_units=\"3\""), &v,
+                    &err),
+      AEV_ERR_RANGE, &err,
+      "t.xml:5: <loss_model> attribute 'drive_units' = 3: must be 1 "
+      "or 2");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_base_fields_and_defaults),
@@ -2036,6 +2057,7 @@ int main(void) {
       cmocka_unit_test(test_loss_model_errors),
       cmocka_unit_test(test_loss_model_motor_attributes),
       cmocka_unit_test(test_loss_map),
+      cmocka_unit_test(test_loss_model_drive_units),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

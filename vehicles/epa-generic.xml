@@ -4,15 +4,16 @@
   every vehicle of an EPA test-car list. For each row, validate replaces the
   mass (ETW), the road load (target A, B, C), the motor's peak power (rated_hp)
   and its peak torque (peak power at the generic base speed below), and the
-  regen torque limit from the drive layout; everything else here applies to
+  regen torque limit and the number of drive units (two for AWD) from the
+  drive layout; everything else here applies to
   every car. As a file of its own it is a mid-size 2022 BEV (the values
   validate replaces are those of a 4000 lb, 250 hp car) and runs like any
   vehicle file.
 
   Two global scalars are fitted on epa-2022-bev-train.csv (aevsim validate
-  - -fit, docs/validation.md): the loss_model scale (0.364) and the regen
+  - -fit, docs/validation.md): the loss_model scale (0.437) and the regen
   share of braking work (brakes regen_efficiency, 0.65). Nothing else is
-  fitted to the data. A scale of 0.364 leaves the generic motor 96.9 %
+  fitted to the data. A scale of 0.437 leaves the generic motor 96.4 %
   efficient at its corner point, more than real drives are: the fit uses
   the scale to make up for what the generic loss shape gets wrong
   (docs/validation.md, "What limits accuracy").
@@ -40,7 +41,7 @@
        (see above). -->
   <motor max_torque_nm="334" rated_torque_nm="150" max_power_w="186000"
          rated_power_w="90000" rated_speed_rpm="5333" max_speed_rpm="16000">
-    <loss_model generic="true" scale="0.364"/>
+    <loss_model generic="true" scale="0.437"/>
   </motor>
 
   <!-- Generic Li-ion (NMC) pack: 96 cells in series, 75 kWh; OCV from 3.3 V

@@ -85,6 +85,13 @@ typedef struct {
   double iron_w_per_radps_k;
   double iron_exponent; /* k: 1 hysteresis .. 2 eddy currents */
   double generic_scale; /* > 0: made by aev_motor_losses_generic */
+  /* Drive units sharing the torque (2: a motor on each axle, each half
+   * the peak torque and power; the coefficients above are those of all of
+   * them together). Below one unit's peak torque the cheaper of "one unit
+   * carries it all, the other idles" and "both carry half" is taken, as
+   * two-motor cars split torque; an idling unit's drag is in the road load
+   * like any coasting motor's. 0 or 1: one unit. */
+  int units;
 } aev_motor_losses;
 
 /* A measured loss map of motor and inverter over torque x speed, both

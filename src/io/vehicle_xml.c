@@ -1070,7 +1070,8 @@ static const char *const LOSS_ATTRS[] = {"generic",
                                          "fixed_w",
                                          "copper_w_per_nm2",
                                          "iron_w_per_radps_k",
-                                         "iron_exponent"};
+                                         "iron_exponent",
+                                         "drive_units"};
 
 /* generic="true" with an optional scale (default 1), or the coefficients
  * (fixed_w, copper_w_per_nm2, iron_w_per_radps_k, optional iron_exponent,
@@ -1130,6 +1131,16 @@ static aev_status load_losses(const report *r, const xmlNode *el,
                 "losses: give one");
   if (generic)
     aev_motor_losses_generic(m->max_torque_nm, m->max_power_w, scale, l);
+  /* drive_units: 1 (default) or 2, a unit on each axle */
+  double units = 1.0;
+  int units_given;
+  st = opt_number(r, el, "drive_units", RULE_POSITIVE, 1.0, &units,
+                  &units_given);
+  if (st != AEV_OK) return st;
+  if (units != 1.0 && units != 2.0)
+    return fail_attr(r, line, AEV_ERR_RANGE, "loss_model", "drive_units",
+                     " = %g: must be 1 or 2", units);
+  l->units = (int)units;
   l->enabled = 1;
   m->efficiency = 1.0; /* unused, kept valid */
   return AEV_OK;

@@ -75,8 +75,17 @@ double aev_motor_loss_w(const aev_motor_params *p, double torque_nm,
     return loss_map_w(&p->loss_map, torque_nm, speed_radps);
   if (!l->enabled) return 0.0;
   double w = fabs(speed_radps);
-  return l->fixed_w + l->copper_w_per_nm2 * torque_nm * torque_nm +
-         (w > 0.0 ? l->iron_w_per_radps_k * pow(w, l->iron_exponent) : 0.0);
+  double iron =
+      w > 0.0 ? l->iron_w_per_radps_k * pow(w, l->iron_exponent) : 0.0;
+  double t2 = torque_nm * torque_nm;
+  double all = l->fixed_w + l->copper_w_per_nm2 * t2 + iron;
+  if (l->units != 2 || fabs(torque_nm) > 0.5 * p->max_torque_nm) return all;
+  /* One of two equal units: half the fixed and iron losses, and for the
+   * same torque twice the copper losses of the pair (a unit of half the
+   * torque rating has twice the copper coefficient of the two together,
+   * which split T as T/2 each: 2 k (T/2)^2 * 2 = k T^2). */
+  double one = 0.5 * l->fixed_w + 2.0 * l->copper_w_per_nm2 * t2 + 0.5 * iron;
+  return one < all ? one : all;
 }
 
 static double loss_model_efficiency(const aev_motor_params *p, double torque_nm,
