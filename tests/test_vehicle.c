@@ -1988,6 +1988,34 @@ static void test_loss_model_drive_units(void **state) {
       "or 2");
 }
 
+/* aev_vehicle_validate on a coast-down or a loss model set in code. */
+static void test_validate_coastdown_and_losses(void **state) {
+  aev_vehicle v, w;
+  aev_error err;
+  (void)state;
+  assert_ok(
+      aev_vehicle_load(AEV_SOURCE_DIR "/vehicles/epa-generic.xml", &v, &err),
+      &err);
+  assert_ok(aev_vehicle_validate(&v, "x", &err), &err);
+  w = v;
+  w.pt.body.coast_a_n = -1.0;
+  expect_error(aev_vehicle_validate(&w, "x", &err), AEV_ERR_RANGE, &err,
+               "x: <road_load> attribute 'a_n' = -1: must be finite and >= 0");
+  w = v;
+  w.pt.body.coast_b_n_per_mps = NAN;
+  expect_error(aev_vehicle_validate(&w, "x", &err), AEV_ERR_RANGE, &err,
+               "<road_load> attribute 'b_n_per_mps' = nan: must be finite");
+  w = v;
+  w.pt.motor.losses.copper_w_per_nm2 = -0.1;
+  expect_error(aev_vehicle_validate(&w, "x", &err), AEV_ERR_RANGE, &err,
+               "<loss_model> attribute 'copper_w_per_nm2' = -0.1: must be "
+               "finite and >= 0");
+  w = v;
+  w.pt.motor.losses.units = 3;
+  expect_error(aev_vehicle_validate(&w, "x", &err), AEV_ERR_RANGE, &err,
+               "<loss_model> attribute 'drive_units' = 3: must be 1 or 2");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_base_fields_and_defaults),
@@ -2058,6 +2086,7 @@ int main(void) {
       cmocka_unit_test(test_loss_model_motor_attributes),
       cmocka_unit_test(test_loss_map),
       cmocka_unit_test(test_loss_model_drive_units),
+      cmocka_unit_test(test_validate_coastdown_and_losses),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1050,6 +1050,17 @@ static aev_status body_defaults(const report *r, const xmlNode *el,
 
 static aev_status check_body(const report *r, long line, const aev_vehicle *v) {
   const aev_body_params *b = &v->pt.body;
+  /* A coast-down set in code (aev_vehicle_validate) gets the file's rules. */
+  if (b->coastdown) {
+    const char *const names[] = {"a_n", "b_n_per_mps", "c_n_per_mps2"};
+    const double vals[] = {b->coast_a_n, b->coast_b_n_per_mps,
+                           b->coast_c_n_per_mps2};
+    for (int i = 0; i < 3; i++)
+      if (!isfinite(vals[i]) || (i != 1 && vals[i] < 0.0))
+        return fail_attr(r, line, AEV_ERR_RANGE, "road_load", names[i],
+                         " = %g: must be %s", vals[i],
+                         i == 1 ? "finite" : "finite and >= 0");
+  }
   if (!isfinite(b->mass_kg))
     return fail_attr(r, line, AEV_ERR_MISSING, "body", "mass_kg",
                      " is missing (or give <road_load etw_lb>)");
@@ -1148,6 +1159,21 @@ static aev_status load_losses(const report *r, const xmlNode *el,
 
 static aev_status check_motor_losses(const report *r, long line,
                                      const aev_vehicle *v) {
+  const aev_motor_losses *l = &v->pt.motor.losses;
+  if (l->enabled) {
+    const char *const names[] = {"fixed_w", "copper_w_per_nm2",
+                                 "iron_w_per_radps_k", "iron_exponent"};
+    const double vals[] = {l->fixed_w, l->copper_w_per_nm2,
+                           l->iron_w_per_radps_k, l->iron_exponent};
+    for (int i = 0; i < 4; i++)
+      if (!isfinite(vals[i]) || vals[i] < 0.0 || (i == 3 && vals[i] == 0.0))
+        return fail_attr(r, line, AEV_ERR_RANGE, "loss_model", names[i],
+                         " = %g: must be finite and %s", vals[i],
+                         i == 3 ? "> 0" : ">= 0");
+    if (l->units < 0 || l->units > 2)
+      return fail_attr(r, line, AEV_ERR_RANGE, "loss_model", "drive_units",
+                       " = %d: must be 1 or 2", l->units);
+  }
   if (!v->pt.motor.losses.enabled && v->pt.motor.loss_map.n_torque == 0 &&
       !isfinite(v->pt.motor.efficiency))
     return fail_attr(r, line, AEV_ERR_MISSING, "motor", "efficiency",
