@@ -2016,6 +2016,27 @@ static void test_validate_coastdown_and_losses(void **state) {
                "<loss_model> attribute 'drive_units' = 3: must be 1 or 2");
 }
 
+/* --set on a coast-down / generic-loss vehicle: replaced parameters are
+ * refused, and the generic losses follow a new envelope. */
+static void test_set_coastdown_and_losses(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  assert_ok(
+      aev_vehicle_load(AEV_SOURCE_DIR "/vehicles/epa-generic.xml", &v, &err),
+      &err);
+  set_fails(&v, "body.drag_coefficient", "0.3", AEV_ERR_ARGUMENT,
+            "parameter 'body.drag_coefficient': not used by this vehicle, "
+            "whose <road_load> replaces the rolling and aerodynamic terms");
+  set_fails(&v, "motor.efficiency", "0.9", AEV_ERR_ARGUMENT,
+            "parameter 'motor.efficiency': not used by this vehicle, whose "
+            "motor has a <loss_model>");
+  double fixed = v.pt.motor.losses.fixed_w;
+  assert_ok(aev_vehicle_set(&v, "motor.max_power_w", "372000", &err), &err);
+  /* fixed losses are a share of the peak power: twice the power, twice */
+  assert_true(fabs(v.pt.motor.losses.fixed_w - 2.0 * fixed) < 1e-9 * fixed);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_base_fields_and_defaults),
@@ -2087,6 +2108,7 @@ int main(void) {
       cmocka_unit_test(test_loss_map),
       cmocka_unit_test(test_loss_model_drive_units),
       cmocka_unit_test(test_validate_coastdown_and_losses),
+      cmocka_unit_test(test_set_coastdown_and_losses),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1556,6 +1556,33 @@ aev_status aev_vehicle_set(aev_vehicle *v, const char *key, const char *value,
     st = parse_field(&r, 0, s->name, f, value, &copy);
   else
     st = t->parse(&r, 0, s->name, t->attr, value, &copy);
+  /* Parameters that a coast-down or a loss model replaces would be set
+   * and then ignored: refused, as in a file. */
+  const aev_vehicle *o = v;
+  if (st == AEV_OK && o->pt.body.coastdown && !strcmp(s->name, "body") &&
+      (!strcmp(attr, "frontal_area_m2") || !strcmp(attr, "drag_coefficient") ||
+       !strncmp(attr, "rolling_f", 9) || !strcmp(attr, "air_density_kg_m3")))
+    st = aev_error_set(err, AEV_ERR_ARGUMENT,
+                       "parameter '%s': not used by this vehicle, whose "
+                       "<road_load> replaces the rolling and aerodynamic "
+                       "terms",
+                       key);
+  if (st == AEV_OK && !strcmp(key, "motor.efficiency") &&
+      (o->pt.motor.losses.enabled || o->pt.motor.loss_map.n_torque))
+    st = aev_error_set(err, AEV_ERR_ARGUMENT,
+                       "parameter '%s': not used by this vehicle, whose "
+                       "motor has a <%s>",
+                       key,
+                       o->pt.motor.losses.enabled ? "loss_model" : "loss_map");
+  /* The generic loss model follows a new envelope. */
+  aev_motor_losses *l = &copy.pt.motor.losses;
+  if (st == AEV_OK && l->generic_scale > 0.0 && !strcmp(s->name, "motor") &&
+      (!strcmp(attr, "max_torque_nm") || !strcmp(attr, "max_power_w"))) {
+    int units = l->units;
+    aev_motor_losses_generic(copy.pt.motor.max_torque_nm,
+                             copy.pt.motor.max_power_w, l->generic_scale, l);
+    l->units = units;
+  }
   if (st == AEV_OK) st = validate_element(&r, &ROOT_SPEC, &copy);
   if (st == AEV_OK) *v = copy;
   return st;
