@@ -89,9 +89,12 @@ static void print_text(const validate_args *a, const aev_validate_result *r) {
              r->rows[i].epa.make, r->rows[i].epa.model, r->rows[i].reason);
   cli_line(stdout, "assumptions",
            "%s: loss-model scale %.3f, regen share %.2f, charger efficiency "
-           "%.3f%s",
+           "%.3f%s%s%s",
            a->o.assumptions_path, r->loss_scale, r->regen_share,
-           r->charger_efficiency, r->fitted ? " (fitted on these rows)" : "");
+           r->charger_efficiency,
+           r->fitted ? " (scale and regen fitted on " : "",
+           r->fitted ? (a->o.train_path ? a->o.train_path : a->o.epa_path) : "",
+           r->fitted ? ")" : "");
   for (int k = 0; k < AEV_VAL_CYCLES; k++) {
     char label[64];
     snprintf(label, sizeof label, "%s |error|", cyc[k]);
