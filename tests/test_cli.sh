@@ -379,8 +379,23 @@ PY
   else
     fail "validate JSON" "see above"
   fi
+  # Fits on one file, predictions of another (the cars not in the fit).
+  head -31 "$EPA" >"$TMP/epa-train.csv"
+  { head -1 "$EPA"; tail -n +32 "$EPA"; } >"$TMP/epa-test.csv"
+  run validate --epa "$TMP/epa-test.csv" --train "$TMP/epa-train.csv" --fit \
+    --baseline constant-efficiency --json
+  if [ "$rc" -eq 0 ] && python3 -c '
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["rows"] == 26 and d["fitted"], d["rows"]
+assert d["vehicles"][0]["line"] == 2
+' "$OUT"; then
+    ok "validate --train: fitted on 30 rows, 26 others predicted"
+  else
+    fail "validate --train" "exit $rc: $(excerpt "$ERR")"
+  fi
 else
-  echo "# skipped: the validate runs need $EPA (the shared data folder)"
+  echo "# skipped: the validate runs need $EPA"
 fi
 
 finish
