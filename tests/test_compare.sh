@@ -27,6 +27,7 @@ TMP=${2:?usage: test_compare.sh SOURCE_DIR SCRATCH_DIR}
 AEVSIM=${AEVSIM:?set AEVSIM to the aevsim binary}
 export SUMO_HOME=${SUMO_HOME:-/usr/share/sumo}
 SRC=$(cd "$SRC" && pwd) || exit 1
+export AEV_TESTS_DIR=$SRC/tests
 case $AEVSIM in
 /*) ;;
 *) AEVSIM=$(cd "$(dirname "$AEVSIM")" && pwd)/$(basename "$AEVSIM") ;;
@@ -86,25 +87,8 @@ import xml.etree.ElementTree as ET
 
 AEVSIM = os.environ["AEVSIM"]
 
-def ok(name):
-    print("ok - " + name)
-
-def fail(name, why):
-    print("FAIL - %s: %s" % (name, why))
-
-def verdict(name, bad, detail=""):
-    """bad: list of problems; reports the first few."""
-    if bad:
-        fail(name, "%d problem(s): %s" % (len(bad), "; ".join(bad[:4])))
-    else:
-        ok(name + (" (%s)" % detail if detail else ""))
-
-def rows(path):
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
-
-def num(s):
-    return float(s) if s not in ("", None) else math.nan
+sys.path.insert(0, os.environ["AEV_TESTS_DIR"])
+from checklib import ok, fail, verdict, rows, num  # noqa: E402
 
 def load_json(path):
     with open(path) as f:

@@ -17,6 +17,7 @@ TMP=${2:?usage: test_sumo.sh SOURCE_DIR SCRATCH_DIR}
 AEVSIM=${AEVSIM:?set AEVSIM to the aevsim binary}
 export SUMO_HOME=${SUMO_HOME:-/usr/share/sumo}
 SRC=$(cd "$SRC" && pwd) || exit 1
+export AEV_TESTS_DIR=$SRC/tests
 # Absolute, so that it is still found with a PATH that lacks it.
 case $AEVSIM in
 /*) ;;
@@ -87,22 +88,8 @@ import xml.etree.ElementTree as ET
 
 AEVSIM = os.environ["AEVSIM"]
 
-def ok(name):
-    print("ok - " + name)
-
-def fail(name, why):
-    print("FAIL - %s: %s" % (name, why))
-
-def verdict(name, bad, detail=""):
-    """bad: list of problems; reports the first few."""
-    if bad:
-        fail(name, "%d problem(s): %s" % (len(bad), "; ".join(bad[:4])))
-    else:
-        ok(name + (" (%s)" % detail if detail else ""))
-
-def rows(path):
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
+sys.path.insert(0, os.environ["AEV_TESTS_DIR"])
+from checklib import ok, fail, verdict, rows, num  # noqa: E402
 
 def trace_by_id(outdir):
     by = collections.OrderedDict()
@@ -112,9 +99,6 @@ def trace_by_id(outdir):
 
 def vehicles(outdir):
     return rows(os.path.join(outdir, "vehicles.csv"))
-
-def num(s):
-    return float(s) if s not in ("", None) else math.nan
 
 def declared_types(rou):
     """vehicle id -> the type attribute written in the route file."""
