@@ -1745,14 +1745,20 @@ static void test_loss_model_errors(void **state) {
                                             " copper_w_per_nm2=\"0.1\""),
                              &v, &err),
                AEV_ERR_RANGE, &err,
-               "t.xml:5: <loss_model generic=\"true\"> scales with the "
-               "motor's peak torque and power: it takes a scale only, not "
-               "coefficients");
+               "t.xml:5: <loss_model> attribute 'copper_w_per_nm2': not used "
+               "with generic=\"true\", which scales with the motor's peak "
+               "torque and power (it takes a scale only)");
   expect_error(
       load_replaced(4, MOTOR_LOSS("", "generic=\"true\" iron_exponent=\"2\""),
                     &v, &err),
-      AEV_ERR_RANGE, &err, "t.xml:5: <loss_model generic=\"true\">",
-      "not coefficients");
+      AEV_ERR_RANGE, &err,
+      "t.xml:5: <loss_model> attribute 'iron_exponent': not used with "
+      "generic=\"true\"");
+  /* etw_lb alone means the US form: its first coefficient is missing */
+  expect_error(
+      load_replaced(2, BODY_ROAD_LOAD("", "etw_lb=\"4000\""), &v, &err),
+      AEV_ERR_MISSING, &err,
+      "t.xml:3: <road_load> attribute 'a_lbf' is missing");
   /* without generic, the three coefficients */
   expect_error(load_replaced(4,
                              MOTOR_LOSS("", "fixed_w=\"100\""

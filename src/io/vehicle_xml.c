@@ -990,8 +990,12 @@ static aev_status load_road_load(const report *r, const xmlNode *el,
                 "<road_load> mixes the SI attributes (a_n, b_n_per_mps, "
                 "c_n_per_mps2) and the US ones (a_lbf, b_lbf_per_mph, "
                 "c_lbf_per_mph2): give one form");
-  const int *given = n_us ? given_us : given_si;
-  const char *const *names = n_us ? ROAD_LOAD_ATTRS + 3 : ROAD_LOAD_ATTRS;
+  /* etw_lb goes with the US form: alone it says which form was meant. */
+  xmlChar *etw_text = xmlGetNoNsProp(el, BAD_CAST "etw_lb");
+  int us_form = n_us || (!n_si && etw_text);
+  if (etw_text) xmlFree(etw_text);
+  const int *given = us_form ? given_us : given_si;
+  const char *const *names = us_form ? ROAD_LOAD_ATTRS + 3 : ROAD_LOAD_ATTRS;
   for (int i = 0; i < 3; i++)
     if (!given[i])
       return fail_attr(r, line, AEV_ERR_MISSING, "road_load", names[i],
@@ -1118,11 +1122,12 @@ static aev_status load_losses(const report *r, const xmlNode *el,
     n += i < 3 && g[i];
   }
   if (st != AEV_OK) return st;
-  if (generic && (n || g[3]))
-    return fail(r, line, AEV_ERR_RANGE,
-                "<loss_model generic=\"true\"> scales with the motor's peak "
-                "torque and power: it takes a scale only, not "
-                "coefficients");
+  for (int i = 0; generic && i < 4; i++)
+    if (g[i])
+      return fail_attr(r, line, AEV_ERR_RANGE, "loss_model", LOSS_ATTRS[2 + i],
+                       ": not used with generic=\"true\", which scales with "
+                       "the motor's peak torque and power (it takes a scale "
+                       "only)");
   if (!generic && given)
     return fail_attr(r, line, AEV_ERR_RANGE, "loss_model", "scale",
                      ": goes with generic=\"true\"");
