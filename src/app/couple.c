@@ -316,6 +316,9 @@ typedef struct {
    * docs/performance.md). */
   int positions_every_step;
   int keep_history; /* per-step histories, for on_vehicle or the export */
+  /* Every lane of the net at one height: the slope is 0 and not
+   * subscribed (one variable less per vehicle and step). */
+  int flat_net;
 } run_ctx;
 
 static double wall_now_s(void) {
@@ -636,7 +639,9 @@ static aev_status on_departed(run_ctx *c, const char *id, double t,
   aev_drive_stats_init(&e->drive, info.speed_mps);
   c->sum->vehicles_equipped++;
   if (hist_push(c, e, info.speed_mps, err) != AEV_OK) return err->status;
-  if (c->api->subscribe(c->sim, id, c->positions_every_step) != 0)
+  if (c->api->subscribe(c->sim, id,
+                        (c->positions_every_step ? AEV_SUMO_SUB_POSITION : 0) |
+                            (c->flat_net ? AEV_SUMO_SUB_NO_SLOPE : 0)) != 0)
     return sumo_fail(c, "subscribing to ", id, err);
   /* Cap the speed at the powertrain's top speed. */
   if (d->top_speed_mps < info.max_speed_mps &&
@@ -960,6 +965,7 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
     st = aev_sumocfg_read(o->sumocfg, &c.cfg, err);
     c.cfg_loaded = st == AEV_OK;
     if (st == AEV_OK) st = aev_vtype_index_build(&c.cfg, &c.types, err);
+    if (st == AEV_OK) c.flat_net = aev_net_is_flat(c.cfg.net_file);
   }
   if (st == AEV_OK) st = build_rules(&c, err);
   if (st == AEV_OK) st = preload(&c, err);

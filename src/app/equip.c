@@ -20,6 +20,7 @@
 
 #include <ctype.h>
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -713,4 +714,50 @@ const char *aev_equip_match(const aev_equip_rules *r,
   if (r && r->default_file && vclass && !strcmp(vclass, "passenger"))
     return r->default_file;
   return NULL;
+}
+
+/* ---- is the net flat? ---------------------------------------------------- */
+
+/* min/max of the z of every point of a shape "x,y[,z] x,y[,z] ..." (a point
+ * without z is at 0). */
+static void shape_z_range(const char *shape, double *lo, double *hi) {
+  const char *p = shape;
+  while (*p) {
+    while (*p == ' ')
+      p++;
+    if (!*p) break;
+    const char *end = strchr(p, ' ');
+    size_t len = end ? (size_t)(end - p) : strlen(p);
+    double z = 0.0;
+    const char *c1 = memchr(p, ',', len);
+    const char *c2 =
+        c1 ? memchr(c1 + 1, ',', len - (size_t)(c1 + 1 - p)) : NULL;
+    if (c2) z = strtod(c2 + 1, NULL);
+    if (z < *lo) *lo = z;
+    if (z > *hi) *hi = z;
+    p += len;
+  }
+}
+
+int aev_net_is_flat(const char *net_path) {
+  xmlTextReader *reader = xmlReaderForFile(net_path, NULL, READER_OPTIONS);
+  if (!reader) return 0;
+  reader_error re = {0, 0, 0, ""};
+  xmlTextReaderSetStructuredErrorHandler(reader, record_error, &re);
+  double lo = INFINITY, hi = -INFINITY;
+  int ret, lanes = 0;
+  while ((ret = xmlTextReaderRead(reader)) == 1) {
+    if (xmlTextReaderNodeType(reader) != XML_READER_TYPE_ELEMENT ||
+        !xmlStrEqual(xmlTextReaderConstLocalName(reader), BAD_CAST "lane"))
+      continue;
+    xmlChar *shape = xmlTextReaderGetAttribute(reader, BAD_CAST "shape");
+    if (shape) {
+      shape_z_range((const char *)shape, &lo, &hi);
+      lanes++;
+      xmlFree(shape);
+    }
+  }
+  xmlFreeTextReader(reader);
+  /* Unreadable or without lanes: not known to be flat. */
+  return ret == 0 && lanes > 0 && hi - lo < 1e-9;
 }

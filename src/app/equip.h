@@ -44,6 +44,11 @@ typedef struct {
 aev_status aev_sumocfg_read(const char *path, aev_sumocfg *out, aev_error *err);
 void aev_sumocfg_free(aev_sumocfg *c);
 
+/* 1 when every lane of the net lies at one height (every shape point's z
+ * equal, a missing z being 0): SUMO's slope is then 0 everywhere and need
+ * not be asked for. 0 when it is not, or the file cannot be read. */
+int aev_net_is_flat(const char *net_path);
+
 /* vTypes and vTypeDistributions declared in the route and additional files
  * of a scenario (streamed with xmlTextReader: route files can be large), and
  * the type attribute of each <vehicle>, <trip> and <flow> there. */

@@ -103,6 +103,11 @@ const std::vector<int> kVehicleVars = {
     libsumo::VAR_LANEPOSITION, libsumo::VAR_LANE_ID};
 // What each step needs when positions are only sampled now and then.
 const std::vector<int> kMotionVars = {libsumo::VAR_SPEED, libsumo::VAR_SLOPE};
+// The same on a flat net, where the slope is 0 everywhere.
+const std::vector<int> kFlatVehicleVars = {
+    libsumo::VAR_SPEED, libsumo::VAR_POSITION, libsumo::VAR_LANEPOSITION,
+    libsumo::VAR_LANE_ID};
+const std::vector<int> kFlatMotionVars = {libsumo::VAR_SPEED};
 
 const std::vector<int> kSimVars = {libsumo::VAR_DEPARTED_VEHICLES_IDS,
                                    libsumo::VAR_ARRIVED_VEHICLES_IDS,
@@ -359,9 +364,12 @@ int shim_vehicle_info(aev_sumo *s, const char *id, aev_sumo_vehicle_info *o) {
   });
 }
 
-int shim_subscribe(aev_sumo *s, const char *id, int with_position) {
+int shim_subscribe(aev_sumo *s, const char *id, int flags) {
   return sguard(s, [&] {
-    api::Vehicle::subscribe(id, with_position ? kVehicleVars : kMotionVars);
+    bool pos = flags & AEV_SUMO_SUB_POSITION;
+    bool flat = flags & AEV_SUMO_SUB_NO_SLOPE;
+    api::Vehicle::subscribe(id, pos ? (flat ? kFlatVehicleVars : kVehicleVars)
+                                    : (flat ? kFlatMotionVars : kMotionVars));
   });
 }
 

@@ -20,7 +20,11 @@
 extern "C" {
 #endif
 
-#define AEV_SUMO_SHIM_ABI 5
+#define AEV_SUMO_SHIM_ABI 6
+
+/* subscribe() flags */
+#define AEV_SUMO_SUB_POSITION 1
+#define AEV_SUMO_SUB_NO_SLOPE 2
 #define AEV_SUMO_MSG_SIZE 512
 
 typedef struct aev_sumo aev_sumo;
@@ -89,9 +93,10 @@ typedef struct aev_sumo_api {
   /* Known vType ids (after start). */
   int (*vtype_exists)(aev_sumo *s, const char *type_id, int *exists);
   int (*vehicle_info)(aev_sumo *s, const char *id, aev_sumo_vehicle_info *out);
-  /* Subscribes to the vehicle's speed and slope, and with_position also to
-   * its position, lane position and lane, every step. */
-  int (*subscribe)(aev_sumo *s, const char *id, int with_position);
+  /* Subscribes to the vehicle's speed and, unless AEV_SUMO_SUB_NO_SLOPE,
+   * its slope, and with AEV_SUMO_SUB_POSITION also to its position, lane
+   * position and lane, every step. An unsubscribed slope reads 0. */
+  int (*subscribe)(aev_sumo *s, const char *id, int flags);
   /* Fills st's position, lane position, lane and road for one vehicle
    * (getters: for the occasional sample of a vehicle subscribed without
    * positions). The strings stay valid until the next call or step. */
