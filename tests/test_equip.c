@@ -956,10 +956,26 @@ static void test_check_many_files(void **state) {
   aev_vtype_index_free(&idx);
 }
 
+/* Flat nets (every lane shape at one height) need no slope from SUMO. */
+static void test_net_is_flat(void **state) {
+  (void)state;
+  assert_int_equal(aev_net_is_flat(AEV_SOURCE_DIR "/nets/grid/grid.net.xml"),
+                   1);
+  assert_int_equal(
+      aev_net_is_flat(AEV_SOURCE_DIR "/nets/corridor/corridor.net.xml"), 1);
+  assert_int_equal(aev_net_is_flat(AEV_SOURCE_DIR "/nets/hilly/hilly.net.xml"),
+                   0);
+  assert_int_equal(
+      aev_net_is_flat(AEV_SOURCE_DIR "/nets/straight/straight.net.xml"), 0);
+  /* unknown means "not flat": the slope is then asked for */
+  assert_int_equal(aev_net_is_flat(AEV_TEST_TMPDIR "/no-such.net.xml"), 0);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_sumocfg_grid),
       cmocka_unit_test(test_sumocfg_bologna),
+      cmocka_unit_test(test_net_is_flat),
       cmocka_unit_test(test_sumocfg_lists),
       cmocka_unit_test(test_sumocfg_bare_name),
       cmocka_unit_test(test_sumocfg_no_end),
