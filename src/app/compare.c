@@ -539,34 +539,24 @@ static aev_status statistics(cmp_ctx *c, aev_error *err) {
 }
 
 static aev_status copy_file(const char *from, const char *to, aev_error *err) {
-  char tmp[PATH_MAX + 8];
-  snprintf(tmp, sizeof tmp, "%s.tmp", to);
   FILE *in = fopen(from, "rb");
   if (!in)
     return aev_error_set(err, AEV_ERR_IO, "%s: cannot read: %s", from,
                          strerror(errno));
-  FILE *out = fopen(tmp, "wb");
-  if (!out) {
-    int e = errno;
+  aev__out_file out;
+  aev_status st = aev__out_open(&out, to, NULL, err);
+  if (st != AEV_OK) {
     fclose(in);
-    return aev_error_set(err, AEV_ERR_IO, "%s: cannot write: %s", tmp,
-                         strerror(e));
+    return st;
   }
   char buf[65536];
   size_t n;
   int bad = 0;
   while (!bad && (n = fread(buf, 1, sizeof buf, in)) > 0)
-    bad = fwrite(buf, 1, n, out) != n;
+    bad = fwrite(buf, 1, n, out.fp) != n;
   bad |= ferror(in);
   fclose(in);
-  bad |= fclose(out) != 0;
-  if (!bad) bad = rename(tmp, to) != 0;
-  if (bad) {
-    remove(tmp);
-    return aev_error_set(err, AEV_ERR_IO, "%s: cannot write: %s", to,
-                         strerror(errno));
-  }
-  return AEV_OK;
+  return aev__out_close(&out, bad, err);
 }
 
 static void ctx_free(cmp_ctx *c) {

@@ -3,7 +3,6 @@
  * self-contained report.html (the PNGs embedded as data URIs). Every file
  * is written under a temporary name and renamed when whole. */
 #define _POSIX_C_SOURCE 200809L
-#include <errno.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -33,36 +32,12 @@ static const show pattern_show[AEV_CMP_PATTERN_FIGURES] = {
 #define PNG_W 1000
 #define PNG_H 600
 
-/* ---- a file written whole or not at all ---- */
-
-typedef struct {
-  FILE *fp;
-  char path[4096], tmp[4104];
-} out_file;
-
-static aev_status out_open(out_file *f, const char *dir, const char *name,
-                           aev_error *err) {
-  snprintf(f->path, sizeof f->path, "%s/%s", dir, name);
-  snprintf(f->tmp, sizeof f->tmp, "%s.tmp", f->path);
-  f->fp = fopen(f->tmp, "w");
-  if (!f->fp)
-    return aev_error_set(err, AEV_ERR_IO, "%s: cannot write: %s", f->tmp,
-                         strerror(errno));
-  return AEV_OK;
-}
-
-static aev_status out_close(out_file *f, aev_error *err) {
-  int bad = ferror(f->fp);
-  int e = errno;
-  if (fclose(f->fp) != 0 && !bad) bad = 1, e = errno;
-  f->fp = NULL;
-  if (!bad && rename(f->tmp, f->path) != 0) bad = 1, e = errno;
-  if (bad) {
-    remove(f->tmp);
-    return aev_error_set(err, AEV_ERR_IO, "%s: cannot write: %s", f->path,
-                         strerror(e));
-  }
-  return AEV_OK;
+/* DIR/NAME, written whole or not at all (io/fsutil.h). */
+static aev_status out_open_in(aev__out_file *f, const char *dir,
+                              const char *name, aev_error *err) {
+  char path[4096];
+  snprintf(path, sizeof path, "%s/%s", dir, name);
+  return aev__out_open(f, path, NULL, err);
 }
 
 /* A number as shown, or "-" when undefined. */
@@ -81,19 +56,10 @@ static void csv_num(FILE *fp, double x) {
     fputs(",", fp);
 }
 
-static void csv_str(FILE *fp, const char *s) {
-  fputc('"', fp);
-  for (; *s; s++) {
-    if (*s == '"') fputc('"', fp);
-    fputc(*s, fp);
-  }
-  fputc('"', fp);
-}
-
 static void csv_dist(FILE *fp, const char *figure, const char *unit,
                      const char *source, const aev_compare_dist *d) {
   fprintf(fp, "%s,%s,", figure, unit);
-  csv_str(fp, source);
+  aev__csv_quoted(fp, source);
   csv_num(fp, d->mean);
   csv_num(fp, d->p10);
   csv_num(fp, d->p50);
@@ -106,8 +72,8 @@ static void csv_dist(FILE *fp, const char *figure, const char *unit,
 
 static aev_status write_compare_csv(const cmp_ctx *c, aev_error *err) {
   const aev_compare_result *r = c->r;
-  out_file f;
-  aev_status st = out_open(&f, c->o->outdir, "compare.csv", err);
+  aev__out_file f;
+  aev_status st = out_open_in(&f, c->o->outdir, "compare.csv", err);
   if (st != AEV_OK) return st;
   fputs("figure,unit,source,value,p10,p50,p90,ci95_lo,ci95_hi,vehicle_mean\n",
         f.fp);
@@ -137,12 +103,12 @@ static aev_status write_compare_csv(const cmp_ctx *c, aev_error *err) {
     }
     csv_dist(f.fp, name, unit, "traffic", &r->pattern[k]);
   }
-  return out_close(&f, err);
+  return aev__out_close(&f, 0, err);
 }
 
 static aev_status write_vehicles_csv(const cmp_ctx *c, aev_error *err) {
-  out_file f;
-  aev_status st = out_open(&f, c->o->outdir, "vehicles-counted.csv", err);
+  aev__out_file f;
+  aev_status st = out_open_in(&f, c->o->outdir, "vehicles-counted.csv", err);
   if (st != AEV_OK) return st;
   fputs("id,counted,reason,distance_m,duration_s,wh_per_km,regen_share,"
         "soc_drop_per_100km,range_km,mean_speed_mps,max_speed_mps,"
@@ -150,7 +116,7 @@ static aev_status write_vehicles_csv(const cmp_ctx *c, aev_error *err) {
         f.fp);
   for (size_t i = 0; i < c->n_veh; i++) {
     const cmp_vehicle *e = &c->veh[i];
-    csv_str(f.fp, e->id);
+    aev__csv_quoted(f.fp, e->id);
     fprintf(f.fp, ",%d,%s", e->reason == CMP_COUNTED,
             cmp_reason_text(e->reason));
     csv_num(f.fp, e->distance_m);
@@ -161,7 +127,7 @@ static aev_status write_vehicles_csv(const cmp_ctx *c, aev_error *err) {
       csv_num(f.fp, e->pattern[k]);
     fputc('\n', f.fp);
   }
-  return out_close(&f, err);
+  return aev__out_close(&f, 0, err);
 }
 
 /* ---- the figures ---- */
@@ -788,12 +754,12 @@ aev_status cmp_write_outputs(cmp_ctx *c, aev_error *err) {
     c->r->plots_written = st == AEV_OK;
   }
   for (int html = 0; st == AEV_OK && html <= 1; html++) {
-    out_file f;
-    st = out_open(&f, c->o->outdir, html ? "report.html" : "report.md", err);
+    aev__out_file f;
+    st = out_open_in(&f, c->o->outdir, html ? "report.html" : "report.md", err);
     if (st != AEV_OK) break;
     doc d = {f.fp, html};
     write_doc(&d, c);
-    st = out_close(&f, err);
+    st = aev__out_close(&f, 0, err);
     if (st == AEV_OK && html)
       snprintf(c->r->report_path, sizeof c->r->report_path, "%s", f.path);
   }

@@ -7,7 +7,6 @@
  * baseline is linear in its two parameters and fitted by least squares. */
 #define _POSIX_C_SOURCE 200809L
 #include <ctype.h>
-#include <errno.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdio.h>
@@ -247,15 +246,6 @@ static void abs_stats(const aev_validate_row *rows, size_t n, size_t offset_pct,
 
 /* ---- outputs ---- */
 
-static void csv_field(FILE *fp, const char *s) {
-  fputc('"', fp);
-  for (; *s; s++) {
-    if (*s == '"') fputc('"', fp);
-    fputc(*s, fp);
-  }
-  fputc('"', fp);
-}
-
 static void csv_num(FILE *fp, double x) {
   if (isfinite(x))
     fprintf(fp, ",%.4f", x);
@@ -265,13 +255,11 @@ static void csv_num(FILE *fp, double x) {
 
 static aev_status write_csv(const aev_validate_options *o,
                             aev_validate_result *r, aev_error *err) {
-  char tmp[4200];
   snprintf(r->csv_path, sizeof r->csv_path, "%s/validation.csv", o->outdir);
-  snprintf(tmp, sizeof tmp, "%s.tmp", r->csv_path);
-  FILE *fp = fopen(tmp, "w");
-  if (!fp)
-    return aev_error_set(err, AEV_ERR_IO, "%s: cannot write: %s", tmp,
-                         strerror(errno));
+  aev__out_file f;
+  aev_status st = aev__out_open(&f, r->csv_path, NULL, err);
+  if (st != AEV_OK) return st;
+  FILE *fp = f.fp;
   fputs("line,make,model,test_id,config,drive,data_error,reason,"
         "udds_measured_wh_per_mi,udds_predicted_wh_per_mi,udds_error_pct,"
         "hwfet_measured_wh_per_mi,hwfet_predicted_wh_per_mi,hwfet_error_pct,"
@@ -285,15 +273,15 @@ static aev_status write_csv(const aev_validate_options *o,
   for (size_t i = 0; i < r->n_rows; i++) {
     const aev_validate_row *w = &r->rows[i];
     fprintf(fp, "%d,", w->epa.line);
-    csv_field(fp, w->epa.make);
+    aev__csv_quoted(fp, w->epa.make);
     fputc(',', fp);
-    csv_field(fp, w->epa.model);
+    aev__csv_quoted(fp, w->epa.model);
     fputc(',', fp);
-    csv_field(fp, w->epa.test_id);
+    aev__csv_quoted(fp, w->epa.test_id);
     fprintf(fp, ",%d,", w->epa.config);
-    csv_field(fp, w->epa.drive);
+    aev__csv_quoted(fp, w->epa.drive);
     fprintf(fp, ",%d,", w->data_error ? 1 : 0);
-    csv_field(fp, w->reason);
+    aev__csv_quoted(fp, w->reason);
     for (int k = 0; k < AEV_VAL_CYCLES; k++) {
       csv_num(fp, w->measured[k]);
       csv_num(fp, w->predicted[k]);
@@ -314,16 +302,7 @@ static aev_status write_csv(const aev_validate_options *o,
       csv_num(fp, w->wheel_pos_wh_per_mi[k]);
     fputc('\n', fp);
   }
-  int bad = ferror(fp);
-  int e = errno;
-  if (fclose(fp) != 0) bad = 1, e = errno;
-  if (!bad && rename(tmp, r->csv_path) != 0) bad = 1, e = errno;
-  if (bad) {
-    remove(tmp);
-    return aev_error_set(err, AEV_ERR_IO, "%s: cannot write: %s", r->csv_path,
-                         strerror(e));
-  }
-  return AEV_OK;
+  return aev__out_close(&f, 0, err);
 }
 
 static aev_status write_plot(const aev_validate_options *o,

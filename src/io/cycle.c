@@ -42,6 +42,7 @@
 #include <string.h>
 
 #include "cycle_impl.h"
+#include "io/fsutil.h"
 
 struct aev_cycle {
   char *name;
@@ -693,27 +694,15 @@ double aev_cycle_max_speed_mps(const aev_cycle *c) {
 aev_status aev_cycle_save_csv(const char *path, double dt_s,
                               const double *speed_mps, const double *grade,
                               size_t n, aev_error *err) {
-  char tmp[4096];
-  if (snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp)
-    return aev_error_set(err, AEV_ERR_ARGUMENT, "%s: path too long", path);
   if (!(dt_s > 0.0) || (n > 0 && !speed_mps))
     return aev_error_set(err, AEV_ERR_ARGUMENT,
                          "%s: a cycle needs dt > 0 and its speeds", path);
-  FILE *fp = fopen(tmp, "w");
-  if (!fp)
-    return aev_error_set(err, AEV_ERR_IO, "%s: cannot write the cycle: %s", tmp,
-                         strerror(errno));
-  int bad = fputs("time_s,speed_mps,grade\n", fp) < 0;
-  for (size_t k = 0; k < n && !bad; k++)
-    bad = fprintf(fp, "%.3f,%.6f,%.8f\n", (double)k * dt_s, speed_mps[k],
-                  grade ? grade[k] : 0.0) < 0;
-  int e = errno;
-  if (fclose(fp) != 0 && !bad) bad = 1, e = errno;
-  if (!bad && rename(tmp, path) != 0) bad = 1, e = errno;
-  if (bad) {
-    remove(tmp);
-    return aev_error_set(err, AEV_ERR_IO, "%s: cannot write the cycle: %s",
-                         path, strerror(e));
-  }
-  return AEV_OK;
+  aev__out_file f;
+  aev_status st = aev__out_open(&f, path, "the cycle", err);
+  if (st != AEV_OK) return st;
+  fputs("time_s,speed_mps,grade\n", f.fp);
+  for (size_t k = 0; k < n; k++)
+    fprintf(f.fp, "%.3f,%.6f,%.8f\n", (double)k * dt_s, speed_mps[k],
+            grade ? grade[k] : 0.0);
+  return aev__out_close(&f, 0, err);
 }

@@ -1,6 +1,8 @@
-/* fsutil.c - file-system helpers of the I/O and app layers. */
+/* fsutil.c - file-system and file-output helpers of the I/O and app
+ * layers. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -48,4 +50,45 @@ aev_status aev__make_dirs(const char *outdir, aev_error *err) {
   if (st == AEV_OK) st = make_dir(tmp, err);
   free(tmp);
   return st;
+}
+
+/* ---- files written whole or not at all ---- */
+
+static aev_status out_error(const aev__out_file *f, const char *path, int e,
+                            aev_error *err) {
+  return aev_error_set(err, AEV_ERR_IO, "%s: cannot write%s%s: %s", path,
+                       f->what ? " " : "", f->what ? f->what : "", strerror(e));
+}
+
+aev_status aev__out_open(aev__out_file *f, const char *path, const char *what,
+                         aev_error *err) {
+  f->fp = NULL;
+  f->what = what;
+  if (snprintf(f->path, sizeof f->path, "%s", path) >= (int)sizeof f->path)
+    return aev_error_set(err, AEV_ERR_ARGUMENT, "%s: path too long", path);
+  snprintf(f->tmp, sizeof f->tmp, "%s.tmp", path);
+  f->fp = fopen(f->tmp, "w");
+  if (!f->fp) return out_error(f, f->tmp, errno, err);
+  return AEV_OK;
+}
+
+aev_status aev__out_close(aev__out_file *f, int failed, aev_error *err) {
+  int e = failed ? errno : 0;
+  int bad = failed || ferror(f->fp);
+  if (bad && !e) e = errno ? errno : EIO;
+  if (fclose(f->fp) != 0 && !bad) bad = 1, e = errno;
+  f->fp = NULL;
+  if (!bad && rename(f->tmp, f->path) != 0) bad = 1, e = errno;
+  if (!bad) return AEV_OK;
+  remove(f->tmp);
+  return out_error(f, f->path, e, err);
+}
+
+void aev__csv_quoted(FILE *fp, const char *s) {
+  fputc('"', fp);
+  for (; *s; s++) {
+    if (*s == '"') fputc('"', fp);
+    fputc(*s, fp);
+  }
+  fputc('"', fp);
 }

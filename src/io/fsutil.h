@@ -1,6 +1,9 @@
-/* io/fsutil.h - private file-system helpers of the I/O and app layers. */
+/* io/fsutil.h - private file-system and file-output helpers of the I/O and
+ * app layers. */
 #ifndef AEV_IO_FSUTIL_H
 #define AEV_IO_FSUTIL_H
+
+#include <stdio.h>
 
 #include "aev/status.h"
 
@@ -8,5 +11,26 @@
  * AEV_ERR_IO naming the folder when that fails or a component is not a
  * directory. */
 aev_status aev__make_dirs(const char *dir, aev_error *err);
+
+/* A file written under PATH.tmp and renamed to PATH once whole, so that a
+ * file under PATH is never half-written. what names it in messages
+ * ("PATH: cannot write WHAT: reason"; NULL: "PATH: cannot write: reason"). */
+typedef struct {
+  FILE *fp;
+  const char *what;
+  char path[4096], tmp[4104];
+} aev__out_file;
+
+/* Opens PATH.tmp for writing: AEV_ERR_ARGUMENT for a path too long,
+ * AEV_ERR_IO naming PATH.tmp when it cannot be created. */
+aev_status aev__out_open(aev__out_file *f, const char *path, const char *what,
+                         aev_error *err);
+/* Closes and renames to PATH; failed != 0 (the caller's own error, with
+ * errno set) or any write, close or rename error instead removes PATH.tmp
+ * and gives AEV_ERR_IO naming PATH. */
+aev_status aev__out_close(aev__out_file *f, int failed, aev_error *err);
+
+/* s as one CSV field in double quotes, inner quotes doubled. */
+void aev__csv_quoted(FILE *fp, const char *s);
 
 #endif
