@@ -83,3 +83,23 @@ pycheck() {
     fail "$name" "check script exited $st: $(printf '%s' "$out" | tail -n 3 | tr '\n' ' ')"
   fi
 }
+
+# prepare_sumo_run: the common start of the SUMO test scripts, after SRC,
+# TMP and AEVSIM are set. SRC becomes absolute, SUMO_HOME and AEV_TESTS_DIR
+# (tests/checklib.py) are exported, AEVSIM becomes absolute (so that it is
+# still found with a PATH that lacks it) and exported, and TMP a fresh run/
+# under the scratch dir, so that no file of an earlier run can stand in for
+# one this run failed to write.
+prepare_sumo_run() {
+  export SUMO_HOME=${SUMO_HOME:-/usr/share/sumo}
+  SRC=$(cd "$SRC" && pwd) || exit 1
+  export AEV_TESTS_DIR=$SRC/tests
+  case $AEVSIM in
+  /*) ;;
+  *) AEVSIM=$(cd "$(dirname "$AEVSIM")" && pwd)/$(basename "$AEVSIM") ;;
+  esac
+  export AEVSIM
+  mkdir -p "$TMP" || exit 1
+  TMP=$(cd "$TMP" && pwd)/run
+  rm -rf "$TMP" && mkdir -p "$TMP" || exit 1
+}

@@ -25,19 +25,8 @@ set -u
 SRC=${1:?usage: test_compare.sh SOURCE_DIR SCRATCH_DIR}
 TMP=${2:?usage: test_compare.sh SOURCE_DIR SCRATCH_DIR}
 AEVSIM=${AEVSIM:?set AEVSIM to the aevsim binary}
-export SUMO_HOME=${SUMO_HOME:-/usr/share/sumo}
-SRC=$(cd "$SRC" && pwd) || exit 1
-export AEV_TESTS_DIR=$SRC/tests
-case $AEVSIM in
-/*) ;;
-*) AEVSIM=$(cd "$(dirname "$AEVSIM")" && pwd)/$(basename "$AEVSIM") ;;
-esac
-export AEVSIM
-# A fresh run/ under the scratch dir: no file of an earlier run can stand in
-# for one this run failed to write.
-mkdir -p "$TMP" || exit 1
-TMP=$(cd "$TMP" && pwd)/run
-rm -rf "$TMP" && mkdir -p "$TMP" || exit 1
+. "$SRC/tests/lib.sh"
+prepare_sumo_run
 
 VEH=$SRC/vehicles/paper-aev.xml
 NEGMASS=$SRC/tests/fixtures/neg-mass-aev.xml
@@ -48,7 +37,6 @@ ERR=$TMP/err
 PY=$TMP/compare_checks.py
 T0=$(date +%s)
 
-. "$SRC/tests/lib.sh"
 
 if command -v timeout >/dev/null 2>&1; then
   RUN_PREFIX=("$(command -v timeout)" -k 5 120)

@@ -11,6 +11,8 @@
 
 #include <cmocka.h> /* after the four above, which it needs */
 
+#include "test_util.h"
+
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -28,13 +30,6 @@
 #define ODD_ID "a&\"b'<>"
 
 /* ---- helpers ---- */
-
-static void assert_contains(const char *haystack, const char *needle) {
-  if (strstr(haystack, needle) == NULL) {
-    print_error("\"%s\" does not contain \"%s\"\n", haystack, needle);
-    fail();
-  }
-}
 
 static void assert_text(const char *got, const char *want) {
   if (strcmp(got, want) != 0) {

@@ -8,6 +8,8 @@
 
 #include <cmocka.h> /* after the four above, which it needs */
 
+#include "test_util.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -18,21 +20,6 @@
 #define KMH 3.6
 
 /* ---- helpers ---- */
-
-static void assert_rel(double got, double want, double rel) {
-  if (!(fabs(got - want) <= rel * fabs(want))) {
-    print_error("got %.9g, want %.9g (relative tolerance %g)\n", got, want,
-                rel);
-    fail();
-  }
-}
-
-static void assert_contains(const char *haystack, const char *needle) {
-  if (strstr(haystack, needle) == NULL) {
-    print_error("message \"%s\" does not contain \"%s\"\n", haystack, needle);
-    fail();
-  }
-}
 
 static double trapezoid(const double *v, size_t from, size_t to, double dt) {
   double d = 0.0;
@@ -55,13 +42,6 @@ static aev_cycle *builtin(const char *name, double dt_s) {
 
 static void tmp_path(char *buf, size_t size, const char *name) {
   snprintf(buf, size, "%s/test_cycle_%s.csv", AEV_TEST_TMPDIR, name);
-}
-
-static void write_file(const char *path, const char *text) {
-  FILE *fp = fopen(path, "wb");
-  assert_non_null(fp);
-  assert_int_equal(fputs(text, fp) >= 0, 1);
-  assert_int_equal(fclose(fp), 0);
 }
 
 /* Writes text to a temp file named after the test and loads it at 1 s. */

@@ -9,6 +9,8 @@
 
 #include <cmocka.h> /* after the four above, which it needs */
 
+#include "test_util.h"
+
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -31,21 +33,6 @@ static const char GOOD_ROW[] =
     "0.12790,0.021520,157.4,136.9,214.1,246.2\n";
 
 /* ---- helpers ---- */
-
-static void assert_rel(double got, double want, double rel) {
-  if (!(fabs(got - want) <= rel * fabs(want))) {
-    print_error("got %.15g, want %.15g (relative tolerance %g)\n", got, want,
-                rel);
-    fail();
-  }
-}
-
-static void assert_contains(const char *haystack, const char *needle) {
-  if (strstr(haystack, needle) == NULL) {
-    print_error("message \"%s\" does not contain \"%s\"\n", haystack, needle);
-    fail();
-  }
-}
 
 static void tmp_path(char *buf, size_t size, const char *name) {
   snprintf(buf, size, "%s/test_epa_%s.csv", AEV_TEST_TMPDIR, name);

@@ -10,6 +10,8 @@
 
 #include <cmocka.h> /* after the four above, which it needs */
 
+#include "test_util.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -27,13 +29,6 @@
 
 static void tmp_path(char *buf, size_t size, const char *name) {
   snprintf(buf, size, "%s/test_plot_%s", AEV_TEST_TMPDIR, name);
-}
-
-static void assert_contains(const char *haystack, const char *needle) {
-  if (strstr(haystack, needle) == NULL) {
-    print_error("\"%s\" does not contain \"%s\"\n", haystack, needle);
-    fail();
-  }
 }
 
 static long file_size(const char *path) {

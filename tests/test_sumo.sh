@@ -15,20 +15,8 @@ set -u
 SRC=${1:?usage: test_sumo.sh SOURCE_DIR SCRATCH_DIR}
 TMP=${2:?usage: test_sumo.sh SOURCE_DIR SCRATCH_DIR}
 AEVSIM=${AEVSIM:?set AEVSIM to the aevsim binary}
-export SUMO_HOME=${SUMO_HOME:-/usr/share/sumo}
-SRC=$(cd "$SRC" && pwd) || exit 1
-export AEV_TESTS_DIR=$SRC/tests
-# Absolute, so that it is still found with a PATH that lacks it.
-case $AEVSIM in
-/*) ;;
-*) AEVSIM=$(cd "$(dirname "$AEVSIM")" && pwd)/$(basename "$AEVSIM") ;;
-esac
-export AEVSIM
-# Everything goes into a fresh run/ under the scratch dir, so that no file of
-# an earlier run can stand in for one this run failed to write.
-mkdir -p "$TMP" || exit 1
-TMP=$(cd "$TMP" && pwd)/run
-rm -rf "$TMP" && mkdir -p "$TMP" || exit 1
+. "$SRC/tests/lib.sh"
+prepare_sumo_run
 
 VEH=$SRC/vehicles/paper-aev.xml
 FIX=$SRC/tests/fixtures
@@ -44,7 +32,6 @@ ERR=$TMP/err
 PY=$TMP/sumo_checks.py
 T0=$(date +%s)
 
-. "$SRC/tests/lib.sh"
 
 # A run that hangs must not hang the suite.
 if command -v timeout >/dev/null 2>&1; then

@@ -9,6 +9,8 @@
 
 #include <cmocka.h> /* after the four above, which it needs */
 
+#include "test_util.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -18,22 +20,8 @@
 
 /* ---- helpers ---- */
 
-static void assert_contains(const char *haystack, const char *needle) {
-  if (strstr(haystack, needle) == NULL) {
-    print_error("message \"%s\" does not contain \"%s\"\n", haystack, needle);
-    fail();
-  }
-}
-
 static void tmp_path(char *buf, size_t size, const char *name) {
   snprintf(buf, size, "%s/test_table_%s.csv", AEV_TEST_TMPDIR, name);
-}
-
-static void write_file(const char *path, const char *text) {
-  FILE *fp = fopen(path, "wb");
-  assert_non_null(fp);
-  assert_int_equal(fputs(text, fp) >= 0, 1);
-  assert_int_equal(fclose(fp), 0);
 }
 
 /* Writes text to a temp file named after the test and opens it. */

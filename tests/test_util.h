@@ -1,0 +1,38 @@
+/* tests/test_util.h - checks shared by the cmocka test files. */
+#ifndef AEV_TEST_UTIL_H
+#define AEV_TEST_UTIL_H
+
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+/* |got - want| <= rel |want|. */
+static inline void assert_rel(double got, double want, double rel) {
+  if (!(fabs(got - want) <= rel * fabs(want))) {
+    print_error("got %.15g, want %.15g (relative tolerance %g)\n", got, want,
+                rel);
+    fail();
+  }
+}
+
+static inline void assert_contains(const char *haystack, const char *needle) {
+  if (strstr(haystack, needle) == NULL) {
+    print_error("message \"%s\" does not contain \"%s\"\n", haystack, needle);
+    fail();
+  }
+}
+
+static inline void write_file(const char *path, const char *text) {
+  FILE *fp = fopen(path, "wb");
+  assert_non_null(fp);
+  assert_int_equal(fputs(text, fp) >= 0, 1);
+  assert_int_equal(fclose(fp), 0);
+}
+
+#endif
