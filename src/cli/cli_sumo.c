@@ -189,6 +189,7 @@ int cli_sumo_exit_code(aev_status st) {
   case AEV_ERR_PARSE:
   case AEV_ERR_MISSING:
   case AEV_ERR_RANGE:
+  case AEV_ERR_UNKNOWN_CYCLE: /* compare's --cycles */
     return CLI_EXIT_INPUT;
   default:
     return CLI_EXIT_RUN;

@@ -225,8 +225,7 @@ static int compare_main(const cli_command *cmd, int argc, char **argv) {
   if (st != AEV_OK) {
     cli_error(cmd, "%s", err.message);
     free(r);
-    return st == AEV_ERR_UNKNOWN_CYCLE ? CLI_EXIT_INPUT
-                                       : cli_sumo_exit_code(st);
+    return cli_sumo_exit_code(st);
   }
   rc = a.s.json ? print_json(&a, r) : (print_text(&a, r), 0);
   if (r->counted == 0)
