@@ -10,6 +10,7 @@ endif()
 
 option(AEV_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(AEV_BUILD_TESTS "Build the test suite" ON)
+option(AEV_FUZZ "Build the libFuzzer targets (needs clang; fuzz/)" OFF)
 
 add_compile_options(-Wall -Wextra -Werror -Wshadow
   $<$<COMPILE_LANGUAGE:C>:-Wstrict-prototypes>)
@@ -137,4 +138,13 @@ target_link_libraries(bench_step PRIVATE aev)
 if(AEV_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  # One ctest case per file of tests/bad-input/ (exit code and message).
+  if(EXISTS ${PROJECT_SOURCE_DIR}/tests/bad-input/CMakeLists.txt)
+    add_subdirectory(tests/bad-input)
+  endif()
+endif()
+# The fuzz targets (with AEV_FUZZ and clang) and, in every test build, the
+# replay of their seed corpus and crash regressions through the loaders.
+if(EXISTS ${PROJECT_SOURCE_DIR}/fuzz/CMakeLists.txt)
+  add_subdirectory(fuzz)
 endif()

@@ -74,7 +74,8 @@ static char *slurp(const char *dir, const char *name) {
 
 static void remove_outputs(const char *dir) {
   static const char *const names[] = {"soc-trace.csv", "battery.xml",
-                                      "vehicles.csv", "strandings.csv"};
+                                      "vehicles.csv", "strandings.csv",
+                                      "run.json"};
   char path[1024];
   for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
     file_in(path, sizeof path, dir, names[i]);
@@ -102,8 +103,10 @@ static void ok(aev_status st, const aev_error *err) {
   }
 }
 
+/* Closes as a run that went to its end does. */
 static void close_ok(aev_couple_out **o) {
   aev_error err = {0};
+  aev_couple_out_set_end(*o, 1, "", 0.0, 0, 0);
   ok(aev_couple_out_close(o, &err), &err);
   assert_null(*o);
 }
@@ -348,13 +351,13 @@ static void test_run_files(void **state) {
               "energy_out_wh,energy_in_wh,net_wh,wh_per_km,regen_share,"
               "soc_start,soc_end,soc_min,time_equipped_s,time_limited_s,"
               "stranded,completed,mean_speed_mps,max_speed_mps,idle_share,"
-              "stops_per_km,pke_mps2,rpa_mps2,teleports\n"
+              "stops_per_km,pke_mps2,rpa_mps2,teleports,sumo_values_rejected\n"
               "\"ev,1\",\"veh \"\"x\"\".xml\",evType,0.500,120.250,1500.000,"
               "300.000,60.000,240.000,160.000,0.2000,0.8000000,0.7000000,"
               "0.6900000,119.750,5.000,0,1,12.5000,20.2500,0.12500,1.5000,"
-              "0.37500,0.18750,2\n"
+              "0.37500,0.18750,2,0\n"
               "\"a&\"\"b'<>\",v.xml,,3.000,,0.500,0.250,0.000,0.250,,,"
-              "0.5000000,0.4900000,0.4900000,10.000,0.000,1,0,,,,,,,0\n");
+              "0.5000000,0.4900000,0.4900000,10.000,0.000,1,0,,,,,,,0,0\n");
   free(veh);
 
   char *strand = slurp(dir, "strandings.csv");
@@ -527,6 +530,89 @@ static void test_close_mid_timestep(void **state) {
   remove_outputs(dir);
 }
 
+/* A run that stops: run.json says "running" from the start, then
+ * "incomplete" with the reason; battery.xml stays well-formed with a
+ * comment saying so; a step that failed half-way is cut from the traces
+ * (vehicles.csv keeps its rows). */
+static void test_incomplete_run_is_marked(void **state) {
+  (void)state;
+  char dir[512];
+  tmp_dir(dir, sizeof dir, "incomplete");
+  aev_couple_out *o = open_ok(dir);
+  char *run = slurp(dir, "run.json");
+  assert_non_null(strstr(run, "\"status\": \"running\""));
+  free(run);
+  aev_error err = {0};
+  aev_couple_sample s = sample_9();
+  ok(aev_couple_out_mark(o, &err), &err);
+  ok(aev_couple_out_timestep(o, 10.0, &err), &err);
+  ok(aev_couple_out_sample(o, &s, &err), &err);
+  ok(aev_couple_out_mark(o, &err), &err); /* the 10 s step is done */
+  char *before = slurp(dir, "soc-trace.csv");
+  /* the 11 s step fails half-way, after one sample and one vehicle row */
+  ok(aev_couple_out_timestep(o, 11.0, &err), &err);
+  s.time_s = 11.0;
+  ok(aev_couple_out_sample(o, &s, &err), &err);
+  aev_couple_vehicle_row r;
+  memset(&r, 0, sizeof r);
+  r.id = "gone";
+  r.vehicle_file = "v.xml";
+  r.type_id = "t";
+  r.arrival_s = 11.0;
+  ok(aev_couple_out_vehicle(o, &r, &err), &err);
+  aev_couple_out_set_end(o, 0, "SUMO died -- \"badly\"", 10.0, 11, 1);
+  ok(aev_couple_out_close(&o, &err), &err);
+
+  char *after = slurp(dir, "soc-trace.csv");
+  assert_string_equal(after, before); /* the 11 s sample is gone */
+  free(before);
+  free(after);
+  xmlDoc *doc = parse_battery(dir); /* still well-formed */
+  xmlNode *ts[3];
+  assert_int_equal(children(xmlDocGetRootElement(doc), "timestep", ts, 3), 1);
+  assert_attr(ts[0], "time", "10.00");
+  xmlFreeDoc(doc);
+  char *xml = slurp(dir, "battery.xml");
+  assert_non_null(strstr(xml, "<!-- aevsim: INCOMPLETE run: SUMO died -  "
+                              "\"badly\". The samples end at the last "
+                              "finished step (t = 10.00 s)"));
+  free(xml);
+  char *veh = slurp(dir, "vehicles.csv");
+  assert_non_null(strstr(veh, "\ngone,v.xml,t,"));
+  free(veh);
+  run = slurp(dir, "run.json");
+  assert_non_null(strstr(run, "\"status\": \"incomplete\""));
+  assert_non_null(strstr(run, "\"last_step_s\": 10.000"));
+  assert_non_null(strstr(run, "\"steps\": 11"));
+  assert_non_null(strstr(run, "\"reason\": \"SUMO died -- \\\"badly\\\"\""));
+  free(run);
+  remove_outputs(dir);
+}
+
+/* Closing without saying how the run ended marks it incomplete; a run
+ * that ended says "complete". */
+static void test_run_json_complete(void **state) {
+  (void)state;
+  char dir[512];
+  tmp_dir(dir, sizeof dir, "runjson");
+  aev_couple_out *o = open_ok(dir);
+  aev_error err = {0};
+  ok(aev_couple_out_close(&o, &err), &err);
+  char *run = slurp(dir, "run.json");
+  assert_non_null(strstr(run, "\"status\": \"incomplete\""));
+  assert_non_null(strstr(run, "did not say how it ended"));
+  free(run);
+  o = open_ok(dir);
+  close_ok(&o);
+  run = slurp(dir, "run.json");
+  assert_non_null(strstr(run, "\"status\": \"complete\""));
+  free(run);
+  char *xml = slurp(dir, "battery.xml");
+  assert_null(strstr(xml, "INCOMPLETE"));
+  free(xml);
+  remove_outputs(dir);
+}
+
 /* ---- errors ---- */
 
 static void test_outdir_is_a_file(void **state) {
@@ -652,6 +738,8 @@ int main(void) {
       cmocka_unit_test(test_write_error_is_sticky),
       cmocka_unit_test(test_misuse),
       cmocka_unit_test(test_close_null),
+      cmocka_unit_test(test_incomplete_run_is_marked),
+      cmocka_unit_test(test_run_json_complete),
   };
   int failed = cmocka_run_group_tests(tests, NULL, NULL);
   xmlCleanupParser();

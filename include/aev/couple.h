@@ -107,9 +107,20 @@ typedef struct {
    * return stops the run with AEV_ERR_INCOMPLETE. */
   int (*on_vehicle)(void *user, const aev_couple_vehicle *v);
   void *user;
+  /* Polled before every step (NULL: never): a non-zero return ends the run
+   * after the last finished step with AEV_ERR_INTERRUPTED, the outputs
+   * closed and marked incomplete (aevsim: SIGINT, SIGTERM). */
+  int (*should_stop)(void *stop_user);
+  void *stop_user;
 } aev_couple_options;
 
 void aev_couple_options_init(aev_couple_options *o);
+
+/* The checks on SUMO's values: 150 m/s (540 km/h) is above any road
+ * vehicle's speed; 45 degrees (a 100 % grade) is beyond any road (the
+ * steepest public streets are about 35 %, 19 degrees). */
+#define AEV_SUMO_MAX_SPEED_MPS 150.0
+#define AEV_SUMO_MAX_SLOPE_DEG 45.0
 
 typedef struct {
   int completed; /* 1: ran to its end; 0: stopped by an error */
@@ -121,7 +132,14 @@ typedef struct {
   long vehicles_arrived; /* equipped vehicles that arrived */
   int strandings;        /* SoC-floor events (stranded, limp, ignored) */
   int teleports;         /* of equipped vehicles, by SUMO */
-  double distance_km;    /* equipped vehicles */
+  /* Values from SUMO that no vehicle can have, replaced by the vehicle's
+   * last good one and never fed to the powertrain (docs/errors.md):
+   * speeds that are NaN, infinite, negative or above
+   * AEV_SUMO_MAX_SPEED_MPS; slopes that are not finite or steeper than
+   * AEV_SUMO_MAX_SLOPE_DEG. */
+  long sumo_speeds_rejected;
+  long sumo_slopes_rejected;
+  double distance_km; /* equipped vehicles */
   double energy_out_kwh, energy_in_kwh;
   double soc_min;       /* lowest SoC of any equipped vehicle */
   double limited_share; /* of equipped vehicle-time at a binding limit */

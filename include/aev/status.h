@@ -21,7 +21,8 @@ extern "C" {
   X(AEV_ERR_NOMEM, "out of memory")                                            \
   X(AEV_ERR_UNKNOWN_CYCLE, "unknown drive cycle")                              \
   X(AEV_ERR_SUMO, "SUMO error")                                                \
-  X(AEV_ERR_INCOMPLETE, "run incomplete")
+  X(AEV_ERR_INCOMPLETE, "run incomplete")                                      \
+  X(AEV_ERR_INTERRUPTED, "interrupted")
 
 typedef enum {
 #define AEV_STATUS_ENUM_(name, text) name,

@@ -127,6 +127,8 @@ typedef struct {
   int teleported;       /* SUMO teleported it in this step */
   double sumo_speed_mps, accel_mps2; /* SUMO's, over the last step */
   int teleports;
+  long rejected;         /* SUMO values not used (checked_state) */
+  double slope_deg;      /* SUMO's last good slope */
   aev_drive_stats drive; /* of SUMO's speeds */
   /* per-step speed, grade and SoC from the departure on, when kept */
   double *hist_v, *hist_g, *hist_soc;
@@ -319,6 +321,8 @@ typedef struct {
   /* Every lane of the net at one height: the slope is 0 and not
    * subscribed (one variable less per vehicle and step). */
   int flat_net;
+  int step_started;   /* SUMO made a step whose processing is not done */
+  double last_done_s; /* the last step whose processing is done */
 } run_ctx;
 
 static double wall_now_s(void) {
@@ -547,6 +551,7 @@ static aev_status write_vehicle_row(run_ctx *c, const fleet_entry *e,
   aev_drive_stats_metrics(&e->drive, &dm);
   r.drive = &dm;
   r.teleports = e->teleports;
+  r.sumo_values_rejected = e->rejected;
   c->sum->distance_km += e->st.distance_m / 1000.0;
   c->sum->energy_out_kwh += e->out_wh / 1000.0;
   c->sum->energy_in_kwh += e->in_wh / 1000.0;
@@ -603,6 +608,26 @@ static aev_status record_event(run_ctx *c, fleet_entry *e, double t,
   return aev_couple_out_stranding(c->out, &s, err);
 }
 
+/* SUMO's values are checked before anything uses them (docs/errors.md): a
+ * speed or slope that no vehicle can have is replaced by the vehicle's last
+ * good one and counted (vehicles.csv, the summary); it never reaches the
+ * powertrain or the SoC. */
+static double checked_speed(run_ctx *c, fleet_entry *e, double v,
+                            double last_good) {
+  if (isfinite(v) && v >= 0.0 && v <= AEV_SUMO_MAX_SPEED_MPS) return v;
+  c->sum->sumo_speeds_rejected++;
+  e->rejected++;
+  return last_good;
+}
+
+static double checked_slope(run_ctx *c, fleet_entry *e, double deg,
+                            double last_good) {
+  if (isfinite(deg) && fabs(deg) <= AEV_SUMO_MAX_SLOPE_DEG) return deg;
+  c->sum->sumo_slopes_rejected++;
+  e->rejected++;
+  return last_good;
+}
+
 static aev_status on_departed(run_ctx *c, const char *id, double t,
                               aev_error *err) {
   aev_sumo_vehicle_info info;
@@ -626,6 +651,8 @@ static aev_status on_departed(run_ctx *c, const char *id, double t,
     return aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
   }
   e->depart_s = t;
+  info.speed_mps = checked_speed(c, e, info.speed_mps, 0.0);
+  info.slope_deg = e->slope_deg = checked_slope(c, e, info.slope_deg, 0.0);
   e->st.speed_mps = e->sumo_speed_mps = info.speed_mps;
   e->grade = tan(info.slope_deg * DEG_RAD);
   e->st.battery.soc = d->v.pt.battery.soc_initial;
@@ -747,6 +774,9 @@ static aev_status on_state(run_ctx *c, fleet_entry *e, double t,
   aev_sumo_vehicle_state here = *sub;
   const aev_sumo_vehicle_state *vs = &here;
   int fetch = !c->positions_every_step;
+  here.speed_mps = checked_speed(c, e, here.speed_mps, e->sumo_speed_mps);
+  here.slope_deg = e->slope_deg =
+      checked_slope(c, e, here.slope_deg, e->slope_deg);
   if (e->teleported) {
     if (fetch && c->api->position(c->sim, e->id, &here) != 0)
       return sumo_fail(c, "reading the position of ", e->id, err);
@@ -807,10 +837,12 @@ static aev_status on_state(run_ctx *c, fleet_entry *e, double t,
 
 static aev_status one_step(run_ctx *c, aev_error *err) {
   double t;
+  aev_status st = aev_couple_out_mark(c->out, err);
+  if (st != AEV_OK) return st;
   if (c->api->step(c->sim, &t) != 0) return sumo_fail(c, "a step", NULL, err);
+  c->step_started = 1;
   c->sum->time_s = t;
   c->sum->steps++;
-  aev_status st = AEV_OK;
   c->running += (long)c->api->departed_count(c->sim) -
                 (long)c->api->arrived_count(c->sim);
   /* Arrivals first: their rows are final. */
@@ -989,8 +1021,24 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
             : (c.cfg_loaded && isfinite(c.cfg.end_s) ? c.cfg.end_s : -1.0);
     c.next_sample_s = NAN;
     for (;;) {
+      if (o->should_stop && o->should_stop(o->stop_user)) {
+        st = aev_error_set(err, AEV_ERR_INTERRUPTED,
+                           "interrupted at t = %.2f s (after %ld steps)",
+                           s->time_s, s->steps);
+        break;
+      }
       st = one_step(&c, err);
+      /* A signal that also reached a TraCI SUMO (Ctrl-C goes to the whole
+       * process group) ends its connection: that is the interruption. */
+      if (st != AEV_OK && o->should_stop && o->should_stop(o->stop_user)) {
+        st = aev_error_set(err, AEV_ERR_INTERRUPTED,
+                           "interrupted at t = %.2f s (after %ld steps)",
+                           s->time_s, s->steps);
+        break;
+      }
       if (st != AEV_OK) break;
+      c.step_started = 0;
+      c.last_done_s = s->time_s;
       report_progress(&c);
       if (c.end_s >= 0.0 && s->time_s + 1e-9 >= c.end_s) break;
       int expected = c.api->min_expected(c.sim);
@@ -1009,6 +1057,10 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
     }
   }
   if (c.out) {
+    aev_couple_out_set_end(
+        c.out, st == AEV_OK, st == AEV_OK ? "" : err->message,
+        c.step_started ? c.last_done_s : s->time_s,
+        c.step_started ? s->steps - 1 : s->steps, c.step_started);
     aev_status w = aev_couple_out_close(&c.out, &close_err);
     if (st == AEV_OK && w != AEV_OK) st = w, *err = close_err;
   }

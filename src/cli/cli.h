@@ -26,9 +26,10 @@
 /* Exit statuses. */
 enum {
   CLI_EXIT_OK = 0,
-  CLI_EXIT_RUN = 1,   /* the run failed or stopped early */
-  CLI_EXIT_USAGE = 2, /* bad command line */
-  CLI_EXIT_INPUT = 3  /* a vehicle or cycle file failed to load */
+  CLI_EXIT_RUN = 1,     /* the run failed or stopped early */
+  CLI_EXIT_USAGE = 2,   /* bad command line */
+  CLI_EXIT_INPUT = 3,   /* an input file or value is wrong (docs/errors.md) */
+  CLI_EXIT_INTERNAL = 4 /* out of memory, or a bug: please report it */
 };
 
 /* Option ids (getopt_long return values); 'h' is --help / -h. */
@@ -146,6 +147,10 @@ int cli_sumo_option(cli_sumo_args *a, const cli_command *cmd,
 int cli_sumo_prepare(cli_sumo_args *a);
 void cli_sumo_draw_progress(void *user, const aev_couple_progress *p);
 /* The exit status for an aev_couple_run status. */
+/* Prints a failed run's message (and, for a run that got going, where its
+ * incomplete outputs are). */
+void cli_sumo_report_failure(const cli_sumo_args *a, aev_status st,
+                             const aev_error *err);
 int cli_sumo_exit_code(aev_status st);
 
 /* The option-list entries of the scenario options. */

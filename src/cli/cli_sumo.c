@@ -11,6 +11,40 @@
 
 #include "cli.h"
 
+/* The signal that asked the run to stop (0: none). A signal handler can
+ * only reach static storage: this is the CLI's one piece of it, written by
+ * the handler alone and read between steps. */
+static volatile sig_atomic_t stop_signal;
+
+/* First SIGINT/SIGTERM: finish the step, close the outputs (marked
+ * incomplete), exit 128 + signal. A second one ends the process at once,
+ * as the default action would. */
+static void on_stop_signal(int sig) {
+  if (stop_signal) {
+    signal(sig, SIG_DFL);
+    raise(sig);
+    return;
+  }
+  stop_signal = sig;
+}
+
+static int stop_requested(void *user) {
+  (void)user;
+  return stop_signal != 0;
+}
+
+static void catch_stop_signals(aev_couple_options *o) {
+  struct sigaction sa;
+  memset(&sa, 0, sizeof sa);
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0; /* no SA_RESTART: a TraCI read returns at once */
+  sigaction(SIGINT, &sa, NULL);
+  sigaction(SIGTERM, &sa, NULL);
+  o->should_stop = stop_requested;
+  o->stop_user = NULL;
+}
+
 static const char *const backend_words[] = {"libsumo", "traci", NULL};
 static const char *const empty_words[] = {"stop", "limp", "ignore", NULL};
 
@@ -149,6 +183,7 @@ int cli_sumo_prepare(cli_sumo_args *a) {
   /* A TraCI peer that went away must give an error, not kill the process:
    * libtraci still writes its close command to the dead socket. */
   signal(SIGPIPE, SIG_IGN);
+  catch_stop_signals(&a->o);
   if (!a->quiet && isatty(STDERR_FILENO))
     a->o.on_progress = cli_sumo_draw_progress;
 
@@ -191,7 +226,26 @@ int cli_sumo_exit_code(aev_status st) {
   case AEV_ERR_RANGE:
   case AEV_ERR_UNKNOWN_CYCLE: /* compare's --cycles */
     return CLI_EXIT_INPUT;
+  case AEV_ERR_INTERRUPTED:
+    return 128 + (stop_signal ? (int)stop_signal : SIGINT);
+  case AEV_ERR_NOMEM:
+    return CLI_EXIT_INTERNAL;
   default:
     return CLI_EXIT_RUN;
   }
+}
+
+void cli_sumo_report_failure(const cli_sumo_args *a, aev_status st,
+                             const aev_error *err) {
+  if (st == AEV_ERR_INTERRUPTED)
+    cli_error(a->cmd, "%s by %s", err->message,
+              stop_signal == SIGTERM ? "SIGTERM" : "SIGINT");
+  else
+    cli_error(a->cmd, "%s", err->message);
+  if (st == AEV_ERR_INTERRUPTED || st == AEV_ERR_SUMO ||
+      st == AEV_ERR_INCOMPLETE)
+    cli_error(a->cmd,
+              "the outputs in %s end at the last finished step; run.json "
+              "says \"incomplete\"",
+              a->o.outdir ? a->o.outdir : ".");
 }

@@ -218,7 +218,7 @@ static int compare_main(const cli_command *cmd, int argc, char **argv) {
   r = calloc(1, sizeof *r);
   if (!r) {
     cli_error(cmd, "out of memory");
-    return CLI_EXIT_RUN;
+    return CLI_EXIT_INTERNAL;
   }
   aev_status st = aev_compare_run(&a.c, r, &err);
   if (a.s.o.on_progress) fprintf(stderr, "\r%*s\r", 100, "");

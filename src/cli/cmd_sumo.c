@@ -53,13 +53,16 @@ static void print_text(const cli_sumo_args *a, const aev_couple_summary *s) {
   if (isfinite(s->soc_min)) cli_line(stdout, "lowest SoC", "%.4f", s->soc_min);
   cli_line(stdout, "SoC-floor events", "%d", s->strandings);
   cli_line(stdout, "teleported by SUMO", "%d", s->teleports);
+  cli_line(stdout, "SUMO values rejected",
+           "%ld speeds, %ld slopes (not physical: the last good value used)",
+           s->sumo_speeds_rejected, s->sumo_slopes_rejected);
   cli_line(stdout, "time at a limit",
            "%.1f %% of equipped vehicle-time "
            "(%ld limit commands sent)",
            100.0 * s->limited_share, s->limit_commands);
   cli_line(stdout, "outputs",
            "%s/{soc-trace.csv, battery.xml, vehicles.csv, "
-           "strandings.csv}",
+           "strandings.csv, run.json}",
            o->outdir);
 }
 
@@ -83,6 +86,10 @@ static int print_json(const cli_sumo_args *a, const aev_couple_summary *s) {
   json_object_set_new(j, "soc_min", cli_json_real(s->soc_min));
   json_object_set_new(j, "soc_floor_events", json_integer(s->strandings));
   json_object_set_new(j, "teleports", json_integer(s->teleports));
+  json_object_set_new(j, "sumo_speeds_rejected",
+                      json_integer(s->sumo_speeds_rejected));
+  json_object_set_new(j, "sumo_slopes_rejected",
+                      json_integer(s->sumo_slopes_rejected));
   json_object_set_new(j, "limited_share", cli_json_real(s->limited_share));
   json_object_set_new(j, "limit_commands", json_integer(s->limit_commands));
   return cli_json_print(a->cmd, j, NULL);
@@ -99,7 +106,7 @@ static int sumo_main(const cli_command *cmd, int argc, char **argv) {
 
   aev_status st = aev_couple_run(&a.o, &s, &err);
   if (a.o.on_progress) fprintf(stderr, "\r%*s\r", 100, "");
-  if (st != AEV_OK) cli_error(cmd, "%s", err.message);
+  if (st != AEV_OK) cli_sumo_report_failure(&a, st, &err);
   int out_rc = 0;
   /* The summary is printed whenever the run got going. */
   if (s.steps > 0 || st == AEV_OK) {
@@ -116,7 +123,8 @@ static int sumo_main(const cli_command *cmd, int argc, char **argv) {
 static const cli_option sumo_options[] = {
     CLI_SUMO_OPTIONS,
     {"outdir", CLI_OPT_OUTDIR, "DIR",
-     "where soc-trace.csv, battery.xml, vehicles.csv and strandings.csv go",
+     "where soc-trace.csv, battery.xml, vehicles.csv, strandings.csv and "
+     "run.json go",
      "out/sumo"},
     {"export-cycles", CLI_OPT_EXPORT_CYCLES, "DIR",
      "also write each equipped vehicle's speed history as a drive cycle "
@@ -139,7 +147,12 @@ const cli_command cli_cmd_sumo = {
     "device if the vehicle has one). Writes per-vehicle SoC traces as it "
     "goes. Rules: --equip-* in the order given, then a vType parameter "
     "aev.vehicle=FILE in the scenario's files, then --vehicle for "
-    "passenger cars.",
+    "passenger cars. The outputs are flushed at every step and run.json says "
+    "\"running\", then \"complete\" or \"incomplete\" with the reason: when "
+    "SUMO fails or SIGINT/SIGTERM arrives, the files end at the last finished "
+    "step and are marked incomplete. Exit status: 0 done, 1 SUMO failed or "
+    "the run stopped early, 2 bad command line, 3 bad input file, 4 internal "
+    "error, 130/143 interrupted by SIGINT/SIGTERM (docs/errors.md).",
     sumo_options,
     "  aevsim sumo -c scenarios/grid/grid.sumocfg --vehicle "
     "vehicles/paper-aev.xml --outdir out/grid\n"

@@ -29,6 +29,7 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <sys/types.h>
+#include <unistd.h>
 
 #include "aev/model.h"
 
@@ -54,7 +55,8 @@ static const char *const file_headers[F_COUNT] = {
     "id,vehicle_file,type,depart_s,arrival_s,distance_m,energy_out_wh,"
     "energy_in_wh,net_wh,wh_per_km,regen_share,soc_start,soc_end,soc_min,"
     "time_equipped_s,time_limited_s,stranded,completed,mean_speed_mps,"
-    "max_speed_mps,idle_share,stops_per_km,pke_mps2,rpa_mps2,teleports\n",
+    "max_speed_mps,idle_share,stops_per_km,pke_mps2,rpa_mps2,teleports,"
+    "sumo_values_rejected\n",
 
     "time_s,id,event,edge,pos_m,soc\n"};
 
@@ -64,6 +66,16 @@ struct aev_couple_out {
   FILE *fp[F_COUNT];
   char *path[F_COUNT];
   int file_failed[F_COUNT];
+  char *run_path; /* run.json */
+  /* how the run ended, for battery.xml's closing comment and run.json */
+  int end_set, end_completed, end_step_unfinished;
+  double end_time_s;
+  long end_steps;
+  char end_reason[AEV_ERROR_MESSAGE_SIZE];
+  /* the mark: where the traces stood before the step in progress */
+  int marked, mark_in_timestep, mark_time_pending;
+  double mark_time_s;
+  long mark_offset[F_COUNT];
   int in_timestep;  /* a <timestep> element is open in battery.xml */
   int time_pending; /* aev_couple_out_timestep was called since the last
                        <timestep> was opened */
@@ -279,6 +291,47 @@ static aev_status flush_all(aev_couple_out *o) {
   return o->status;
 }
 
+/* ---- run.json ---- */
+
+static void json_string(FILE *fp, const char *text) {
+  fputc('"', fp);
+  for (const unsigned char *c = (const unsigned char *)text; *c; c++) {
+    if (*c == '"' || *c == '\\')
+      fprintf(fp, "\\%c", *c);
+    else if (*c < 0x20)
+      fprintf(fp, "\\u%04x", *c);
+    else
+      fputc(*c, fp);
+  }
+  fputc('"', fp);
+}
+
+/* run.json says how the run ended: "running" from the start (so that a run
+ * killed outright is still marked), then "complete" or "incomplete" with
+ * the reason. Written whole to run.json.tmp, then renamed. */
+static aev_status write_run_json(aev_couple_out *o, const char *status) {
+  aev__out_file f;
+  aev_error e;
+  if (aev__out_open(&f, o->run_path, "the run status", &e) != AEV_OK)
+    return fail(o, e.status, "%s", e.message);
+  FILE *fp = f.fp;
+  fprintf(fp, "{\n  \"status\": \"%s\",\n", status);
+  if (o->end_set) {
+    fprintf(fp, "  \"last_step_s\": %.3f,\n  \"steps\": %ld,\n",
+            isfinite(o->end_time_s) ? o->end_time_s : 0.0, o->end_steps);
+    fputs("  \"reason\": ", fp);
+    json_string(fp, o->end_completed ? "" : o->end_reason);
+    fputs(",\n", fp);
+  }
+  fputs("  \"files\": [", fp);
+  for (int f_ = 0; f_ < F_COUNT; f_++)
+    fprintf(fp, "%s\"%s\"", f_ ? ", " : "", file_names[f_]);
+  fputs("]\n}\n", fp);
+  if (aev__out_close(&f, 0, &e) != AEV_OK)
+    return fail(o, e.status, "%s", e.message);
+  return AEV_OK;
+}
+
 /* ---- public ---- */
 
 static void destroy(aev_couple_out *o) {
@@ -286,6 +339,7 @@ static void destroy(aev_couple_out *o) {
     if (o->fp[f]) fclose(o->fp[f]);
     free(o->path[f]);
   }
+  free(o->run_path);
   free(o->row);
   free(o);
 }
@@ -322,6 +376,19 @@ aev_status aev_couple_out_open(const char *outdir, aev_couple_out **out,
       destroy(o);
       return st;
     }
+  }
+  size_t rsize = dlen + sizeof "/run.json";
+  o->run_path = malloc(rsize);
+  if (!o->run_path) {
+    destroy(o);
+    return aev_error_set(err, AEV_ERR_NOMEM, "%s: out of memory", outdir);
+  }
+  snprintf(o->run_path, rsize, "%s%srun.json", outdir, sep);
+  st = write_run_json(o, "running");
+  if (st != AEV_OK) {
+    st = report(o, err);
+    destroy(o);
+    return st;
   }
   if (!row_reserve(o, ROW_INITIAL_SIZE - 1)) {
     destroy(o);
@@ -449,7 +516,7 @@ aev_status aev_couple_out_vehicle(aev_couple_out *o,
                r->drive->stops_per_km, r->drive->pke_mps2, r->drive->rpa_mps2);
   else
     row_puts(o, ",,,,,");
-  row_printf(o, ",%d\n", r->teleports);
+  row_printf(o, ",%d,%ld\n", r->teleports, r->sumo_values_rejected);
   if (row_write(o, F_VEHICLES) != AEV_OK) return report(o, err);
   return AEV_OK;
 }
@@ -477,12 +544,91 @@ aev_status aev_couple_out_stranding(aev_couple_out *o,
   return AEV_OK;
 }
 
+aev_status aev_couple_out_mark(aev_couple_out *o, aev_error *err) {
+  if (!o)
+    return aev_error_set(err, AEV_ERR_ARGUMENT,
+                         "aev_couple_out_mark: no output handle");
+  if (o->status != AEV_OK) return report(o, err);
+  if (flush_all(o) != AEV_OK) return report(o, err);
+  for (int f = 0; f < F_COUNT; f++) {
+    o->mark_offset[f] = ftell(o->fp[f]);
+    if (o->mark_offset[f] < 0) {
+      o->marked = 0;
+      return AEV_OK; /* not a seekable file: nothing to roll back to */
+    }
+  }
+  o->marked = 1;
+  o->mark_in_timestep = o->in_timestep;
+  o->mark_time_pending = o->time_pending;
+  o->mark_time_s = o->time_s;
+  return AEV_OK;
+}
+
+/* The traces (soc-trace.csv, battery.xml) lose what the unfinished step
+ * wrote. */
+static void rollback_traces(aev_couple_out *o) {
+  static const int traces[] = {F_TRACE, F_XML};
+  if (!o->marked) return;
+  for (int k = 0; k < 2; k++) {
+    int f = traces[k];
+    if (o->file_failed[f] || flush_file(o, f) != AEV_OK) continue;
+    if (ftruncate(fileno(o->fp[f]), (off_t)o->mark_offset[f]) != 0 ||
+        fseek(o->fp[f], o->mark_offset[f], SEEK_SET) != 0) {
+      int e = errno;
+      o->file_failed[f] = 1;
+      fail(o, AEV_ERR_IO, "%s: cannot cut the unfinished step: %s", o->path[f],
+           strerror(e));
+    }
+  }
+  o->in_timestep = o->mark_in_timestep;
+  o->time_pending = o->mark_time_pending;
+  o->time_s = o->mark_time_s;
+  o->marked = 0;
+}
+
+void aev_couple_out_set_end(aev_couple_out *o, int completed,
+                            const char *reason, double last_step_s, long steps,
+                            int step_unfinished) {
+  if (!o) return;
+  o->end_set = 1;
+  o->end_step_unfinished = step_unfinished;
+  o->end_completed = completed;
+  o->end_time_s = last_step_s;
+  o->end_steps = steps;
+  snprintf(o->end_reason, sizeof o->end_reason, "%s",
+           reason && *reason ? reason : "the run stopped early");
+}
+
+/* The reason in an XML comment: no "--" inside, no end of comment. */
+static void row_comment_text(aev_couple_out *o, const char *text) {
+  char prev = 0;
+  for (const char *c = text; *c; c++) {
+    char ch = *c == '-' && prev == '-' ? ' ' : *c;
+    if (ch == '\n') ch = ' ';
+    char one[2] = {ch, 0};
+    row_puts(o, one);
+    prev = ch;
+  }
+  if (prev == '-') row_puts(o, " ");
+}
+
 aev_status aev_couple_out_close(aev_couple_out **op, aev_error *err) {
   aev_couple_out *o = op ? *op : NULL;
   if (!o) return AEV_OK;
+  if (!o->end_set)
+    aev_couple_out_set_end(o, 0, "the run did not say how it ended", NAN, 0, 0);
+  if (!o->end_completed && o->end_step_unfinished) rollback_traces(o);
   if (!o->file_failed[F_XML]) {
     row_start(o);
     if (o->in_timestep) row_puts(o, "    </timestep>\n");
+    if (!o->end_completed) {
+      row_puts(o, "    <!-- aevsim: INCOMPLETE run: ");
+      row_comment_text(o, o->end_reason);
+      row_printf(o,
+                 ". The samples end at the last finished step (t = %.2f s); "
+                 "see run.json -->\n",
+                 isfinite(o->end_time_s) ? o->end_time_s : 0.0);
+    }
     row_puts(o, "</battery-export>\n");
     if (o->row_nomem) o->len = 0; /* cannot happen: the buffer is >= 1 KiB */
     errno = 0;
@@ -503,6 +649,12 @@ aev_status aev_couple_out_close(aev_couple_out **op, aev_error *err) {
     }
     o->fp[f] = NULL;
   }
+  /* run.json last: "complete" only when every file closed cleanly. */
+  if (o->status != AEV_OK && o->end_completed) {
+    o->end_completed = 0;
+    snprintf(o->end_reason, sizeof o->end_reason, "%s", o->message);
+  }
+  write_run_json(o, o->end_completed ? "complete" : "incomplete");
   aev_status st = report(o, err);
   destroy(o);
   *op = NULL;

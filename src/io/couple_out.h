@@ -5,6 +5,8 @@
  *                    --battery-output (same element and attribute names)
  *   vehicles.csv     one row per vehicle, when it arrives or the run ends
  *   strandings.csv   every time a vehicle reached its SoC floor
+ *   run.json         "running" while the run goes, then "complete" or
+ *                    "incomplete" with the reason and the last step
  * Each row is written with one call, rows are flushed at every timestep, and
  * close ends battery.xml properly, so a run that stops early leaves complete,
  * valid files up to the last finished step. */
@@ -70,6 +72,7 @@ typedef struct {
   int stranded;                   /* reached the SoC floor and stopped */
   const aev_drive_metrics *drive; /* NULL: those cells stay empty */
   int teleports;
+  long sumo_values_rejected; /* speeds and slopes from SUMO not used */
 } aev_couple_vehicle_row;
 
 aev_status aev_couple_out_vehicle(aev_couple_out *o,
@@ -89,7 +92,23 @@ aev_status aev_couple_out_stranding(aev_couple_out *o,
                                     const aev_couple_stranding *s,
                                     aev_error *err);
 
-/* Ends battery.xml, flushes and closes everything, frees and nulls *o.
+/* Remembers where the traces stand before a step is processed (flushes
+ * them). */
+aev_status aev_couple_out_mark(aev_couple_out *o, aev_error *err);
+
+/* Says how the run ended (completed 0: reason says why, last_step_s is the
+ * last finished step; step_unfinished: a step failed half-way, so close
+ * cuts soc-trace.csv and battery.xml back to the last mark, and the traces
+ * end at the last finished step). vehicles.csv and strandings.csv keep
+ * every row: they are records of vehicles and events, not of steps.
+ * Without this call, close marks the run incomplete. */
+void aev_couple_out_set_end(aev_couple_out *o, int completed,
+                            const char *reason, double last_step_s, long steps,
+                            int step_unfinished);
+
+/* Ends battery.xml (an incomplete run gets a comment before its end tag),
+ * writes run.json ("running" since open; now "complete" or "incomplete"
+ * with the reason), flushes and closes everything, frees and nulls *o.
  * Safe on NULL. Reports the first write error if any happened. */
 aev_status aev_couple_out_close(aev_couple_out **o, aev_error *err);
 
