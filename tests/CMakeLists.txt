@@ -50,9 +50,23 @@ if(AEV_HAVE_SUMO)
   set_tests_properties(test_compare PROPERTIES TIMEOUT 300)
 endif()
 
+# A SUMO shim without SUMO that plays scripted values and failures, and the
+# fault tests: the fake shim's NaN speeds, slopes and throws, and the real
+# SUMO killed, refused, failing mid-run and interrupted.
+add_library(fake_sumo_shim MODULE fake_sumo_shim.c)
+target_include_directories(fake_sumo_shim PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(fake_sumo_shim PRIVATE m)
+add_test(NAME test_faults
+  COMMAND ${CMAKE_COMMAND} -E env AEVSIM=$<TARGET_FILE:aevsim>
+          FAKE_SHIM=$<TARGET_FILE:fake_sumo_shim> SUMO_HOME=/usr/share/sumo
+          AEV_HAVE_SUMO=$<BOOL:${AEV_HAVE_SUMO}>
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/test_faults.sh ${AEV_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/faults)
+set_tests_properties(test_faults PROPERTIES TIMEOUT 300)
+
 # PLplot's cairo driver brings fontconfig's process-long cache (lsan.supp):
 # every test whose runs may draw a figure.
-set(AEV_LSAN_TESTS test_plot test_plot_cli test_cli)
+set(AEV_LSAN_TESTS test_plot test_plot_cli test_cli test_faults)
 if(AEV_HAVE_SUMO)
   list(APPEND AEV_LSAN_TESTS test_sumo test_compare)
 endif()

@@ -839,7 +839,11 @@ static aev_status one_step(run_ctx *c, aev_error *err) {
   double t;
   aev_status st = aev_couple_out_mark(c->out, err);
   if (st != AEV_OK) return st;
-  if (c->api->step(c->sim, &t) != 0) return sumo_fail(c, "a step", NULL, err);
+  if (c->api->step(c->sim, &t) != 0)
+    return aev_error_set(err, AEV_ERR_SUMO,
+                         "SUMO (%s) failed in the step after t = %.1f s: %s",
+                         c->api->name, c->sum->time_s,
+                         c->api->last_error(c->sim));
   c->step_started = 1;
   c->sum->time_s = t;
   c->sum->steps++;

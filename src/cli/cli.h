@@ -150,7 +150,7 @@ void cli_sumo_draw_progress(void *user, const aev_couple_progress *p);
 /* Prints a failed run's message (and, for a run that got going, where its
  * incomplete outputs are). */
 void cli_sumo_report_failure(const cli_sumo_args *a, aev_status st,
-                             const aev_error *err);
+                             const aev_error *err, long steps);
 int cli_sumo_exit_code(aev_status st);
 
 /* The option-list entries of the scenario options. */

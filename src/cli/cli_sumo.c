@@ -236,14 +236,13 @@ int cli_sumo_exit_code(aev_status st) {
 }
 
 void cli_sumo_report_failure(const cli_sumo_args *a, aev_status st,
-                             const aev_error *err) {
+                             const aev_error *err, long steps) {
   if (st == AEV_ERR_INTERRUPTED)
     cli_error(a->cmd, "%s by %s", err->message,
               stop_signal == SIGTERM ? "SIGTERM" : "SIGINT");
   else
     cli_error(a->cmd, "%s", err->message);
-  if (st == AEV_ERR_INTERRUPTED || st == AEV_ERR_SUMO ||
-      st == AEV_ERR_INCOMPLETE)
+  if (steps > 0)
     cli_error(a->cmd,
               "the outputs in %s end at the last finished step; run.json "
               "says \"incomplete\"",

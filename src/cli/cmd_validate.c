@@ -71,6 +71,38 @@ static void err_line(const char *label, const aev_abs_error *e) {
            e->median, e->p90, e->max, e->n);
 }
 
+/* A figure of the table in a field of width w, or "-" where there is none
+ * (no measured value, or no prediction). */
+static const char *num(char *buf, size_t size, int w, int prec, double x) {
+  if (isfinite(x))
+    snprintf(buf, size, "%*.*f", w, prec, x);
+  else
+    snprintf(buf, size, "%*s", w, "-");
+  return buf;
+}
+
+/* A clean row whose prediction is not a number: the car it describes
+ * cannot drive the cycle (it covers no distance), so its figures cannot be
+ * right. Returns 0, or an exit status after naming the row. */
+static int check_predictions(const cli_command *cmd, const validate_args *a,
+                             const aev_validate_result *r) {
+  for (size_t i = 0; i < r->n_rows; i++) {
+    const aev_validate_row *w = &r->rows[i];
+    if (w->data_error) continue;
+    for (int k = 0; k < AEV_VAL_CYCLES; k++)
+      if (!isfinite(w->predicted[k])) {
+        cli_error(cmd,
+                  "%s:%d: %s %s: the car of this row cannot drive %s (its "
+                  "predicted energy per mile is not a number): check "
+                  "rated_hp, etw_lb and the road-load targets",
+                  a->o.epa_path, w->epa.line, w->epa.make, w->epa.model,
+                  k == 0 ? "UDDS" : "HWFET");
+        return CLI_EXIT_INPUT;
+      }
+  }
+  return 0;
+}
+
 static void print_text(const validate_args *a, const aev_validate_result *r) {
   printf("aevsim validate: %s, %zu rows (%zu clean, %zu data errors)\n",
          a->o.epa_path, r->n_rows, r->n_clean, r->n_rows - r->n_clean);
@@ -78,9 +110,14 @@ static void print_text(const validate_args *a, const aev_validate_result *r) {
          "UDDS meas", "pred", "err %", "HWFET meas", "pred", "err %");
   for (size_t i = 0; i < r->n_rows; i++) {
     const aev_validate_row *w = &r->rows[i];
-    printf("  %-28.28s %-34.34s %9.1f %9.1f %7.2f %9.1f %9.1f %7.2f%s\n",
-           w->epa.make, w->epa.model, w->measured[0], w->predicted[0],
-           w->error_pct[0], w->measured[1], w->predicted[1], w->error_pct[1],
+    char c[6][32];
+    printf("  %-28.28s %-34.34s %s %s %s %s %s %s%s\n", w->epa.make,
+           w->epa.model, num(c[0], sizeof c[0], 9, 1, w->measured[0]),
+           num(c[1], sizeof c[1], 9, 1, w->predicted[0]),
+           num(c[2], sizeof c[2], 7, 2, w->error_pct[0]),
+           num(c[3], sizeof c[3], 9, 1, w->measured[1]),
+           num(c[4], sizeof c[4], 9, 1, w->predicted[1]),
+           num(c[5], sizeof c[5], 7, 2, w->error_pct[1]),
            w->data_error ? "  DATA ERROR" : "");
   }
   for (size_t i = 0; i < r->n_rows; i++)
@@ -214,7 +251,11 @@ static int validate_main(const cli_command *cmd, int argc, char **argv) {
   aev_status st = aev_validate_run(&a.o, &r, &err);
   if (st != AEV_OK) {
     cli_error(cmd, "%s", err.message);
-    return st == AEV_ERR_NOMEM ? CLI_EXIT_RUN : CLI_EXIT_INPUT;
+    return st == AEV_ERR_NOMEM ? CLI_EXIT_INTERNAL : CLI_EXIT_INPUT;
+  }
+  if ((rc = check_predictions(cmd, &a, &r)) != 0) {
+    aev_validate_result_free(&r);
+    return rc;
   }
   rc = a.json ? print_json(cmd, &a, &r) : (print_text(&a, &r), 0);
   aev_validate_result_free(&r);

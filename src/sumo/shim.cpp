@@ -62,9 +62,15 @@ template <typename F> int guard(char *msg, size_t size, F &&f) {
   } catch (const libsumo::TraCIException &e) {
     text = std::string("SUMO: ") + e.what();
   } catch (const libsumo::FatalTraCIError &e) {
-    text = std::string("SUMO connection: ") + e.what();
+    text = std::string("the connection to the SUMO process broke (SUMO "
+                       "exited, was killed, or stopped on an error: its own "
+                       "message, if any, is printed above): ") +
+           e.what();
   } catch (const tcpip::SocketException &e) {
-    text = std::string("SUMO socket: ") + e.what();
+    text = std::string("the connection to the SUMO process broke (SUMO "
+                       "exited, was killed, or stopped on an error: its own "
+                       "message, if any, is printed above): ") +
+           e.what();
   } catch (const std::exception &e) {
     text = e.what();
   } catch (...) {
@@ -76,6 +82,9 @@ template <typename F> int guard(char *msg, size_t size, F &&f) {
     size_t n = std::strlen(msg);
     while (n && (msg[n - 1] == '\n' || msg[n - 1] == '\r'))
       msg[--n] = '\0';
+    // and some have one inside: one line, for logs and run.json.
+    for (char *c = msg; *c; c++)
+      if (*c == '\n' || *c == '\r') *c = ' ';
   }
   return -1;
 }

@@ -1,0 +1,307 @@
+/* fake_sumo_shim.c - a SUMO shim (src/sumo/sumo_shim.h) without SUMO, for
+ * the fault tests (tests/test_faults.sh): it plays a scripted scenario and
+ * hands aevsim the values and failures a real SUMO can produce but does not
+ * produce on demand. Loaded with AEVSIM_SUMO_SHIM=path/libfake_sumo_shim.so;
+ * the script is the environment variable AEV_FAKE_SUMO, a comma-separated
+ * list of KEY=VALUE:
+ *   vehicles=N        N cars (default 3); car i departs at step i + 1 and
+ *                     speeds up at 1 m/s^2 to 10 m/s on a flat road
+ *   steps=S           every car arrives at step S (default 60)
+ *   speed=I@T:V       car I's speed at step T is V ("nan", "inf", -3, 900)
+ *   slope=I@T:D       car I's slope at step T is D degrees ("nan", -80)
+ *   teleport=I@T      SUMO teleports car I in step T
+ *   fail=T            the step to time T fails as libsumo's throw does
+ *   fail_call=T       at time T, the first command (setAccel...) fails
+ * One of each key. Time is the step number (dt = 1 s). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "sumo/sumo_shim.h"
+
+#define MAX_CARS 64
+
+typedef struct {
+  int car, step;
+  double value;
+  int set;
+} fake_event;
+
+struct aev_sumo {
+  int cars, steps, step, fail_step, fail_call, calls_failed;
+  fake_event speed, slope, teleport;
+  double v[MAX_CARS];
+  char ids[MAX_CARS][16];
+  const char *departed[MAX_CARS], *arrived[MAX_CARS], *teleported[1];
+  size_t n_departed, n_arrived, n_teleported, n_state;
+  aev_sumo_vehicle_state state[MAX_CARS];
+  char error[128];
+};
+
+static double number(const char *s) {
+  if (strcmp(s, "nan") == 0) return NAN;
+  if (strcmp(s, "inf") == 0) return INFINITY;
+  return strtod(s, NULL);
+}
+
+/* "I@T:V" or "I@T" */
+static void event(const char *s, fake_event *e) {
+  e->car = atoi(s);
+  const char *at = strchr(s, '@');
+  e->step = at ? atoi(at + 1) : 0;
+  const char *colon = strchr(s, ':');
+  e->value = colon ? number(colon + 1) : 0.0;
+  e->set = 1;
+}
+
+static aev_sumo *fake_new(void) {
+  aev_sumo *s = calloc(1, sizeof *s);
+  if (!s) return NULL;
+  s->cars = 3;
+  s->steps = 60;
+  s->fail_step = s->fail_call = -1;
+  const char *env = getenv("AEV_FAKE_SUMO");
+  char script[512];
+  snprintf(script, sizeof script, "%s", env ? env : "");
+  for (char *tok = strtok(script, ","); tok; tok = strtok(NULL, ",")) {
+    char *eq = strchr(tok, '=');
+    if (!eq) continue;
+    *eq = '\0';
+    const char *val = eq + 1;
+    if (strcmp(tok, "vehicles") == 0) s->cars = atoi(val);
+    if (strcmp(tok, "steps") == 0) s->steps = atoi(val);
+    if (strcmp(tok, "fail") == 0) s->fail_step = atoi(val);
+    if (strcmp(tok, "fail_call") == 0) s->fail_call = atoi(val);
+    if (strcmp(tok, "speed") == 0) event(val, &s->speed);
+    if (strcmp(tok, "slope") == 0) event(val, &s->slope);
+    if (strcmp(tok, "teleport") == 0) event(val, &s->teleport);
+  }
+  if (s->cars > MAX_CARS) s->cars = MAX_CARS;
+  for (int i = 0; i < s->cars; i++)
+    snprintf(s->ids[i], sizeof s->ids[i], "car%d", i);
+  return s;
+}
+
+static int fake_start(const char *const *argv, int argc, aev_sumo **out,
+                      char *msg, size_t msg_size) {
+  (void)argv;
+  (void)argc;
+  *out = fake_new();
+  if (!*out) snprintf(msg, msg_size, "out of memory");
+  return *out ? 0 : -1;
+}
+
+static int fake_connect(const char *host, int port, int order, aev_sumo **out,
+                        char *msg, size_t msg_size) {
+  (void)host;
+  (void)port;
+  (void)order;
+  return fake_start(NULL, 0, out, msg, msg_size);
+}
+
+static void fake_close(aev_sumo *s) {
+  free(s);
+}
+static const char *fake_last_error(const aev_sumo *s) {
+  return s->error;
+}
+static double fake_delta_t(aev_sumo *s) {
+  (void)s;
+  return 1.0;
+}
+
+static int present(const aev_sumo *s, int i) {
+  return s->step >= i + 1 && s->step < s->steps;
+}
+
+static int fake_step(aev_sumo *s, double *time_s) {
+  if (s->step + 1 == s->fail_step) {
+    snprintf(s->error, sizeof s->error,
+             "fake libsumo: ProcessError thrown in simulationStep at %d s",
+             s->fail_step);
+    return -1;
+  }
+  s->step++;
+  *time_s = s->step;
+  s->n_departed = s->n_arrived = s->n_teleported = s->n_state = 0;
+  for (int i = 0; i < s->cars; i++) {
+    if (s->step == i + 1) s->departed[s->n_departed++] = s->ids[i];
+    if (s->step == s->steps && s->step > i + 1)
+      s->arrived[s->n_arrived++] = s->ids[i];
+    if (!present(s, i)) continue;
+    int old = s->step > i + 1;
+    if (old) s->v[i] = s->v[i] + 1.0 < 10.0 ? s->v[i] + 1.0 : 10.0;
+    aev_sumo_vehicle_state *st = &s->state[s->n_state++];
+    memset(st, 0, sizeof *st);
+    st->id = s->ids[i];
+    st->speed_mps = s->v[i];
+    if (s->speed.set && s->speed.car == i && s->speed.step == s->step)
+      st->speed_mps = s->speed.value;
+    if (s->slope.set && s->slope.car == i && s->slope.step == s->step)
+      st->slope_deg = s->slope.value;
+    st->lane_id = "e0_0";
+    st->road_id = "e0";
+    if (s->teleport.set && s->teleport.car == i && s->teleport.step == s->step)
+      s->teleported[s->n_teleported++] = s->ids[i];
+  }
+  return 0;
+}
+
+static int fake_min_expected(const aev_sumo *s) {
+  return s->step < s->steps ? s->cars : 0;
+}
+static size_t fake_departed_count(const aev_sumo *s) {
+  return s->n_departed;
+}
+static const char *fake_departed(const aev_sumo *s, size_t i) {
+  return s->departed[i];
+}
+static size_t fake_arrived_count(const aev_sumo *s) {
+  return s->n_arrived;
+}
+static const char *fake_arrived(const aev_sumo *s, size_t i) {
+  return s->arrived[i];
+}
+static size_t fake_teleported_count(const aev_sumo *s) {
+  return s->n_teleported;
+}
+static const char *fake_teleported(const aev_sumo *s, size_t i) {
+  return s->teleported[i];
+}
+static size_t fake_state_count(const aev_sumo *s) {
+  return s->n_state;
+}
+static const aev_sumo_vehicle_state *fake_state(const aev_sumo *s, size_t i) {
+  return &s->state[i];
+}
+
+static int fake_vtype_exists(aev_sumo *s, const char *type_id, int *exists) {
+  (void)s;
+  *exists = strcmp(type_id, "car") == 0;
+  return 0;
+}
+
+static int fake_vehicle_info(aev_sumo *s, const char *id,
+                             aev_sumo_vehicle_info *out) {
+  (void)s;
+  (void)id;
+  int probe = out->probe_battery;
+  memset(out, 0, sizeof *out);
+  out->probe_battery = probe;
+  out->type_id = "car";
+  out->vclass = "passenger";
+  out->aev_vehicle = "";
+  out->accel_mps2 = 2.6;
+  out->decel_mps2 = 4.5;
+  out->max_speed_mps = 50.0;
+  return 0;
+}
+
+static int fake_subscribe(aev_sumo *s, const char *id, int flags) {
+  (void)s;
+  (void)id;
+  (void)flags;
+  return 0;
+}
+
+static int fake_position(aev_sumo *s, const char *id,
+                         aev_sumo_vehicle_state *st) {
+  (void)s;
+  (void)id;
+  st->x_m = st->y_m = st->lane_pos_m = 0.0;
+  st->lane_id = "e0_0";
+  st->road_id = "e0";
+  return 0;
+}
+
+/* Every command: fails once at fail_call. */
+static int command(aev_sumo *s) {
+  if (s->step == s->fail_call && !s->calls_failed) {
+    s->calls_failed = 1;
+    snprintf(s->error, sizeof s->error,
+             "fake libsumo: TraCIException in a command at %d s", s->step);
+    return -1;
+  }
+  return 0;
+}
+
+static int fake_set_accel(aev_sumo *s, const char *id, double a) {
+  (void)id;
+  (void)a;
+  return command(s);
+}
+static int fake_set_speed(aev_sumo *s, const char *id, double v) {
+  (void)id;
+  (void)v;
+  return command(s);
+}
+static int fake_slow_down(aev_sumo *s, const char *id, double v, double d) {
+  (void)id;
+  (void)v;
+  (void)d;
+  return command(s);
+}
+static int fake_set_stop(aev_sumo *s, const char *id, const char *edge,
+                         double pos, int lane, double d) {
+  (void)id;
+  (void)edge;
+  (void)pos;
+  (void)lane;
+  (void)d;
+  return command(s);
+}
+static int fake_set_param(aev_sumo *s, const char *id, const char *k,
+                          const char *v) {
+  (void)id;
+  (void)k;
+  (void)v;
+  return command(s);
+}
+static int fake_set_color(aev_sumo *s, const char *id, int r, int g, int b,
+                          int a) {
+  (void)id;
+  (void)r;
+  (void)g;
+  (void)b;
+  (void)a;
+  return command(s);
+}
+
+static const aev_sumo_api fake_api = {
+    .abi = AEV_SUMO_SHIM_ABI,
+    .name = "fake",
+    .start = fake_start,
+    .connect = fake_connect,
+    .close = fake_close,
+    .last_error = fake_last_error,
+    .delta_t_s = fake_delta_t,
+    .step = fake_step,
+    .min_expected = fake_min_expected,
+    .departed_count = fake_departed_count,
+    .departed = fake_departed,
+    .arrived_count = fake_arrived_count,
+    .arrived = fake_arrived,
+    .teleported_count = fake_teleported_count,
+    .teleported = fake_teleported,
+    .state_count = fake_state_count,
+    .state = fake_state,
+    .vtype_exists = fake_vtype_exists,
+    .vehicle_info = fake_vehicle_info,
+    .subscribe = fake_subscribe,
+    .position = fake_position,
+    .set_accel = fake_set_accel,
+    .set_decel = fake_set_accel,
+    .set_max_speed = fake_set_speed,
+    .set_speed = fake_set_speed,
+    .slow_down = fake_slow_down,
+    .set_stop = fake_set_stop,
+    .set_param = fake_set_param,
+    .set_color = fake_set_color,
+};
+
+__attribute__((visibility("default"))) const aev_sumo_api *
+aev_sumo_shim_api(aev_sumo_backend backend) {
+  (void)backend;
+  return &fake_api;
+}

@@ -1,0 +1,244 @@
+#!/usr/bin/env bash
+# test_faults.sh SRC TMP - runs that meet faults end with a clear message and
+# a non-zero exit, and leave outputs that are whole and valid up to the last
+# finished step and marked incomplete (run.json, battery.xml's comment).
+#   - values no vehicle can have, from the fake shim (tests/fake_sumo_shim.c,
+#     $FAKE_SHIM): NaN/inf/negative/absurd speeds, NaN/impossible slopes,
+#     a teleport; a throw in a step and in a command; SIGTERM
+#   - with the real SUMO (AEV_HAVE_SUMO=1): a refused port, a scenario error
+#     in the middle of the run (libsumo throws; the TraCI SUMO quits), the
+#     TraCI SUMO process killed from here, SIGINT and SIGTERM to aevsim
+# Env: AEVSIM, FAKE_SHIM, AEV_HAVE_SUMO.
+set -u
+SRC=$1
+TMP=$2
+. "$SRC/tests/lib.sh"
+prepare_sumo_run
+PY=$SRC/tests/faults_check.py
+OUT=$TMP/out.txt
+ERR=$TMP/err.txt
+VEH=$SRC/vehicles/paper-aev.xml
+
+# fake NAME SCRIPT ARGS...: aevsim sumo on the fake shim's scripted scenario
+# (--connect: no sumocfg), JSON summary on stdout.
+fake() {
+  local name=$1 script=$2
+  shift 2
+  AEV_FAKE_SUMO=$script AEVSIM_SUMO_SHIM=$FAKE_SHIM run sumo --connect \
+    localhost:1 --vehicle "$VEH" --outdir "$TMP/$name" --quiet --json "$@"
+}
+
+# status NAME WANT: the exit status of the last run.
+status() {
+  if [ "$rc" -eq "$2" ]; then ok "$1: exit $2"; else
+    fail "$1" "exit $rc, want $2; stderr: $(excerpt "$ERR")"
+  fi
+}
+
+# says NAME TEXT...: stderr holds every TEXT.
+says() {
+  local name=$1 t
+  shift
+  for t in "$@"; do
+    if ! grep -qF -- "$t" "$ERR"; then
+      fail "$name" "stderr lacks '$t': $(excerpt "$ERR")"
+      return
+    fi
+  done
+  ok "$name: says $*"
+}
+
+no_nan_stdout() {
+  if grep -qiE '(^|[^a-z])(nan|inf)([^a-z]|$)' "$OUT"; then
+    fail "$1" "stdout has NaN/inf: $(excerpt "$OUT")"
+  else ok "$1: no NaN/inf in the summary"; fi
+}
+
+# wait_for PID FILE LINES: until FILE has LINES lines (or PID ended, or 60 s).
+wait_for() {
+  local i
+  for ((i = 0; i < 1200; i++)); do
+    kill -0 "$1" 2>/dev/null || return 1
+    [ -f "$2" ] && [ "$(wc -l <"$2")" -ge "$3" ] && return 0
+    sleep 0.05
+  done
+  return 1
+}
+
+# ---- values from SUMO (fake shim) -------------------------------------------
+
+fake clean ""
+status "clean fake run" 0
+pycheck clean outputs "$TMP/clean" complete
+pycheck clean json "$OUT" sumo_speeds_rejected 0
+
+# car1 departs at 2 s and gains 1 m/s per step: 7 m/s at 9 s, 8 at 10 s.
+for bad in nan inf -3 900; do
+  fake "speed$bad" "speed=1@10:$bad"
+  status "speed $bad from SUMO" 0
+  no_nan_stdout "speed $bad"
+  pycheck "speed $bad" json "$OUT" sumo_speeds_rejected 1
+  pycheck "speed $bad" json "$OUT" sumo_slopes_rejected 0
+  pycheck "speed $bad" value "$TMP/speed$bad" car1 10 speed_mps 7
+  pycheck "speed $bad" value "$TMP/speed$bad" car1 11 speed_mps 9
+  pycheck "speed $bad" column "$TMP/speed$bad" car1 sumo_values_rejected 1
+  pycheck "speed $bad" column "$TMP/speed$bad" car0 sumo_values_rejected 0
+  pycheck "speed $bad" outputs "$TMP/speed$bad" complete
+done
+
+for bad in nan -80; do
+  fake "slope$bad" "slope=0@10:$bad"
+  status "slope $bad from SUMO" 0
+  pycheck "slope $bad" json "$OUT" sumo_slopes_rejected 1
+  pycheck "slope $bad" value "$TMP/slope$bad" car0 10 grade 0
+  pycheck "slope $bad" column "$TMP/slope$bad" car0 sumo_values_rejected 1
+  pycheck "slope $bad" outputs "$TMP/slope$bad" complete
+done
+# A steep but real slope is used, not rejected: the trace's grade is
+# tan(-5 deg) in the sample of the step that read it.
+fake slope-5 "slope=0@10:-5"
+status "slope -5 from SUMO" 0
+pycheck "slope -5" json "$OUT" sumo_slopes_rejected 0
+pycheck "slope -5" value "$TMP/slope-5" car0 10 grade -0.0875
+
+fake teleport "teleport=2@20"
+status "teleport" 0
+pycheck teleport json "$OUT" teleports 1
+pycheck teleport column "$TMP/teleport" car2 teleports 1
+if grep -q '^20.000,car2,teleported,' "$TMP/teleport/strandings.csv"; then
+  ok "teleport: recorded in strandings.csv"
+else fail teleport "no teleported event: $(excerpt "$TMP/teleport/strandings.csv")"; fi
+
+# ---- failures inside a run (fake shim) --------------------------------------
+
+fake throw "fail=30"
+status "libsumo throws in a step" 1
+says "throw in a step" "failed in the step after t = 29.0 s" \
+  "ProcessError thrown in simulationStep at 30 s" "run.json says \"incomplete\""
+pycheck throw outputs "$TMP/throw" incomplete 29
+pycheck throw column "$TMP/throw" car0 completed 0
+pycheck throw json "$OUT" completed False
+
+# The command fails half-way through the 20 s step (car19's departure,
+# after the samples of the 19 cars already there): the traces lose what
+# that step had written and end at 19 s.
+fake throwcall "vehicles=25,fail_call=20"
+status "a command throws" 1
+says "throw in a command" "TraCIException in a command at 20 s"
+pycheck throwcall outputs "$TMP/throwcall" incomplete 19
+
+AEV_FAKE_SUMO="steps=100000000,vehicles=20" AEVSIM_SUMO_SHIM=$FAKE_SHIM \
+  "$AEVSIM" sumo --connect localhost:1 --vehicle "$VEH" --outdir \
+  "$TMP/fterm" --quiet >"$OUT" 2>"$ERR" &
+pid=$!
+if wait_for "$pid" "$TMP/fterm/soc-trace.csv" 2000; then
+  kill -TERM "$pid"
+  wait "$pid"
+  rc=$?
+  status "SIGTERM (fake)" 143
+  says "SIGTERM (fake)" "interrupted at t =" "by SIGTERM"
+  pycheck fterm outputs "$TMP/fterm" incomplete
+else
+  wait "$pid"
+  fail "SIGTERM (fake)" "the run ended or stalled before 2000 trace rows"
+fi
+
+# ---- the real SUMO -----------------------------------------------------------
+
+if [ "${AEV_HAVE_SUMO:-0}" != 1 ]; then
+  echo "# no SUMO shim in this build: real-SUMO faults skipped"
+  finish
+  exit
+fi
+
+# A port nobody listens on.
+port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+run sumo --connect "localhost:$port" --vehicle "$VEH" --outdir "$TMP/refused" --quiet
+status "refused port" 1
+says "refused port" "cannot connect to SUMO at localhost:$port"
+if [ -e "$TMP/refused/run.json" ]; then fail "refused port" "outputs were opened"; else
+  ok "refused port: no outputs opened"; fi
+
+# The grid town with one more route file: a vehicle on edges the net lacks,
+# read by SUMO only at about 200 s (routes load 200 s ahead).
+mkdir -p "$TMP/bad" && cp "$SRC"/scenarios/grid/* "$TMP/bad/"
+sed -i "s|../../nets|$SRC/nets|; s|value=\"grid.rou.xml\"|value=\"grid.rou.xml,bad.rou.xml\"|" \
+  "$TMP/bad/grid.sumocfg"
+cat >"$TMP/bad/bad.rou.xml" <<'EOF'
+<routes>
+    <vehicle id="fine" type="car" depart="300">
+        <route edges="C1D1 D1D2"/>
+    </vehicle>
+    <vehicle id="broken" type="car" depart="700">
+        <route edges="no_such_edge"/>
+    </vehicle>
+</routes>
+EOF
+for backend in libsumo traci; do
+  run sumo -c "$TMP/bad/grid.sumocfg" --vehicle "$VEH" --backend "$backend" \
+    --outdir "$TMP/bad-$backend" --quiet
+  status "scenario error mid-run ($backend)" 1
+  if [ "$backend" = libsumo ]; then
+    says "scenario error ($backend)" "failed in the step after t = 209.0 s" "no_such_edge"
+  else
+    says "scenario error ($backend)" "failed in the step after t = 209.0 s" \
+      "the connection to the SUMO process broke" "no_such_edge"
+  fi
+  pycheck "bad-$backend" outputs "$TMP/bad-$backend" incomplete 209
+done
+
+# The TraCI SUMO killed (SIGKILL) from here in the middle of the run.
+mkdir -p "$TMP/kill" && cp "$SRC"/scenarios/grid/* "$TMP/kill/"
+sed -i "s|../../nets|$SRC/nets|" "$TMP/kill/grid.sumocfg"
+"$AEVSIM" sumo -c "$TMP/kill/grid.sumocfg" --vehicle "$VEH" --backend traci \
+  --sumo-arg --step-length --sumo-arg 0.1 --outdir "$TMP/killed" --quiet \
+  >"$OUT" 2>"$ERR" &
+pid=$!
+if wait_for "$pid" "$TMP/killed/soc-trace.csv" 1000; then
+  child=$(pgrep -f -- "-c $TMP/kill/grid.sumocfg" | grep -vx "$pid" | head -n 1)
+  if [ -n "$child" ]; then
+    kill -KILL "$child"
+    wait "$pid"
+    rc=$?
+    status "TraCI SUMO killed" 1
+    says "TraCI SUMO killed" "SUMO (traci) failed" \
+      "the connection to the SUMO process broke"
+    pycheck killed outputs "$TMP/killed" incomplete
+  else
+    kill -KILL "$pid"
+    wait "$pid"
+    fail "TraCI SUMO killed" "no SUMO process found"
+  fi
+else
+  wait "$pid"
+  fail "TraCI SUMO killed" "the run ended or stalled before 1000 trace rows"
+fi
+
+# SIGINT and SIGTERM to aevsim itself, with each backend.
+for sig in INT TERM; do
+  for backend in libsumo traci; do
+    name=sig$sig-$backend
+    "$AEVSIM" sumo -c "$TMP/kill/grid.sumocfg" --vehicle "$VEH" \
+      --backend "$backend" --sumo-arg --step-length --sumo-arg 0.1 \
+      --outdir "$TMP/$name" --quiet >"$OUT" 2>"$ERR" &
+    pid=$!
+    if wait_for "$pid" "$TMP/$name/soc-trace.csv" 1000; then
+      kill -"$sig" "$pid"
+      wait "$pid"
+      rc=$?
+      want=130
+      [ "$sig" = TERM ] && want=143
+      status "SIG$sig ($backend)" "$want"
+      says "SIG$sig ($backend)" "interrupted at t =" "by SIG$sig"
+      pycheck "$name" outputs "$TMP/$name" incomplete
+      if pgrep -f -- "-c $TMP/kill/grid.sumocfg" >/dev/null; then
+        fail "SIG$sig ($backend)" "a SUMO process outlived aevsim"
+      else ok "SIG$sig ($backend): no SUMO process left"; fi
+    else
+      wait "$pid"
+      fail "SIG$sig ($backend)" "the run ended or stalled before 1000 trace rows"
+    fi
+  done
+done
+
+finish
