@@ -21,7 +21,9 @@ foreach(cfg RELEASE RELWITHDEBINFO)
 endforeach()
 add_link_options($<$<NOT:$<CONFIG:Debug>>:-fno-math-errno>)
 if(AEV_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  # No recovery: the first report ends the process, so the test fails.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -4,6 +4,9 @@
 #                           experiments, then compare UDDS and HWFET with the
 #                           grid town in SUMO (report in out/compare/)
 #   scripts/setup.sh test   install what is missing, build, run the tests
+#   scripts/setup.sh sanitize  the same with AddressSanitizer and UBSan (own
+#                           build folder): any report fails a test
+# .ci/run is `test`, then `sanitize`, then scripts/fuzz.sh (bounded).
 # Works as root or through sudo; never asks questions (CI has no stdin).
 set -euo pipefail
 
@@ -12,11 +15,11 @@ mode=${1:-run}
 build=${AEV_BUILD_DIR:-$here/build}
 packages=(build-essential cmake pkg-config libxml2-dev libjansson-dev
           libcmocka-dev libplplot-dev plplot-driver-cairo python3 sumo
-          sumo-tools xvfb xauth)
+          sumo-tools xvfb xauth valgrind clang-14 llvm-14)
 
 case "$mode" in
-  run | test) ;;
-  *) echo "usage: scripts/setup.sh run|test" >&2; exit 2 ;;
+  run | test | sanitize) ;;
+  *) echo "usage: scripts/setup.sh run|test|sanitize" >&2; exit 2 ;;
 esac
 
 missing=()
@@ -34,6 +37,16 @@ fi
 
 # SUMO started through TraCI validates its XML against SUMO_HOME.
 export SUMO_HOME=${SUMO_HOME:-/usr/share/sumo}
+
+if [ "$mode" = sanitize ]; then
+  # -fsanitize=address,undefined with -fno-sanitize-recover: the first
+  # report ends the process, so a test that triggers one fails.
+  build=${AEV_SANITIZE_BUILD_DIR:-$here/build-asan}
+  cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Debug -DAEV_SANITIZE=ON >/dev/null
+  cmake --build "$build" -j"$(nproc)"
+  ctest --test-dir "$build" --output-on-failure
+  exit
+fi
 
 cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build "$build" -j"$(nproc)"
