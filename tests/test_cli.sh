@@ -236,6 +236,10 @@ if [ -w /dev/full ]; then
   else
     fail "trace write error" "exit $rc: $(excerpt "$OUT") $(excerpt "$ERR")"
   fi
+  # Written in place: a temporary file renamed over it would replace the
+  # device (as root).
+  if [ -c /dev/full ]; then ok "trace to /dev/full: the device is still a device"; else
+    fail "trace to /dev/full" "/dev/full is no longer a character device"; fi
 fi
 
 # ---- range, accel, topspeed, paper ----

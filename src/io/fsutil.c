@@ -66,7 +66,11 @@ aev_status aev__out_open(aev__out_file *f, const char *path, const char *what,
   f->what = what;
   if (snprintf(f->path, sizeof f->path, "%s", path) >= (int)sizeof f->path)
     return aev_error_set(err, AEV_ERR_ARGUMENT, "%s: path too long", path);
-  snprintf(f->tmp, sizeof f->tmp, "%s.tmp", path);
+  /* A device, FIFO or other special file (/dev/null, /dev/stdout) is
+   * written in place: renaming over it would replace it. */
+  struct stat sb;
+  f->direct = stat(path, &sb) == 0 && !S_ISREG(sb.st_mode);
+  snprintf(f->tmp, sizeof f->tmp, "%s%s", path, f->direct ? "" : ".tmp");
   f->fp = fopen(f->tmp, "w");
   if (!f->fp) return out_error(f, f->tmp, errno, err);
   return AEV_OK;
@@ -78,9 +82,9 @@ aev_status aev__out_close(aev__out_file *f, int failed, aev_error *err) {
   if (bad && !e) e = errno ? errno : EIO;
   if (fclose(f->fp) != 0 && !bad) bad = 1, e = errno;
   f->fp = NULL;
-  if (!bad && rename(f->tmp, f->path) != 0) bad = 1, e = errno;
+  if (!bad && !f->direct && rename(f->tmp, f->path) != 0) bad = 1, e = errno;
   if (!bad) return AEV_OK;
-  remove(f->tmp);
+  if (!f->direct) remove(f->tmp);
   return out_error(f, f->path, e, err);
 }
 

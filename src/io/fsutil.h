@@ -13,11 +13,14 @@
 aev_status aev__make_dirs(const char *dir, aev_error *err);
 
 /* A file written under PATH.tmp and renamed to PATH once whole, so that a
- * file under PATH is never half-written. what names it in messages
+ * file under PATH is never half-written (a PATH that exists and is not a
+ * regular file, such as /dev/null, is written in place). what names it in
+ * messages
  * ("PATH: cannot write WHAT: reason"; NULL: "PATH: cannot write: reason"). */
 typedef struct {
   FILE *fp;
   const char *what;
+  int direct; /* PATH is a device or FIFO: written in place, no rename */
   char path[4096], tmp[4104];
 } aev__out_file;
 

@@ -1,18 +1,23 @@
 /* trace_csv.c - one CSV row per step of a drive-cycle run. A row is built in
- * a buffer and written with one call, so a trace cut short still ends on a
- * whole line. */
+ * a buffer and written with one call. The file is written as PATH.tmp and
+ * renamed to PATH at close, so PATH is never half-written: a run that
+ * stopped on an error still gets its trace up to the last finished step,
+ * a failed write removes it, and a process killed mid-run leaves only the
+ * .tmp. */
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "aev/trace.h"
+#include "io/fsutil.h"
 
 struct aev_trace {
   FILE *fp;
   int owns_fp;
   int failed;
   char path[256];
+  aev__out_file file; /* when owns_fp */
 };
 
 static const char header[] =
@@ -30,14 +35,13 @@ aev_status aev_trace_open(const char *path, aev_trace **out, aev_error *err) {
   if (strcmp(path, "-") == 0) {
     t->fp = stdout;
   } else {
-    t->fp = fopen(path, "w");
+    aev_status st = aev__out_open(&t->file, path, "trace", err);
+    if (st != AEV_OK) {
+      free(t);
+      return st;
+    }
+    t->fp = t->file.fp;
     t->owns_fp = 1;
-  }
-  if (!t->fp) {
-    int e = errno;
-    free(t);
-    return aev_error_set(err, AEV_ERR_IO, "%s: cannot write trace: %s", path,
-                         strerror(e));
   }
   if (fputs(header, t->fp) < 0) t->failed = 1;
   *out = t;
@@ -76,8 +80,9 @@ aev_status aev_trace_close(aev_trace **tp, aev_error *err) {
   aev_status st = AEV_OK;
   if (!t) return AEV_OK;
   if (fflush(t->fp) != 0) t->failed = 1;
-  if (t->owns_fp && fclose(t->fp) != 0) t->failed = 1;
-  if (t->failed)
+  if (t->owns_fp)
+    st = aev__out_close(&t->file, t->failed, err);
+  else if (t->failed)
     st =
         aev_error_set(err, AEV_ERR_IO, "%s: writing the trace failed", t->path);
   free(t);
