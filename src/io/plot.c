@@ -13,6 +13,7 @@
 #define _POSIX_C_SOURCE 200809L
 
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -889,8 +890,13 @@ aev_status aev_plot_write(const aev_plot_figure *f, const char *path,
                          "%s: PLplot has no %s device (is plplot-driver-cairo "
                          "installed?)",
                          path, dev);
-  /* PLplot exits when it cannot open its file: try first. */
-  FILE *fp = fopen(path, "wb");
+  /* Drawn into PATH.tmp and renamed when whole, so that PATH is never a
+   * half-drawn figure. PLplot exits when it cannot open its file: try
+   * first. */
+  char tmp[PATH_MAX];
+  if (snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp)
+    return aev_error_set(err, AEV_ERR_ARGUMENT, "%s: path too long", path);
+  FILE *fp = fopen(tmp, "wb");
   if (!fp)
     return aev_error_set(err, AEV_ERR_IO, "%s: cannot write figure: %s", path,
                          strerror(errno));
@@ -901,12 +907,12 @@ aev_status aev_plot_write(const aev_plot_figure *f, const char *path,
   plgstrm(&prev);
   plmkstrm(&strm);
   if (strm < 0) {
-    remove(path);
+    remove(tmp);
     return aev_error_set(err, AEV_ERR_IO, "%s: no free PLplot stream", path);
   }
   plsError(&pl_code, pl_msg);
   plsdev(dev);
-  plsfnam(path);
+  plsfnam(tmp);
   plspage(0.0, 0.0, f->width_px, f->height_px, 0, 0);
   set_colors();
   plinit();
@@ -914,10 +920,11 @@ aev_status aev_plot_write(const aev_plot_figure *f, const char *path,
   plend1();
   plsstrm(prev);
   if (st != AEV_OK) {
-    remove(path);
+    remove(tmp);
     return st;
   }
   if (pl_code != 0) {
+    remove(tmp);
     size_t len = strlen(pl_msg);
     while (len > 0 && (pl_msg[len - 1] == '\n' || pl_msg[len - 1] == ' '))
       pl_msg[--len] = '\0';
@@ -925,12 +932,20 @@ aev_status aev_plot_write(const aev_plot_figure *f, const char *path,
                          pl_msg[0] == '\n' ? pl_msg + 1 : pl_msg);
   }
   struct stat sb;
-  if (stat(path, &sb) != 0)
+  if (stat(tmp, &sb) != 0)
     return aev_error_set(err, AEV_ERR_IO, "%s: figure not written: %s", path,
                          strerror(errno));
-  if (sb.st_size == 0)
+  if (sb.st_size == 0) {
+    remove(tmp);
     return aev_error_set(err, AEV_ERR_IO, "%s: PLplot wrote an empty file",
                          path);
+  }
+  if (rename(tmp, path) != 0) {
+    int e = errno;
+    remove(tmp);
+    return aev_error_set(err, AEV_ERR_IO, "%s: cannot write figure: %s", path,
+                         strerror(e));
+  }
   return AEV_OK;
 }
 
