@@ -840,10 +840,9 @@ static aev_status one_step(run_ctx *c, aev_error *err) {
   aev_status st = aev_couple_out_mark(c->out, err);
   if (st != AEV_OK) return st;
   if (c->api->step(c->sim, &t) != 0)
-    return aev_error_set(err, AEV_ERR_SUMO,
-                         "SUMO (%s) failed in the step after t = %.1f s: %s",
-                         c->api->name, c->sum->time_s,
-                         c->api->last_error(c->sim));
+    return aev_error_set(
+        err, AEV_ERR_SUMO, "SUMO (%s) failed in the step after t = %.1f s: %s",
+        c->api->name, c->sum->time_s, c->api->last_error(c->sim));
   c->step_started = 1;
   c->sum->time_s = t;
   c->sum->steps++;
@@ -961,8 +960,10 @@ static aev_status build_rules(run_ctx *c, aev_error *err) {
   return st;
 }
 
-/* Every vehicle file named on the command line is loaded (and validated)
- * before SUMO starts, so that a bad file fails fast. */
+/* Every vehicle file named on the command line or by a vType's aev.vehicle
+ * parameter in the scenario's files is loaded (and validated) before SUMO
+ * starts, so that a bad file fails fast; a parameter's error names where
+ * it was written. */
 static aev_status preload(run_ctx *c, aev_error *err) {
   const aev_couple_options *o = c->o;
   if (o->vehicle && !vdef_get(&c->defs, o->vehicle, err)) return err->status;
@@ -970,6 +971,35 @@ static aev_status preload(run_ctx *c, aev_error *err) {
     const char *eq = strrchr(o->rules[i].spec, '=');
     if (eq && eq[1] && !vdef_get(&c->defs, eq + 1, err)) return err->status;
   }
+  for (size_t i = 0; i < aev_vtype_index_param_count(c->types); i++) {
+    const aev_vtype_param *p = aev_vtype_index_param(c->types, i);
+    char buf[PATH_MAX];
+    if (!p->value[0])
+      return aev_error_set(err, AEV_ERR_MISSING,
+                           "%s:%ld: vType '%s': parameter aev.vehicle is "
+                           "empty: give a vehicle file, or remove the "
+                           "parameter",
+                           p->file, p->line, p->type_id);
+    const char *path =
+        aev_equip_param_path(c->cfg.dir, p->value, buf, sizeof buf);
+    aev_error inner;
+    if (!vdef_get(&c->defs, path, &inner))
+      return aev_error_set(err, inner.status,
+                           "%s:%ld: vType '%s' parameter aev.vehicle: %s",
+                           p->file, p->line, p->type_id, inner.message);
+  }
+  return AEV_OK;
+}
+
+/* The net file must be there before SUMO is asked to load it: an input
+ * error (exit 3), not a SUMO failure. */
+static aev_status check_net(const aev_sumocfg *cfg, aev_error *err) {
+  FILE *f = cfg->net_file ? fopen(cfg->net_file, "rb") : NULL;
+  if (!f)
+    return aev_error_set(err, AEV_ERR_IO, "%s: net-file %s: cannot open: %s",
+                         cfg->path, cfg->net_file ? cfg->net_file : "(none)",
+                         strerror(errno));
+  fclose(f);
   return AEV_OK;
 }
 
@@ -1000,6 +1030,7 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
   if (!o->connect_host) {
     st = aev_sumocfg_read(o->sumocfg, &c.cfg, err);
     c.cfg_loaded = st == AEV_OK;
+    if (st == AEV_OK) st = check_net(&c.cfg, err);
     if (st == AEV_OK) st = aev_vtype_index_build(&c.cfg, &c.types, err);
     if (st == AEV_OK) c.flat_net = aev_net_is_flat(c.cfg.net_file);
   }

@@ -181,7 +181,34 @@ struct aev_vtype_index {
   strset vehicles, flows, declared_types;
   char **files; /* searched, for messages */
   size_t n_files;
+  aev_vtype_param *params; /* <param key="aev.vehicle"> of vTypes */
+  size_t n_params, cap_params;
 };
+
+/* Records a vType's aev.vehicle parameter where it was written. 0, or -1
+ * out of memory. */
+static int add_param(aev_vtype_index *idx, const char *type_id,
+                     const char *value, const char *file, long line) {
+  if (idx->n_params == idx->cap_params) {
+    size_t cap = idx->cap_params ? 2 * idx->cap_params : 8;
+    aev_vtype_param *p = realloc(idx->params, cap * sizeof *p);
+    if (!p) return -1;
+    idx->params = p;
+    idx->cap_params = cap;
+  }
+  aev_vtype_param *p = &idx->params[idx->n_params];
+  p->type_id = aev__strdup(type_id);
+  p->value = aev__strdup(value);
+  p->file = file;
+  p->line = line;
+  if (!p->type_id || !p->value) {
+    free(p->type_id);
+    free(p->value);
+    return -1;
+  }
+  idx->n_params++;
+  return 0;
+}
 
 /* The first fatal error libxml2 reports, else its first error. */
 typedef struct {
@@ -257,8 +284,8 @@ static aev_status index_file(aev_vtype_index *idx, const char *path,
                              const char *kind, aev_error *err) {
   xmlTextReader *reader;
   reader_error re = {0, 0, 0, ""};
-  char *dist = NULL;
-  int dist_depth = -1, ret, nomem = 0;
+  char *dist = NULL, *vtype_id = NULL;
+  int dist_depth = -1, vtype_depth = -1, ret, nomem = 0;
   FILE *f = fopen(path, "rb");
   if (!f)
     return aev_error_set(err, AEV_ERR_IO, "%s: cannot open %s file: %s", path,
@@ -279,6 +306,12 @@ static aev_status index_file(aev_vtype_index *idx, const char *path,
     int type = xmlTextReaderNodeType(reader);
     const xmlChar *name;
     xmlChar *id, *list;
+    if (type == XML_READER_TYPE_END_ELEMENT && vtype_id &&
+        xmlTextReaderDepth(reader) == vtype_depth) {
+      free(vtype_id);
+      vtype_id = NULL;
+      continue;
+    }
     if (type == XML_READER_TYPE_END_ELEMENT && dist &&
         xmlTextReaderDepth(reader) == dist_depth) {
       free(dist);
@@ -292,7 +325,22 @@ static aev_status index_file(aev_vtype_index *idx, const char *path,
       if (id && *id)
         nomem = set_add(&idx->types, (const char *)id, NULL) ||
                 (dist && set_add(&idx->members, dist, (const char *)id));
+      if (!nomem && id && *id && !xmlTextReaderIsEmptyElement(reader)) {
+        free(vtype_id);
+        nomem = !(vtype_id = aev__strdup((const char *)id));
+        vtype_depth = xmlTextReaderDepth(reader);
+      }
       xmlFree(id);
+    } else if (vtype_id && xmlStrEqual(name, BAD_CAST "param") &&
+               xmlTextReaderDepth(reader) == vtype_depth + 1) {
+      xmlChar *key = xmlTextReaderGetAttribute(reader, BAD_CAST "key");
+      if (key && xmlStrEqual(key, BAD_CAST "aev.vehicle")) {
+        xmlChar *value = xmlTextReaderGetAttribute(reader, BAD_CAST "value");
+        nomem = add_param(idx, vtype_id, value ? (const char *)value : "", path,
+                          (long)xmlTextReaderGetParserLineNumber(reader));
+        xmlFree(value);
+      }
+      xmlFree(key);
     } else if (xmlStrEqual(name, BAD_CAST "vTypeDistribution")) {
       id = xmlTextReaderGetAttribute(reader, BAD_CAST "id");
       if (id && *id) {
@@ -324,6 +372,7 @@ static aev_status index_file(aev_vtype_index *idx, const char *path,
     }
   }
   free(dist);
+  free(vtype_id);
   xmlFreeTextReader(reader);
   if (nomem)
     return aev_error_set(err, AEV_ERR_NOMEM, "%s: out of memory", path);
@@ -360,7 +409,7 @@ aev_status aev_vtype_index_build(const aev_sumocfg *cfg, aev_vtype_index **out,
       break;
     }
     idx->n_files = i + 1;
-    st = index_file(idx, path, route ? "route" : "additional", err);
+    st = index_file(idx, idx->files[i], route ? "route" : "additional", err);
   }
   if (st != AEV_OK) {
     aev_vtype_index_free(&idx);
@@ -379,6 +428,11 @@ void aev_vtype_index_free(aev_vtype_index **idx) {
   set_free(&(*idx)->vehicles);
   set_free(&(*idx)->flows);
   set_free(&(*idx)->declared_types);
+  for (i = 0; i < (*idx)->n_params; i++) {
+    free((*idx)->params[i].type_id);
+    free((*idx)->params[i].value);
+  }
+  free((*idx)->params);
   for (i = 0; i < (*idx)->n_files; i++)
     free((*idx)->files[i]);
   free((*idx)->files);
@@ -668,6 +722,15 @@ aev_status aev_equip_check(const aev_equip_rules *r, const aev_vtype_index *idx,
 
 /* aev_param resolved against cfg_dir into buf. A path that does not fit in
  * buf is returned as given rather than cut short. */
+size_t aev_vtype_index_param_count(const aev_vtype_index *idx) {
+  return idx ? idx->n_params : 0;
+}
+
+const aev_vtype_param *aev_vtype_index_param(const aev_vtype_index *idx,
+                                             size_t i) {
+  return idx && i < idx->n_params ? &idx->params[i] : NULL;
+}
+
 static const char *resolve_param(const char *cfg_dir, const char *aev_param,
                                  char *buf, size_t buf_size) {
   int n;
@@ -678,6 +741,11 @@ static const char *resolve_param(const char *cfg_dir, const char *aev_param,
     n = snprintf(buf, buf_size, "%s%s%s", cfg_dir,
                  cfg_dir[strlen(cfg_dir) - 1] == '/' ? "" : "/", aev_param);
   return n >= 0 && (size_t)n < buf_size ? buf : aev_param;
+}
+
+const char *aev_equip_param_path(const char *cfg_dir, const char *value,
+                                 char *buf, size_t buf_size) {
+  return resolve_param(cfg_dir, value, buf, buf_size);
 }
 
 const char *aev_equip_match(const aev_equip_rules *r,

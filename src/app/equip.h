@@ -54,9 +54,26 @@ int aev_net_is_flat(const char *net_path);
  * the type attribute of each <vehicle>, <trip> and <flow> there. */
 typedef struct aev_vtype_index aev_vtype_index;
 
+/* A vType's <param key="aev.vehicle" value="..."/>, where it was written
+ * (file is owned by the index's list of files). */
+typedef struct {
+  char *type_id;
+  char *value;
+  const char *file;
+  long line;
+} aev_vtype_param;
+
 aev_status aev_vtype_index_build(const aev_sumocfg *cfg, aev_vtype_index **out,
                                  aev_error *err);
 void aev_vtype_index_free(aev_vtype_index **idx);
+/* The aev.vehicle parameters of the vTypes, in file order. */
+size_t aev_vtype_index_param_count(const aev_vtype_index *idx);
+const aev_vtype_param *aev_vtype_index_param(const aev_vtype_index *idx,
+                                             size_t i);
+/* An aev.vehicle value as a path: relative values are relative to the
+ * sumocfg's folder, as when a vehicle is matched. */
+const char *aev_equip_param_path(const char *cfg_dir, const char *value,
+                                 char *buf, size_t buf_size);
 int aev_vtype_index_has_type(const aev_vtype_index *idx, const char *id);
 int aev_vtype_index_has_distribution(const aev_vtype_index *idx,
                                      const char *id);

@@ -115,7 +115,9 @@ void cli_print_help(const cli_command *cmd, FILE *fp) {
   }
   fprintf(fp, "\nExit status: 0 ok; 1 the run failed or did not reach its "
               "goal (what was\ncomputed is still printed); 2 usage error; 3 "
-              "an input file (vehicle, cycle,\nscenario) failed to load.\n");
+              "an input file (vehicle, cycle,\nscenario) failed to load; 4 "
+              "internal error (out of memory, or a bug).\nSee "
+              "docs/errors.md.\n");
   fprintf(fp, "\nExample:\n%s\n", cmd->example);
 }
 
@@ -312,9 +314,10 @@ int cli_common_check(const cli_common_args *a, const cli_command *cmd) {
 int cli_load_vehicle(const cli_command *cmd, const cli_common_args *a,
                      aev_vehicle *v) {
   aev_error err = {AEV_OK, ""};
-  if (aev_vehicle_load(a->vehicle, v, &err) != AEV_OK) {
+  aev_status st = aev_vehicle_load(a->vehicle, v, &err);
+  if (st != AEV_OK) {
     cli_error(cmd, "%s", err.message);
-    return CLI_EXIT_INPUT;
+    return st == AEV_ERR_NOMEM ? CLI_EXIT_INTERNAL : CLI_EXIT_INPUT;
   }
   for (int i = 0; i < a->n_sets; i++) {
     char key[128];
@@ -353,15 +356,21 @@ int cli_load_cycle(const cli_command *cmd, const char *name,
   aev_status st = aev_cycle_builtin(name, dt_s, out, &builtin_err);
   if (st == AEV_OK) return 0;
   if (st != AEV_ERR_UNKNOWN_CYCLE) {
+    /* A valid cycle with a --dt it cannot be resampled at. */
+    if (st == AEV_ERR_ARGUMENT)
+      return cli_usage_error(cmd, "--dt %g: %s", dt_s, builtin_err.message);
     cli_error(cmd, "%s", builtin_err.message);
-    return CLI_EXIT_INPUT;
+    return st == AEV_ERR_NOMEM ? CLI_EXIT_INTERNAL : CLI_EXIT_INPUT;
   }
   st = aev_cycle_load_csv(name, unit, dt_s, out, &err);
   if (st == AEV_OK) return 0;
+  if (st == AEV_ERR_ARGUMENT)
+    return cli_usage_error(cmd, "--dt %g: %s", dt_s, err.message);
   cli_error(cmd, "%s", err.message);
   /* A file that cannot be opened may have been meant as a built-in name. */
-  if (st == AEV_ERR_IO) cli_error(cmd, "%s", builtin_err.message);
-  return CLI_EXIT_INPUT;
+  if (st == AEV_ERR_IO && strstr(err.message, "cannot open"))
+    cli_error(cmd, "%s", builtin_err.message);
+  return st == AEV_ERR_NOMEM ? CLI_EXIT_INTERNAL : CLI_EXIT_INPUT;
 }
 
 int cli_trace_open(const cli_command *cmd, const char *path, aev_trace **t) {

@@ -82,6 +82,14 @@ static int setup(const cli_command *cmd, int argc, char **argv, int range,
     cli_warn_pi_dt(cmd, &r->vehicle, a->common.dt_s);
   r->options.repeat = a->repeat;
   r->options.soc_start = a->soc_start;
+  if (!range && a->soc_start >= 0.0 &&
+      !(a->soc_start > b->soc_min && a->soc_start <= b->soc_max))
+    return cli_usage_error(
+        cmd,
+        "--soc-start %g: must be within (soc_min, soc_max] = "
+        "(%g, %g] of %s (at its SoC floor a vehicle cannot "
+        "drive)",
+        a->soc_start, b->soc_min, b->soc_max, a->common.vehicle);
   if (range) {
     double start = a->soc_start >= 0.0 ? a->soc_start : b->soc_initial;
     double end = a->soc_end >= 0.0 ? a->soc_end : b->soc_min;
@@ -90,7 +98,10 @@ static int setup(const cli_command *cmd, int argc, char **argv, int range,
                              "the SoC floor %g (--soc-end) must be below the "
                              "start SoC %g",
                              end, start);
+    /* The run's own window: the file's soc_initial does not matter when
+     * --soc-start replaces it. */
     b->soc_min = end;
+    b->soc_initial = start;
     if ((rc = cli_check_vehicle(cmd, &r->vehicle, a->common.vehicle)) != 0)
       return rc;
     r->options.soc_start = start;

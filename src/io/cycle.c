@@ -22,7 +22,9 @@
  * first field is not a number. Header names (trimmed, unquoted, any case) pick
  * the time, speed and grade columns; a role not named falls back to the first
  * two columns (time, then speed), and without a header there is no grade.
- * The unit argument, not the column name, says how speed is read.
+ * The unit argument, not the column name, says how speed is read. A control
+ * byte (a binary file) or a '\r' inside a line is an error, and so is a row
+ * with more non-empty fields than the first line (a decimal comma, say).
  *
  * Errors name what the user must fix: "FILE:LINE: column 'speed': ..." for
  * CSV files (the column as named in the header, else its role) and "NAME:
@@ -32,6 +34,7 @@
  * non-finite values, grade outside [-1, 1]), AEV_ERR_ARGUMENT (dt_s, NULLs,
  * fewer than 2 array samples). Numbers are read with strtod, so the C locale's
  * decimal point is expected. */
+#define _POSIX_C_SOURCE 200809L /* getline */
 #include "aev/cycle.h"
 #include "strutil.h"
 
@@ -54,9 +57,11 @@ struct aev_cycle {
   double max_speed_mps;
 };
 
-/* A sanity bound on the resampled length, far above any real use; it keeps
- * the size computations away from overflow when dt_s is absurdly small. */
-#define CYCLE_MAX_SAMPLES 1e8
+/* A sanity bound on the resampled length, far above any real use (a day at
+ * 0.01 s is 8.6e6); it keeps the size computations away from overflow when
+ * dt_s is absurdly small, and a typo in a time from costing gigabytes (1e8
+ * samples took 1.6 GB and 10 s for an 18-byte file, docs/fuzzing.md). */
+#define CYCLE_MAX_SAMPLES 1e7
 
 #define MPS_PER_MPH 0.44704 /* exact: 1609.344 m / 3600 s */
 #define KMH_PER_MPS 3.6
@@ -155,7 +160,9 @@ static aev_status cycle_build(const char *name, const double *t,
       j++;
     const double a = t[j] - t[0];
     const double b = t[j + 1] - t[0];
-    double f = (tk - a) / (b - a);
+    /* The shift by t[0] can round two times to one (t = 2^-53, 1.5,
+     * 1.5 + 2^-52): a <= tk always, so such an interval gives its end. */
+    double f = b > a ? (tk - a) / (b - a) : 1.0;
     f = f < 0.0 ? 0.0 : (f > 1.0 ? 1.0 : f);
     /* Convex weights: exact at the ends, never negative. */
     c->speed_mps[k] = (1.0 - f) * v[j] + f * v[j + 1];
@@ -373,38 +380,46 @@ typedef struct {
 } csv_reader;
 
 /* Reads the next line into r->buf without its "\n" or "\r\n". Returns 1 on a
- * line, 0 at the end of the file, -1 on an error (err is set). */
+ * line, 0 at the end of the file, -1 on an error (err is set). Control bytes
+ * other than tab (a NUL, or a '\r' that does not end the line) mean the file
+ * is not text: binary data, or '\r'-only line ends. */
 static int csv_read_line(csv_reader *r, aev_error *err) {
-  size_t len = 0;
-  for (;;) {
-    if (r->cap - len < 2) {
-      size_t cap = r->cap != 0 ? 2 * r->cap : 256;
-      char *buf = cap > r->cap ? realloc(r->buf, cap) : NULL;
-      if (buf == NULL) {
-        r->status = aev_error_set(err, AEV_ERR_NOMEM, "%s:%zu: out of memory",
-                                  r->path, r->line + 1);
-        return -1;
-      }
-      r->buf = buf;
-      r->cap = cap;
+  errno = 0;
+  ssize_t got = getline(&r->buf, &r->cap, r->fp);
+  if (got < 0) {
+    if (ferror(r->fp)) {
+      r->status = aev_error_set(err, AEV_ERR_IO, "%s:%zu: read error: %s",
+                                r->path, r->line + 1, strerror(errno));
+      return -1;
     }
-    size_t room = r->cap - len;
-    if (room > 1u << 30) room = 1u << 30;
-    if (fgets(r->buf + len, (int)room, r->fp) == NULL) {
-      if (ferror(r->fp)) {
-        r->status = aev_error_set(err, AEV_ERR_IO, "%s:%zu: read error: %s",
-                                  r->path, r->line + 1, strerror(errno));
-        return -1;
-      }
-      if (len == 0) return 0;
-      break; /* last line without a newline */
+    if (errno == ENOMEM) {
+      r->status = aev_error_set(err, AEV_ERR_NOMEM, "%s:%zu: out of memory",
+                                r->path, r->line + 1);
+      return -1;
     }
-    len += strlen(r->buf + len);
-    if (len > 0 && r->buf[len - 1] == '\n') break;
+    return 0;
   }
+  size_t len = (size_t)got;
   if (len > 0 && r->buf[len - 1] == '\n') r->buf[--len] = '\0';
   if (len > 0 && r->buf[len - 1] == '\r') r->buf[--len] = '\0';
   r->line++;
+  for (size_t i = 0; i < len; i++) {
+    const unsigned char c = (unsigned char)r->buf[i];
+    if (c == '\r') {
+      r->status = aev_error_set(err, AEV_ERR_PARSE,
+                                "%s:%zu: not a text CSV file ('\\r' inside a "
+                                "line: save it with \"\\n\" or \"\\r\\n\" line "
+                                "ends)",
+                                r->path, r->line);
+      return -1;
+    }
+    if ((c < 0x20 && c != '\t') || c == 0x7f) {
+      r->status = aev_error_set(err, AEV_ERR_PARSE,
+                                "%s:%zu: not a text CSV file (byte 0x%02X)",
+                                r->path, r->line, (unsigned)c);
+      return -1;
+    }
+  }
   if (r->line == 1 && strncmp(r->buf, "\xEF\xBB\xBF", 3) == 0)
     memmove(r->buf, r->buf + 3, len - 2); /* a UTF-8 byte order mark */
   return 1;
@@ -572,6 +587,7 @@ static aev_status csv_read_samples(csv_reader *r, sample_buf *s,
   if (st != AEV_OK) return st;
   double x;
   const int header = !parse_number(r->fields[0], &x);
+  const size_t first_line = r->line, first_fields = r->nfields;
   csv_columns cols;
   csv_find_columns(r, header, &cols);
   const char *const col_names[3] = {cols.name[0], cols.name[1], cols.name[2]};
@@ -584,6 +600,20 @@ static aev_status csv_read_samples(csv_reader *r, sample_buf *s,
       if (!is_content(r->buf)) continue;
       if ((st = csv_split(r, sep, err)) != AEV_OK) return st;
     }
+    /* A row longer than the first line (empty trailing fields aside) was
+     * shifted: one field too many, or a decimal comma ("1,5") split in
+     * two, which would otherwise be read as two other numbers. */
+    size_t used = r->nfields;
+    while (used > first_fields && r->fields[used - 1][0] == '\0')
+      used--;
+    if (used > first_fields)
+      return aev_error_set(err, AEV_ERR_PARSE,
+                           "%s:%zu: %zu fields, but line %zu has %zu: a field "
+                           "too many%s",
+                           r->path, r->line, used, first_line, first_fields,
+                           sep == ',' ? ", or a decimal comma (write 1.5, not "
+                                        "1,5)"
+                                      : "");
     double t, v, g = 0.0;
     if ((st = csv_field(r, &cols, 0, &t, err)) != AEV_OK ||
         (st = csv_field(r, &cols, 1, &v, err)) != AEV_OK ||

@@ -411,6 +411,21 @@ static aev_status check_sign(const epa_reader *r, int k, double x, int strict,
                        r->line, r->name[k], x, strict ? "> 0" : ">= 0", what);
 }
 
+/* x within [lo, hi]: the physical range of a column, far wider than any
+ * car's (the 2022 list has 37 to 1111 hp, 3500 to 6500 lb, A up to 60 lbf,
+ * |B| under 1 lbf/mph, C under 0.03 lbf/mph^2). Beyond it the value is a
+ * typo or in another unit, and the cycle runs would overflow (a 0.001 hp
+ * car gives an infinite Wh/mi). */
+static aev_status check_physical(const epa_reader *r, int k, double x,
+                                 double lo, double hi, const char *what,
+                                 aev_error *err) {
+  if (x >= lo && x <= hi) return AEV_OK;
+  return aev_error_set(err, AEV_ERR_RANGE,
+                       "%s:%zu: column '%s': %g is out of physical range: "
+                       "must be within [%g, %g] (%s)",
+                       r->path, r->line, r->name[k], x, lo, hi, what);
+}
+
 /* A + B v + C v^2 > 0 on (0, ROAD_LOAD_CHECK_MPH]; A, C >= 0 already. Returns
  * the speed where it is not, or -1. */
 static double road_load_not_positive_at(double a, double b, double c) {
@@ -470,6 +485,17 @@ static aev_status parse_row(const epa_reader *r, aev_epa_row *row,
                        err)) ||
       (st = check_sign(r, COL_HWFET_WH, row->hwfet_wh_per_mi, 1, "or empty",
                        err)))
+    return st;
+  if ((st = check_physical(r, COL_RATED_HP, row->rated_hp, 10, 5000,
+                           "rated power, hp", err)) ||
+      (st = check_physical(r, COL_ETW, row->etw_lb, 500, 50000,
+                           "equivalent test weight, lb", err)) ||
+      (st = check_physical(r, COL_A, row->a_lbf, 0, 1000,
+                           "road-load target A, lbf", err)) ||
+      (st = check_physical(r, COL_B, row->b_lbf_per_mph, -10, 10,
+                           "road-load target B, lbf/mph", err)) ||
+      (st = check_physical(r, COL_C, row->c_lbf_per_mph2, 0, 1,
+                           "road-load target C, lbf/mph^2", err)))
     return st;
   const double v = road_load_not_positive_at(row->a_lbf, row->b_lbf_per_mph,
                                              row->c_lbf_per_mph2);

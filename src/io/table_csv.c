@@ -70,6 +70,25 @@ static void chomp(char *line) {
     line[--n] = '\0';
 }
 
+/* The first byte of line[0, n) that text does not have (a control byte
+ * other than tab, or a '\r' before the line end), or -1. */
+static long binary_byte(const char *line, size_t n) {
+  while (n > 0 && (line[n - 1] == '\n' || line[n - 1] == '\r'))
+    n--;
+  for (size_t i = 0; i < n; i++) {
+    const unsigned char c = (unsigned char)line[i];
+    if ((c < 0x20 && c != '\t') || c == 0x7f) return (long)c;
+  }
+  return -1;
+}
+
+static aev_status not_text(const char *path, size_t lineno, long c,
+                           aev_error *err) {
+  return aev_error_set(err, AEV_ERR_PARSE,
+                       "%s:%zu: not a text CSV file (byte 0x%02X)", path,
+                       lineno, (unsigned)c);
+}
+
 /* Splits line in place at commas; *fields grows as needed. Returns the
  * number of fields, or 0 when out of memory (a line has at least one). */
 static size_t split_fields(char *line, char ***fields, size_t *cap) {
@@ -135,7 +154,11 @@ aev_status aev_table_open(const char *path, aev_table **out, aev_error *err) {
   size_t cap = 0, fcap = 0;
   aev_status st = AEV_OK;
   errno = 0;
-  if (getline(&t->header, &cap, t->fp) < 0) {
+  ssize_t got = getline(&t->header, &cap, t->fp);
+  long bad = got > 0 ? binary_byte(t->header, (size_t)got) : -1;
+  if (bad >= 0) {
+    st = not_text(path, 1, bad, err);
+  } else if (got < 0) {
     if (ferror(t->fp))
       st = aev_error_set(err, AEV_ERR_IO, "%s: cannot read: %s", path,
                          strerror(errno));
@@ -425,7 +448,8 @@ aev_status aev_table_read(aev_table *t, const aev_table_request *req,
   size_t cap = 0, fcap = 0;
   while (st == AEV_OK) {
     errno = 0;
-    if (getline(&line, &cap, t->fp) < 0) {
+    ssize_t got = getline(&line, &cap, t->fp);
+    if (got < 0) {
       if (ferror(t->fp))
         st = aev_error_set(err, AEV_ERR_IO, "%s: cannot read: %s", t->path,
                            strerror(errno));
@@ -435,6 +459,11 @@ aev_status aev_table_read(aev_table *t, const aev_table_request *req,
       break;
     }
     t->lineno++;
+    long bad = binary_byte(line, (size_t)got);
+    if (bad >= 0) {
+      st = not_text(t->path, t->lineno, bad, err);
+      break;
+    }
     chomp(line);
     if (line[0] == '\0') continue; /* a blank line, e.g. at the end */
     size_t n = split_fields(line, &fields, &fcap);

@@ -4,10 +4,12 @@
  * stopped on an error still gets its trace up to the last finished step,
  * a failed write removes it, and a process killed mid-run leaves only the
  * .tmp. */
+#define _POSIX_C_SOURCE 200809L /* stat */
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "aev/trace.h"
 #include "io/fsutil.h"
@@ -35,10 +37,23 @@ aev_status aev_trace_open(const char *path, aev_trace **out, aev_error *err) {
   if (strcmp(path, "-") == 0) {
     t->fp = stdout;
   } else {
+    /* A folder would only fail at the rename, after the whole run. (A
+     * device or a pipe is written in place by aev__out_open.) */
+    struct stat sb;
+    if (stat(path, &sb) == 0 && S_ISDIR(sb.st_mode)) {
+      free(t);
+      return aev_error_set(err, AEV_ERR_IO, "%s: cannot write trace: %s", path,
+                           strerror(EISDIR));
+    }
     aev_status st = aev__out_open(&t->file, path, "trace", err);
     if (st != AEV_OK) {
+      /* Named as the user gave it, not as PATH.tmp. */
+      int e = errno;
       free(t);
-      return st;
+      return st == AEV_ERR_IO
+                 ? aev_error_set(err, st, "%s: cannot write trace: %s", path,
+                                 strerror(e))
+                 : st;
     }
     t->fp = t->file.fp;
     t->owns_fp = 1;

@@ -263,6 +263,28 @@ static const char *rule_text(range_rule rule) {
   return "valid";
 }
 
+/* The magnitudes a vehicle can physically have, in the file's units: none
+ * beyond 1e9 (a gigawatt, a million tonnes, a billion ohms), and no value
+ * that must be > 0 below 1e-9. Far beyond any real vehicle, the model's
+ * arithmetic overflows or underflows (1e-300 Ah, 1e20 ohm give NaN
+ * results), so such a value is a typo or a unit mistake. */
+#define MAX_MAGNITUDE 1e9
+#define MIN_POSITIVE 1e-9
+
+static int positive_rule(range_rule rule) {
+  return rule == RULE_POSITIVE || rule == RULE_LIMIT || rule == RULE_EFFICIENCY;
+}
+
+static int magnitude_ok(range_rule rule, double x) {
+  return fabs(x) <= MAX_MAGNITUDE && !(positive_rule(rule) && x < MIN_POSITIVE);
+}
+
+static const char *magnitude_text(range_rule rule) {
+  if (positive_rule(rule)) return "at least 1e-09 and at most 1e+09";
+  if (rule == RULE_FINITE) return "within [-1e+09, 1e+09]";
+  return "at most 1e+09";
+}
+
 /* Iterates the entries of a list attribute. Entries are separated by
  * whitespace or by one comma (with optional whitespace around it); an empty
  * entry ("1,,2", "1,") is returned as such, so that the caller rejects it
@@ -308,6 +330,10 @@ static aev_status parse_entry(const report *r, long line, const char *el,
   if (!rule_ok(rule, *out))
     return fail_attr(r, line, AEV_ERR_RANGE, el, attr,
                      " entry %d = %s: must be %s", index, buf, rule_text(rule));
+  if (!magnitude_ok(rule, *out))
+    return fail_attr(r, line, AEV_ERR_RANGE, el, attr,
+                     " entry %d = %s: out of physical range: must be %s", index,
+                     buf, magnitude_text(rule));
   return AEV_OK;
 }
 
@@ -380,6 +406,10 @@ static aev_status parse_field(const report *r, long line, const char *el,
   if (!rule_ok(f->rule, x))
     return fail_attr(r, line, AEV_ERR_RANGE, el, f->attr, " = %.*s: must be %s",
                      len, shown, rule_text(f->rule));
+  if (!magnitude_ok(f->rule, x))
+    return fail_attr(r, line, AEV_ERR_RANGE, el, f->attr,
+                     " = %.*s: out of physical range: must be %s", len, shown,
+                     magnitude_text(f->rule));
   *field_at(v, f->offset) = x * f->to_si;
   return AEV_OK;
 }
@@ -416,7 +446,13 @@ static aev_status check_field(const report *r, const element_spec *s,
                               const field_spec *f, const aev_vehicle *v) {
   double x = field_value(v, f->offset);
   int finite_ok = isfinite(x) || (f->rule == RULE_LIMIT && x == INFINITY);
-  if (finite_ok && rule_ok(f->rule, x)) return AEV_OK;
+  if (finite_ok && rule_ok(f->rule, x) &&
+      (x == INFINITY || magnitude_ok(f->rule, x / f->to_si)))
+    return AEV_OK;
+  if (finite_ok && rule_ok(f->rule, x))
+    return fail_attr(r, 0, AEV_ERR_RANGE, s->name, f->attr,
+                     " = %g: out of physical range: must be %s", x / f->to_si,
+                     magnitude_text(f->rule));
   return fail_attr(r, 0, AEV_ERR_RANGE, s->name, f->attr, " = %g: must be %s%s",
                    x / f->to_si, finite_ok ? "" : "finite and ",
                    rule_text(f->rule));
@@ -632,6 +668,12 @@ static aev_status check_battery(const report *r, long line,
     st = fail_attr(r, line, AEV_ERR_RANGE, "battery", "soc_initial",
                    " = %g: must be within [soc_min, soc_max] = [%g, %g]",
                    b->soc_initial, b->soc_min, b->soc_max);
+  /* Starting at the floor, the vehicle could not move at all. */
+  if (st == AEV_OK && b->soc_initial == b->soc_min)
+    st = fail_attr(r, line, AEV_ERR_RANGE, "battery", "soc_initial",
+                   " = %g: must be above soc_min = %g (a vehicle that starts "
+                   "at its SoC floor cannot drive)",
+                   b->soc_initial, b->soc_min);
   /* 0 means "no limit", so the order only matters when both are set. */
   if (st == AEV_OK && b->min_voltage_v > 0 && b->max_voltage_v > 0)
     st = check_order(r, line, "battery", "min_voltage_v", b->min_voltage_v,
@@ -650,6 +692,14 @@ static aev_status check_ocv(const report *r, long line, const aev_vehicle *v) {
     if (!(isfinite(b->ocv_v[i]) && b->ocv_v[i] > 0))
       st = fail_attr(r, line, AEV_ERR_RANGE, "ocv", "voltage_v",
                      " entry %d = %g: must be > 0", i + 1, b->ocv_v[i]);
+  /* A cell's open-circuit voltage rises with its charge: a falling entry is
+   * a typo or columns out of order. Flat stretches are allowed. */
+  for (i = 1; st == AEV_OK && i < b->n_ocv; i++)
+    if (b->ocv_v[i] < b->ocv_v[i - 1])
+      st = fail_attr(r, line, AEV_ERR_RANGE, "ocv", "voltage_v",
+                     " must not decrease as 'soc' increases: entry %d = %g "
+                     "follows %g",
+                     i + 1, b->ocv_v[i], b->ocv_v[i - 1]);
   return st;
 }
 
@@ -949,6 +999,10 @@ static aev_status opt_number(const report *r, const xmlNode *el,
   else if (!rule_ok(rule, x))
     st = fail_attr(r, line_of(el, 0), AEV_ERR_RANGE, name_of(el), attr,
                    " = %.*s: must be %s", len, shown, rule_text(rule));
+  else if (!magnitude_ok(rule, x))
+    st = fail_attr(r, line_of(el, 0), AEV_ERR_RANGE, name_of(el), attr,
+                   " = %.*s: out of physical range: must be %s", len, shown,
+                   magnitude_text(rule));
   else
     *out = x * to_si;
   xmlFree(text);
@@ -1323,9 +1377,22 @@ static aev_status load_document(const report *r, const xmlDoc *doc,
   return st;
 }
 
+/* What a parse keeps in its context's _private: whether start_element may
+ * record lines (for this context only), and the first fatal error. */
+typedef struct {
+  const xmlParserCtxt *ctxt;
+  int track_lines;
+  int error_set;
+  long error_line;
+  char error[256];
+} parse_state;
+
 static aev_status xml_error(const report *r, xmlParserCtxt *ctxt) {
   const xmlError *e = xmlCtxtGetLastError(ctxt);
+  const parse_state *ps = ctxt->_private;
   size_t n;
+  if (ps && ps->error_set)
+    return fail(r, ps->error_line, AEV_ERR_PARSE, "XML error: %s", ps->error);
   if (!e || !e->message)
     return fail(r, 0, AEV_ERR_PARSE, "XML error: the document was rejected");
   n = strlen(e->message);
@@ -1335,16 +1402,34 @@ static aev_status xml_error(const report *r, xmlParserCtxt *ctxt) {
 }
 
 /* libxml2 keeps only its last error, and after a fatal one it reads on and
- * usually ends with "Premature end of data", far from the real mistake. This
- * per-context handler (no global state) stops the parser at the first fatal
- * error, so that the context's last error is the first one. */
+ * usually ends with "Premature end of data" or "attributes construct error",
+ * far from the real mistake. This per-context handler (no global state)
+ * keeps the first fatal error and stops the parser there. */
 #if LIBXML_VERSION >= 21200
 typedef const xmlError *xml_error_arg;
 #else
 typedef xmlError *xml_error_arg;
 #endif
-static void stop_at_fatal_error(void *ctxt, xml_error_arg e) {
-  if (e && e->level == XML_ERR_FATAL) xmlStopParser((xmlParserCtxt *)ctxt);
+static void stop_at_fatal_error(void *ctx, xml_error_arg e) {
+  xmlParserCtxt *ctxt = ctx;
+  parse_state *ps = ctxt->_private;
+  size_t n;
+  if (!e || e->level != XML_ERR_FATAL) return;
+  /* Entity content is parsed in a context of its own, sharing _private.
+   * Stopping that one would let the document's parser expand the entity
+   * again at every reference, exponentially for nested ones (a "billion
+   * laughs": minutes for 400 bytes); left alone, libxml2 detects the loop
+   * and halts the document's parser, whose error is then the first. */
+  if (!ps || ps->ctxt != ctxt) return;
+  if (!ps->error_set && e->message) {
+    ps->error_set = 1;
+    ps->error_line = e->line;
+    snprintf(ps->error, sizeof ps->error, "%s", e->message);
+    n = strlen(ps->error);
+    while (n > 0 && isspace((unsigned char)ps->error[n - 1]))
+      ps->error[--n] = '\0';
+  }
+  xmlStopParser(ctxt);
 }
 
 /* Records in each element's _private the line on which its start tag
@@ -1362,6 +1447,7 @@ static void start_element(void *ctx, const xmlChar *localname,
                           int nb_attributes, int nb_defaulted,
                           const xmlChar **attributes) {
   xmlParserCtxt *ctxt = ctx;
+  const parse_state *ps = ctxt->_private;
   const xmlParserInput *in = ctxt->input;
   const xmlChar *p = in && in->base ? in->cur : NULL;
   long line = in ? in->line : 0;
@@ -1370,8 +1456,8 @@ static void start_element(void *ctx, const xmlChar *localname,
     if (*p == '\n') line--;
   xmlSAX2StartElementNs(ctx, localname, prefix, URI, nb_namespaces, namespaces,
                         nb_attributes, nb_defaulted, attributes);
-  if (!p || *p != '<' || line < 1 || ctxt->_private != ctxt ||
-      ctxt->inputNr != 1 || !ctxt->myDoc)
+  if (!p || *p != '<' || line < 1 || !ps || ps->ctxt != ctxt ||
+      !ps->track_lines || ctxt->inputNr != 1 || !ctxt->myDoc)
     return;
   for (n = (xmlNode *)ctxt->myDoc; n->last; n = n->last)
     ;
@@ -1386,6 +1472,7 @@ static void start_element(void *ctx, const xmlChar *localname,
 static aev_status load_buffer(const char *data, size_t size, const char *name,
                               aev_vehicle *out, aev_error *err) {
   const report r = {.name = name, .err = err};
+  parse_state ps = {NULL, 0, 0, 0, ""};
   xmlParserCtxt *ctxt;
   xmlDoc *doc;
   aev_status st;
@@ -1403,9 +1490,11 @@ static aev_status load_buffer(const char *data, size_t size, const char *name,
   xmlCtxtUseOptions(ctxt, PARSE_OPTIONS);
   /* The SAX2 handlers are passed ctxt->userData, which is the context. */
   ctxt->sax->serror = stop_at_fatal_error;
+  ps.ctxt = ctxt; /* marks this context for the handlers */
+  ctxt->_private = &ps;
   if (ctxt->sax->startElementNs == xmlSAX2StartElementNs) {
     ctxt->sax->startElementNs = start_element;
-    ctxt->_private = ctxt; /* marks this context for start_element */
+    ps.track_lines = 1;
   }
   /* As xmlCtxtReadMemory does: the name is the document's base URL. */
   if (!ctxt->input->filename)
