@@ -119,8 +119,8 @@ pycheck throw outputs "$TMP/throw" incomplete 29
 pycheck throw column "$TMP/throw" car0 completed 0
 pycheck throw json "$OUT" completed False
 
-# The command fails half-way through the 20 s step (car19's departure,
-# after the samples of the 19 cars already there): the traces lose what
+# The command fails half-way through the 20 s step (setAccel for car10,
+# after the samples of the cars before it): the traces lose what
 # that step had written and end at 19 s.
 fake throwcall "vehicles=25,fail_call=20"
 status "a command throws" 1
