@@ -538,13 +538,11 @@ static void dist_cell(char *buf, size_t size, const show *s,
     snprintf(buf, size, "-");
     return;
   }
-  char v[32];
-  snprintf(m, sizeof m, "%s", fmt_num(v, sizeof v, s, q->mean));
-  snprintf(a, sizeof a, "%s", fmt_num(v, sizeof v, s, q->p10));
-  snprintf(b, sizeof b, "%s", fmt_num(v, sizeof v, s, q->p90));
   char u[32];
-  snprintf(u, sizeof u, "%s", fmt_num(v, sizeof v, s, q->vehicle_mean));
-  snprintf(buf, size, "%s (vehicle mean %s; p10-p90 %s to %s)", m, u, a, b);
+  snprintf(buf, size, "%s (vehicle mean %s; p10-p90 %s to %s)",
+           fmt_num(m, sizeof m, s, q->mean),
+           fmt_num(u, sizeof u, s, q->vehicle_mean),
+           fmt_num(a, sizeof a, s, q->p10), fmt_num(b, sizeof b, s, q->p90));
 }
 
 static void energy_table(doc *d, const aev_compare_result *r) {

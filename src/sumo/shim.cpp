@@ -77,9 +77,12 @@ template <typename F> int guard(char *msg, size_t size, F &&f) {
     what = "unknown C++ exception in the SUMO shim";
   }
   if (msg && size) {
-    std::snprintf(msg, size, "%s", what ? what : text.c_str());
+    const char *src = what ? what : text.c_str();
+    size_t n = std::strlen(src);
+    if (n >= size) n = size - 1; // cut to fit
+    std::memcpy(msg, src, n);
+    msg[n] = '\0';
     // SUMO's messages often end in a newline.
-    size_t n = std::strlen(msg);
     while (n && (msg[n - 1] == '\n' || msg[n - 1] == '\r'))
       msg[--n] = '\0';
     // and some have one inside: one line, for logs and run.json.
