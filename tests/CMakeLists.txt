@@ -64,6 +64,18 @@ add_test(NAME test_faults
           ${CMAKE_CURRENT_BINARY_DIR}/faults)
 set_tests_properties(test_faults PROPERTIES TIMEOUT 300)
 
+# aevsim under valgrind memcheck (tests/valgrind.supp): cycle, validate with
+# its figure, sumo on the grid with both backends and on the hilly net, a
+# small compare. Not in a sanitizer build (valgrind and ASan do not mix).
+if(NOT AEV_SANITIZE)
+  add_test(NAME test_valgrind
+    COMMAND ${CMAKE_COMMAND} -E env AEVSIM=$<TARGET_FILE:aevsim>
+            SUMO_HOME=/usr/share/sumo
+            bash ${CMAKE_CURRENT_SOURCE_DIR}/test_valgrind.sh ${AEV_SOURCE_DIR}
+            ${CMAKE_CURRENT_BINARY_DIR}/valgrind)
+  set_tests_properties(test_valgrind PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+endif()
+
 # PLplot's cairo driver brings fontconfig's process-long cache (lsan.supp):
 # every test whose runs may draw a figure.
 set(AEV_LSAN_TESTS test_plot test_plot_cli test_cli test_faults)
