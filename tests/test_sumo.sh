@@ -677,6 +677,19 @@ if sumo_run "tiny battery, --on-empty limp" "$D" -c "$STRAIGHT" --vehicle "$TINY
   # braking (SUMO warns "performs emergency braking ... decel=9.00").
   pycheck "tiny limp decel" decel_limits "tiny battery, limp" "$D"
 fi
+# In traffic: cars slowing into limp mode must still brake for what is ahead.
+# (With SUMO's slowDown they could not brake harder than their decel: 40
+# collisions on this run before the cap was lowered step by step instead.)
+D=$TMP/tiny-limp-grid
+if sumo_run "tiny battery, limp, grid" "$D" -c "$SC/grid/grid.sumocfg" --vehicle "$TINY" --trace-period 0 --on-empty limp; then
+  n=$(grep -c ',limp,' "$D/strandings.csv")
+  c=$(grep -ci 'collision' "$D.err")
+  if [ "$n" -gt 100 ] && [ "$c" -eq 0 ]; then
+    ok "tiny limp on the grid: $n cars into limp mode, no collision"
+  else
+    fail "tiny limp on the grid" "$n limp events, $c collision warnings: $(grep -i collision "$D.err" | head -n 2)"
+  fi
+fi
 
 # ---- 4. libsumo and TraCI give the same files ---------------------------------
 

@@ -124,6 +124,7 @@ typedef struct {
   int binding;          /* during the last step */
   int speed_imposed;    /* setSpeed holds SUMO to what full power gives */
   int limp_cap_pending; /* slowing down into limp mode */
+  double limp_cap_mps;  /* the maximum speed set while slowing down */
   int teleported;       /* SUMO teleported it in this step */
   double sumo_speed_mps, accel_mps2; /* SUMO's, over the last step */
   int teleports;
@@ -357,17 +358,22 @@ static int material(double now, double sent) {
   return sent < 0.0 || d > 0.02 || d > 0.02 * fabs(sent);
 }
 
-/* Slows a vehicle gently (LIMP_DECEL_MPS2) down to the limp speed; capping
- * its speed at once would make SUMO brake as hard as it can. The cap itself
- * follows once it is there (check_empty). */
-static aev_status slow_into_limp(run_ctx *c, fleet_entry *e, double speed_mps,
-                                 aev_error *err) {
+/* Slows a vehicle gently (LIMP_DECEL_MPS2) down to the limp speed by
+ * lowering its maximum speed step by step; capping it at once would make
+ * SUMO brake as hard as it can. Not with slowDown: SUMO's speed influencer
+ * then never brakes harder than the vehicle's decel, so a car slowing into
+ * limp mode could not brake for a stopped car ahead (collisions); under a
+ * maximum speed, the car-following model keeps its emergency braking. */
+static aev_status lower_limp_cap(run_ctx *c, fleet_entry *e, aev_error *err) {
   double limp = c->o->limp_speed_mps;
-  if (speed_mps <= limp) return AEV_OK;
-  double dur = (speed_mps - limp) / LIMP_DECEL_MPS2;
-  if (c->api->slow_down(c->sim, e->id, limp, dur > c->dt_s ? dur : c->dt_s) !=
-      0)
-    return sumo_fail(c, "slowDown for ", e->id, err);
+  double cap = e->limp_cap_mps - LIMP_DECEL_MPS2 * c->dt_s;
+  if (cap <= limp) {
+    cap = limp;
+    e->limp_cap_pending = 0;
+  }
+  e->limp_cap_mps = cap;
+  if (c->api->set_max_speed(c->sim, e->id, cap) != 0)
+    return sumo_fail(c, "setMaxSpeed for ", e->id, err);
   return AEV_OK;
 }
 
@@ -406,9 +412,6 @@ static aev_status send_limits(run_ctx *c, fleet_entry *e, double speed_mps,
       return sumo_fail(c, "setSpeed for ", e->id, err);
     e->speed_imposed = 0;
     c->sum->limit_commands++;
-    /* Handing the speed back also drops a pending slow-down into limp
-     * mode: ask for it again. */
-    if (e->limp_cap_pending) return slow_into_limp(c, e, speed_mps, err);
   }
   return AEV_OK;
 }
@@ -710,19 +713,21 @@ static aev_status check_empty(run_ctx *c, fleet_entry *e, double t,
     park(c, e, vs);
     return record_event(c, e, t, "stranded", vs->road_id, vs->lane_pos_m, err);
   }
-  if (e->limp_cap_pending && vs->speed_mps <= o->limp_speed_mps + 0.1) {
-    /* Down to limp speed: now the cap can hold it there. */
-    if (c->api->set_max_speed(c->sim, e->id, o->limp_speed_mps) != 0)
-      return sumo_fail(c, "setMaxSpeed for ", e->id, err);
-    e->limp_cap_pending = 0;
+  if (e->limp_cap_pending) {
+    aev_status st = lower_limp_cap(c, e, err);
+    if (st != AEV_OK) return st;
   }
   if (e->st.battery.soc > floor + SOC_EPS) return AEV_OK;
   if (e->empty == EMPTY_NO && o->on_empty == AEV_EMPTY_LIMP) {
     e->empty = EMPTY_LIMP;
     e->active = &e->def->limp;
-    aev_status st = slow_into_limp(c, e, vs->speed_mps, err);
-    if (st != AEV_OK) return st;
+    /* from the speed it drives at now, down by LIMP_DECEL_MPS2 a second */
+    e->limp_cap_mps = vs->speed_mps > o->limp_speed_mps
+                          ? vs->speed_mps + LIMP_DECEL_MPS2 * c->dt_s
+                          : o->limp_speed_mps + LIMP_DECEL_MPS2 * c->dt_s;
     e->limp_cap_pending = 1;
+    aev_status st = lower_limp_cap(c, e, err);
+    if (st != AEV_OK) return st;
     return record_event(c, e, t, "limp", vs->road_id, vs->lane_pos_m, err);
   }
   if (e->empty == EMPTY_NO && o->on_empty == AEV_EMPTY_IGNORE) {
