@@ -1,0 +1,1 @@
+<aev-vehicle id="a"><body mass_kg="1"</aev-vehicle>

@@ -1,0 +1,3 @@
+<aev-vehicle xmlns:x="urn:x" id="ns" x:a="1">
+ <x:body/>
+</aev-vehicle>

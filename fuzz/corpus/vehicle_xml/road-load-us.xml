@@ -1,0 +1,9 @@
+<aev-vehicle id="seed">
+ <body wheel_radius_m="0.33" rotating_mass_factor="1.02">
+  <road_load a_lbf="30" b_lbf_per_mph="-0.2" c_lbf_per_mph2="0.018" etw_lb="4000"/>
+ </body>
+ <transmission gear_ratio="4.5" efficiency="0.9"/>
+ <motor max_torque_nm="230" rated_torque_nm="95.5" max_power_w="75000" rated_power_w="30000" rated_speed_rpm="3000" max_speed_rpm="8000" efficiency="0.9"/>
+ <battery capacity_ah="216" nominal_voltage_v="360" internal_resistance_ohm="0" soc_initial="0.9" soc_min="0.1"/>
+ <brakes max_friction_force_n="800" regen_efficiency="0.5"/>
+</aev-vehicle>
