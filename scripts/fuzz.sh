@@ -35,19 +35,8 @@ esac
 # (llvm-14) for readable reports, and what the top-level CMakeLists.txt needs.
 packages=(clang-14 libclang-rt-14-dev llvm-14 cmake pkg-config libxml2-dev
           libjansson-dev libplplot-dev)
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" ||
-    missing+=("$p")
-done
-if ((${#missing[@]})); then
-  echo "fuzz: installing ${missing[*]}" >&2
-  sudo=""
-  [ "$(id -u)" -eq 0 ] || sudo="sudo"
-  $sudo env DEBIAN_FRONTEND=noninteractive apt-get update -q </dev/null
-  $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -q \
-    "${missing[@]}" </dev/null
-fi
+. "$here/scripts/install-missing.sh"
+install_missing fuzz "${packages[@]}"
 
 echo "fuzz: building in $build" >&2
 mkdir -p "$build"

@@ -22,18 +22,8 @@ case "$mode" in
   *) echo "usage: scripts/setup.sh run|test|sanitize" >&2; exit 2 ;;
 esac
 
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" ||
-    missing+=("$p")
-done
-if ((${#missing[@]})); then
-  echo "setup: installing ${missing[*]}" >&2
-  sudo=""
-  [ "$(id -u)" -eq 0 ] || sudo="sudo"
-  $sudo env DEBIAN_FRONTEND=noninteractive apt-get update -q
-  $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -q "${missing[@]}"
-fi
+. "$here/scripts/install-missing.sh"
+install_missing setup "${packages[@]}"
 
 # SUMO started through TraCI validates its XML against SUMO_HOME.
 export SUMO_HOME=${SUMO_HOME:-/usr/share/sumo}
