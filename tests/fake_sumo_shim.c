@@ -236,12 +236,6 @@ static int fake_set_speed(aev_sumo *s, const char *id, double v) {
   (void)v;
   return command(s);
 }
-static int fake_slow_down(aev_sumo *s, const char *id, double v, double d) {
-  (void)id;
-  (void)v;
-  (void)d;
-  return command(s);
-}
 static int fake_set_stop(aev_sumo *s, const char *id, const char *edge,
                          double pos, int lane, double d) {
   (void)id;
@@ -294,7 +288,6 @@ static const aev_sumo_api fake_api = {
     .set_decel = fake_set_accel,
     .set_max_speed = fake_set_speed,
     .set_speed = fake_set_speed,
-    .slow_down = fake_slow_down,
     .set_stop = fake_set_stop,
     .set_param = fake_set_param,
     .set_color = fake_set_color,

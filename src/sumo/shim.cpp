@@ -412,9 +412,6 @@ int shim_set_max_speed(aev_sumo *s, const char *id, double v) {
 int shim_set_speed(aev_sumo *s, const char *id, double v) {
   return sguard(s, [&] { api::Vehicle::setSpeed(id, v); });
 }
-int shim_slow_down(aev_sumo *s, const char *id, double v, double duration) {
-  return sguard(s, [&] { api::Vehicle::slowDown(id, v, duration); });
-}
 int shim_set_stop(aev_sumo *s, const char *id, const char *edge, double pos,
                   int lane, double duration) {
   return sguard(s,
@@ -447,7 +444,7 @@ extern "C" const aev_sumo_api AEV_SHIM_TABLE = {
     shim_vehicle_info,  shim_subscribe,     shim_position,
     shim_set_accel,     shim_set_decel,
     shim_set_max_speed, shim_set_speed,
-    shim_slow_down,     shim_set_stop,
+    shim_set_stop,
     shim_set_param,
     shim_set_color, // clang-format: keep one per line
 };

@@ -20,7 +20,7 @@
 extern "C" {
 #endif
 
-#define AEV_SUMO_SHIM_ABI 6
+#define AEV_SUMO_SHIM_ABI 7
 
 /* subscribe() flags */
 #define AEV_SUMO_SUB_POSITION 1
@@ -106,9 +106,6 @@ typedef struct aev_sumo_api {
   int (*set_max_speed)(aev_sumo *s, const char *id, double speed_mps);
   /* speed_mps < 0 hands the speed back to the car-following model. */
   int (*set_speed)(aev_sumo *s, const char *id, double speed_mps);
-  /* Reach speed_mps over duration_s (a gentle change of the cap). */
-  int (*slow_down)(aev_sumo *s, const char *id, double speed_mps,
-                   double duration_s);
   /* A stop at pos_m on lane lane_index of edge, lasting duration_s. */
   int (*set_stop)(aev_sumo *s, const char *id, const char *edge, double pos_m,
                   int lane_index, double duration_s);
