@@ -16,7 +16,6 @@
 #include "aev/cycle.h"
 #include "aev/epa.h"
 
-#define MI_M 1609.344
 #define FLAGS_ALL                                                              \
   (AEV_EPA_UDDS_MPGE | AEV_EPA_UDDS_WH | AEV_EPA_HWFET_MPGE | AEV_EPA_HWFET_WH)
 
@@ -26,28 +25,6 @@ static aev_cycle *builtin(const char *name) {
   aev_status st = aev_cycle_builtin(name, 1.0, &c, &err);
   FUZZ_CHECK(st == AEV_OK, "%s", err.message);
   return c;
-}
-
-/* Road load plus inertia at the wheels, per mile (src/app/validate.c). */
-static aev_cycle_wheel_energy wheel_energy(const aev_epa_row *row,
-                                           const aev_cycle *c) {
-  double a_n, b_n, c_n;
-  aev_epa_road_load_si(row, &a_n, &b_n, &c_n);
-  const double m = aev_lb_to_kg(row->etw_lb), dt = aev_cycle_dt_s(c);
-  const double *v = aev_cycle_speed_mps(c);
-  double pos = 0.0, neg = 0.0;
-  for (size_t i = 1; i < aev_cycle_length(c); i++) {
-    double va = 0.5 * (v[i - 1] + v[i]), acc = (v[i] - v[i - 1]) / dt;
-    double f = va > 0.0 ? a_n + b_n * va + c_n * va * va + m * acc : m * acc;
-    double w = f * va * dt;
-    if (w > 0.0)
-      pos += w;
-    else
-      neg -= w;
-  }
-  const double mi = aev_cycle_distance_m(c) / MI_M;
-  aev_cycle_wheel_energy e = {pos / 3600.0 / mi, neg / 3600.0 / mi};
-  return e;
 }
 
 static int energy_ok(const aev_cycle_wheel_energy *e) {
@@ -140,8 +117,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     for (size_t i = 0; i < n; i++) {
       const aev_epa_row *r = &rows[i];
       check_row(r, i > 0 ? rows[i - 1].line : 0);
-      const aev_cycle_wheel_energy u = wheel_energy(r, udds);
-      const aev_cycle_wheel_energy h = wheel_energy(r, hwfet);
+      const aev_cycle_wheel_energy u = aev_epa_wheel_energy(r, udds);
+      const aev_cycle_wheel_energy h = aev_epa_wheel_energy(r, hwfet);
       check_flags(r, NULL, NULL);
       check_flags(r, &u, NULL);
       check_flags(r, &u, &h);

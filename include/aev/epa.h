@@ -12,6 +12,7 @@
 
 #include <stddef.h>
 
+#include "aev/cycle.h"
 #include "aev/status.h"
 
 #ifdef __cplusplus
@@ -74,11 +75,15 @@ void aev_epa_road_load_si(const aev_epa_row *r, double *a_n,
 /* The work at the wheels over one cycle, per mile of the cycle: the
  * road-load plus inertia force F = A + B v + C v^2 + m a (m = ETW) times v,
  * integrated separately where it is positive (the powertrain drives) and
- * negative (braking: regen or friction), both given as >= 0. The caller
- * computes it from the cycle's speed trace. */
+ * negative (braking: regen or friction), both given as >= 0. */
 typedef struct {
   double pos_wh_per_mi, neg_wh_per_mi;
 } aev_cycle_wheel_energy;
+
+/* That work for row's road load and ETW over cycle c (its speed trace,
+ * midpoint speeds; no force while standing). */
+aev_cycle_wheel_energy aev_epa_wheel_energy(const aev_epa_row *row,
+                                            const aev_cycle *c);
 
 /* Which figures aev_epa_check found wrong (bits of its result). */
 enum {

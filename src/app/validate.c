@@ -145,29 +145,6 @@ static aev_status simulate(const aev_vehicle *v, aev_cycle *const *cycles,
   return AEV_OK;
 }
 
-/* Road load plus inertia (ETW) at the wheels over a cycle, per mile. */
-static aev_cycle_wheel_energy wheel_energy(const aev_epa_row *row,
-                                           const aev_cycle *c) {
-  double a_n, b_n, c_n;
-  aev_epa_road_load_si(row, &a_n, &b_n, &c_n);
-  double m = aev_lb_to_kg(row->etw_lb), dt = aev_cycle_dt_s(c);
-  const double *v = aev_cycle_speed_mps(c);
-  size_t n = aev_cycle_length(c);
-  double pos = 0.0, neg = 0.0;
-  for (size_t i = 1; i < n; i++) {
-    double va = 0.5 * (v[i - 1] + v[i]), acc = (v[i] - v[i - 1]) / dt;
-    double f = va > 0.0 ? a_n + b_n * va + c_n * va * va + m * acc : m * acc;
-    double w = f * va * dt;
-    if (w > 0.0)
-      pos += w;
-    else
-      neg -= w;
-  }
-  double mi = aev_cycle_distance_m(c) / MI_M;
-  aev_cycle_wheel_energy e = {pos / 3600.0 / mi, neg / 3600.0 / mi};
-  return e;
-}
-
 /* ---- fits ---- */
 
 typedef struct {
@@ -427,7 +404,7 @@ aev_status aev_validate_run(const aev_validate_options *o,
       make_key(src[i].make, w->make_key, sizeof w->make_key);
       aev_cycle_wheel_energy e[AEV_VAL_CYCLES];
       for (int k = 0; k < AEV_VAL_CYCLES; k++) {
-        e[k] = wheel_energy(&src[i], cycles[k]);
+        e[k] = aev_epa_wheel_energy(&src[i], cycles[k]);
         w->wheel_pos_wh_per_mi[k] = e[k].pos_wh_per_mi;
         w->wheel_neg_wh_per_mi[k] = e[k].neg_wh_per_mi;
         w->predicted[k] = w->error_pct[k] = w->baseline[k] = NAN;

@@ -32,6 +32,7 @@
 
 #define N_PER_LBF 4.4482216152605 /* exact: 0.45359237 kg x 9.80665 m/s2 */
 #define MPS_PER_MPH 0.44704       /* exact: 1609.344 m / 3600 s */
+#define M_PER_MI 1609.344         /* exact */
 #define KG_PER_LB 0.45359237      /* exact */
 
 /* The road load must stay positive over the speeds of the test cycles (US06
@@ -55,6 +56,28 @@ void aev_epa_road_load_si(const aev_epa_row *r, double *a_n,
     *b_n_per_mps = r->b_lbf_per_mph * N_PER_LBF / MPS_PER_MPH;
   if (c_n_per_mps2 != NULL)
     *c_n_per_mps2 = r->c_lbf_per_mph2 * N_PER_LBF / (MPS_PER_MPH * MPS_PER_MPH);
+}
+
+aev_cycle_wheel_energy aev_epa_wheel_energy(const aev_epa_row *row,
+                                            const aev_cycle *c) {
+  double a_n, b_n, c_n;
+  aev_epa_road_load_si(row, &a_n, &b_n, &c_n);
+  double m = aev_lb_to_kg(row->etw_lb), dt = aev_cycle_dt_s(c);
+  const double *v = aev_cycle_speed_mps(c);
+  size_t n = aev_cycle_length(c);
+  double pos = 0.0, neg = 0.0;
+  for (size_t i = 1; i < n; i++) {
+    double va = 0.5 * (v[i - 1] + v[i]), acc = (v[i] - v[i - 1]) / dt;
+    double f = va > 0.0 ? a_n + b_n * va + c_n * va * va + m * acc : m * acc;
+    double w = f * va * dt;
+    if (w > 0.0)
+      pos += w;
+    else
+      neg -= w;
+  }
+  double mi = aev_cycle_distance_m(c) / M_PER_MI;
+  aev_cycle_wheel_energy e = {pos / 3600.0 / mi, neg / 3600.0 / mi};
+  return e;
 }
 
 /* ---- columns ---- */
