@@ -34,6 +34,7 @@
 # Smoke test of the script itself: N=2000 bench/fleet.sh build (about 20 s).
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+. "$here/bench/rss.sh"
 build=$(cd "${1:-$here/build}" && pwd)
 export SUMO_HOME=${SUMO_HOME:-/usr/share/sumo}
 n=${N:-50000}
@@ -129,31 +130,9 @@ echo "== B: $aevsim sumo -c fleet.sumocfg --equip-prob 1=vehicles/paper-aev.xml 
   --trace-period "$tp" --outdir out --quiet --json \
   --sumo-arg=--summary-output --sumo-arg=B-summary.xml > B.json 2> B.err &
 tpid=$!
-pid=
-for _ in $(seq 100); do      # the child of /usr/bin/time is aevsim
-  pid=$(cat "/proc/$tpid/task/$tpid/children" 2>/dev/null | awk '{print $1}') || true
-  [[ -n $pid ]] && break
-  sleep 0.05
-done
-[[ -n $pid ]] || { echo "could not find the aevsim process" >&2; exit 1; }
+time_child "$tpid"
 t0=$EPOCHREALTIME
-printf 'wall_s\tvmrss_kb\tvmhwm_kb\tsim_s\n' > rss.raw
-while :; do
-  rss='' hwm=''
-  { while read -r k v _; do
-      case $k in VmRSS:) rss=$v ;; VmHWM:) hwm=$v ;; esac
-    done < "/proc/$pid/status"; } 2>/dev/null || break
-  [[ -n $rss ]] || break
-  sim=-1                       # simulated time of the last whole soc-trace.csv row
-  if [[ -s out/soc-trace.csv ]]; then
-    mapfile -t lines < <(tail -c 8192 out/soc-trace.csv)
-    k=${#lines[@]}
-    if ((k >= 2)); then sim=${lines[k - 2]%%,*}; fi
-    [[ $sim =~ ^[0-9.]+$ ]] || sim=-1
-  fi
-  printf '%s\t%s\t%s\t%s\n' "$EPOCHREALTIME" "$rss" "$hwm" "$sim" >> rss.raw
-  sleep 0.5
-done
+poll_rss "$pid" out/soc-trace.csv rss.raw
 st=0; wait "$tpid" || st=$?
 running_of B-summary.xml > B-running.tsv
 rm -f B-summary.xml

@@ -25,6 +25,7 @@
 # stops at 600 s; the figures are not the benchmark's).
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+. "$here/bench/rss.sh"
 build=$(cd "${1:-$here/build}" && pwd)
 keep=${2:-}
 export SUMO_HOME=${SUMO_HOME:-/usr/share/sumo}
@@ -56,32 +57,10 @@ echo "== 1. full run: $aevsim sumo -c $cfg --equip-prob 1=$veh --outdir OUT --qu
 /usr/bin/time -v -o "$work/full.time" "$aevsim" sumo -c "$cfg" --equip-prob "1=$veh" \
   --outdir "$full" --quiet --json ${END:+--end "$END"} > "$work/full.json" &
 tpid=$!
-pid=
-for _ in $(seq 100); do      # the child of /usr/bin/time is aevsim
-  pid=$(cat "/proc/$tpid/task/$tpid/children" 2>/dev/null | awk '{print $1}') || true
-  [[ -n $pid ]] && break
-  sleep 0.05
-done
-[[ -n $pid ]] || { echo "could not find the aevsim process" >&2; exit 1; }
+time_child "$tpid"
 t0=$EPOCHREALTIME
 trace=$full/soc-trace.csv
-printf 'wall_s\tvmrss_kb\tvmhwm_kb\tsim_s\n' > "$work/rss.raw"
-while :; do                                    # builtins only, but tail and sleep
-  rss='' hwm=''
-  { while read -r k v _; do
-      case $k in VmRSS:) rss=$v ;; VmHWM:) hwm=$v ;; esac
-    done < "/proc/$pid/status"; } 2>/dev/null || break
-  [[ -n $rss ]] || break                       # a zombie has no VmRSS
-  sim=-1                                       # simulated time of the last whole row
-  if [[ -s $trace ]]; then
-    mapfile -t lines < <(tail -c 8192 "$trace")
-    n=${#lines[@]}
-    if ((n >= 2)); then sim=${lines[n - 2]%%,*}; fi
-    [[ $sim =~ ^[0-9.]+$ ]] || sim=-1
-  fi
-  printf '%s\t%s\t%s\t%s\n' "$EPOCHREALTIME" "$rss" "$hwm" "$sim" >> "$work/rss.raw"
-  sleep 0.5
-done
+poll_rss "$pid" "$trace" "$work/rss.raw"
 wait "$tpid" || { echo "the full run failed:" >&2; cat "$work/full.time" >&2; exit 1; }
 end=$(json "$work/full.json" time_s)
 # running vehicles per simulated second = soc-trace.csv rows per time
