@@ -180,7 +180,8 @@ static void coastdown_loss_vehicle(aev_vehicle *v, double b_n_per_mps) {
   b->mass_kg = 4000.0 * 0.45359237;
   b->rotating_mass_factor = 1.02;
   aev_motor_params *m = &v->pt.motor;
-  aev_motor_losses_generic(m->max_torque_nm, m->max_power_w, 1.0, &m->losses);
+  aev_motor_losses_generic(m->max_torque_nm, m->max_power_w, 1.0, 0.0, 1,
+                           &m->losses);
   v->pt.brakes.regen_efficiency = 1.0;
   v->pt.brakes.regen_fade_low_mps = 0.5;
   v->pt.brakes.regen_fade_high_mps = 2.0;

@@ -429,7 +429,7 @@ static void test_loss_model_generic(void **state) {
   aev_motor_params m;
   loss_motor(&m);
   const double t_max = 230.0, p_max = 75000.0, base = p_max / t_max;
-  aev_motor_losses_generic(t_max, p_max, 1.0, &m.losses);
+  aev_motor_losses_generic(t_max, p_max, 1.0, 0.0, 1, &m.losses);
   const aev_motor_losses *l = &m.losses;
   assert_int_equal(l->enabled, 1);
   assert_true(l->iron_exponent == 1.5);
@@ -466,7 +466,7 @@ static void test_loss_model_generic(void **state) {
   const double scales[] = {0.5, 2.0, 3.7};
   for (size_t j = 0; j < sizeof scales / sizeof scales[0]; j++) {
     aev_motor_params ms = m;
-    aev_motor_losses_generic(t_max, p_max, scales[j], &ms.losses);
+    aev_motor_losses_generic(t_max, p_max, scales[j], 0.0, 1, &ms.losses);
     assert_true(ms.losses.generic_scale == scales[j]);
     assert_true(ms.losses.iron_exponent == 1.5);
     ASSERT_REL(ms.losses.fixed_w, scales[j] * l->fixed_w, ROUNDING);
@@ -482,9 +482,98 @@ static void test_loss_model_generic(void **state) {
   /* the shares are of the envelope: a motor of twice the power (same base
    * speed) loses twice as much at the same relative point */
   aev_motor_params big = m;
-  aev_motor_losses_generic(2.0 * t_max, 2.0 * p_max, 1.0, &big.losses);
+  aev_motor_losses_generic(2.0 * t_max, 2.0 * p_max, 1.0, 0.0, 1, &big.losses);
   ASSERT_REL(aev_motor_loss_w(&big, 2.0 * t_max, base),
              2.0 * aev_motor_loss_w(&m, t_max, base), ROUNDING);
+}
+
+/* Drive units and a reference machine (docs/model.md section 2.1). Two
+ * units of a 75 kW / 230 N m envelope are each a 37.5 kW / 115 N m unit:
+ * together fixed 2 x 0.0015 x 37.5 kW = 112.5 W, copper (split T / 2 each)
+ * 0.08 x 37.5 kW / 115^2 / 2, iron 2 x 0.005 x 37.5 kW at base speed -- the
+ * coefficients of the single-unit model of the whole envelope. With
+ * reference_power_w each unit is the reference machine instead, whatever
+ * the envelope's peak power. */
+static void test_loss_model_generic_units_reference(void **state) {
+  (void)state;
+  const double t_max = 230.0, p_max = 75000.0, base = p_max / t_max;
+  aev_motor_params one, two;
+  loss_motor(&one);
+  loss_motor(&two);
+  aev_motor_losses_generic(t_max, p_max, 1.0, 0.0, 1, &one.losses);
+  aev_motor_losses_generic(t_max, p_max, 1.0, 0.0, 2, &two.losses);
+  assert_int_equal(one.losses.units, 1);
+  assert_int_equal(two.losses.units, 2);
+  assert_true(two.losses.generic_reference_power_w == 0.0);
+  ASSERT_REL(two.losses.fixed_w, one.losses.fixed_w, ROUNDING);
+  ASSERT_REL(two.losses.copper_w_per_nm2, one.losses.copper_w_per_nm2,
+             ROUNDING);
+  ASSERT_REL(two.losses.iron_w_per_radps_k, one.losses.iron_w_per_radps_k,
+             ROUNDING);
+  ASSERT_REL(two.losses.copper_w_per_nm2, 0.08 * 37500.0 / (115.0 * 115.0) / 2,
+             ROUNDING);
+  /* below one unit's peak torque (115 N m) one unit alone may be cheaper:
+   * at 20 N m and base speed, one 37.5 kW unit loses 56.25 + 0.08 x 37500 x
+   * (20/115)^2 + 187.5 = 334.5 W, both together 112.5 + 45.4 + 375 W */
+  double t = 20.0;
+  double alone = 0.0015 * 37500.0 + 0.08 * 37500.0 * (t / 115.0) * (t / 115.0) +
+                 0.005 * 37500.0;
+  ASSERT_REL(aev_motor_loss_w(&two, t, base), alone, ROUNDING);
+  ASSERT_REL(alone, 334.5, 1e-3);
+  /* above it both carry it: the single-unit figure */
+  ASSERT_REL(aev_motor_loss_w(&two, 200.0, base),
+             aev_motor_loss_w(&one, 200.0, base), ROUNDING);
+
+  /* a reference machine of 150 kW at this base speed (460 N m): one unit
+   * loses 225 W fixed, 0.08 x 150 kW x (T / 460)^2 copper, 750 W iron at
+   * base speed, for a 75 kW or a 600 kW envelope alike */
+  const double ref = 150000.0, t_ref = ref / base;
+  const double envelopes[] = {0.5, 1.0, 8.0}; /* x 75 kW, x 230 N m */
+  for (size_t j = 0; j < sizeof envelopes / sizeof envelopes[0]; j++) {
+    double k = envelopes[j];
+    aev_motor_params r1, r2;
+    loss_motor(&r1);
+    r1.max_torque_nm = k * t_max;
+    r1.max_power_w = k * p_max;
+    r2 = r1;
+    aev_motor_losses_generic(k * t_max, k * p_max, 1.0, ref, 1, &r1.losses);
+    aev_motor_losses_generic(k * t_max, k * p_max, 1.0, ref, 2, &r2.losses);
+    assert_true(r1.losses.generic_reference_power_w == ref);
+    ASSERT_REL(r1.losses.fixed_w, 225.0, ROUNDING);
+    ASSERT_REL(r1.losses.copper_w_per_nm2, 0.08 * ref / (t_ref * t_ref),
+               ROUNDING);
+    ASSERT_REL(r1.losses.iron_w_per_radps_k * pow(base, 1.5), 750.0, ROUNDING);
+    /* two reference units: twice the fixed and iron, half the copper */
+    ASSERT_REL(r2.losses.fixed_w, 450.0, ROUNDING);
+    ASSERT_REL(r2.losses.copper_w_per_nm2, 0.5 * r1.losses.copper_w_per_nm2,
+               ROUNDING);
+    ASSERT_REL(r2.losses.iron_w_per_radps_k, 2.0 * r1.losses.iron_w_per_radps_k,
+               ROUNDING);
+    /* below one unit's peak torque the cheaper of one reference machine
+     * alone and both sharing */
+    double tl = 0.2 * r1.max_torque_nm, wl = 0.5 * base;
+    double both = r2.losses.fixed_w + r2.losses.copper_w_per_nm2 * tl * tl +
+                  r2.losses.iron_w_per_radps_k * pow(wl, 1.5);
+    double single = aev_motor_loss_w(&r1, tl, wl);
+    ASSERT_REL(aev_motor_loss_w(&r2, tl, wl), single < both ? single : both,
+               ROUNDING);
+    /* the same loss at the same absolute point for every envelope */
+    ASSERT_REL(aev_motor_loss_w(&r1, 100.0, 300.0),
+               225.0 + 0.08 * ref * (100.0 / t_ref) * (100.0 / t_ref) +
+                   750.0 * pow(300.0 / base, 1.5),
+               ROUNDING);
+  }
+  /* a reference equal to the envelope's power is the plain generic model */
+  aev_motor_params same;
+  loss_motor(&same);
+  aev_motor_losses_generic(t_max, p_max, 1.3, p_max, 1, &same.losses);
+  aev_motor_params plain = same;
+  aev_motor_losses_generic(t_max, p_max, 1.3, 0.0, 1, &plain.losses);
+  ASSERT_REL(same.losses.fixed_w, plain.losses.fixed_w, ROUNDING);
+  ASSERT_REL(same.losses.copper_w_per_nm2, plain.losses.copper_w_per_nm2,
+             ROUNDING);
+  ASSERT_REL(same.losses.iron_w_per_radps_k, plain.losses.iron_w_per_radps_k,
+             ROUNDING);
 }
 
 /* ==== 4. transmission, eq. (7) ========================================== */
@@ -1359,7 +1448,7 @@ static void test_loss_model_light_braking(void **state) {
   for (int k = 0; k < 2; k++) {
     aev_vehicle v;
     paper_vehicle(&v);
-    aev_motor_losses_generic(230.0, 75000.0, 1.0, &v.pt.motor.losses);
+    aev_motor_losses_generic(230.0, 75000.0, 1.0, 0.0, 1, &v.pt.motor.losses);
     v.pt.brakes.regen_efficiency = k ? 0.5 : 0.0;
     aev_powertrain_state s = {0};
     s.speed_mps = 0.5;
@@ -1390,6 +1479,7 @@ int main(void) {
       cmocka_unit_test(test_loss_model_light_braking),
       cmocka_unit_test(test_loss_model_two_units),
       cmocka_unit_test(test_loss_model_generic),
+      cmocka_unit_test(test_loss_model_generic_units_reference),
       cmocka_unit_test(test_transmission),
       cmocka_unit_test(test_body_rolling),
       cmocka_unit_test(test_body_aero),

@@ -1420,7 +1420,7 @@ static void test_loss_model_values(void **state) {
   assert_ok(load_replaced(4, MOTOR_LOSS("", "generic=\"true\""), &v, &err),
             &err);
   memset(&want, 0, sizeof want);
-  aev_motor_losses_generic(230, 75000, 1.0, &want);
+  aev_motor_losses_generic(230, 75000, 1.0, 0.0, 1, &want);
   assert_int_equal(v.pt.motor.losses.enabled, 1);
   assert_near(v.pt.motor.losses.generic_scale, 1.0);
   assert_near(v.pt.motor.losses.fixed_w, want.fixed_w);
@@ -1435,11 +1435,27 @@ static void test_loss_model_values(void **state) {
   assert_ok(
       load_replaced(4, MOTOR_LOSS("", "generic=\"1\" scale=\"1.3\""), &v, &err),
       &err);
-  aev_motor_losses_generic(230, 75000, 1.3, &want);
+  aev_motor_losses_generic(230, 75000, 1.3, 0.0, 1, &want);
   assert_near(v.pt.motor.losses.generic_scale, 1.3);
   assert_near(v.pt.motor.losses.fixed_w, want.fixed_w);
   assert_near(v.pt.motor.losses.copper_w_per_nm2, want.copper_w_per_nm2);
   assert_near(v.pt.motor.losses.iron_w_per_radps_k, want.iron_w_per_radps_k);
+
+  /* a reference machine per drive unit, whatever the envelope's power */
+  assert_ok(load_replaced(4,
+                          MOTOR_LOSS("", "generic=\"true\" scale=\"1.1\""
+                                         " reference_power_w=\"150000\""
+                                         " drive_units=\"2\""),
+                          &v, &err),
+            &err);
+  aev_motor_losses_generic(230, 75000, 1.1, 150000, 2, &want);
+  assert_near(v.pt.motor.losses.generic_reference_power_w, 150000);
+  assert_int_equal(v.pt.motor.losses.units, 2);
+  assert_near(v.pt.motor.losses.fixed_w, want.fixed_w);
+  assert_near(v.pt.motor.losses.fixed_w, 2 * 0.0015 * 1.1 * 150000);
+  assert_near(v.pt.motor.losses.copper_w_per_nm2, want.copper_w_per_nm2);
+  assert_near(v.pt.motor.losses.iron_w_per_radps_k, want.iron_w_per_radps_k);
+  assert_ok(aev_vehicle_validate(&v, "reference", &err), &err);
 
   /* explicit coefficients, the exponent defaulting to 1.5 */
   assert_ok(load_replaced(4,
@@ -1525,8 +1541,9 @@ static void test_epa_generic_file(void **state) {
   assert_int_equal(m->losses.enabled, 1);
   assert_true(m->losses.generic_scale > 0);
   memset(&want, 0, sizeof want);
-  aev_motor_losses_generic(m->max_torque_nm, m->max_power_w,
-                           m->losses.generic_scale, &want);
+  aev_motor_losses_generic(
+      m->max_torque_nm, m->max_power_w, m->losses.generic_scale,
+      m->losses.generic_reference_power_w, m->losses.units, &want);
   assert_near(m->losses.copper_w_per_nm2, want.copper_w_per_nm2);
   assert_near(m->losses.iron_w_per_radps_k, want.iron_w_per_radps_k);
   assert_near(m->losses.fixed_w, want.fixed_w);
@@ -1746,8 +1763,9 @@ static void test_loss_model_errors(void **state) {
                              &v, &err),
                AEV_ERR_RANGE, &err,
                "t.xml:5: <loss_model> attribute 'copper_w_per_nm2': not used "
-               "with generic=\"true\", which scales with the motor's peak "
-               "torque and power (it takes a scale only)");
+               "with generic=\"true\", which makes the coefficients from "
+               "the motor's envelope (it takes scale and reference_power_w "
+               "only)");
   expect_error(
       load_replaced(4, MOTOR_LOSS("", "generic=\"true\" iron_exponent=\"2\""),
                     &v, &err),
@@ -1778,6 +1796,30 @@ static void test_loss_model_errors(void **state) {
                &err,
                "t.xml:5: <loss_model> attribute 'fixed_w' is missing (or give "
                "generic=\"true\")");
+  /* reference_power_w > 0, and only with generic */
+  expect_error(load_replaced(4,
+                             MOTOR_LOSS("", "fixed_w=\"100\""
+                                            " copper_w_per_nm2=\"0.1\""
+                                            " iron_w_per_radps_k=\"0.05\""
+                                            " reference_power_w=\"150000\""),
+                             &v, &err),
+               AEV_ERR_RANGE, &err,
+               "t.xml:5: <loss_model> attribute 'reference_power_w': goes "
+               "with generic=\"true\"");
+  expect_error(load_replaced(4,
+                             MOTOR_LOSS("", "generic=\"true\""
+                                            " reference_power_w=\"0\""),
+                             &v, &err),
+               AEV_ERR_RANGE, &err,
+               "t.xml:5: <loss_model> attribute 'reference_power_w' = 0: "
+               "must be > 0");
+  expect_error(load_replaced(4,
+                             MOTOR_LOSS("", "generic=\"true\""
+                                            " reference_power_w=\"150 kW\""),
+                             &v, &err),
+               AEV_ERR_PARSE, &err,
+               "t.xml:5: <loss_model> attribute 'reference_power_w': "
+               "expected a number, got '150 kW'");
   /* scale > 0, and only with generic */
   expect_error(load_replaced(4, MOTOR_LOSS("", "generic=\"true\" scale=\"0\""),
                              &v, &err),
@@ -2037,9 +2079,24 @@ static void test_set_coastdown_and_losses(void **state) {
   set_fails(&v, "motor.efficiency", "0.9", AEV_ERR_ARGUMENT,
             "parameter 'motor.efficiency': not used by this vehicle, whose "
             "motor has a <loss_model>");
+  /* the file's generic model is a 150 kW reference machine: twice the
+   * peak power at the same peak torque leaves its fixed losses, and doubles
+   * the base speed, so the reference machine's torque at it halves and its
+   * copper coefficient is four times as large */
   double fixed = v.pt.motor.losses.fixed_w;
+  double copper = v.pt.motor.losses.copper_w_per_nm2;
+  assert_true(v.pt.motor.losses.generic_reference_power_w == 150000.0);
   assert_ok(aev_vehicle_set(&v, "motor.max_power_w", "372000", &err), &err);
-  /* fixed losses are a share of the peak power: twice the power, twice */
+  assert_true(fabs(v.pt.motor.losses.fixed_w - fixed) < 1e-9 * fixed);
+  assert_true(fabs(v.pt.motor.losses.copper_w_per_nm2 - 4.0 * copper) <
+              1e-9 * copper);
+  assert_true(v.pt.motor.losses.generic_reference_power_w == 150000.0);
+  /* without a reference the losses are shares of the peak power: twice
+   * the power, twice the fixed losses */
+  assert_ok(load_replaced(4, MOTOR_LOSS("", "generic=\"true\""), &v, &err),
+            &err);
+  fixed = v.pt.motor.losses.fixed_w;
+  assert_ok(aev_vehicle_set(&v, "motor.max_power_w", "150000", &err), &err);
   assert_true(fabs(v.pt.motor.losses.fixed_w - 2.0 * fixed) < 1e-9 * fixed);
 }
 

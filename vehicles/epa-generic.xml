@@ -11,12 +11,13 @@
   vehicle file.
 
   Two global scalars are fitted on epa-2022-bev-train.csv (aevsim validate
-  - -fit, docs/validation.md): the loss_model scale (0.437) and the regen
-  share of braking work (brakes regen_efficiency, 0.65). Nothing else is
-  fitted to the data. A scale of 0.437 leaves the generic motor 96.4 %
-  efficient at its corner point, more than real drives are: the fit uses
-  the scale to make up for what the generic loss shape gets wrong
-  (docs/validation.md, "What limits accuracy").
+  - -fit, docs/validation.md): the loss_model scale (1.1) and the regen
+  share of braking work (brakes regen_efficiency, 0.80). Nothing else is
+  fitted to the data. The loss model is that of a 150 kW reference drive
+  unit for every car (one unit, or two for AWD), whatever the car's peak
+  power: the part-load losses of a drive unit follow its machine's size,
+  which varies far less between cars than their peak power
+  (docs/validation.md, "The loss model").
 -->
 <aev-vehicle id="epa-generic">
   <!-- rotating_mass_factor 1.02: on the dynamometer the rolls stand for the
@@ -37,11 +38,14 @@
        at the wheels; the base speed is a third of it (5333 rpm), so the
        peak torque is P / 558 rad/s (here 186 kW: 334 N m). Motor and
        inverter losses from the physical loss model (copper, iron, fixed)
-       scaled to this envelope (docs/model.md 2.1); its scale is fitted
-       (see above). -->
+       of a reference machine of 150 kW peak at this base speed, a typical
+       single drive unit of a 2022 BEV (VW ID.4 Pro 150 kW, Polestar 2
+       single motor 170 kW, Mini Cooper SE 135 kW), for each drive unit
+       (docs/model.md 2.1); its scale is fitted (see above). Not fitted:
+       the reference power (docs/validation.md shows 100 and 200 kW). -->
   <motor max_torque_nm="334" rated_torque_nm="150" max_power_w="186000"
          rated_power_w="90000" rated_speed_rpm="5333" max_speed_rpm="16000">
-    <loss_model generic="true" scale="0.437"/>
+    <loss_model generic="true" scale="1.1" reference_power_w="150000"/>
   </motor>
 
   <!-- Generic Li-ion (NMC) pack: 96 cells in series, 75 kWh; OCV from 3.3 V
@@ -58,7 +62,7 @@
   <!-- regen_efficiency is the share of the braking work at the wheels that
        reaches the bus (fitted, see above); regen fades out between 2 and
        0.5 m/s, where the friction brakes finish the stop. -->
-  <brakes max_friction_force_n="15000" regen_efficiency="0.65" regen="true"
+  <brakes max_friction_force_n="15000" regen_efficiency="0.80" regen="true"
           regen_fade_low_mps="0.5" regen_fade_high_mps="2.0"
           full_pedal_decel_mps2="8.0"/>
 

@@ -85,6 +85,10 @@ typedef struct {
   double iron_w_per_radps_k;
   double iron_exponent; /* k: 1 hysteresis .. 2 eddy currents */
   double generic_scale; /* > 0: made by aev_motor_losses_generic */
+  /* > 0: the generic model's losses are those of a reference machine of
+   * this peak power for each drive unit, whatever the envelope's peak;
+   * 0: they scale with the envelope */
+  double generic_reference_power_w;
   /* Drive units sharing the torque (2: a motor on each axle, each half
    * the peak torque and power; the coefficients above are those of all of
    * them together). Below one unit's peak torque the cheaper of "one unit
@@ -122,17 +126,21 @@ typedef struct {
 } aev_motor_params;
 
 /* The generic loss model of a motor with this envelope (docs/model.md
- * section 2.1), as shares of the peak power P: copper losses at peak torque
- * AEV_LOSS_COPPER_SHARE P, iron losses at the base speed
- * AEV_LOSS_IRON_SHARE P (k = 1.5), fixed inverter losses
- * AEV_LOSS_FIXED_SHARE P; all times scale (1 = nominal). Nominal: 92 %
- * at the corner point, about 94 % at a third of peak torque and 60 % of
- * base speed, about 90 % at 3 % of peak power. */
+ * section 2.1), for each of `units` drive units (1 or 2), as shares of one
+ * unit's peak power P_u: copper losses at the unit's peak torque
+ * AEV_LOSS_COPPER_SHARE P_u, iron losses at the base speed
+ * AEV_LOSS_IRON_SHARE P_u (k = 1.5), fixed inverter losses
+ * AEV_LOSS_FIXED_SHARE P_u; all times scale (1 = nominal). P_u is
+ * reference_power_w when > 0 (a reference machine, at the envelope's base
+ * speed, whatever the envelope's peak power), else max_power_w / units.
+ * Nominal: 92 % at the corner point, about 94 % at a third of peak torque
+ * and 60 % of base speed, about 90 % at 3 % of peak power. Sets units. */
 #define AEV_LOSS_COPPER_SHARE 0.08
 #define AEV_LOSS_IRON_SHARE 0.005
 #define AEV_LOSS_FIXED_SHARE 0.0015
 void aev_motor_losses_generic(double max_torque_nm, double max_power_w,
-                              double scale, aev_motor_losses *out);
+                              double scale, double reference_power_w, int units,
+                              aev_motor_losses *out);
 /* Loss (W) at an operating point: the loss map, else the loss model; 0
  * without either, or at T = 0. */
 double aev_motor_loss_w(const aev_motor_params *p, double torque_nm,

@@ -122,9 +122,11 @@ static aev_status build_vehicle(const aev_vehicle *tpl, const aev_epa_row *row,
         a * b->mass_kg * b->wheel_radius_m / v->pt.transmission.gear_ratio;
     if (cap < m->regen_max_torque_nm) m->regen_max_torque_nm = cap;
   }
-  aev_motor_losses_generic(m->max_torque_nm, p, scale, &m->losses);
-  /* AWD: a drive unit on each axle (rated_hp is the pair's). */
-  m->losses.units = l == LAYOUT_AWD ? 2 : 1;
+  /* AWD: a drive unit on each axle (rated_hp is the pair's); with a
+   * reference machine in the assumptions, each unit is one. */
+  aev_motor_losses_generic(m->max_torque_nm, p, scale,
+                           tpl->pt.motor.losses.generic_reference_power_w,
+                           l == LAYOUT_AWD ? 2 : 1, &m->losses);
   snprintf(v->id, sizeof v->id, "epa-%.40s", row->test_id);
   return aev_vehicle_validate(v, row->model, err);
 }

@@ -1140,11 +1140,13 @@ static const char *const LOSS_ATTRS[] = {"generic",
                                          "copper_w_per_nm2",
                                          "iron_w_per_radps_k",
                                          "iron_exponent",
-                                         "drive_units"};
+                                         "drive_units",
+                                         "reference_power_w"};
 
-/* generic="true" with an optional scale (default 1), or the coefficients
+/* generic="true" with an optional scale (default 1) and reference_power_w
+ * (default: none, the losses scale with the envelope), or the coefficients
  * (fixed_w, copper_w_per_nm2, iron_w_per_radps_k, optional iron_exponent,
- * default 1.5). */
+ * default 1.5); drive_units 1 (default) or 2 either way. */
 static aev_status load_losses(const report *r, const xmlNode *el,
                               aev_vehicle *v) {
   aev_motor_params *m = &v->pt.motor;
@@ -1179,9 +1181,9 @@ static aev_status load_losses(const report *r, const xmlNode *el,
   for (int i = 0; generic && i < 4; i++)
     if (g[i])
       return fail_attr(r, line, AEV_ERR_RANGE, "loss_model", LOSS_ATTRS[2 + i],
-                       ": not used with generic=\"true\", which scales with "
-                       "the motor's peak torque and power (it takes a scale "
-                       "only)");
+                       ": not used with generic=\"true\", which makes the "
+                       "coefficients from the motor's envelope (it takes "
+                       "scale and reference_power_w only)");
   if (!generic && given)
     return fail_attr(r, line, AEV_ERR_RANGE, "loss_model", "scale",
                      ": goes with generic=\"true\"");
@@ -1199,8 +1201,6 @@ static aev_status load_losses(const report *r, const xmlNode *el,
     return fail(r, line, AEV_ERR_RANGE,
                 "<loss_model> and <efficiency_map> both describe the motor's "
                 "losses: give one");
-  if (generic)
-    aev_motor_losses_generic(m->max_torque_nm, m->max_power_w, scale, l);
   /* drive_units: 1 (default) or 2, a unit on each axle */
   double units = 1.0;
   int units_given;
@@ -1210,6 +1210,18 @@ static aev_status load_losses(const report *r, const xmlNode *el,
   if (units != 1.0 && units != 2.0)
     return fail_attr(r, line, AEV_ERR_RANGE, "loss_model", "drive_units",
                      " = %g: must be 1 or 2", units);
+  /* reference_power_w: a reference machine per unit (generic only) */
+  double ref = 0.0;
+  int ref_given;
+  st = opt_number(r, el, "reference_power_w", RULE_POSITIVE, 1.0, &ref,
+                  &ref_given);
+  if (st != AEV_OK) return st;
+  if (!generic && ref_given)
+    return fail_attr(r, line, AEV_ERR_RANGE, "loss_model", "reference_power_w",
+                     ": goes with generic=\"true\"");
+  if (generic)
+    aev_motor_losses_generic(m->max_torque_nm, m->max_power_w, scale, ref,
+                             (int)units, l);
   l->units = (int)units;
   l->enabled = 1;
   m->efficiency = 1.0; /* unused, kept valid */
@@ -1672,10 +1684,9 @@ aev_status aev_vehicle_set(aev_vehicle *v, const char *key, const char *value,
   aev_motor_losses *l = &copy.pt.motor.losses;
   if (st == AEV_OK && l->generic_scale > 0.0 && !strcmp(s->name, "motor") &&
       (!strcmp(attr, "max_torque_nm") || !strcmp(attr, "max_power_w"))) {
-    int units = l->units;
     aev_motor_losses_generic(copy.pt.motor.max_torque_nm,
-                             copy.pt.motor.max_power_w, l->generic_scale, l);
-    l->units = units;
+                             copy.pt.motor.max_power_w, l->generic_scale,
+                             l->generic_reference_power_w, l->units, l);
   }
   if (st == AEV_OK) st = validate_element(&r, &ROOT_SPEC, &copy);
   if (st == AEV_OK) *v = copy;

@@ -40,16 +40,25 @@ static int map_cell(const double *axis, int n, double x, double *frac) {
 }
 
 void aev_motor_losses_generic(double max_torque_nm, double max_power_w,
-                              double scale, aev_motor_losses *out) {
+                              double scale, double reference_power_w, int units,
+                              aev_motor_losses *out) {
   double base = max_power_w / max_torque_nm;
+  int n = units == 2 ? 2 : 1;
+  /* one unit's machine: the reference, or a share of this envelope */
+  double p_unit = reference_power_w > 0.0 ? reference_power_w : max_power_w / n;
+  double t_unit = p_unit / base;
   out->enabled = 1;
   out->iron_exponent = 1.5;
-  out->copper_w_per_nm2 = AEV_LOSS_COPPER_SHARE * scale * max_power_w /
-                          (max_torque_nm * max_torque_nm);
+  /* the coefficients of all n units together, splitting T as T / n each */
+  out->copper_w_per_nm2 =
+      AEV_LOSS_COPPER_SHARE * scale * p_unit / (t_unit * t_unit) / n;
   out->iron_w_per_radps_k =
-      AEV_LOSS_IRON_SHARE * scale * max_power_w / pow(base, out->iron_exponent);
-  out->fixed_w = AEV_LOSS_FIXED_SHARE * scale * max_power_w;
+      n * AEV_LOSS_IRON_SHARE * scale * p_unit / pow(base, out->iron_exponent);
+  out->fixed_w = n * AEV_LOSS_FIXED_SHARE * scale * p_unit;
   out->generic_scale = scale;
+  out->generic_reference_power_w =
+      reference_power_w > 0.0 ? reference_power_w : 0.0;
+  out->units = n;
 }
 
 static int map_cell(const double *axis, int n, double x, double *frac);
