@@ -17,7 +17,8 @@
 #include "aev/epa.h"
 
 #define FLAGS_ALL                                                              \
-  (AEV_EPA_UDDS_MPGE | AEV_EPA_UDDS_WH | AEV_EPA_HWFET_MPGE | AEV_EPA_HWFET_WH)
+  (AEV_EPA_UDDS_MPGE | AEV_EPA_UDDS_WH | AEV_EPA_HWFET_MPGE |                  \
+   AEV_EPA_HWFET_WH | AEV_EPA_RATED_HP)
 
 static aev_cycle *builtin(const char *name) {
   aev_cycle *c = NULL;
@@ -95,6 +96,18 @@ static void check_flags(const aev_epa_row *r, const aev_cycle_wheel_energy *u,
              "short reason '%s' is not the start of '%s'", small, reason);
   FUZZ_CHECK(aev_epa_check(r, u, h, NULL, 0) == flags,
              "another verdict without a buffer");
+  /* The kWh/100 mi reading: the same verdict; a value only for a flagged
+   * "MPGe" (10 x it, inside the car's band, so finite and > 0). */
+  double likely[2] = {-1.0, -1.0};
+  FUZZ_CHECK(aev_epa_check_reread(r, u, h, NULL, 0, likely) == flags,
+             "another verdict from aev_epa_check_reread");
+  const int bit[2] = {AEV_EPA_UDDS_MPGE, AEV_EPA_HWFET_MPGE};
+  const double mpge[2] = {r->udds_mpge, r->hwfet_mpge};
+  for (int k = 0; k < 2; k++)
+    FUZZ_CHECK(
+        isnan(likely[k]) || (isfinite(likely[k]) && likely[k] > 0.0 &&
+                             (flags & bit[k]) && likely[k] == 10.0 * mpge[k]),
+        "reread %d = %g with flags %d, MPGe %g", k, likely[k], flags, mpge[k]);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);

@@ -357,12 +357,21 @@ expect "validate, missing column" 3 "short-epa.csv" "missing required column" \
 expect "validate, assumptions without a loss model" 3 "loss_model" \
   -- validate --epa "$EPA" --assumptions "$VEH"
 if [ -f "$EPA" ]; then
+  cp "$EPA" "$TMP/epa-src.csv"
   run validate --epa "$EPA" --baseline constant-efficiency --json --outdir "$TMP/val1"
   cp "$OUT" "$TMP/val1.json"
   run validate --epa "$EPA" --baseline constant-efficiency --json --outdir "$TMP/val2"
-  if [ "$rc" -eq 0 ] && cmp -s "$TMP/val1.json" "$OUT" &&
-    cmp -s "$TMP/val1/validation.csv" "$TMP/val2/validation.csv"; then
-    ok "validate: deterministic (JSON and validation.csv identical over two runs)"
+  # The JSON names the outdir's reread.csv; all else must be identical.
+  if [ "$rc" -eq 0 ] && python3 -c '
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+assert a.pop("reread").endswith("/val1/reread.csv")
+assert b.pop("reread").endswith("/val2/reread.csv")
+assert a == b
+' "$TMP/val1.json" "$OUT" &&
+    cmp -s "$TMP/val1/validation.csv" "$TMP/val2/validation.csv" &&
+    cmp -s "$TMP/val1/reread.csv" "$TMP/val2/reread.csv"; then
+    ok "validate: deterministic (JSON, validation.csv and reread.csv identical over two runs)"
   else
     fail "validate determinism" "exit $rc: $(excerpt "$ERR")"
   fi
@@ -382,6 +391,56 @@ PY
     ok "validate: 56 rows, 13 data errors with reasons, errors = 100 (pred - meas) / meas"
   else
     fail "validate JSON" "see above"
+  fi
+  # The rows whose "MPGe" are kWh/100 mi, re-derived into a file of their
+  # own, which validate predicts like any other; the Kona and Niro rows stay
+  # data errors there (37 and 38 hp cannot drive UDDS).
+  RR="$TMP/val1/reread.csv"
+  if [ -f "$RR" ] && python3 - "$TMP/val1.json" "$RR" <<'PY'; then
+import csv, json, sys
+d = json.load(open(sys.argv[1]))
+assert d["reread"].endswith("reread.csv") and d["reread_rows"] == 12, d.get("reread")
+lines = open(sys.argv[2]).read().splitlines()
+assert lines[0].startswith("# aevsim validate: the rows of "), lines[0]
+rows = list(csv.DictReader(l for l in lines if not l.startswith("#")))
+assert [int(r["source_line"]) for r in rows] == [33] + list(range(36, 47)), rows
+src = list(csv.DictReader(open(sys.argv[2].replace("/val1/reread.csv", "/epa-src.csv"))))
+for r in rows:
+    o = src[int(r["source_line"]) - 2]
+    for c in ("udds", "hwfet"):
+        wh = float(r[c + "_wh_per_mi_ac"])
+        assert abs(wh - 10 * float(o[c + "_mpge_unadj"])) < 0.051, (r, o)
+        assert abs(float(r[c + "_mpge_unadj"]) * wh - 33705) < 0.05 * wh, r
+    for k in ("rated_hp", "etw_lb", "target_a_lbf", "target_c_lbf_per_mph2"):
+        assert float(r[k]) == float(o[k]), (k, r, o)
+PY
+    ok "validate: reread.csv, 12 kWh/100 mi rows re-derived"
+  else
+    fail "validate reread.csv" "see above"
+  fi
+  run validate --epa "$RR" --train "$EPA" --json
+  if [ "$rc" -eq 0 ] && python3 -c '
+import json, sys
+d = json.load(open(sys.argv[1]))
+bad = [x["line"] for x in d["vehicles"] if x["data_error"]]
+assert d["rows"] == 12 and d["clean"] == 10 and bad == [6, 15], (d["clean"], bad)
+assert all("rated_hp" in x["reason"] for x in d["vehicles"] if x["data_error"])
+' "$OUT"; then
+    ok "validate --epa reread.csv: 10 clean rows predicted, Kona and Niro flagged for rated_hp"
+  else
+    fail "validate reread prediction" "exit $rc: $(excerpt "$ERR")"
+  fi
+  # A car too weak for the cycle (10 hp, 50,000 lb) is a data error of the
+  # list, with its reason, not a failure.
+  printf '%s\n%s\n' "$(head -1 "$EPA")" \
+    '"Lucid USA, Inc",Lucid Air Dream P,2022111,0,All Wheel Drive,10,50000,1000,10,1,,,,' \
+    >"$TMP/epa-weak.csv"
+  run validate --epa "$TMP/epa-weak.csv" --no-plots
+  if [ "$rc" -eq 0 ] && grep -q "0 clean, 1 data errors" "$OUT" &&
+    grep -q "rated_hp: 10 hp (7.5 kW) is less than the" "$OUT"; then
+    ok "validate: a 10 hp, 50,000 lb row is a data error naming rated_hp"
+  else
+    fail "validate weak row" "exit $rc: $(excerpt "$OUT") $(excerpt "$ERR")"
   fi
   # Fits on one file, predictions of another (the cars not in the fit).
   head -31 "$EPA" >"$TMP/epa-train.csv"

@@ -118,12 +118,13 @@ static aev_cycle_wheel_energy wheel_energy(const aev_cycle *c,
   const double m = aev_lb_to_kg(r->etw_lb);
   const double *v = aev_cycle_speed_mps(c);
   const double dt = aev_cycle_dt_s(c);
-  double pos = 0.0, neg = 0.0, dist = 0.0;
+  double pos = 0.0, neg = 0.0, dist = 0.0, peak = 0.0;
   for (size_t k = 0; k + 1 < aev_cycle_length(c); k++) {
     const double acc = (v[k + 1] - v[k]) / dt;
     const double p0 = (a_n + b * v[k] + cc * v[k] * v[k] + m * acc) * v[k];
     const double p1 =
         (a_n + b * v[k + 1] + cc * v[k + 1] * v[k + 1] + m * acc) * v[k + 1];
+    peak = fmax(peak, fmax(p0, p1));
     const double e = 0.5 * (p0 + p1) * dt;
     if (e > 0.0)
       pos += e;
@@ -132,7 +133,8 @@ static aev_cycle_wheel_energy wheel_energy(const aev_cycle *c,
     dist += 0.5 * (v[k] + v[k + 1]) * dt;
   }
   const double miles = dist / M_PER_MI;
-  aev_cycle_wheel_energy w = {pos * WH_PER_J / miles, neg * WH_PER_J / miles};
+  aev_cycle_wheel_energy w = {pos * WH_PER_J / miles, neg * WH_PER_J / miles,
+                              peak};
   return w;
 }
 
@@ -211,6 +213,16 @@ static void test_wheel_energy_by_hand(void **state) {
   aev_cycle_wheel_energy w2 = wheel_energy(c, &r);
   assert_rel(w2.pos_wh_per_mi - w2.neg_wh_per_mi,
              100.0 * 400.0 / 3600.0 / miles, 1e-12);
+  /* The library's integral (midpoint speeds): the same work, and the peak
+   * power in the last second of the climb, at 19.5 m/s: 1000 N x 19.5 m/s
+   * without A, 1100 N x 19.5 m/s with it. */
+  r.a_lbf = 0.0;
+  aev_cycle_wheel_energy l = aev_epa_wheel_energy(&r, c);
+  assert_rel(l.pos_wh_per_mi, w.pos_wh_per_mi, 1e-12);
+  assert_rel(l.peak_w, 19500.0, 1e-12);
+  r.a_lbf = 100.0 / 4.4482216152605;
+  l = aev_epa_wheel_energy(&r, c);
+  assert_rel(l.peak_w, 21450.0, 1e-12);
   aev_cycle_free(&c);
 }
 
@@ -498,8 +510,8 @@ static void test_error_quotes(void **state) {
 /* ---- the detector on crafted rows ---- */
 
 /* A Mach-E-like car: the bands are UDDS 131-506 Wh/mi, HWFET 173-362. */
-static const aev_cycle_wheel_energy CAR_U = {250.0, 130.0};
-static const aev_cycle_wheel_energy CAR_H = {215.0, 29.0};
+static const aev_cycle_wheel_energy CAR_U = {250.0, 130.0, 0.0};
+static const aev_cycle_wheel_energy CAR_H = {215.0, 29.0, 0.0};
 
 static aev_epa_row crafted(double udds_mpge, double hwfet_mpge, double udds_wh,
                            double hwfet_wh) {
@@ -563,6 +575,77 @@ static void test_check_kwh_per_100mi(void **state) {
   assert_true(strstr(reason, "typing error") == NULL);
 }
 
+/* The kWh/100 mi reading as numbers (aev_epa_check_reread), where the
+ * reason says "re-derive MPGe and Wh/mi from it", and nowhere else. */
+static void test_check_reread(void **state) {
+  (void)state;
+  char reason[1024];
+  double likely[2] = {0.0, 0.0};
+  aev_epa_row r = crafted(21.4, 24.6, 1575.0, 1370.1);
+  assert_int_equal(
+      aev_epa_check_reread(&r, &CAR_U, &CAR_H, reason, sizeof reason, likely),
+      15);
+  assert_rel(likely[0], 214.0, 1e-12);
+  assert_rel(likely[1], 246.0, 1e-12);
+  /* the same verdict and reason as aev_epa_check, and NULL is accepted */
+  char plain[1024];
+  assert_int_equal(aev_epa_check(&r, &CAR_U, &CAR_H, plain, sizeof plain), 15);
+  assert_string_equal(plain, reason);
+  assert_int_equal(
+      aev_epa_check_reread(&r, &CAR_U, &CAR_H, reason, sizeof reason, NULL),
+      15);
+  /* a clean row, and a low "MPGe" that fits no reading: none */
+  r = crafted(157.4, 136.9, 214.1, 246.2);
+  assert_int_equal(
+      aev_epa_check_reread(&r, &CAR_U, &CAR_H, reason, sizeof reason, likely),
+      0);
+  assert_true(isnan(likely[0]) && isnan(likely[1]));
+  r = crafted(157.4, 3.0, 214.1, 11235.0); /* 30 Wh/mi: below the band */
+  assert_true(aev_epa_check_reread(&r, &CAR_U, &CAR_H, reason, sizeof reason,
+                                   likely) > 0);
+  assert_true(isnan(likely[1]));
+  /* without wheel energies nothing can be confirmed */
+  r = crafted(21.4, 24.6, 1575.0, 1370.1);
+  assert_int_equal(
+      aev_epa_check_reread(&r, NULL, NULL, reason, sizeof reason, likely), 15);
+  assert_true(isnan(likely[0]) && isnan(likely[1]));
+}
+
+/* A rating below the cycle's peak power at the wheels. */
+static void test_check_rated_power(void **state) {
+  (void)state;
+  char reason[1024];
+  aev_cycle_wheel_energy u = CAR_U, h = CAR_H;
+  u.peak_w = 40000.0;
+  h.peak_w = 35000.0;
+  aev_epa_row r = crafted(157.4, 136.9, 214.1, 246.2);
+  assert_int_equal(check(&r, &u, &h, reason, sizeof reason), 0);
+  r.rated_hp = 37.0; /* 27.6 kW */
+  assert_int_equal(check(&r, &u, &h, reason, sizeof reason), AEV_EPA_RATED_HP);
+  assert_contains(reason, "rated_hp: 37 hp (27.6 kW) is less than the 40.0 kW");
+  assert_contains(reason, "UDDS needs at its hardest point");
+  assert_contains(reason, "check the source");
+  /* just enough for UDDS */
+  r.rated_hp = 40000.0 / 745.69987158227 + 0.01;
+  assert_int_equal(check(&r, &u, &h, reason, sizeof reason), 0);
+  /* HWFET alone */
+  h.peak_w = 60000.0;
+  assert_int_equal(check(&r, &u, &h, reason, sizeof reason), AEV_EPA_RATED_HP);
+  assert_contains(reason, "HWFET needs");
+  /* an unknown peak (0) is not checked */
+  u.peak_w = h.peak_w = 0.0;
+  r.rated_hp = 1.0;
+  assert_int_equal(check(&r, &u, &h, reason, sizeof reason), 0);
+  /* with other errors, both are reported */
+  u.peak_w = 40000.0;
+  r = crafted(21.4, 24.6, 1575.0, 1370.1);
+  r.rated_hp = 37.0;
+  assert_int_equal(check(&r, &u, &h, reason, sizeof reason),
+                   15 | AEV_EPA_RATED_HP);
+  assert_contains(reason, "kWh/100 mi");
+  assert_contains(reason, "rated_hp: 37 hp");
+}
+
 static void test_check_inconsistent(void **state) {
   (void)state;
   char reason[1024];
@@ -602,7 +685,7 @@ static void test_check_label_adjusted(void **state) {
    * 113.1 / 116.3 MPGe, 298.0 / 289.8 Wh/mi; on the label x 0.7 in MPGe.
    * On HWFET 289.8 / 0.7 = 414 Wh/mi needs a drive below 0.63 wall to
    * wheel; on UDDS 425.7 stays possible. */
-  const aev_cycle_wheel_energy u = {284.9, 147.7}, h = {231.6, 34.9};
+  const aev_cycle_wheel_energy u = {284.9, 147.7, 0.0}, h = {231.6, 34.9, 0.0};
   aev_epa_row r = crafted(113.1, 116.3, 298.0, 289.8);
   assert_int_equal(check(&r, &u, &h, reason, sizeof reason), 0);
   r = crafted(0.7 * 113.1, 0.7 * 116.3, 298.0 / 0.7, 289.8 / 0.7);
@@ -664,7 +747,7 @@ static void test_check_ratio(void **state) {
   assert_contains(reason, "0.62-1.81");
   /* a "MPGe" of 38.1 with Wh/mi derived from it (EQS 450+ in the training
    * file): as kWh/100 mi 381 Wh/mi fits HWFET alone, not with UDDS */
-  const aev_cycle_wheel_energy u = {300.8, 164.7}, h = {229.2, 40.5};
+  const aev_cycle_wheel_energy u = {300.8, 164.7, 0.0}, h = {229.2, 40.5, 0.0};
   r = crafted(138.0, 38.1, 244.2, 884.6);
   assert_int_equal(check(&r, &u, &h, reason, sizeof reason),
                    AEV_EPA_HWFET_MPGE | AEV_EPA_HWFET_WH);
@@ -677,7 +760,7 @@ static void test_check_arguments(void **state) {
   (void)state;
   char reason[16];
   aev_epa_row r = crafted(157.4, 136.9, 214.1, 246.2);
-  const aev_cycle_wheel_energy bad = {NAN, 1.0}, zero = {0.0, 0.0};
+  const aev_cycle_wheel_energy bad = {NAN, 1.0, 0.0}, zero = {0.0, 0.0, 0.0};
   assert_int_equal(aev_epa_check(NULL, &CAR_U, &CAR_H, reason, sizeof reason),
                    -1);
   assert_int_equal(aev_epa_check(&r, &bad, &CAR_H, reason, sizeof reason), -1);
@@ -729,6 +812,10 @@ static void test_check_training(void **state) {
     }
     if (rows[i].line == 48)
       assert_int_equal(flags, AEV_EPA_HWFET_MPGE | AEV_EPA_HWFET_WH);
+    else if (rows[i].line == 37 || rows[i].line == 46)
+      /* the Kona and Niro rows also say 37 and 38 hp (both have 201 hp,
+       * 150 kW), too little to drive UDDS */
+      assert_int_equal(flags, 15 | AEV_EPA_RATED_HP);
     else if (expected)
       assert_int_equal(flags, 15);
   }
@@ -758,6 +845,8 @@ int main(void) {
       cmocka_unit_test(test_error_quotes),
       cmocka_unit_test(test_check_clean),
       cmocka_unit_test(test_check_kwh_per_100mi),
+      cmocka_unit_test(test_check_reread),
+      cmocka_unit_test(test_check_rated_power),
       cmocka_unit_test(test_check_inconsistent),
       cmocka_unit_test(test_check_label_adjusted),
       cmocka_unit_test(test_check_impossibly_low),

@@ -78,10 +78,11 @@ void aev_epa_road_load_si(const aev_epa_row *r, double *a_n,
  * negative (braking: regen or friction), both given as >= 0. */
 typedef struct {
   double pos_wh_per_mi, neg_wh_per_mi;
+  double peak_w; /* the largest F v over the cycle, W; 0: not known */
 } aev_cycle_wheel_energy;
 
 /* That work for row's road load and ETW over cycle c (its speed trace,
- * midpoint speeds; no force while standing). */
+ * midpoint speeds; no force while standing), and its peak power. */
 aev_cycle_wheel_energy aev_epa_wheel_energy(const aev_epa_row *row,
                                             const aev_cycle *c);
 
@@ -90,13 +91,16 @@ enum {
   AEV_EPA_UDDS_MPGE = 1,
   AEV_EPA_UDDS_WH = 2,
   AEV_EPA_HWFET_MPGE = 4,
-  AEV_EPA_HWFET_WH = 8
+  AEV_EPA_HWFET_WH = 8,
+  AEV_EPA_RATED_HP = 16 /* too little power to drive the cycles */
 };
 
 /* Looks for data errors in one row: MPGe x Wh/mi != 33,705, "MPGe" that are
  * really kWh/100 mi, AC energy below what the car's road load needs with an
  * ideal drive or above what the least efficient drive needs (label-adjusted
- * values, unit errors), and UDDS / HWFET figures that contradict each other.
+ * values, unit errors), UDDS / HWFET figures that contradict each other, and
+ * a rated power below the peak power at the wheels of either cycle (when its
+ * peak_w is known), which no drive of that rating could deliver.
  * udds and hwfet are the car's wheel energy on the UDDS and on the HWFET
  * cycle; either may be NULL, which skips the checks that need it. Pure: no
  * I/O, no allocation.
@@ -109,6 +113,16 @@ enum {
 int aev_epa_check(const aev_epa_row *r, const aev_cycle_wheel_energy *udds,
                   const aev_cycle_wheel_energy *hwfet, char *reason,
                   size_t size);
+
+/* aev_epa_check, and the AC Wh/mi a flagged cycle likely has when its
+ * "MPGe" is kWh/100 mi and that reading fits the car (10 x the figure; the
+ * "re-derive MPGe and Wh/mi from it" of the reason): likely_wh_per_mi[0]
+ * UDDS, [1] HWFET, NAN where there is no such reading (a clean figure, or
+ * one that fits no reading). likely_wh_per_mi may be NULL. */
+int aev_epa_check_reread(const aev_epa_row *r,
+                         const aev_cycle_wheel_energy *udds,
+                         const aev_cycle_wheel_energy *hwfet, char *reason,
+                         size_t size, double likely_wh_per_mi[2]);
 
 #ifdef __cplusplus
 }

@@ -39,7 +39,7 @@ typedef struct {
   aev_epa_row epa;
   char make_key[32]; /* the make, normalised (for leave-one-make-out) */
   int data_error;    /* aev_epa_check bits; 0 = clean */
-  char reason[512];
+  char reason[2048];
   double wheel_pos_wh_per_mi[AEV_VAL_CYCLES],
       wheel_neg_wh_per_mi[AEV_VAL_CYCLES];
   double measured[AEV_VAL_CYCLES];  /* Wh/mi, AC */
@@ -49,6 +49,9 @@ typedef struct {
   double baseline[AEV_VAL_CYCLES], baseline_error_pct[AEV_VAL_CYCLES];
   double cv[AEV_VAL_CYCLES], cv_error_pct[AEV_VAL_CYCLES];
   double baseline_cv[AEV_VAL_CYCLES], baseline_cv_error_pct[AEV_VAL_CYCLES];
+  /* A data error whose "MPGe" are kWh/100 mi: the Wh/mi they give (NAN
+   * otherwise; aev_epa_check_reread). */
+  double reread_wh_per_mi[AEV_VAL_CYCLES];
 } aev_validate_row;
 
 /* Absolute errors (%) over the clean rows. */
@@ -71,6 +74,11 @@ typedef struct {
   aev_abs_error cv[AEV_VAL_CYCLES], baseline_cv[AEV_VAL_CYCLES];
   int n_makes; /* groups of the cross-validation */
   char csv_path[4096], plot_path[4096];
+  /* With an outdir, the rows of epa_path whose figures on both cycles are
+   * kWh/100 mi, re-derived, as an EPA file of their own (reread.csv), to
+   * be predicted like any other; n_reread 0: none, no file. */
+  size_t n_reread;
+  char reread_path[4096];
 } aev_validate_result;
 
 aev_status aev_validate_run(const aev_validate_options *o,

@@ -232,6 +232,17 @@ static void csv_num(FILE *fp, double x) {
     fputs(",", fp);
 }
 
+/* make,model,test_id,config,drive of a row, as CSV fields. */
+static void csv_ident(FILE *fp, const aev_epa_row *e) {
+  aev__csv_quoted(fp, e->make);
+  fputc(',', fp);
+  aev__csv_quoted(fp, e->model);
+  fputc(',', fp);
+  aev__csv_quoted(fp, e->test_id);
+  fprintf(fp, ",%d,", e->config);
+  aev__csv_quoted(fp, e->drive);
+}
+
 static aev_status write_csv(const aev_validate_options *o,
                             aev_validate_result *r, aev_error *err) {
   snprintf(r->csv_path, sizeof r->csv_path, "%s/validation.csv", o->outdir);
@@ -252,13 +263,7 @@ static aev_status write_csv(const aev_validate_options *o,
   for (size_t i = 0; i < r->n_rows; i++) {
     const aev_validate_row *w = &r->rows[i];
     fprintf(fp, "%d,", w->epa.line);
-    aev__csv_quoted(fp, w->epa.make);
-    fputc(',', fp);
-    aev__csv_quoted(fp, w->epa.model);
-    fputc(',', fp);
-    aev__csv_quoted(fp, w->epa.test_id);
-    fprintf(fp, ",%d,", w->epa.config);
-    aev__csv_quoted(fp, w->epa.drive);
+    csv_ident(fp, &w->epa);
     fprintf(fp, ",%d,", w->data_error ? 1 : 0);
     aev__csv_quoted(fp, w->reason);
     for (int k = 0; k < AEV_VAL_CYCLES; k++) {
@@ -280,6 +285,51 @@ static aev_status write_csv(const aev_validate_options *o,
     for (int k = 0; k < AEV_VAL_CYCLES; k++)
       csv_num(fp, w->wheel_pos_wh_per_mi[k]);
     fputc('\n', fp);
+  }
+  return aev__out_close(&f, 0, err);
+}
+
+static int rereadable(const aev_validate_row *w) {
+  return w->data_error && isfinite(w->reread_wh_per_mi[0]) &&
+         isfinite(w->reread_wh_per_mi[1]);
+}
+
+/* The rows whose "MPGe" are kWh/100 mi on both cycles, with MPGe and Wh/mi
+ * re-derived, in the columns aev_epa_load reads (source_line extra). */
+static aev_status write_reread(const aev_validate_options *o,
+                               aev_validate_result *r, aev_error *err) {
+  r->n_reread = 0;
+  r->reread_path[0] = '\0';
+  for (size_t i = 0; i < r->n_rows; i++)
+    r->n_reread += (size_t)rereadable(&r->rows[i]);
+  if (r->n_reread == 0) return AEV_OK;
+  snprintf(r->reread_path, sizeof r->reread_path, "%s/reread.csv", o->outdir);
+  aev__out_file f;
+  aev_status st = aev__out_open(&f, r->reread_path, NULL, err);
+  if (st != AEV_OK) return st;
+  FILE *fp = f.fp;
+  fputs("# aevsim validate: the rows of ", fp);
+  for (const char *c = o->epa_path; *c; c++)
+    fputc(*c == '\n' || *c == '\r' ? ' ' : *c, fp);
+  fputs(" whose \"MPGe\" columns are kWh/100 mi (data errors there),\n"
+        "# re-derived: Wh/mi = 10 x the figure, MPGe = 33,705 / Wh/mi; "
+        "source_line is the row's line in that file\n",
+        fp);
+  fputs("make,model,test_vehicle_id,config,drive,rated_hp,etw_lb,"
+        "target_a_lbf,target_b_lbf_per_mph,target_c_lbf_per_mph2,"
+        "udds_mpge_unadj,hwfet_mpge_unadj,udds_wh_per_mi_ac,"
+        "hwfet_wh_per_mi_ac,source_line\n",
+        fp);
+  for (size_t i = 0; i < r->n_rows; i++) {
+    const aev_validate_row *w = &r->rows[i];
+    if (!rereadable(w)) continue;
+    const aev_epa_row *e = &w->epa;
+    csv_ident(fp, e);
+    fprintf(fp, ",%.10g,%.10g,%.10g,%.10g,%.10g", e->rated_hp, e->etw_lb,
+            e->a_lbf, e->b_lbf_per_mph, e->c_lbf_per_mph2);
+    const double *wh = w->reread_wh_per_mi;
+    fprintf(fp, ",%.1f,%.1f,%.1f,%.1f,%d\n", AEV_EPA_WH_PER_GALLON / wh[0],
+            AEV_EPA_WH_PER_GALLON / wh[1], wh[0], wh[1], e->line);
   }
   return aev__out_close(&f, 0, err);
 }
@@ -417,8 +467,8 @@ aev_status aev_validate_run(const aev_validate_options *o,
       w->measured[AEV_VAL_HWFET] = src[i].hwfet_wh_per_mi;
       w->ratio_measured = w->measured[0] / w->measured[1];
       w->ratio_predicted = w->ratio_error_pct = NAN;
-      int bits =
-          aev_epa_check(&src[i], &e[0], &e[1], w->reason, sizeof w->reason);
+      int bits = aev_epa_check_reread(&src[i], &e[0], &e[1], w->reason,
+                                      sizeof w->reason, w->reread_wh_per_mi);
       w->data_error = bits != 0;
     }
   }
@@ -528,6 +578,7 @@ aev_status aev_validate_run(const aev_validate_options *o,
   }
   if (st == AEV_OK && o->outdir) st = aev__make_dirs(o->outdir, err);
   if (st == AEV_OK && o->outdir) st = write_csv(o, r, err);
+  if (st == AEV_OK && o->outdir) st = write_reread(o, r, err);
   if (st == AEV_OK && o->outdir && o->plots) st = write_plot(o, r, err);
   if (separate) free(trows);
   free(rows);

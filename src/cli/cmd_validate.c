@@ -94,7 +94,8 @@ static int check_predictions(const cli_command *cmd, const validate_args *a,
         cli_error(cmd,
                   "%s:%d: %s %s: the car of this row cannot drive %s (its "
                   "predicted energy per mile is not a number): check "
-                  "rated_hp, etw_lb and the road-load targets",
+                  "rated_hp, etw_lb and the road-load targets, and the "
+                  "assumptions' transmission and motor",
                   a->o.epa_path, w->epa.line, w->epa.make, w->epa.model,
                   k == 0 ? "UDDS" : "HWFET");
         return CLI_EXIT_INPUT;
@@ -166,6 +167,10 @@ static void print_text(const validate_args *a, const aev_validate_result *r) {
   if (a->o.outdir) {
     cli_line(stdout, "table", "%s", r->csv_path);
     if (a->o.plots) cli_line(stdout, "plot", "%s (and .svg)", r->plot_path);
+    if (r->n_reread)
+      cli_line(stdout, "re-read rows",
+               "%s (%zu rows whose MPGe columns are kWh/100 mi, re-derived)",
+               r->reread_path, r->n_reread);
   }
 }
 
@@ -234,6 +239,11 @@ static int print_json(const cli_command *cmd, const validate_args *a,
     json_array_append_new(rows, x);
   }
   json_object_set_new(j, "vehicles", rows);
+  if (r->n_reread) {
+    json_object_set_new(j, "reread", json_string(r->reread_path));
+    json_object_set_new(j, "reread_rows",
+                        json_integer((json_int_t)r->n_reread));
+  }
   return cli_json_print(cmd, j, NULL);
 }
 
@@ -283,7 +293,10 @@ static const cli_option validate_options[] = {
      "training rows)",
      "off"},
     {"outdir", CLI_OPT_OUTDIR, "DIR",
-     "write validation.csv and the predicted-vs-measured plot here", "none"},
+     "write validation.csv and the predicted-vs-measured plot here, and "
+     "reread.csv: the rows whose MPGe columns are kWh/100 mi, re-derived, "
+     "to predict as an EPA file of their own",
+     "none"},
     {"dt", CLI_OPT_DT, "S", "time step of the cycle runs", "0.1"},
     {"no-plots", CLI_OPT_NO_PLOTS, NULL, "skip the plot", "off"},
     CLI_OPTION_JSON,
@@ -306,6 +319,9 @@ const cli_command cli_cmd_validate = {
     validate_options,
     "  aevsim validate --epa ../shared/validation/epa-2022-bev-train.csv "
     "--baseline constant-efficiency --cross-validate --outdir out/validation\n"
+    "  aevsim validate --epa out/validation/reread.csv --train "
+    "../shared/validation/epa-2022-bev-train.csv --baseline "
+    "constant-efficiency\n"
     "  aevsim validate --epa new-cars.csv --train "
     "../shared/validation/epa-2022-bev-train.csv --baseline "
     "constant-efficiency --json",

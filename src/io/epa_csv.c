@@ -65,10 +65,11 @@ aev_cycle_wheel_energy aev_epa_wheel_energy(const aev_epa_row *row,
   double m = aev_lb_to_kg(row->etw_lb), dt = aev_cycle_dt_s(c);
   const double *v = aev_cycle_speed_mps(c);
   size_t n = aev_cycle_length(c);
-  double pos = 0.0, neg = 0.0;
+  double pos = 0.0, neg = 0.0, peak = 0.0;
   for (size_t i = 1; i < n; i++) {
     double va = 0.5 * (v[i - 1] + v[i]), acc = (v[i] - v[i - 1]) / dt;
     double f = va > 0.0 ? a_n + b_n * va + c_n * va * va + m * acc : m * acc;
+    if (f * va > peak) peak = f * va;
     double w = f * va * dt;
     if (w > 0.0)
       pos += w;
@@ -76,7 +77,7 @@ aev_cycle_wheel_energy aev_epa_wheel_energy(const aev_epa_row *row,
       neg -= w;
   }
   double mi = aev_cycle_distance_m(c) / M_PER_MI;
-  aev_cycle_wheel_energy e = {pos / 3600.0 / mi, neg / 3600.0 / mi};
+  aev_cycle_wheel_energy e = {pos / 3600.0 / mi, neg / 3600.0 / mi, peak};
   return e;
 }
 

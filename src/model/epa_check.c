@@ -53,6 +53,13 @@
  *    and cannot make it much better, while charger, battery and gear are the
  *    same parts.
  *
+ *    Power: rated_hp is the drive's peak; the cycle's peak power at the
+ *    wheels (road load plus ETW times acceleration, times speed) must be
+ *    within it even with a lossless drive, or the car could not have
+ *    driven the schedule: the rating is wrong (kW for hp, a lost digit).
+ *    Only gross errors are caught: real drives have margin to spare (UDDS
+ *    needs about 40 kW of a 4000 lb car, HWFET about 35 kW).
+ *
  * d. Label-adjusted values (label MPGe = 0.7 x unadjusted, so Wh/mi x 1.43).
  *    They show as AC above the ceiling of c while 0.7 x AC is inside the
  *    band; the message names that cause. A value far above the ceiling even
@@ -83,6 +90,7 @@
 #define HWFET_MEAN_MPH 48.27 /* 16.507 km in 765 s */
 #define ETA_RATIO_MIN 0.75   /* eta_udds / eta_hwfet */
 #define ETA_RATIO_MAX 1.1
+#define HP_W 745.69987158227
 
 typedef struct {
   const char *name; /* "UDDS" */
@@ -396,9 +404,27 @@ static void setup(cycle_eval *c, const char *name, double mpge, double wh,
   }
 }
 
+/* What low_finish says "re-derive ... from": the kWh/100 mi reading of a
+ * "MPGe" below any BEV's that fits the car, on its own and against the
+ * other cycle. */
+static double reread(const cycle_eval *c) {
+  return c->low && c->we != NULL && isfinite(c->kwh_guess) &&
+                 !isfinite(c->kwh_ratio)
+             ? c->kwh_guess
+             : NAN;
+}
+
 int aev_epa_check(const aev_epa_row *r, const aev_cycle_wheel_energy *udds,
                   const aev_cycle_wheel_energy *hwfet, char *reason,
                   size_t size) {
+  return aev_epa_check_reread(r, udds, hwfet, reason, size, NULL);
+}
+
+int aev_epa_check_reread(const aev_epa_row *r,
+                         const aev_cycle_wheel_energy *udds,
+                         const aev_cycle_wheel_energy *hwfet, char *reason,
+                         size_t size, double likely_wh_per_mi[2]) {
+  if (likely_wh_per_mi != NULL) likely_wh_per_mi[0] = likely_wh_per_mi[1] = NAN;
   if (reason != NULL && size > 0) reason[0] = '\0';
   if (r == NULL || bad_energy(udds) || bad_energy(hwfet)) {
     if (reason != NULL && size > 0)
@@ -439,10 +465,35 @@ int aev_epa_check(const aev_epa_row *r, const aev_cycle_wheel_energy *udds,
   low_finish(&u, lo, hi);
   low_finish(&h, lo, hi);
 
-  const int flags = u.flags | h.flags;
+  /* c, power: the rating against each cycle's peak at the wheels */
+  char power[320] = "";
+  int power_flag = 0;
+  const double rated_w = r->rated_hp * HP_W;
+  const aev_cycle_wheel_energy *pk[2] = {udds, hwfet};
+  const char *pk_name[2] = {"UDDS", "HWFET"};
+  for (int k = 0; k < 2; k++)
+    if (pk[k] != NULL && pk[k]->peak_w > 0.0 && isfinite(pk[k]->peak_w) &&
+        rated_w < pk[k]->peak_w && !power_flag) {
+      power_flag = AEV_EPA_RATED_HP;
+      say(power, sizeof power,
+          " rated_hp: %.0f hp (%.1f kW) is less than the %.1f kW at the "
+          "wheels that %s needs at its hardest point with this test weight "
+          "and road load, even with a lossless drive: the car could not "
+          "have driven the schedule, so the rating is likely wrong (kW for "
+          "hp, a lost digit): check the source.",
+          r->rated_hp, rated_w / 1000.0, pk[k]->peak_w / 1000.0, pk_name[k]);
+    }
+  if (likely_wh_per_mi != NULL) {
+    likely_wh_per_mi[0] = reread(&u);
+    likely_wh_per_mi[1] = reread(&h);
+  }
+
+  const int flags = u.flags | h.flags | power_flag;
   if (flags != 0 && reason != NULL && size > 0) {
-    char all[2 * sizeof u.head + 2 * sizeof u.msg + sizeof both] = "";
-    say(all, sizeof all, "%s%s%s%s%s", u.head, u.msg, h.head, h.msg, both);
+    char all[2 * sizeof u.head + 2 * sizeof u.msg + sizeof both +
+             sizeof power] = "";
+    say(all, sizeof all, "%s%s%s%s%s%s", u.head, u.msg, h.head, h.msg, both,
+        power);
     snprintf(reason, size, "%s", all[0] == ' ' ? all + 1 : all); /* each part
                                                           starts with ' ' */
   }
