@@ -313,9 +313,10 @@ const cli_command cli_cmd_validate = {
     "regen, accessories, charger), runs UDDS and HWFET with the schedule "
     "imposed, and compares the predicted AC wall energy per mile with the "
     "measured one. Rows whose figures cannot be unadjusted results (MPGe x "
-    "Wh/mi is not 33,705; kWh/100 mi in the MPGe column; energies the car's "
-    "road load rules out) are reported as data errors and kept out of the "
-    "statistics. Prints median, p90 and max absolute error per cycle.",
+    "Wh/mi is not 33,705; kWh/100 mi in the MPGe column; energies, or a rated "
+    "power, the car's road load rules out) are reported as data errors and "
+    "kept out of the statistics. Prints median, p90 and max absolute error per "
+    "cycle.",
     validate_options,
     "  aevsim validate --epa ../shared/validation/epa-2022-bev-train.csv "
     "--baseline constant-efficiency --cross-validate --outdir out/validation\n"
