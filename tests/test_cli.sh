@@ -442,6 +442,33 @@ assert all("rated_hp" in x["reason"] for x in d["vehicles"] if x["data_error"])
   else
     fail "validate weak row" "exit $rc: $(excerpt "$OUT") $(excerpt "$ERR")"
   fi
+  # The drive texts of EPA lists and their abbreviations: one car (the i4
+  # eDrive40 of line 22) under each; one drive unit for the 2WD ones (the
+  # same prediction whatever the axle: the regen cap does not bind on these
+  # cycles), two for AWD / 4WD; an unknown text is an input error.
+  python3 - "$EPA" "$TMP/epa-drives.csv" <<'PY'
+import csv, sys
+rows = list(csv.reader(open(sys.argv[1], newline="")))
+car = rows[21]
+drives = ["2-Wheel Drive, Front", "FWD", "2-Wheel Drive, Rear", "RWD", "2WD",
+          "All Wheel Drive", "AWD", "4-Wheel Drive", "Part-time 4-Wheel Drive", "4WD"]
+with open(sys.argv[2], "w", newline="") as f:
+    w = csv.writer(f)
+    w.writerow(rows[0])
+    for d in drives:
+        w.writerow(car[:4] + [d] + car[5:])
+PY
+  run validate --epa "$TMP/epa-drives.csv" --train "$EPA" --json
+  if [ "$rc" -eq 0 ] && python3 -c '
+import json, sys
+v = json.load(open(sys.argv[1]))["vehicles"]
+u = [x["udds_predicted"] for x in v]
+assert len(set(u[:5])) == 1 and len(set(u[5:])) == 1 and u[0] != u[5], u
+' "$OUT"; then
+    ok "validate: FWD/RWD/2WD texts give one drive unit, AWD/4WD texts two"
+  else
+    fail "validate drive texts" "exit $rc: $(excerpt "$ERR")"
+  fi
   # Fits on one file, predictions of another (the cars not in the fit).
   head -31 "$EPA" >"$TMP/epa-train.csv"
   { head -1 "$EPA"; tail -n +32 "$EPA"; } >"$TMP/epa-test.csv"

@@ -79,17 +79,29 @@ static void make_key(const char *make, char *key, size_t size) {
   key[k] = '\0';
 }
 
-typedef enum { LAYOUT_AWD, LAYOUT_FWD, LAYOUT_RWD } layout;
+typedef enum { LAYOUT_UNKNOWN, LAYOUT_AWD, LAYOUT_FWD, LAYOUT_RWD } layout;
 
+/* The EPA list's drive text: "2-Wheel Drive, Front", "2-Wheel Drive, Rear",
+ * "All Wheel Drive", "4-Wheel Drive", "Part-time 4-Wheel Drive", or the
+ * abbreviations FWD, RWD, AWD, 4WD, 2WD. A 2WD of no named axle is taken as
+ * rear (one drive unit either way; the axle only sets the regen cap, which
+ * UDDS and HWFET never reach). */
 static layout drive_layout(const char *drive) {
   char low[64];
   size_t i = 0;
   for (; drive[i] && i + 1 < sizeof low; i++)
     low[i] = (char)tolower((unsigned char)drive[i]);
   low[i] = '\0';
-  if (strstr(low, "front")) return LAYOUT_FWD;
-  if (strstr(low, "rear")) return LAYOUT_RWD;
-  return LAYOUT_AWD; /* "All Wheel Drive", "4-Wheel Drive", ... */
+  if (strstr(low, "front") || strstr(low, "fwd")) return LAYOUT_FWD;
+  if (strstr(low, "rear") || strstr(low, "rwd")) return LAYOUT_RWD;
+  if (strstr(low, "2-wheel") || strstr(low, "2 wheel") ||
+      strstr(low, "two wheel") || strstr(low, "two-wheel") ||
+      strstr(low, "2wd"))
+    return LAYOUT_RWD;
+  if (strstr(low, "all") || strstr(low, "awd") || strstr(low, "4-wheel") ||
+      strstr(low, "4 wheel") || strstr(low, "four") || strstr(low, "4wd"))
+    return LAYOUT_AWD;
+  return LAYOUT_UNKNOWN;
 }
 
 /* The row's vehicle on the generic assumptions, with the loss model at
@@ -453,6 +465,15 @@ aev_status aev_validate_run(const aev_validate_options *o,
     for (size_t i = 0; i < n; i++) {
       aev_validate_row *w = &set[i];
       w->epa = src[i];
+      if (drive_layout(src[i].drive) == LAYOUT_UNKNOWN) {
+        st = aev_error_set(
+            err, AEV_ERR_RANGE,
+            "%s:%d: column 'drive': '%s' is not a drive layout (expected "
+            "front, rear, 2-wheel, all-wheel or 4-wheel drive, or FWD, RWD, "
+            "2WD, AWD, 4WD)",
+            pass ? o->train_path : o->epa_path, src[i].line, src[i].drive);
+        break;
+      }
       make_key(src[i].make, w->make_key, sizeof w->make_key);
       aev_cycle_wheel_energy e[AEV_VAL_CYCLES];
       for (int k = 0; k < AEV_VAL_CYCLES; k++) {
