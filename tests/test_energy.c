@@ -200,6 +200,13 @@ static void test_balance_coastdown_loss_model_udds(void **state) {
   check_balance(&v, c, AEV_DRIVER_EXACT, 1);
   coastdown_loss_vehicle(&v, -4.4482216152605 / 0.44704); /* -1 lbf/mph */
   check_balance(&v, c, AEV_DRIVER_PI, 1);
+  /* regen by a share of the braking force (vehicles/epa-generic.xml's
+   * way): the return follows the loss model's generating quadrant */
+  coastdown_loss_vehicle(&v, 1.9900776732554);
+  v.pt.brakes.regen_share = 0.95;
+  assert_int_equal(aev_vehicle_validate(&v, "share", NULL), AEV_OK);
+  check_balance(&v, c, AEV_DRIVER_EXACT, 1);
+  check_balance(&v, c, AEV_DRIVER_PI, 1);
   aev_cycle_free(&c);
 }
 

@@ -1154,6 +1154,54 @@ static void test_regen_split(void **state) {
   assert_true(o.friction_force_n > 0.0);
 }
 
+/* regen_share: regen takes that share of the braking force, and the bus
+ * gets regen * v_avg * eta_t * eta_m: with the paper's constant 0.9
+ * motor, 0.7 x 0.81 = 0.567 of the braking power. With a loss model the
+ * return follows its generating quadrant. */
+static void test_regen_share(void **state) {
+  (void)state;
+  aev_vehicle v;
+  aev_powertrain_state s;
+  aev_powertrain_output o;
+  paper_vehicle(&v);
+  v.pt.brakes.regen_fade_low_mps = 1.0;
+  v.pt.brakes.regen_fade_high_mps = 3.0;
+  v.pt.brakes.regen_efficiency = 0.2; /* unused while regen_share is set */
+  v.pt.brakes.regen_share = 0.7;
+  const double dt = 0.01;
+  state_at(&v, 50.0 * KMH, &s);
+  aev_powertrain_input in = accel_input(-1.0);
+  aev_powertrain_step(&v.pt, &s, &in, dt, &o);
+  assert_int_equal(o.flags, 0);
+  ASSERT_NEAR(o.accel_mps2, -1.0, 1e-9);
+  double share = -o.wheel_force_n / (-o.wheel_force_n + o.friction_force_n);
+  ASSERT_REL(share, 0.7, 1e-9);
+  double brake_power = -o.wheel_power_w + o.friction_power_w;
+  ASSERT_REL(o.regen_power_w / brake_power, 0.7 * 0.9 * 0.9, 1e-6);
+  /* half the share at half the fade */
+  state_at(&v, 2.0, &s);
+  in = accel_input(-0.5);
+  aev_powertrain_step(&v.pt, &s, &in, dt, &o);
+  ASSERT_REL(-o.wheel_force_n / (-o.wheel_force_n + o.friction_force_n), 0.35,
+             1e-9);
+  /* a loss model: the return is the regen power less the loss at the
+   * generating point (T = regen force x eta_t / G r) */
+  paper_vehicle(&v);
+  aev_motor_losses_generic(230.0, 75000.0, 1.0, 0.0, 1, &v.pt.motor.losses);
+  v.pt.brakes.regen_share = 1.0;
+  state_at(&v, 50.0 * KMH, &s);
+  in = accel_input(-1.0);
+  aev_powertrain_step(&v.pt, &s, &in, dt, &o);
+  assert_true(o.friction_force_n == 0.0);
+  const double gr = v.pt.transmission.gear_ratio / v.pt.body.wheel_radius_m;
+  const double torque = -o.wheel_force_n * v.pt.transmission.efficiency / gr;
+  const double v_avg = 50.0 * KMH - 0.5 * dt;
+  const double p_mech = torque * v_avg * gr;
+  const double loss = aev_motor_loss_w(&v.pt.motor, -torque, v_avg * gr);
+  ASSERT_REL(o.regen_power_w, p_mech - loss, 1e-6);
+  assert_true(loss > 0.0);
+}
+
 /* ==== 11. regen off over UDDS ============================================ */
 
 typedef struct {
@@ -1498,6 +1546,7 @@ int main(void) {
       cmocka_unit_test(test_full_throttle_constant_torque),
       cmocka_unit_test(test_exact_driver),
       cmocka_unit_test(test_regen_split),
+      cmocka_unit_test(test_regen_share),
       cmocka_unit_test(test_udds_regen_off_soc_monotone),
       cmocka_unit_test(test_udds_tiny_battery),
       cmocka_unit_test(test_traction_cut),

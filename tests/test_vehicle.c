@@ -2064,6 +2064,65 @@ static void test_validate_coastdown_and_losses(void **state) {
                "<loss_model> attribute 'drive_units' = 3: must be 1 or 2");
 }
 
+/* <brakes regen_share>: instead of regen_efficiency, exactly one. */
+static void test_regen_share_xml(void **state) {
+  aev_vehicle v;
+  aev_error err;
+  (void)state;
+  assert_ok(
+      aev_vehicle_load(AEV_SOURCE_DIR "/vehicles/epa-generic.xml", &v, &err),
+      &err);
+  assert_near(v.pt.brakes.regen_share, 0.95);
+  assert_near(v.pt.brakes.regen_efficiency, 0.0); /* unused, left valid */
+  set_fails(&v, "brakes.regen_efficiency", "0.5", AEV_ERR_ARGUMENT,
+            "parameter 'brakes.regen_efficiency': not used by this vehicle, "
+            "whose brakes have regen_share");
+  assert_ok(aev_vehicle_set(&v, "brakes.regen_share", "0.6", &err), &err);
+  assert_near(v.pt.brakes.regen_share, 0.6);
+  /* the paper's form leaves regen_share 0 (unused) */
+  assert_ok(load_replaced(0, NULL, &v, &err), &err);
+  assert_near(v.pt.brakes.regen_share, 0.0);
+  const char *both = "<aev-vehicle id=\"b\">\n"
+                     "  <body mass_kg=\"1549\" wheel_radius_m=\"0.284\""
+                     " frontal_area_m2=\"1.87\" drag_coefficient=\"0.42\""
+                     " rolling_f0=\"0.021\"/>\n"
+                     "  <transmission gear_ratio=\"4.5\" efficiency=\"0.9\"/>\n"
+                     "  <motor max_torque_nm=\"230\" rated_torque_nm=\"95.5\""
+                     " max_power_w=\"75000\" rated_power_w=\"30000\""
+                     " rated_speed_rpm=\"3000\" max_speed_rpm=\"8000\""
+                     " efficiency=\"0.9\"/>\n"
+                     "  <battery capacity_ah=\"216\" nominal_voltage_v=\"360\""
+                     " internal_resistance_ohm=\"0\" soc_initial=\"0.9\""
+                     " soc_min=\"0.1\"/>\n"
+                     "  <brakes max_friction_force_n=\"800\" %s/>\n"
+                     "</aev-vehicle>\n";
+  char xml[2048];
+  snprintf(xml, sizeof xml, both, "regen_share=\"0.9\"");
+  assert_ok(aev_vehicle_load_string(xml, "s.xml", &v, &err), &err);
+  assert_near(v.pt.brakes.regen_share, 0.9);
+  snprintf(xml, sizeof xml, both,
+           "regen_efficiency=\"0.5\" regen_share=\"0.9\"");
+  expect_error(aev_vehicle_load_string(xml, "s.xml", &v, &err), AEV_ERR_RANGE,
+               &err,
+               "s.xml:6: <brakes> attribute 'regen_share': not used with "
+               "regen_efficiency, which sets the regen share another way: "
+               "give one");
+  snprintf(xml, sizeof xml, both, "");
+  expect_error(aev_vehicle_load_string(xml, "s.xml", &v, &err), AEV_ERR_MISSING,
+               &err,
+               "s.xml:6: <brakes> attribute 'regen_efficiency' is missing (or "
+               "give regen_share)");
+  snprintf(xml, sizeof xml, both, "regen_share=\"0\"");
+  expect_error(aev_vehicle_load_string(xml, "s.xml", &v, &err), AEV_ERR_RANGE,
+               &err,
+               "s.xml:6: <brakes> attribute 'regen_share' = 0: must be in "
+               "(0, 1]");
+  snprintf(xml, sizeof xml, both, "regen_share=\"1.5\"");
+  expect_error(aev_vehicle_load_string(xml, "s.xml", &v, &err), AEV_ERR_RANGE,
+               &err,
+               "s.xml:6: <brakes> attribute 'regen_share' = 1.5: must be");
+}
+
 /* --set on a coast-down / generic-loss vehicle: replaced parameters are
  * refused, and the generic losses follow a new envelope. */
 static void test_set_coastdown_and_losses(void **state) {
@@ -2172,6 +2231,7 @@ int main(void) {
       cmocka_unit_test(test_loss_model_drive_units),
       cmocka_unit_test(test_validate_coastdown_and_losses),
       cmocka_unit_test(test_set_coastdown_and_losses),
+      cmocka_unit_test(test_regen_share_xml),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

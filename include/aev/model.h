@@ -256,10 +256,14 @@ void aev_battery_step(const aev_battery_params *p, aev_battery_state *s,
 
 /* ---- brakes and regeneration -------------------------------------------- */
 typedef struct {
-  double max_friction_force_n;  /* Table 2: 800 N */
-  double regen_efficiency;      /* share of braking energy that should reach
-                                   the battery as charge (Table 2: 0.5) */
-  int regen_enabled;            /* 0 = all braking by friction */
+  double max_friction_force_n; /* Table 2: 800 N */
+  double regen_efficiency;     /* share of braking energy that should reach
+                                  the battery as charge (Table 2: 0.5) */
+  double regen_share; /* > 0 instead: regen takes this share of the braking
+                         force (a blended-brake controller) and the bus gets
+                         what the drive's losses leave; regen_efficiency is
+                         then unused (NAN when loaded from XML) */
+  int regen_enabled;  /* 0 = all braking by friction */
   double regen_fade_low_mps;    /* regen 0 at or below this speed */
   double regen_fade_high_mps;   /* regen full at or above this speed */
   double full_pedal_decel_mps2; /* brake demand at pedal -1 = mass * this */

@@ -110,7 +110,12 @@ static aev_status build_vehicle(const aev_vehicle *tpl, const aev_epa_row *row,
                                 double scale, double regen, aev_vehicle *v,
                                 aev_error *err) {
   *v = *tpl;
-  v->pt.brakes.regen_efficiency = regen;
+  /* the second fitted scalar: the share of braking force regen takes when
+   * the assumptions use regen_share, else the paper's return fraction */
+  if (tpl->pt.brakes.regen_share > 0.0)
+    v->pt.brakes.regen_share = regen;
+  else
+    v->pt.brakes.regen_efficiency = regen;
   aev_body_params *b = &v->pt.body;
   aev_motor_params *m = &v->pt.motor;
   b->mass_kg = aev_lb_to_kg(row->etw_lb);
@@ -509,7 +514,9 @@ aev_status aev_validate_run(const aev_validate_options *o,
   }
   fit_set fs = {trows, (const double(*)[N_SCALES][AEV_VAL_CYCLES])dc, use, nt};
   r->loss_scale = tpl.pt.motor.losses.generic_scale;
-  r->regen_share = tpl.pt.brakes.regen_efficiency;
+  r->regen_share = tpl.pt.brakes.regen_share > 0.0
+                       ? tpl.pt.brakes.regen_share
+                       : tpl.pt.brakes.regen_efficiency;
   r->charger_efficiency = tpl.charger_efficiency;
   if (st == AEV_OK && o->fit) {
     int g = fit_ours(&fs, r->charger_efficiency);

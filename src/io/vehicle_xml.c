@@ -703,6 +703,28 @@ static aev_status check_ocv(const report *r, long line, const aev_vehicle *v) {
   return st;
 }
 
+/* After the attributes: regen_efficiency or regen_share, exactly one; with
+ * regen_share the unused regen_efficiency is left valid (0). */
+static aev_status brakes_regen(const report *r, const xmlNode *el,
+                               aev_vehicle *v) {
+  aev_brake_params *k = &v->pt.brakes;
+  long line = line_of(el, 0);
+  int has_eff = xmlHasNsProp(el, BAD_CAST "regen_efficiency", NULL) != NULL;
+  int has_share = xmlHasNsProp(el, BAD_CAST "regen_share", NULL) != NULL;
+  if (has_eff && has_share)
+    return fail_attr(r, line, AEV_ERR_RANGE, "brakes", "regen_share",
+                     ": not used with regen_efficiency, which sets the regen "
+                     "share another way: give one");
+  if (!has_eff && !has_share)
+    return fail_attr(r, line, AEV_ERR_MISSING, "brakes", "regen_efficiency",
+                     " is missing (or give regen_share)");
+  if (has_share && !(k->regen_share > 0.0))
+    return fail_attr(r, line, AEV_ERR_RANGE, "brakes", "regen_share",
+                     " = %g: must be in (0, 1]", k->regen_share);
+  if (has_share) k->regen_efficiency = 0.0;
+  return AEV_OK;
+}
+
 static aev_status check_brakes(const report *r, long line,
                                const aev_vehicle *v) {
   const aev_brake_params *k = &v->pt.brakes;
@@ -944,7 +966,9 @@ static const field_spec BATTERY_FIELDS[] = {
 
 static const field_spec BRAKE_FIELDS[] = {
     REQ("max_friction_force_n", pt.brakes.max_friction_force_n, RULE_NONNEG, 0),
-    REQ("regen_efficiency", pt.brakes.regen_efficiency, RULE_FRACTION, 0),
+    /* one of the two; brakes_regen says which is missing or given twice */
+    OPT("regen_efficiency", pt.brakes.regen_efficiency, RULE_FRACTION, NAN),
+    OPT("regen_share", pt.brakes.regen_share, RULE_FRACTION, 0),
     OPT("regen_fade_low_mps", pt.brakes.regen_fade_low_mps, RULE_NONNEG, 0),
     OPT("regen_fade_high_mps", pt.brakes.regen_fade_high_mps, RULE_NONNEG, 0),
     OPT("full_pedal_decel_mps2", pt.brakes.full_pedal_decel_mps2, RULE_POSITIVE,
@@ -1304,6 +1328,7 @@ static const element_spec VEHICLE_CHILDREN[] = {
      FIELDS(BRAKE_FIELDS),
      .texts = BRAKE_TEXTS,
      .n_texts = COUNT_OF(BRAKE_TEXTS),
+     .load_extra = brakes_regen,
      .check = check_brakes},
     {.name = "auxiliary", FIELDS(AUX_FIELDS)},
     {.name = "charger", FIELDS(CHARGER_FIELDS)},
@@ -1680,6 +1705,12 @@ aev_status aev_vehicle_set(aev_vehicle *v, const char *key, const char *value,
                        "motor has a <%s>",
                        key,
                        o->pt.motor.losses.enabled ? "loss_model" : "loss_map");
+  if (st == AEV_OK && !strcmp(key, "brakes.regen_efficiency") &&
+      o->pt.brakes.regen_share > 0.0)
+    st = aev_error_set(err, AEV_ERR_ARGUMENT,
+                       "parameter '%s': not used by this vehicle, whose "
+                       "brakes have regen_share",
+                       key);
   /* The generic loss model follows a new envelope. */
   aev_motor_losses *l = &copy.pt.motor.losses;
   if (st == AEV_OK && l->generic_scale > 0.0 && !strcmp(s->name, "motor") &&

@@ -210,8 +210,9 @@ static void init_ctx(const aev_powertrain_params *p,
 
 /* Splits a braking demand (magnitude at the wheels) between regen and
  * friction. Regen takes the share that returns regen_efficiency of the
- * braking work to the bus, or more when the friction brake cannot cover the
- * rest; friction makes up what regen cannot. */
+ * braking work to the bus (or, with regen_share, that share of the force,
+ * the return following from the motor's losses), or more when the friction
+ * brake cannot cover the rest; friction makes up what regen cannot. */
 static void split_braking(const aev_powertrain_params *p, const step_ctx *c,
                           double brake_n, double f_res, double *regen_n,
                           double *friction_n, uint32_t *flags) {
@@ -240,7 +241,10 @@ static void split_braking(const aev_powertrain_params *p, const step_ctx *c,
       double eta_m = aev_motor_efficiency(&p->motor, -torque, v_avg * gr);
       /* Where the motor's losses eat the whole regen power (a loss model
        * at low speed) regen returns nothing: friction brakes instead. */
-      double share = eta_m > 0.0 ? b->regen_efficiency / (eta_t * eta_m) : 0.0;
+      double share = eta_m <= 0.0 ? 0.0
+                     : b->regen_share > 0.0
+                         ? b->regen_share
+                         : b->regen_efficiency / (eta_t * eta_m);
       share = (share > 1.0 ? 1.0 : share) * fade;
       double want = share * brake_n;
       if (brake_n - want > f_max) want = brake_n - f_max;
