@@ -105,6 +105,7 @@ static void check_vehicle(const aev_vehicle *v) {
 
   FINITE(br->max_friction_force_n);
   FINITE(br->regen_efficiency);
+  FINITE(br->regen_share);
   FUZZ_CHECK(br->regen_enabled == 0 || br->regen_enabled == 1, "regen %d",
              br->regen_enabled);
   FINITE(br->regen_fade_low_mps);

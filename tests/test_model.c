@@ -1106,14 +1106,19 @@ static void test_exact_driver(void **state) {
 
 /* ==== 10. regen split ==================================================== */
 
+/* The paper's vehicle with regen fading out between 3 and 1 m/s. */
+static void regen_fade_vehicle(aev_vehicle *v) {
+  paper_vehicle(v);
+  v->pt.brakes.regen_fade_low_mps = 1.0;
+  v->pt.brakes.regen_fade_high_mps = 3.0;
+}
+
 static void test_regen_split(void **state) {
   (void)state;
   aev_vehicle v;
   aev_powertrain_state s;
   aev_powertrain_output o;
-  paper_vehicle(&v);
-  v.pt.brakes.regen_fade_low_mps = 1.0;
-  v.pt.brakes.regen_fade_high_mps = 3.0;
+  regen_fade_vehicle(&v);
   const double dt = 0.01;
   /* -1 m/s^2 at 50 km/h: braking 1549 - 412 = 1137 N. Regen share
    * 0.5 / (0.9 * 0.9) = 0.617 -> 702 N regen, 435 N friction: within both
@@ -1163,9 +1168,7 @@ static void test_regen_share(void **state) {
   aev_vehicle v;
   aev_powertrain_state s;
   aev_powertrain_output o;
-  paper_vehicle(&v);
-  v.pt.brakes.regen_fade_low_mps = 1.0;
-  v.pt.brakes.regen_fade_high_mps = 3.0;
+  regen_fade_vehicle(&v);
   v.pt.brakes.regen_efficiency = 0.2; /* unused while regen_share is set */
   v.pt.brakes.regen_share = 0.7;
   const double dt = 0.01;

@@ -22,6 +22,9 @@ extern "C" {
 /* EPA's energy of one gallon of gasoline equivalent, Wh (MPGe x Wh/mi). */
 #define AEV_EPA_WH_PER_GALLON 33705.0
 
+/* One (mechanical) horsepower, W: the unit of the list's rated_hp. */
+#define AEV_EPA_W_PER_HP 745.69987158227
+
 /* One tested configuration, in the file's units. The strings are trimmed and
  * unquoted. The four results are NAN where the cell is empty. */
 typedef struct {

@@ -262,7 +262,7 @@ typedef struct {
   double regen_share; /* > 0 instead: regen takes this share of the braking
                          force (a blended-brake controller) and the bus gets
                          what the drive's losses leave; regen_efficiency is
-                         then unused (NAN when loaded from XML) */
+                         then unused (0 when loaded from XML) */
   int regen_enabled;  /* 0 = all braking by friction */
   double regen_fade_low_mps;    /* regen 0 at or below this speed */
   double regen_fade_high_mps;   /* regen full at or above this speed */

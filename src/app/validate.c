@@ -22,7 +22,6 @@
 #include "io/fsutil.h"
 
 #define MI_M 1609.344
-#define HP_W 745.69987158227
 #define G_MPS2 9.80665
 /* The fitted pair: the generic loss model's scale (0.1 .. 4, a factor
  * 1.2 apart) and the regen share of braking work (0.40 .. 1, 0.05 apart). */
@@ -104,18 +103,19 @@ static layout drive_layout(const char *drive) {
   return LAYOUT_UNKNOWN;
 }
 
+/* The second fitted scalar: the share of braking force regen takes when
+ * the assumptions use regen_share, else the paper's return fraction. */
+static double *fitted_regen(aev_brake_params *b) {
+  return b->regen_share > 0.0 ? &b->regen_share : &b->regen_efficiency;
+}
+
 /* The row's vehicle on the generic assumptions, with the loss model at
  * scale. */
 static aev_status build_vehicle(const aev_vehicle *tpl, const aev_epa_row *row,
                                 double scale, double regen, aev_vehicle *v,
                                 aev_error *err) {
   *v = *tpl;
-  /* the second fitted scalar: the share of braking force regen takes when
-   * the assumptions use regen_share, else the paper's return fraction */
-  if (tpl->pt.brakes.regen_share > 0.0)
-    v->pt.brakes.regen_share = regen;
-  else
-    v->pt.brakes.regen_efficiency = regen;
+  *fitted_regen(&v->pt.brakes) = regen;
   aev_body_params *b = &v->pt.body;
   aev_motor_params *m = &v->pt.motor;
   b->mass_kg = aev_lb_to_kg(row->etw_lb);
@@ -123,7 +123,7 @@ static aev_status build_vehicle(const aev_vehicle *tpl, const aev_epa_row *row,
   aev_epa_road_load_si(row, &b->coast_a_n, &b->coast_b_n_per_mps,
                        &b->coast_c_n_per_mps2);
   double base = aev_motor_base_speed_radps(&tpl->pt.motor);
-  double p = row->rated_hp * HP_W;
+  double p = row->rated_hp * AEV_EPA_W_PER_HP;
   m->max_power_w = p;
   m->max_torque_nm = p / base;
   m->rated_power_w =
@@ -514,9 +514,7 @@ aev_status aev_validate_run(const aev_validate_options *o,
   }
   fit_set fs = {trows, (const double(*)[N_SCALES][AEV_VAL_CYCLES])dc, use, nt};
   r->loss_scale = tpl.pt.motor.losses.generic_scale;
-  r->regen_share = tpl.pt.brakes.regen_share > 0.0
-                       ? tpl.pt.brakes.regen_share
-                       : tpl.pt.brakes.regen_efficiency;
+  r->regen_share = *fitted_regen(&tpl.pt.brakes);
   r->charger_efficiency = tpl.charger_efficiency;
   if (st == AEV_OK && o->fit) {
     int g = fit_ours(&fs, r->charger_efficiency);

@@ -90,7 +90,6 @@
 #define HWFET_MEAN_MPH 48.27 /* 16.507 km in 765 s */
 #define ETA_RATIO_MIN 0.75   /* eta_udds / eta_hwfet */
 #define ETA_RATIO_MAX 1.1
-#define HP_W 745.69987158227
 
 typedef struct {
   const char *name; /* "UDDS" */
@@ -468,12 +467,12 @@ int aev_epa_check_reread(const aev_epa_row *r,
   /* c, power: the rating against each cycle's peak at the wheels */
   char power[320] = "";
   int power_flag = 0;
-  const double rated_w = r->rated_hp * HP_W;
+  const double rated_w = r->rated_hp * AEV_EPA_W_PER_HP;
   const aev_cycle_wheel_energy *pk[2] = {udds, hwfet};
   const char *pk_name[2] = {"UDDS", "HWFET"};
   for (int k = 0; k < 2; k++)
     if (pk[k] != NULL && pk[k]->peak_w > 0.0 && isfinite(pk[k]->peak_w) &&
-        rated_w < pk[k]->peak_w && !power_flag) {
+        rated_w < pk[k]->peak_w) {
       power_flag = AEV_EPA_RATED_HP;
       say(power, sizeof power,
           " rated_hp: %.0f hp (%.1f kW) is less than the %.1f kW at the "
@@ -482,6 +481,7 @@ int aev_epa_check_reread(const aev_epa_row *r,
           "have driven the schedule, so the rating is likely wrong (kW for "
           "hp, a lost digit): check the source.",
           r->rated_hp, rated_w / 1000.0, pk[k]->peak_w / 1000.0, pk_name[k]);
+      break; /* the first cycle it fails is enough */
     }
   if (likely_wh_per_mi != NULL) {
     likely_wh_per_mi[0] = reread(&u);
