@@ -484,6 +484,45 @@ assert d["vehicles"][0]["line"] == 2
   else
     fail "validate --train" "exit $rc: $(excerpt "$ERR")"
   fi
+  # The fit: the point it returns has a sum of the two cycles' median
+  # absolute errors no larger than any of its lattice neighbours' (scale a
+  # factor 40^(1/160) apart, regen share 0.025), each run on its own with
+  # those values written into the assumptions file. 15 rows of 3 makes.
+  { head -1 "$EPA"; sed -n '2,7p;16,24p' "$EPA"; } >"$TMP/epa-fit.csv"
+  run validate --epa "$TMP/epa-fit.csv" --fit --json
+  cp "$OUT" "$TMP/fit.json"
+  fit_ok=0
+  if [ "$rc" -eq 0 ]; then
+    fit_ok=1
+    obj() { json_get "$1" 'd["abs_error"]["udds"]["median_pct"] + d["abs_error"]["hwfet"]["median_pct"]'; }
+    j_fit=$(obj "$TMP/fit.json")
+    neigh=$(python3 -c '
+import json, math, sys
+d = json.load(open(sys.argv[1]))
+i = round(160 * math.log(d["loss_scale"] / 0.1) / math.log(40))
+j = round((d["regen_share"] - 0.4) / 0.025)
+for di in (-1, 0, 1):
+    for dj in (-1, 0, 1):
+        if (di or dj) and 0 <= i + di <= 160 and 0 <= j + dj <= 24:
+            print("%.12g %.12g" % (0.1 * 40 ** ((i + di) / 160), 0.4 + 0.025 * (j + dj)))
+' "$TMP/fit.json")
+    while read -r s r; do
+      sed -e "s/scale=\"[0-9.]*\"/scale=\"$s\"/" \
+        -e "s/regen_share=\"[0-9.]*\"/regen_share=\"$r\"/" \
+        "$SRC/vehicles/epa-generic.xml" >"$TMP/neigh.xml"
+      run validate --epa "$TMP/epa-fit.csv" --assumptions "$TMP/neigh.xml" --json
+      j=$(obj "$OUT")
+      if [ "$rc" -ne 0 ] || ! num_check "$j_fit <= $j + 1e-9"; then
+        fit_ok=0
+        echo "# neighbour scale $s share $r: $j < fitted $j_fit (exit $rc)"
+      fi
+    done <<<"$neigh"
+  fi
+  if [ "$fit_ok" -eq 1 ] && [ "$(echo "$neigh" | wc -l)" -ge 3 ]; then
+    ok "validate --fit: no lattice neighbour has a smaller sum of medians"
+  else
+    fail "validate --fit objective" "exit $rc: $(excerpt "$ERR")"
+  fi
 else
   echo "# skipped: the validate runs need $EPA"
 fi

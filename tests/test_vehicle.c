@@ -2072,7 +2072,7 @@ static void test_regen_share_xml(void **state) {
   assert_ok(
       aev_vehicle_load(AEV_SOURCE_DIR "/vehicles/epa-generic.xml", &v, &err),
       &err);
-  assert_near(v.pt.brakes.regen_share, 0.95);
+  assert_near(v.pt.brakes.regen_share, 1.0);
   assert_near(v.pt.brakes.regen_efficiency, 0.0); /* unused, left valid */
   set_fails(&v, "brakes.regen_efficiency", "0.5", AEV_ERR_ARGUMENT,
             "parameter 'brakes.regen_efficiency': not used by this vehicle, "

@@ -1,10 +1,12 @@
 /* validate.c - the model against the EPA test car list (aev/validate.h).
  *
- * Every clean training row is simulated once per loss-model scale of a
- * fixed logarithmic grid; the fits (the two global scalars, on all rows or
- * on all makes but one) are then searches over that table, with the
- * charger efficiency in closed form for each scale. The constant-efficiency
- * baseline is linear in its two parameters and fitted by least squares. */
+ * The fits (the two global scalars, on all rows or on all makes but one)
+ * search a lattice of (loss-model scale, regen share) points: a coarse
+ * grid over the whole range, then a fine window around its best point.
+ * Every clean training row is simulated at a lattice point the first time
+ * a fit asks for it, and the result is kept for the other fits. The
+ * constant-efficiency baseline is linear in its two parameters and fitted
+ * by least squares. */
 #define _POSIX_C_SOURCE 200809L
 #include <ctype.h>
 #include <math.h>
@@ -23,15 +25,23 @@
 
 #define MI_M 1609.344
 #define G_MPS2 9.80665
-/* The fitted pair: the generic loss model's scale (0.1 .. 4, a factor
- * 1.2 apart) and the regen share of braking work (0.40 .. 1, 0.05 apart). */
+/* The fitted pair: the generic loss model's scale (0.1 .. 4) and the regen
+ * share of the braking force (0.40 .. 1). The coarse grid has scales a
+ * factor 1.2 apart (21) and shares 0.05 apart (13); the lattice divides a
+ * coarse step into FINE_SCALE steps of scale (a factor 1.023) and
+ * FINE_REGEN of share (0.025), and the fine window of a fit is the coarse
+ * best point plus or minus half a coarse step (9 x 3 points). */
 #define N_SCALE 21
 #define SCALE_LO 0.1
 #define SCALE_HI 4.0
 #define N_REGEN 13
 #define REGEN_LO 0.40
 #define REGEN_STEP 0.05
-#define N_SCALES (N_SCALE * N_REGEN)
+#define FINE_SCALE 8
+#define FINE_REGEN 2
+#define N_LAT_SCALE ((N_SCALE - 1) * FINE_SCALE + 1)
+#define N_LAT_REGEN ((N_REGEN - 1) * FINE_REGEN + 1)
+#define N_POINTS (N_LAT_SCALE * N_LAT_REGEN)
 /* 2WD: regen on the driven axle only, capped at this deceleration (a rear
  * axle takes less braking than a front one before the car is unstable).
  * UDDS and HWFET never brake harder than 1.5 m/s^2, so on these cycles the
@@ -53,13 +63,14 @@ void aev_validate_result_free(aev_validate_result *r) {
   r->n_rows = 0;
 }
 
+/* Lattice point g: scale index g / N_LAT_REGEN, share index the rest. */
 static double scale_at(int g) {
-  int i = g / N_REGEN;
-  return SCALE_LO * pow(SCALE_HI / SCALE_LO, (double)i / (N_SCALE - 1));
+  int i = g / N_LAT_REGEN;
+  return SCALE_LO * pow(SCALE_HI / SCALE_LO, (double)i / (N_LAT_SCALE - 1));
 }
 
 static double regen_at(int g) {
-  return REGEN_LO + REGEN_STEP * (g % N_REGEN);
+  return REGEN_LO + REGEN_STEP / FINE_REGEN * (g % N_LAT_REGEN);
 }
 
 /* "Lucid USA, Inc" -> "lucid", "AUDI" -> "audi", "Polestar2 Dual Motor" ->
@@ -167,30 +178,90 @@ static aev_status simulate(const aev_vehicle *v, aev_cycle *const *cycles,
 /* ---- fits ---- */
 
 typedef struct {
-  const aev_validate_row *rows;
-  const double (*dc)[N_SCALES][AEV_VAL_CYCLES]; /* per row */
-  const int *use;                               /* per row: 1 = in the fit */
+  const aev_vehicle *tpl;
+  aev_cycle *const *cycles;
+  aev_validate_row *rows;                 /* the training rows */
+  double (*dc)[N_POINTS][AEV_VAL_CYCLES]; /* per row and lattice point */
+  unsigned char *have;                    /* per point: dc holds it */
+  const int *clean;                       /* per row: 1 = clean */
   size_t n;
-} fit_set;
+  double charger;
+  double *scratch; /* n + 1 */
+} fit_table;
 
-/* The grid point (scale, regen share) with the least sum of absolute
- * relative errors over both cycles, at the given charger efficiency: the
- * target is a median absolute error, which squared errors would trade for
- * the few rows no model of these inputs fits (docs/validation.md). */
-static int fit_ours(const fit_set *f, double charger) {
-  double best = INFINITY;
-  int g_best = -1;
-  for (int g = 0; g < N_SCALES; g++) {
-    double j = 0.0;
-    for (size_t i = 0; i < f->n; i++) {
-      if (!f->use[i]) continue;
-      for (int k = 0; k < AEV_VAL_CYCLES; k++) {
-        j += fabs(f->dc[i][g][k] / charger / f->rows[i].measured[k] - 1.0);
-      }
-    }
-    if (j < best) best = j, g_best = g;
+/* The DC energies of every clean row at lattice point g, simulated the
+ * first time they are needed. */
+static aev_status table_point(fit_table *t, int g, aev_error *err) {
+  if (t->have[g]) return AEV_OK;
+  for (size_t i = 0; i < t->n; i++) {
+    if (!t->clean[i]) continue;
+    aev_vehicle v;
+    aev_status st = build_vehicle(t->tpl, &t->rows[i].epa, scale_at(g),
+                                  regen_at(g), &v, err);
+    if (st == AEV_OK) st = simulate(&v, t->cycles, t->dc[i][g], err);
+    if (st != AEV_OK) return st;
   }
-  return g_best;
+  t->have[g] = 1;
+  return AEV_OK;
+}
+
+/* The fit's objective at point g over the rows in use: the sum over both
+ * cycles of the median absolute relative error, the statistic the target
+ * is stated in (docs/validation.md, "The fit"); *tie is the sum of
+ * absolute relative errors, which decides between equal medians. */
+static double objective(const fit_table *t, const int *use, int g,
+                        double *tie) {
+  double j = 0.0;
+  *tie = 0.0;
+  for (int k = 0; k < AEV_VAL_CYCLES; k++) {
+    size_t m = 0;
+    for (size_t i = 0; i < t->n; i++) {
+      if (!use[i]) continue;
+      double e =
+          fabs(t->dc[i][g][k] / t->charger / t->rows[i].measured[k] - 1.0);
+      t->scratch[m++] = e;
+      *tie += e;
+    }
+    aev_sort_doubles(t->scratch, m);
+    j += aev_quantile_sorted(t->scratch, m, 0.5);
+  }
+  return j;
+}
+
+/* Of the lattice points with scale index in [s0, s1] and share index in
+ * [r0, r1], stepping ds and dr, the best for the rows in use (or -1). */
+static aev_status best_in(fit_table *t, const int *use, int s0, int s1, int ds,
+                          int r0, int r1, int dr, int *g_best, aev_error *err) {
+  double best = INFINITY, best_tie = INFINITY;
+  for (int is = s0 < 0 ? 0 : s0; is <= s1 && is < N_LAT_SCALE; is += ds) {
+    for (int ir = r0 < 0 ? 0 : r0; ir <= r1 && ir < N_LAT_REGEN; ir += dr) {
+      int g = is * N_LAT_REGEN + ir;
+      aev_status st = table_point(t, g, err);
+      if (st != AEV_OK) return st;
+      double tie, j = objective(t, use, g, &tie);
+      if (j < best || (j == best && tie < best_tie))
+        best = j, best_tie = tie, *g_best = g;
+    }
+  }
+  return AEV_OK;
+}
+
+/* The fitted point for the rows in use: the best of the coarse grid, then
+ * the best of the fine window around it; -1 when no row is in use. */
+static aev_status fit_ours(fit_table *t, const int *use, int *g_best,
+                           aev_error *err) {
+  *g_best = -1;
+  size_t m = 0;
+  for (size_t i = 0; i < t->n; i++)
+    m += use[i] != 0;
+  if (m == 0) return AEV_OK;
+  int gc = -1;
+  aev_status st = best_in(t, use, 0, N_LAT_SCALE - 1, FINE_SCALE, 0,
+                          N_LAT_REGEN - 1, FINE_REGEN, &gc, err);
+  if (st != AEV_OK || gc < 0) return st;
+  int is = gc / N_LAT_REGEN, ir = gc % N_LAT_REGEN;
+  return best_in(t, use, is - FINE_SCALE / 2, is + FINE_SCALE / 2, 1,
+                 ir - FINE_REGEN / 2, ir + FINE_REGEN / 2, 1, g_best, err);
 }
 
 /* Baseline: wall = pos / eta_drive - eta_regen * neg, least squares on the
@@ -449,17 +520,22 @@ aev_status aev_validate_run(const aev_validate_options *o,
   if (st == AEV_OK && separate)
     st = aev_epa_load(o->train_path, &train, &n_train, err);
   aev_validate_row *rows = NULL, *trows = NULL;
-  double(*dc)[N_SCALES][AEV_VAL_CYCLES] = NULL;
+  double(*dc)[N_POINTS][AEV_VAL_CYCLES] = NULL;
+  unsigned char *have = NULL;
+  int need_table = o->fit || o->cross_validate;
   int *use = NULL;
   double *scratch = NULL;
   if (st == AEV_OK) {
     rows = calloc(n_epa ? n_epa : 1, sizeof *rows);
     trows = separate ? calloc(n_train ? n_train : 1, sizeof *trows) : rows;
     size_t nt = separate ? n_train : n_epa;
-    dc = calloc(nt ? nt : 1, sizeof *dc);
+    if (need_table) {
+      dc = calloc(nt ? nt : 1, sizeof *dc);
+      have = calloc(N_POINTS, sizeof *have);
+    }
     use = calloc(nt ? nt : 1, sizeof *use);
     scratch = calloc((n_epa > nt ? n_epa : nt) + 1, sizeof *scratch);
-    if (!rows || !trows || !dc || !use || !scratch)
+    if (!rows || !trows || (need_table && (!dc || !have)) || !use || !scratch)
       st = aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
   }
   /* Rows: wheel energy, data errors, measured figures. */
@@ -499,26 +575,19 @@ aev_status aev_validate_run(const aev_validate_options *o,
     }
   }
   size_t nt = separate ? n_train : n_epa;
-  /* The table of DC energies of the clean training rows over the scales,
-   * when a fit needs it. */
-  int need_table = o->fit || o->cross_validate;
-  for (size_t i = 0; st == AEV_OK && i < nt; i++) {
+  for (size_t i = 0; st == AEV_OK && i < nt; i++)
     use[i] = !trows[i].data_error;
-    if (!need_table || !use[i]) continue;
-    for (int g = 0; st == AEV_OK && g < N_SCALES; g++) {
-      aev_vehicle v;
-      st =
-          build_vehicle(&tpl, &trows[i].epa, scale_at(g), regen_at(g), &v, err);
-      if (st == AEV_OK) st = simulate(&v, cycles, dc[i][g], err);
-    }
-  }
-  fit_set fs = {trows, (const double(*)[N_SCALES][AEV_VAL_CYCLES])dc, use, nt};
+  /* The DC energies of the clean training rows at the lattice points the
+   * fits visit. */
+  fit_table tab = {
+      &tpl, cycles, trows, dc, have, use, nt, tpl.charger_efficiency, scratch};
   r->loss_scale = tpl.pt.motor.losses.generic_scale;
   r->regen_share = *fitted_regen(&tpl.pt.brakes);
   r->charger_efficiency = tpl.charger_efficiency;
   if (st == AEV_OK && o->fit) {
-    int g = fit_ours(&fs, r->charger_efficiency);
-    if (g >= 0) {
+    int g;
+    st = fit_ours(&tab, use, &g, err);
+    if (st == AEV_OK && g >= 0) {
       r->loss_scale = scale_at(g);
       r->regen_share = regen_at(g);
       r->fitted = 1;
@@ -558,10 +627,10 @@ aev_status aev_validate_run(const aev_validate_options *o,
       const char *mk = trows[i].make_key;
       for (size_t j = 0; j < nt; j++)
         keep[j] = use[j] && strcmp(trows[j].make_key, mk) != 0;
-      fit_set f = fs;
-      f.use = keep;
       double b1, b2, charger = r->charger_efficiency;
-      int g = fit_ours(&f, charger);
+      int g;
+      st = fit_ours(&tab, keep, &g, err);
+      if (st != AEV_OK) break;
       fit_baseline(trows, keep, nt, &b1, &b2);
       if (g < 0) continue;
       r->n_makes++;
@@ -609,6 +678,7 @@ aev_status aev_validate_run(const aev_validate_options *o,
   if (separate) free(trows);
   free(rows);
   free(dc);
+  free(have);
   free(use);
   free(scratch);
   aev_epa_free(&epa);

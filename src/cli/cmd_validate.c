@@ -283,8 +283,10 @@ static const cli_option validate_options[] = {
      "rows the fits use (--fit, the baseline, --cross-validate)",
      "the --epa file"},
     {"fit", CLI_OPT_FIT, NULL,
-     "refit the two global scalars (loss-model scale, regen share of braking "
-     "work) on the training rows instead of using the assumptions file's",
+     "refit the two global scalars (loss-model scale, regen share of the "
+     "braking force) on the training rows instead of using the assumptions "
+     "file's: the lattice point with the least sum of the two cycles' "
+     "median absolute errors",
      "off"},
     {"cross-validate", CLI_OPT_CROSS_VALIDATE, NULL,
      "leave-one-make-out: refit on all makes but one, predict that one", "off"},

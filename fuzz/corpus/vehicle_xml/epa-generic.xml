@@ -12,9 +12,10 @@
 
   Two global scalars are fitted on epa-2022-bev-train.csv (aevsim validate
   - -fit, docs/validation.md): the loss_model scale (1.1) and the share of
-  the braking force that regen takes (brakes regen_share, 0.95; what reaches
-  the battery follows from the loss model's generating quadrant). Nothing
-  else is fitted to the data. The loss model is that of a 150 kW reference drive
+  the braking force that regen takes (brakes regen_share, 1.0, the top of
+  its range; what reaches the battery follows from the loss model's
+  generating quadrant). The fit minimises the sum of the two cycles' median
+  absolute errors. Nothing else is fitted to the data. The loss model is that of a 150 kW reference drive
   unit for every car (one unit, or two for AWD), whatever the car's peak
   power: the part-load losses of a drive unit follow its machine's size,
   which varies far less between cars than their peak power
@@ -63,9 +64,11 @@
   <!-- regen_share is the share of the braking force at the wheels that
        the motor takes (a blended-brake controller; fitted, see above), the
        friction brakes the rest; the electrical return is what the gear and
-       the loss model leave of it. Regen fades out between 2 and 0.5 m/s,
-       where the friction brakes finish the stop. -->
-  <brakes max_friction_force_n="15000" regen_share="0.95" regen="true"
+       the loss model leave of it. The fit gives 1.0: above 2 m/s the
+       motor does all the braking of these gentle cycles (at most
+       1.5 m/s^2), within its torque and power limits. Regen fades out
+       between 2 and 0.5 m/s, where the friction brakes finish the stop. -->
+  <brakes max_friction_force_n="15000" regen_share="1.0" regen="true"
           regen_fade_low_mps="0.5" regen_fade_high_mps="2.0"
           full_pedal_decel_mps2="8.0"/>
 
