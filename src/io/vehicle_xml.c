@@ -392,26 +392,36 @@ static double default_value(const field_spec *f, const aev_vehicle *v) {
   return f->presence == SAME_AS ? field_value(v, f->same_as) : f->fallback;
 }
 
+/* A number attribute's text, in file units: parsed, then its rule and its
+ * physical range checked on the value as written. Shared by every scalar
+ * attribute (the tables' fields, aev_vehicle_set and the optional numbers). */
+static aev_status parse_value(const report *r, long line, const char *el,
+                              const char *attr, const char *text,
+                              range_rule rule, double *out) {
+  int len;
+  const char *shown = trimmed(text, &len);
+  if (!parse_number(text, out))
+    return fail_attr(r, line, AEV_ERR_PARSE, el, attr,
+                     ": expected a number, got '%.*s'", len, shown);
+  if (!rule_ok(rule, *out))
+    return fail_attr(r, line, AEV_ERR_RANGE, el, attr, " = %.*s: must be %s",
+                     len, shown, rule_text(rule));
+  if (!magnitude_ok(rule, *out))
+    return fail_attr(r, line, AEV_ERR_RANGE, el, attr,
+                     " = %.*s: out of physical range: must be %s", len, shown,
+                     magnitude_text(rule));
+  return AEV_OK;
+}
+
 /* A value of f as text, in file units: the rule applies to it as written,
  * the struct gets it in SI. Shared by the loader and aev_vehicle_set. */
 static aev_status parse_field(const report *r, long line, const char *el,
                               const field_spec *f, const char *text,
                               aev_vehicle *v) {
   double x;
-  int len;
-  const char *shown = trimmed(text, &len);
-  if (!parse_number(text, &x))
-    return fail_attr(r, line, AEV_ERR_PARSE, el, f->attr,
-                     ": expected a number, got '%.*s'", len, shown);
-  if (!rule_ok(f->rule, x))
-    return fail_attr(r, line, AEV_ERR_RANGE, el, f->attr, " = %.*s: must be %s",
-                     len, shown, rule_text(f->rule));
-  if (!magnitude_ok(f->rule, x))
-    return fail_attr(r, line, AEV_ERR_RANGE, el, f->attr,
-                     " = %.*s: out of physical range: must be %s", len, shown,
-                     magnitude_text(f->rule));
-  *field_at(v, f->offset) = x * f->to_si;
-  return AEV_OK;
+  aev_status st = parse_value(r, line, el, f->attr, text, f->rule, &x);
+  if (st == AEV_OK) *field_at(v, f->offset) = x * f->to_si;
+  return st;
 }
 
 static aev_status load_field(const report *r, const xmlNode *el,
@@ -1014,21 +1024,9 @@ static aev_status opt_number(const report *r, const xmlNode *el,
   *given = text != NULL;
   if (!text) return AEV_OK;
   double x;
-  int len;
-  const char *shown = trimmed((const char *)text, &len);
-  aev_status st = AEV_OK;
-  if (!parse_number((const char *)text, &x))
-    st = fail_attr(r, line_of(el, 0), AEV_ERR_PARSE, name_of(el), attr,
-                   ": expected a number, got '%.*s'", len, shown);
-  else if (!rule_ok(rule, x))
-    st = fail_attr(r, line_of(el, 0), AEV_ERR_RANGE, name_of(el), attr,
-                   " = %.*s: must be %s", len, shown, rule_text(rule));
-  else if (!magnitude_ok(rule, x))
-    st = fail_attr(r, line_of(el, 0), AEV_ERR_RANGE, name_of(el), attr,
-                   " = %.*s: out of physical range: must be %s", len, shown,
-                   magnitude_text(rule));
-  else
-    *out = x * to_si;
+  aev_status st = parse_value(r, line_of(el, 0), name_of(el), attr,
+                              (const char *)text, rule, &x);
+  if (st == AEV_OK) *out = x * to_si;
   xmlFree(text);
   return st;
 }
