@@ -185,7 +185,6 @@ typedef struct {
   unsigned char *have;                    /* per point: dc holds it */
   const int *clean;                       /* per row: 1 = clean */
   size_t n;
-  double charger;
   double *scratch; /* n + 1 */
 } fit_table;
 
@@ -211,14 +210,13 @@ static aev_status table_point(fit_table *t, int g, aev_error *err) {
  * absolute relative errors, which decides between equal medians. */
 static double objective(const fit_table *t, const int *use, int g,
                         double *tie) {
-  double j = 0.0;
+  double j = 0.0, charger = t->tpl->charger_efficiency;
   *tie = 0.0;
   for (int k = 0; k < AEV_VAL_CYCLES; k++) {
     size_t m = 0;
     for (size_t i = 0; i < t->n; i++) {
       if (!use[i]) continue;
-      double e =
-          fabs(t->dc[i][g][k] / t->charger / t->rows[i].measured[k] - 1.0);
+      double e = fabs(t->dc[i][g][k] / charger / t->rows[i].measured[k] - 1.0);
       t->scratch[m++] = e;
       *tie += e;
     }
@@ -579,8 +577,7 @@ aev_status aev_validate_run(const aev_validate_options *o,
     use[i] = !trows[i].data_error;
   /* The DC energies of the clean training rows at the lattice points the
    * fits visit. */
-  fit_table tab = {
-      &tpl, cycles, trows, dc, have, use, nt, tpl.charger_efficiency, scratch};
+  fit_table tab = {&tpl, cycles, trows, dc, have, use, nt, scratch};
   r->loss_scale = tpl.pt.motor.losses.generic_scale;
   r->regen_share = *fitted_regen(&tpl.pt.brakes);
   r->charger_efficiency = tpl.charger_efficiency;
