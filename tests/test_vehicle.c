@@ -2036,14 +2036,21 @@ static void test_loss_model_drive_units(void **state) {
       "or 2");
 }
 
+/* vehicles/epa-generic.xml, the validate assumptions: a coast-down body and
+ * a generic reference-unit loss model. */
+static void load_epa_generic(aev_vehicle *v) {
+  aev_error err;
+  assert_ok(
+      aev_vehicle_load(AEV_SOURCE_DIR "/vehicles/epa-generic.xml", v, &err),
+      &err);
+}
+
 /* aev_vehicle_validate on a coast-down or a loss model set in code. */
 static void test_validate_coastdown_and_losses(void **state) {
   aev_vehicle v, w;
   aev_error err;
   (void)state;
-  assert_ok(
-      aev_vehicle_load(AEV_SOURCE_DIR "/vehicles/epa-generic.xml", &v, &err),
-      &err);
+  load_epa_generic(&v);
   assert_ok(aev_vehicle_validate(&v, "x", &err), &err);
   w = v;
   w.pt.body.coast_a_n = -1.0;
@@ -2069,9 +2076,7 @@ static void test_regen_share_xml(void **state) {
   aev_vehicle v;
   aev_error err;
   (void)state;
-  assert_ok(
-      aev_vehicle_load(AEV_SOURCE_DIR "/vehicles/epa-generic.xml", &v, &err),
-      &err);
+  load_epa_generic(&v);
   assert_near(v.pt.brakes.regen_share, 1.0);
   assert_near(v.pt.brakes.regen_efficiency, 0.0); /* unused, left valid */
   set_fails(&v, "brakes.regen_efficiency", "0.5", AEV_ERR_ARGUMENT,
@@ -2129,9 +2134,7 @@ static void test_set_coastdown_and_losses(void **state) {
   aev_vehicle v;
   aev_error err;
   (void)state;
-  assert_ok(
-      aev_vehicle_load(AEV_SOURCE_DIR "/vehicles/epa-generic.xml", &v, &err),
-      &err);
+  load_epa_generic(&v);
   set_fails(&v, "body.drag_coefficient", "0.3", AEV_ERR_ARGUMENT,
             "parameter 'body.drag_coefficient': not used by this vehicle, "
             "whose <road_load> replaces the rolling and aerodynamic terms");
