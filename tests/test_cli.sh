@@ -75,6 +75,25 @@ help_check accel --vehicle --to-kmh --dt --max-time --trace --json
 help_check topspeed --vehicle --target-kmh --dt --time --trace --json
 help_check paper --vehicle --dt --json
 
+# Every option's help ends with its default or "(required)": a help text
+# longer than the formatter's buffer once lost its end (the --bootstrap
+# default of validate).
+help_ok=1
+for c in $(awk '/^Commands:/{on=1; next} /^$/{on=0} on{print $1}' <<<"$("$AEVSIM" --help 2>&1)"); do
+  "$AEVSIM" "$c" --help >"$TMP/help.txt" 2>&1 || true
+  n_opt=$(grep -cE '^  -' "$TMP/help.txt")
+  n_def=$(tr '\n' ' ' <"$TMP/help.txt" | grep -oE '\(default: [^)]*\)|\(required\)' | wc -l)
+  if [ "$n_opt" -lt 2 ] || [ "$n_def" -ne $((n_opt - 1)) ]; then
+    help_ok=0
+    echo "# $c --help: $n_opt options (with -h), $n_def defaults"
+  fi
+done
+if [ "$help_ok" -eq 1 ]; then
+  ok "every subcommand's --help gives each option's default (or required)"
+else
+  fail "--help defaults" "see above"
+fi
+
 run cycle -h
 if [ "$rc" -eq 0 ] && grep -qF -- "--vehicle" "$OUT"; then
   ok "cycle -h"
@@ -489,8 +508,42 @@ assert d["vehicles"][0]["line"] == 2
   # factor 40^(1/160) apart, regen share 0.025), each run on its own with
   # those values written into the assumptions file. 15 rows of 3 makes.
   { head -1 "$EPA"; sed -n '2,7p;16,24p' "$EPA"; } >"$TMP/epa-fit.csv"
-  run validate --epa "$TMP/epa-fit.csv" --fit --json
+  run validate --epa "$TMP/epa-fit.csv" --fit --cross-validate --no-plots \
+    --outdir "$TMP/fitcv" --json
   cp "$OUT" "$TMP/fit.json"
+  # The make bootstrap of the leave-one-make-out medians, against the exact
+  # distribution: with 3 makes there are 27 equally likely ordered draws;
+  # each reported 5/50/95 % point must lie between the exact quantiles at
+  # p - 0.02 and p + 0.02 (20000 draws: the sample CDF's sd is <= 0.0036),
+  # within the 1e-4 of validation.csv's four decimals.
+  if [ "$rc" -eq 0 ] && python3 -c '
+import csv, itertools, json, statistics, sys
+d = json.load(open(sys.argv[1]))
+cv = d["leave_one_make_out"]
+groups = {}
+for r in csv.DictReader(open(sys.argv[2])):
+    if r["data_error"] != "0":
+        continue
+    key = r["make"].split()[0].lower().rstrip("0123456789,")
+    groups.setdefault(key, []).append(r)
+assert len(groups) == 3, sorted(groups)
+for cyc in ("udds", "hwfet"):
+    b = cv[cyc + "_makes_resampled"]
+    assert b["draws"] == 20000 and b["seed"] == 1, b
+    vals = [[abs(float(r[cyc + "_cv_error_pct"])) for r in g] for g in groups.values()]
+    meds = sorted(statistics.median([v for g in draw for v in g])
+                  for draw in itertools.product(vals, repeat=len(vals)))
+    q = lambda p: meds[min(len(meds) - 1, max(0, int(-(-p * len(meds) // 1)) - 1))]
+    for name, p in (("p05", 0.05), ("p50", 0.5), ("p95", 0.95)):
+        got = b["median_" + name + "_pct"]
+        lo, hi = q(max(p - 0.02, 1e-9)), q(min(p + 0.02, 1.0))
+        assert lo - 1e-4 <= got <= hi + 1e-4, (cyc, name, got, lo, hi)
+    assert b["median_p05_pct"] <= b["median_p50_pct"] <= b["median_p95_pct"], b
+' "$TMP/fit.json" "$TMP/fitcv/validation.csv"; then
+    ok "validate --cross-validate: the make bootstrap's 5/50/95 % points match the exact 27-draw distribution"
+  else
+    fail "validate make bootstrap" "exit $rc: $(excerpt "$ERR")"
+  fi
   fit_ok=0
   if [ "$rc" -eq 0 ]; then
     fit_ok=1

@@ -478,6 +478,99 @@ static void test_sort(void **state) {
   assert_double_equal(one[1], -1.0, 0.0);
 }
 
+/* xorshift64* (Vigna 2016: shifts 12, 25, 27, multiplier
+ * 2685821657736338717) from state 1, by hand in 64-bit arithmetic: 1 ^ 0
+ * = 1, 1 ^ (1 << 25) = 33554433, then ^ (x >> 27) = 0 leaves 33554433;
+ * times the multiplier modulo 2^64 = 5180492295206395165. The next two
+ * states and outputs were worked out the same way. */
+static void test_rng_sequence(void **state) {
+  (void)state;
+  uint64_t s = 1;
+  assert_true(aev_rng_next(&s) == 5180492295206395165ull);
+  assert_true(s == 33554433ull);
+  assert_true(aev_rng_next(&s) == 12380297144915551517ull);
+  assert_true(s == 1126174793148417ull);
+  assert_true(aev_rng_next(&s) == 13389498078930870103ull);
+  assert_true(s == 3659449627584515ull);
+}
+
+/* Two groups of one value each, {1} and {3}: a draw of two groups is
+ * {1,1} (median 1), {1,3} or {3,1} (median 2) or {3,3} (median 3), with
+ * probabilities 1/4, 1/2, 1/4. Over 40000 draws each share is within 0.02
+ * of that (binomial sd 0.0025, so 8 sd); the medians come back sorted and
+ * every one is 1, 2 or 3. */
+static void test_group_bootstrap_two_groups(void **state) {
+  (void)state;
+  static const double v[] = {1.0, 3.0};
+  static const size_t start[] = {0, 1, 2};
+  enum { DRAWS = 40000 };
+  static double med[DRAWS];
+  double pool[2];
+  uint64_t s = 1;
+  aev_group_bootstrap_medians(v, start, 2, DRAWS, &s, pool, med);
+  size_t count[3] = {0, 0, 0};
+  for (size_t d = 0; d < DRAWS; d++) {
+    assert_true(med[d] == 1.0 || med[d] == 2.0 || med[d] == 3.0);
+    if (d) assert_true(med[d - 1] <= med[d]);
+    count[(int)med[d] - 1]++;
+  }
+  assert_double_equal((double)count[0] / DRAWS, 0.25, 0.02);
+  assert_double_equal((double)count[1] / DRAWS, 0.50, 0.02);
+  assert_double_equal((double)count[2] / DRAWS, 0.25, 0.02);
+  /* the quantiles a caller takes: 5 % is 1, 50 % is 2, 95 % is 3 */
+  assert_double_equal(aev_quantile_sorted(med, DRAWS, 0.05), 1.0, 0.0);
+  assert_double_equal(aev_quantile_sorted(med, DRAWS, 0.5), 2.0, 0.0);
+  assert_double_equal(aev_quantile_sorted(med, DRAWS, 0.95), 3.0, 0.0);
+}
+
+/* Groups are drawn whole: one group {1, 5, 9} gives median 5 in every
+ * draw, and groups that all hold the same value give that value, whatever
+ * their sizes (2, 1, 3 rows: pooled up to 9 values, so the pool holds 3
+ * groups x 3). */
+static void test_group_bootstrap_degenerate(void **state) {
+  (void)state;
+  static const double one[] = {9.0, 1.0, 5.0};
+  static const size_t one_start[] = {0, 3};
+  double pool[9], med[50];
+  uint64_t s = 7;
+  aev_group_bootstrap_medians(one, one_start, 1, 50, &s, pool, med);
+  for (int d = 0; d < 50; d++)
+    assert_double_equal(med[d], 5.0, 0.0);
+  static const double same[] = {2.5, 2.5, 2.5, 2.5, 2.5, 2.5};
+  static const size_t same_start[] = {0, 2, 3, 6};
+  aev_group_bootstrap_medians(same, same_start, 3, 50, &s, pool, med);
+  for (int d = 0; d < 50; d++)
+    assert_double_equal(med[d], 2.5, 0.0);
+  /* groups with no values: NAN for every draw */
+  static const size_t empty_start[] = {0, 0, 0};
+  aev_group_bootstrap_medians(same, empty_start, 2, 50, &s, pool, med);
+  for (int d = 0; d < 50; d++)
+    assert_true(isnan(med[d]));
+}
+
+/* The same seed gives the same draws; another seed other draws. Four
+ * groups {0}, {10}, {20}, {30}: 35 distinct multisets, so 200 draws from
+ * two seeds cannot all agree unless the seed is ignored. */
+static void test_group_bootstrap_seeded(void **state) {
+  (void)state;
+  static const double v[] = {0, 10, 20, 30};
+  static const size_t start[] = {0, 1, 2, 3, 4};
+  double pool[4], a[200], b[200], c[200];
+  uint64_t s1 = 1, s2 = 1, s3 = 2;
+  aev_group_bootstrap_medians(v, start, 4, 200, &s1, pool, a);
+  aev_group_bootstrap_medians(v, start, 4, 200, &s2, pool, b);
+  aev_group_bootstrap_medians(v, start, 4, 200, &s3, pool, c);
+  int differ = 0;
+  for (int d = 0; d < 200; d++) {
+    assert_double_equal(a[d], b[d], 0.0);
+    differ += a[d] != c[d];
+    /* every median of 4 values drawn from 0, 10, 20, 30 is in 0..30 */
+    assert_true(a[d] >= 0.0 && a[d] <= 30.0);
+  }
+  assert_true(differ > 0);
+  assert_true(s1 == s2 && s1 != s3);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_trapezoid),
@@ -494,6 +587,10 @@ int main(void) {
       cmocka_unit_test(test_quantile_type7),
       cmocka_unit_test(test_quantile_clamp_and_empty),
       cmocka_unit_test(test_sort),
+      cmocka_unit_test(test_rng_sequence),
+      cmocka_unit_test(test_group_bootstrap_two_groups),
+      cmocka_unit_test(test_group_bootstrap_degenerate),
+      cmocka_unit_test(test_group_bootstrap_seeded),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

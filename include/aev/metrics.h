@@ -20,6 +20,7 @@
 #define AEV_METRICS_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 #ifdef __cplusplus
 extern "C" {
@@ -64,6 +65,24 @@ double aev_quantile_sorted(const double *sorted, size_t n, double p);
 
 /* The ascending sort used with it (in place). */
 void aev_sort_doubles(double *x, size_t n);
+
+/* xorshift64*: a small, seeded generator for the bootstraps. *state must
+ * not be 0 (a 0 state stays 0); returns the next 64-bit value. */
+uint64_t aev_rng_next(uint64_t *state);
+
+/* The spread of a median when whole groups are resampled (a cluster
+ * bootstrap, as leave-one-group-out errors call for: the rows of one group
+ * share its error). Group g's values are values[start[g] .. start[g + 1]),
+ * g = 0 .. n_groups - 1 (start has n_groups + 1 entries, ascending). Each of
+ * the draws takes n_groups groups with replacement (aev_rng_next(state)
+ * modulo n_groups), pools their values and takes the median (type 7);
+ * medians[0 .. draws) gets the draws' medians, ascending, ready for
+ * aev_quantile_sorted. pool must hold n_groups times the largest group's
+ * size. A draw whose groups hold no values gives NAN, sorted last; none
+ * does when every group has a value. No allocation. */
+void aev_group_bootstrap_medians(const double *values, const size_t *start,
+                                 size_t n_groups, size_t draws, uint64_t *state,
+                                 double *pool, double *medians);
 
 #ifdef __cplusplus
 }

@@ -10,6 +10,7 @@
 #define AEV_VALIDATE_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 #include "aev/epa.h"
 #include "aev/status.h"
@@ -31,6 +32,10 @@ typedef struct {
   int baseline;       /* the constant-efficiency baseline beside ours */
   double dt_s;        /* step of the cycle runs (0.1) */
   int plots;
+  /* With cross_validate: draws of the make bootstrap of the
+   * leave-one-make-out medians (20000; 0: none), and its seed (1). */
+  int bootstrap;
+  uint64_t seed;
 } aev_validate_options;
 
 void aev_validate_options_init(aev_validate_options *o);
@@ -60,6 +65,16 @@ typedef struct {
   double median, p90, max;
 } aev_abs_error;
 
+/* How precise a leave-one-make-out median is: the makes resampled with
+ * replacement, each bringing its rows with their leave-one-make-out errors
+ * (the refits are not repeated); quantiles of the median |error| over the
+ * draws. draws 0: not computed (no cross-validation, --bootstrap 0, or no
+ * rows). */
+typedef struct {
+  int draws;
+  double p05, p50, p95;
+} aev_make_spread;
+
 typedef struct {
   aev_validate_row *rows;
   size_t n_rows, n_clean;
@@ -73,6 +88,7 @@ typedef struct {
   aev_abs_error baseline[AEV_VAL_CYCLES];
   aev_abs_error cv[AEV_VAL_CYCLES], baseline_cv[AEV_VAL_CYCLES];
   int n_makes; /* groups of the cross-validation */
+  aev_make_spread cv_spread[AEV_VAL_CYCLES];
   char csv_path[4096], plot_path[4096];
   /* With an outdir, the rows of epa_path whose figures on both cycles are
    * kWh/100 mi, re-derived, as an EPA file of their own (reread.csv), to

@@ -394,16 +394,6 @@ static void aggregate(const cmp_ctx *c, const size_t *idx, size_t n,
   }
 }
 
-/* xorshift64*: a small, seeded generator for the bootstrap. */
-static uint64_t rng_next(uint64_t *s) {
-  uint64_t x = *s;
-  x ^= x >> 12;
-  x ^= x << 25;
-  x ^= x >> 27;
-  *s = x;
-  return x * 2685821657736338717ull;
-}
-
 /* Quantiles of the per-vehicle values (NaN ones left out). */
 static void quantiles(double *vals, size_t n, aev_compare_dist *d) {
   size_t m = 0;
@@ -485,7 +475,7 @@ static aev_status statistics(cmp_ctx *c, aev_error *err) {
   uint64_t state = c->o->seed ? c->o->seed : 1;
   for (int b = 0; b < nb; b++) {
     for (size_t i = 0; i < n; i++)
-      pick[i] = idx[rng_next(&state) % n];
+      pick[i] = idx[aev_rng_next(&state) % n];
     aggregate(c, pick, n, &boot[(size_t)b * AEV_CMP_ENERGY_FIGURES], NULL);
   }
   for (int f = 0; f < AEV_CMP_ENERGY_FIGURES && nb > 0; f++) {

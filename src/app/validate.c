@@ -55,6 +55,8 @@ void aev_validate_options_init(aev_validate_options *o) {
   memset(o, 0, sizeof *o);
   o->dt_s = 0.1;
   o->plots = 1;
+  o->bootstrap = 20000;
+  o->seed = 1;
 }
 
 void aev_validate_result_free(aev_validate_result *r) {
@@ -307,6 +309,63 @@ static void abs_stats(const aev_validate_row *rows, size_t n, size_t offset_pct,
   out->median = aev_quantile_sorted(scratch, m, 0.5);
   out->p90 = aev_quantile_sorted(scratch, m, 0.9);
   out->max = m ? scratch[m - 1] : NAN;
+}
+
+/* The make bootstrap of the leave-one-make-out medians of cycle k: the
+ * clean rows with a leave-one-make-out error, grouped by make. */
+static aev_status make_spread(const aev_validate_row *rows, size_t n, int k,
+                              const aev_validate_options *o,
+                              aev_make_spread *out, aev_error *err) {
+  *out = (aev_make_spread){0, NAN, NAN, NAN};
+  size_t *start = malloc((n + 1) * sizeof *start);
+  double *vals = malloc((n ? n : 1) * sizeof *vals);
+  double *pool = NULL, *med = NULL;
+  const char **keys = malloc((n ? n : 1) * sizeof *keys);
+  aev_status st = AEV_OK;
+  if (!start || !vals || !keys) {
+    st = aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
+    goto done;
+  }
+  /* the groups in the order their makes first appear */
+  size_t nv = 0, ng = 0, largest = 0;
+  for (size_t i = 0; i < n; i++) {
+    const char *mk = rows[i].make_key;
+    size_t g = 0;
+    while (g < ng && strcmp(keys[g], mk) != 0)
+      g++;
+    if (g < ng) continue; /* gathered with its first row */
+    keys[ng] = mk;
+    start[ng] = nv;
+    for (size_t j = i; j < n; j++)
+      if (!rows[j].data_error && isfinite(rows[j].cv_error_pct[k]) &&
+          strcmp(rows[j].make_key, mk) == 0)
+        vals[nv++] = fabs(rows[j].cv_error_pct[k]);
+    if (nv == start[ng]) continue; /* no row of this make counts */
+    if (nv - start[ng] > largest) largest = nv - start[ng];
+    ng++;
+  }
+  start[ng] = nv;
+  if (ng == 0 || o->bootstrap <= 0) goto done;
+  pool = malloc(ng * largest * sizeof *pool);
+  med = malloc((size_t)o->bootstrap * sizeof *med);
+  if (!pool || !med) {
+    st = aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
+    goto done;
+  }
+  uint64_t state = o->seed ? o->seed : 1;
+  aev_group_bootstrap_medians(vals, start, ng, (size_t)o->bootstrap, &state,
+                              pool, med);
+  out->draws = o->bootstrap;
+  out->p05 = aev_quantile_sorted(med, (size_t)o->bootstrap, 0.05);
+  out->p50 = aev_quantile_sorted(med, (size_t)o->bootstrap, 0.5);
+  out->p95 = aev_quantile_sorted(med, (size_t)o->bootstrap, 0.95);
+done:
+  free(start);
+  free(vals);
+  free(keys);
+  free(pool);
+  free(med);
+  return st;
 }
 
 /* ---- outputs ---- */
@@ -668,6 +727,9 @@ aev_status aev_validate_run(const aev_validate_options *o,
     abs_stats(r->rows, r->n_rows, offsetof(aev_validate_row, ratio_error_pct),
               0, &r->ratio, scratch);
   }
+  for (int k = 0; st == AEV_OK && o->cross_validate && k < AEV_VAL_CYCLES; k++)
+    st = make_spread(trows == r->rows ? r->rows : trows, nt, k, o,
+                     &r->cv_spread[k], err);
   if (st == AEV_OK && o->outdir) st = aev__make_dirs(o->outdir, err);
   if (st == AEV_OK && o->outdir) st = write_csv(o, r, err);
   if (st == AEV_OK && o->outdir) st = write_reread(o, r, err);

@@ -86,7 +86,7 @@ static int has_option(const cli_command *cmd, int id) {
 }
 
 void cli_print_help(const cli_command *cmd, FILE *fp) {
-  char label[64], text[256];
+  char label[64], text[1024];
   int width = (int)strlen("-h, --help");
   for (const cli_option *o = cmd->options; o->name; o++) {
     int n = option_label(o, label, sizeof label);

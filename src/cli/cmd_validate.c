@@ -1,6 +1,7 @@
 /* cmd_validate.c - `aevsim validate`: predictions against the EPA test car
  * list. */
 #define _POSIX_C_SOURCE 200809L
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -52,6 +53,14 @@ static int on_option(void *ctx, const cli_command *cmd, const cli_option *opt,
   case CLI_OPT_NO_PLOTS:
     a->o.plots = 0;
     return 0;
+  case CLI_OPT_BOOTSTRAP:
+    return cli_parse_int(cmd, opt, arg, 0, 1000000, &a->o.bootstrap);
+  case CLI_OPT_SEED: {
+    int seed = 1;
+    int rc = cli_parse_int(cmd, opt, arg, 1, INT_MAX, &seed);
+    a->o.seed = (uint64_t)seed;
+    return rc;
+  }
   case CLI_OPT_JSON:
     a->json = 1;
     return 0;
@@ -163,6 +172,16 @@ static void print_text(const validate_args *a, const aev_validate_result *r) {
         err_line(label, &r->baseline_cv[k]);
       }
     cli_line(stdout, "makes left out", "%d, one at a time", r->n_makes);
+    for (int k = 0; k < AEV_VAL_CYCLES; k++) {
+      const aev_make_spread *b = &r->cv_spread[k];
+      char label[64];
+      if (b->draws == 0) continue;
+      snprintf(label, sizeof label, "makes resampled %s", cyc[k]);
+      cli_line(stdout, label,
+               "median 5 %% / 50 %% / 95 %%: %.2f / %.2f / %.2f %% (%d "
+               "draws, seed %llu)",
+               b->p05, b->p50, b->p95, b->draws, (unsigned long long)a->o.seed);
+    }
   }
   if (a->o.outdir) {
     cli_line(stdout, "table", "%s", r->csv_path);
@@ -217,6 +236,18 @@ static int print_json(const cli_command *cmd, const validate_args *a,
     json_object_set_new(c, "hwfet", abs_json(&r->cv[1]));
     json_object_set_new(c, "baseline_udds", abs_json(&r->baseline_cv[0]));
     json_object_set_new(c, "baseline_hwfet", abs_json(&r->baseline_cv[1]));
+    for (int k = 0; k < AEV_VAL_CYCLES; k++) {
+      const aev_make_spread *b = &r->cv_spread[k];
+      if (b->draws == 0) continue;
+      json_t *x = json_object();
+      json_object_set_new(x, "draws", json_integer(b->draws));
+      json_object_set_new(x, "seed", json_integer((json_int_t)a->o.seed));
+      json_object_set_new(x, "median_p05_pct", cli_json_real(b->p05));
+      json_object_set_new(x, "median_p50_pct", cli_json_real(b->p50));
+      json_object_set_new(x, "median_p95_pct", cli_json_real(b->p95));
+      json_object_set_new(
+          c, k == 0 ? "udds_makes_resampled" : "hwfet_makes_resampled", x);
+    }
     json_object_set_new(j, "leave_one_make_out", c);
   }
   json_t *rows = json_array();
@@ -289,7 +320,16 @@ static const cli_option validate_options[] = {
      "median absolute errors",
      "off"},
     {"cross-validate", CLI_OPT_CROSS_VALIDATE, NULL,
-     "leave-one-make-out: refit on all makes but one, predict that one", "off"},
+     "leave-one-make-out: refit on all makes but one, predict that one; then "
+     "resample the makes (see --bootstrap) for how precise its medians are",
+     "off"},
+    {"bootstrap", CLI_OPT_BOOTSTRAP, "N",
+     "draws of the make bootstrap of the leave-one-make-out medians: as many "
+     "makes as there are, with replacement, each with its rows' "
+     "leave-one-make-out errors (the refits are not repeated); prints the "
+     "5/50/95 % points of the median |error| (0 = none)",
+     "20000"},
+    {"seed", CLI_OPT_SEED, "N", "seed of the make bootstrap (1 or more)", "1"},
     {"baseline", CLI_OPT_BASELINE, "constant-efficiency",
      "also report a constant-efficiency model (two efficiencies fitted on the "
      "training rows)",
@@ -307,8 +347,8 @@ static const cli_option validate_options[] = {
 const cli_command cli_cmd_validate = {
     "validate",
     "predict EPA dynamometer results and compare with the measured ones",
-    "--epa FILE [--assumptions FILE] [--fit] [--cross-validate] [--baseline "
-    "constant-efficiency] [--outdir DIR] [--json]",
+    "--epa FILE [--assumptions FILE] [--fit] [--cross-validate [--bootstrap "
+    "N] [--seed N]] [--baseline constant-efficiency] [--outdir DIR] [--json]",
     "Builds a vehicle from each row of an EPA test car list (equivalent test "
     "weight, coast-down road load A/B/C, rated power, drive layout) on one "
     "generic set of assumptions (a vehicle file: loss-model shape, battery, "

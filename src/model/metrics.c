@@ -69,3 +69,34 @@ static int cmp_double(const void *a, const void *b) {
 void aev_sort_doubles(double *x, size_t n) {
   if (n > 1) qsort(x, n, sizeof *x, cmp_double);
 }
+
+uint64_t aev_rng_next(uint64_t *state) {
+  uint64_t x = *state;
+  x ^= x >> 12;
+  x ^= x << 25;
+  x ^= x >> 27;
+  *state = x;
+  return x * 2685821657736338717ull;
+}
+
+void aev_group_bootstrap_medians(const double *values, const size_t *start,
+                                 size_t n_groups, size_t draws, uint64_t *state,
+                                 double *pool, double *medians) {
+  for (size_t d = 0; d < draws; d++) {
+    size_t m = 0;
+    for (size_t i = 0; i < n_groups; i++) {
+      size_t g = (size_t)(aev_rng_next(state) % n_groups);
+      for (size_t j = start[g]; j < start[g + 1]; j++)
+        pool[m++] = values[j];
+    }
+    aev_sort_doubles(pool, m);
+    medians[d] = aev_quantile_sorted(pool, m, 0.5);
+  }
+  /* NaNs last: qsort's comparison would leave them anywhere */
+  size_t k = 0;
+  for (size_t d = 0; d < draws; d++)
+    if (!isnan(medians[d])) medians[k++] = medians[d];
+  aev_sort_doubles(medians, k);
+  for (; k < draws; k++)
+    medians[k] = NAN;
+}
