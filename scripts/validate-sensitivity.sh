@@ -41,6 +41,12 @@ variants=(
   'charger 0.95|s/<charger efficiency="0.9"/<charger efficiency="0.95"/'
   'gear 95 %|s/gear_ratio="9.0" efficiency="0.97"/gear_ratio="9.0" efficiency="0.95"/'
   'rotating mass 4 %|s/rotating_mass_factor="1.02"/rotating_mass_factor="1.04"/'
+  'gear ratio 8:1|s/gear_ratio="9.0"/gear_ratio="8.0"/'
+  'gear ratio 10:1|s/gear_ratio="9.0"/gear_ratio="10.0"/'
+  'wheel radius 0.32 m|s/wheel_radius_m="0.34"/wheel_radius_m="0.32"/'
+  'wheel radius 0.36 m|s/wheel_radius_m="0.34"/wheel_radius_m="0.36"/'
+  'base speed 4250 rpm|s/max_torque_nm="334"/max_torque_nm="418"/'
+  'base speed 6400 rpm|s/max_torque_nm="334"/max_torque_nm="278"/'
 )
 
 median_of() { # FILE LABEL: the median figure of the line starting with LABEL
