@@ -503,19 +503,15 @@ assert d["vehicles"][0]["line"] == 2
   else
     fail "validate --train" "exit $rc: $(excerpt "$ERR")"
   fi
-  # The fit: the point it returns has a sum of the two cycles' median
-  # absolute errors no larger than any of its lattice neighbours' (scale a
-  # factor 40^(1/160) apart, regen share 0.025), each run on its own with
-  # those values written into the assumptions file. 15 rows of 3 makes.
-  { head -1 "$EPA"; sed -n '2,7p;16,24p' "$EPA"; } >"$TMP/epa-fit.csv"
-  run validate --epa "$TMP/epa-fit.csv" --fit --cross-validate --no-plots \
-    --outdir "$TMP/fitcv" --json
-  cp "$OUT" "$TMP/fit.json"
   # The make bootstrap of the leave-one-make-out medians, against the exact
-  # distribution: with 3 makes there are 27 equally likely ordered draws;
+  # distribution: 15 rows of 6 makes give 6^6 = 46656 equally likely ordered
+  # draws, with enough distinct medians that a wrong quantile shows;
   # each reported 5/50/95 % point must lie between the exact quantiles at
   # p - 0.02 and p + 0.02 (20000 draws: the sample CDF's sd is <= 0.0036),
   # within the 1e-4 of validation.csv's four decimals.
+  { head -1 "$EPA"; sed -n '2,3p;8p;10p;16p;19p;22p;25p;29p;31p;35p;52p;54p;56p;57p' "$EPA"; } >"$TMP/epa-boot.csv"
+  run validate --epa "$TMP/epa-boot.csv" --cross-validate --no-plots \
+    --outdir "$TMP/bootcv" --json
   if [ "$rc" -eq 0 ] && python3 -c '
 import csv, itertools, json, statistics, sys
 d = json.load(open(sys.argv[1]))
@@ -526,7 +522,7 @@ for r in csv.DictReader(open(sys.argv[2])):
         continue
     key = r["make"].split()[0].lower().rstrip("0123456789,")
     groups.setdefault(key, []).append(r)
-assert len(groups) == 3, sorted(groups)
+assert len(groups) == 6, sorted(groups)
 for cyc in ("udds", "hwfet"):
     b = cv[cyc + "_makes_resampled"]
     assert b["draws"] == 20000 and b["seed"] == 1, b
@@ -539,11 +535,18 @@ for cyc in ("udds", "hwfet"):
         lo, hi = q(max(p - 0.02, 1e-9)), q(min(p + 0.02, 1.0))
         assert lo - 1e-4 <= got <= hi + 1e-4, (cyc, name, got, lo, hi)
     assert b["median_p05_pct"] <= b["median_p50_pct"] <= b["median_p95_pct"], b
-' "$TMP/fit.json" "$TMP/fitcv/validation.csv"; then
-    ok "validate --cross-validate: the make bootstrap's 5/50/95 % points match the exact 27-draw distribution"
+' "$OUT" "$TMP/bootcv/validation.csv"; then
+    ok "validate --cross-validate: the make bootstrap's 5/50/95 % points match the exact distribution over 6 makes"
   else
     fail "validate make bootstrap" "exit $rc: $(excerpt "$ERR")"
   fi
+  # The fit: the point it returns has a sum of the two cycles' median
+  # absolute errors no larger than any of its lattice neighbours' (scale a
+  # factor 40^(1/160) apart, regen share 0.025), each run on its own with
+  # those values written into the assumptions file. 15 rows of 3 makes.
+  { head -1 "$EPA"; sed -n '2,7p;16,24p' "$EPA"; } >"$TMP/epa-fit.csv"
+  run validate --epa "$TMP/epa-fit.csv" --fit --json
+  cp "$OUT" "$TMP/fit.json"
   fit_ok=0
   if [ "$rc" -eq 0 ]; then
     fit_ok=1
