@@ -218,9 +218,17 @@ fi
 for sig in INT TERM; do
   for backend in libsumo traci; do
     name=sig$sig-$backend
-    "$AEVSIM" sumo -c "$TMP/kill/grid.sumocfg" --vehicle "$VEH" \
-      --backend "$backend" --sumo-arg --step-length --sumo-arg 0.1 \
-      --outdir "$TMP/$name" --quiet >"$OUT" 2>"$ERR" &
+    # With libsumo, LeakSanitizer's own tracer can crash (signal 11 in its
+    # stop-the-world step) at the exit of an interrupted run, as at the end
+    # of test_sumo's libsumo runs (tests/CMakeLists.txt); seen once in a
+    # sanitized CI run, which turned exit 130 into 1. The leak check stays
+    # on for TraCI; without the sanitizers ASAN_OPTIONS does nothing.
+    leaks=""
+    [ "$backend" = libsumo ] && leaks=detect_leaks=0
+    ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}$leaks" \
+      "$AEVSIM" sumo -c "$TMP/kill/grid.sumocfg" --vehicle "$VEH" \
+        --backend "$backend" --sumo-arg --step-length --sumo-arg 0.1 \
+        --outdir "$TMP/$name" --quiet >"$OUT" 2>"$ERR" &
     pid=$!
     if wait_for "$pid" "$TMP/$name/soc-trace.csv" 1000; then
       kill -"$sig" "$pid"
