@@ -317,35 +317,33 @@ static aev_status make_spread(const aev_validate_row *rows, size_t n, int k,
                               const aev_validate_options *o,
                               aev_make_spread *out, aev_error *err) {
   *out = (aev_make_spread){0, NAN, NAN, NAN};
+  if (o->bootstrap <= 0) return AEV_OK;
   size_t *start = malloc((n + 1) * sizeof *start);
   double *vals = malloc((n ? n : 1) * sizeof *vals);
+  unsigned char *taken = calloc(n ? n : 1, 1);
   double *pool = NULL, *med = NULL;
-  const char **keys = malloc((n ? n : 1) * sizeof *keys);
   aev_status st = AEV_OK;
-  if (!start || !vals || !keys) {
+  if (!start || !vals || !taken) {
     st = aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
     goto done;
   }
   /* the groups in the order their makes first appear */
   size_t nv = 0, ng = 0, largest = 0;
   for (size_t i = 0; i < n; i++) {
-    const char *mk = rows[i].make_key;
-    size_t g = 0;
-    while (g < ng && strcmp(keys[g], mk) != 0)
-      g++;
-    if (g < ng) continue; /* gathered with its first row */
-    keys[ng] = mk;
+    if (taken[i]) continue;
     start[ng] = nv;
-    for (size_t j = i; j < n; j++)
-      if (!rows[j].data_error && isfinite(rows[j].cv_error_pct[k]) &&
-          strcmp(rows[j].make_key, mk) == 0)
+    for (size_t j = i; j < n; j++) {
+      if (strcmp(rows[j].make_key, rows[i].make_key) != 0) continue;
+      taken[j] = 1;
+      if (!rows[j].data_error && isfinite(rows[j].cv_error_pct[k]))
         vals[nv++] = fabs(rows[j].cv_error_pct[k]);
+    }
     if (nv == start[ng]) continue; /* no row of this make counts */
     if (nv - start[ng] > largest) largest = nv - start[ng];
     ng++;
   }
   start[ng] = nv;
-  if (ng == 0 || o->bootstrap <= 0) goto done;
+  if (ng == 0) goto done;
   pool = malloc(ng * largest * sizeof *pool);
   med = malloc((size_t)o->bootstrap * sizeof *med);
   if (!pool || !med) {
@@ -362,7 +360,7 @@ static aev_status make_spread(const aev_validate_row *rows, size_t n, int k,
 done:
   free(start);
   free(vals);
-  free(keys);
+  free(taken);
   free(pool);
   free(med);
   return st;
@@ -717,19 +715,16 @@ aev_status aev_validate_run(const aev_validate_options *o,
       abs_stats(r->rows, r->n_rows,
                 offsetof(aev_validate_row, baseline_error_pct), k,
                 &r->baseline[k], scratch);
-      abs_stats(trows == r->rows ? r->rows : trows, nt,
-                offsetof(aev_validate_row, cv_error_pct), k, &r->cv[k],
-                scratch);
-      abs_stats(trows == r->rows ? r->rows : trows, nt,
-                offsetof(aev_validate_row, baseline_cv_error_pct), k,
+      abs_stats(trows, nt, offsetof(aev_validate_row, cv_error_pct), k,
+                &r->cv[k], scratch);
+      abs_stats(trows, nt, offsetof(aev_validate_row, baseline_cv_error_pct), k,
                 &r->baseline_cv[k], scratch);
     }
     abs_stats(r->rows, r->n_rows, offsetof(aev_validate_row, ratio_error_pct),
               0, &r->ratio, scratch);
   }
   for (int k = 0; st == AEV_OK && o->cross_validate && k < AEV_VAL_CYCLES; k++)
-    st = make_spread(trows == r->rows ? r->rows : trows, nt, k, o,
-                     &r->cv_spread[k], err);
+    st = make_spread(trows, nt, k, o, &r->cv_spread[k], err);
   if (st == AEV_OK && o->outdir) st = aev__make_dirs(o->outdir, err);
   if (st == AEV_OK && o->outdir) st = write_csv(o, r, err);
   if (st == AEV_OK && o->outdir) st = write_reread(o, r, err);
