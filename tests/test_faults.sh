@@ -223,6 +223,8 @@ for sig in INT TERM; do
     # of test_sumo's libsumo runs (tests/CMakeLists.txt); seen once in a
     # sanitized CI run, which turned exit 130 into 1. The leak check stays
     # on for TraCI; without the sanitizers ASAN_OPTIONS does nothing.
+    # test_valgrind's sumo-sigint run checks the interrupted libsumo exit
+    # for leaks instead.
     leaks=""
     [ "$backend" = libsumo ] && leaks=detect_leaks=0
     ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}$leaks" \

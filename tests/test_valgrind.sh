@@ -13,6 +13,10 @@
 #     --on-empty limp, --trace-period 10, --export-cycles: the slope subscription,
 #     positions read only for samples, the limp / stranded / teleport events and the
 #     per-vehicle speed histories
+#   - libsumo on scenarios/grid interrupted by SIGINT once soc-trace.csv has 200
+#     rows: the interrupted exit (status 130) must leak nothing of ours either; the
+#     sanitized build cannot check it (LeakSanitizer's tracer crashes at the exit of
+#     an interrupted libsumo run, tests/test_faults.sh), so this is its leak check
 #   - aevsim compare, small: UDDS only, scenarios/grid to t = 240 s (libsumo), trips
 #     of 0.5 km and more counted (~20 vehicles), 100 bootstrap resamples, its report
 #     and figures
@@ -28,9 +32,9 @@
 # AddressSanitizer build. Skips the SUMO runs, with a note, when the build has no
 # SUMO shim or sumo is missing. Each valgrind log is kept in SCRATCH_DIR/run/NAME.vg.
 # VALGRIND_RUNS=LIST (comma-separated names: cycle, validate, sumo-traci,
-# sumo-libsumo, sumo-events, compare) runs only those. Takes ~1.5 min on the 2-core
-# machine (cycle 2 s, validate 13 s, sumo-traci 13 s, sumo-libsumo 19 s, sumo-events
-# 6 s, compare 26 s).
+# sumo-libsumo, sumo-events, sumo-sigint, compare) runs only those. Takes ~1.7 min on
+# the 2-core machine (cycle 2 s, validate 13 s, sumo-traci 13 s, sumo-libsumo 19 s,
+# sumo-events 6 s, sumo-sigint 12 s, compare 26 s).
 set -u
 
 SRC=${1:?usage: test_valgrind.sh SOURCE_DIR SCRATCH_DIR}
@@ -139,6 +143,43 @@ vg() {
   fi
 }
 
+# vg_sigint NAME ROWS ARGS...: aevsim ARGS (a sumo run with --outdir NAME's dir)
+# under memcheck, sent SIGINT once its soc-trace.csv has ROWS lines. Passes when it
+# exits 130 (interrupted, and no memcheck error: an error would make it 99) and the
+# log says "ERROR SUMMARY: 0 errors".
+vg_sigint() {
+  local name=$1 rows=$2 pid st summary i
+  shift 2
+  wanted "$name" || return 0
+  ${PRELOAD[@]+"${PRELOAD[@]}"} valgrind "${VG_OPTS[@]}" --log-file="$TMP/$name.vg" \
+    "$AEVSIM" "$@" --outdir "$TMP/$name" >"$OUT" 2>"$ERR" &
+  pid=$!
+  for ((i = 0; i < 3000; i++)); do
+    kill -0 "$pid" 2>/dev/null || break
+    [ -f "$TMP/$name/soc-trace.csv" ] && [ "$(wc -l <"$TMP/$name/soc-trace.csv")" -ge "$rows" ] && break
+    sleep 0.1
+  done
+  kill -INT "$pid" 2>/dev/null
+  wait "$pid"
+  st=$?
+  cp "$OUT" "$TMP/$name.out"
+  cp "$ERR" "$TMP/$name.err"
+  summary=$(grep -h 'ERROR SUMMARY' "$TMP/$name.vg" | tail -n 1 | sed 's/^==[0-9]*== //')
+  echo "# $name: exit $st; ${summary:-no summary}"
+  grep -hE '== +((definitely|indirectly|possibly) lost|still reachable|suppressed): ' \
+    "$TMP/$name.vg" | sed 's/^==[0-9]*== */#   /'
+  if [ "$st" -eq 130 ] && printf '%s' "$summary" | grep -q 'ERROR SUMMARY: 0 errors' &&
+    grep -q 'interrupted at t =' "$ERR"; then
+    ok "$name: interrupted (130), no memcheck error, no definite/indirect leak"
+  elif [ "$st" -eq 99 ]; then
+    fail "$name" "memcheck reported errors ($summary); see $TMP/$name.vg"
+    awk '/^==[0-9]+== (Invalid|Conditional|Use of|Syscall|Mismatched|Source and|Argument|[0-9,]+ (\(|bytes))/ {n++; if (n > 3) exit}
+         n >= 1 && n <= 3 {print}' "$TMP/$name.vg" | head -n 150
+  else
+    fail "$name" "aevsim exited $st under valgrind, not 130 ($summary); stderr: $(excerpt "$ERR")"
+  fi
+}
+
 echo "# $(valgrind --version), suppressions $SUPP"
 
 vg cycle cycle --vehicle "$VEH" --cycle udds --trace "$TMP/cycle-trace.csv"
@@ -151,6 +192,7 @@ if [ "$have_sumo" -eq 1 ]; then
   vg sumo-events sumo -c "$HILLY" --vehicle "$TINY" --on-empty limp --end 300 \
     --trace-period 10 --export-cycles "$TMP/sumo-events-cycles" \
     --outdir "$TMP/sumo-events" --quiet --json
+  vg_sigint sumo-sigint 200 sumo -c "$GRID" --vehicle "$VEH" --end 600 --quiet
   vg compare compare --vehicle "$VEH" -c "$GRID" --cycles udds --end 240 \
     --min-trip-km 0.5 --bootstrap 100 --outdir "$TMP/compare" --quiet
   # the two backends under valgrind must still write the same rows
