@@ -210,6 +210,66 @@ static void test_balance_coastdown_loss_model_udds(void **state) {
   aev_cycle_free(&c);
 }
 
+/* Battery limits that bind, with the loss model: the step keeps the motor
+ * within what the battery can give and take, so the books still close to
+ * rounding (before, the battery cut the current it was asked for and
+ * US06 lost 0.4 %, UDDS with a charge limit 3 %). */
+typedef struct {
+  long discharge_limited, charge_limited;
+  double worst_cut; /* largest |asked - given| / |asked| at the terminals */
+} limit_watch;
+
+static int watch_limits(void *user, const aev_step_record *rec) {
+  limit_watch *w = user;
+  const aev_powertrain_output *o = rec->out;
+  double asked = o->motor_elec_power_w + o->aux_power_w;
+  if (o->flags & (AEV_LIMIT_CURRENT | AEV_LIMIT_BATTERY_POWER))
+    w->discharge_limited++;
+  if (o->flags & AEV_LIMIT_REGEN) w->charge_limited++;
+  double cut = fabs(asked - o->battery.power_w) / fmax(fabs(asked), 1.0);
+  if (cut > w->worst_cut) w->worst_cut = cut;
+  return 0;
+}
+
+static void test_balance_battery_limits_bind(void **state) {
+  (void)state;
+  aev_vehicle v;
+  aev_cycle *c = NULL;
+  const char *cycles[] = {"us06", "udds"};
+  for (int k = 0; k < 2; k++) {
+    assert_int_equal(aev_cycle_builtin(cycles[k], 0.1, &c, NULL), AEV_OK);
+    for (int d = 0; d < 2; d++) {
+      coastdown_loss_vehicle(&v, 1.9900776732554);
+      v.pt.brakes.regen_share = 1.0;
+      v.pt.battery.internal_resistance_ohm = 0.1;
+      v.pt.battery.max_discharge_current_a = 60.0; /* ~21 kW */
+      v.pt.battery.max_charge_current_a = 20.0;    /* ~7 kW */
+      assert_int_equal(aev_vehicle_validate(&v, "limits", NULL), AEV_OK);
+      aev_run_options o;
+      aev_run_summary r;
+      limit_watch w = {0, 0, 0.0};
+      aev_run_options_init(&o);
+      o.driver = d ? AEV_DRIVER_PI : AEV_DRIVER_EXACT;
+      o.on_step = watch_limits;
+      o.user = &w;
+      assert_int_equal(aev_run_cycle(&v, c, &o, &r, NULL), AEV_OK);
+      const aev_energy *e = &r.energy;
+      double electrical = e->battery_loss_j + e->aux_j + e->motor_loss_j +
+                          e->transmission_loss_j + e->wheel_j;
+      double rel_el = fabs(e->chemical_j - electrical) / fabs(e->chemical_j);
+      printf("  %-5s %-5s %ld steps discharge-limited, %ld charge-limited, "
+             "worst cut %.1e, residual %.2e\n",
+             cycles[k], d ? "PI" : "exact", w.discharge_limited,
+             w.charge_limited, w.worst_cut, rel_el);
+      assert_true(w.charge_limited > 0);
+      if (k == 0) assert_true(w.discharge_limited > 0); /* US06 */
+      assert_true(w.worst_cut < 1e-9);
+      assert_true(rel_el < 1e-9);
+    }
+    aev_cycle_free(&c);
+  }
+}
+
 /* The range run: the balance still closes when the SoC floor cuts the run
  * short in the middle of a cycle. */
 static void test_balance_to_soc_floor(void **state) {
@@ -246,6 +306,7 @@ int main(void) {
       cmocka_unit_test(test_balance_every_loss_us06),
       cmocka_unit_test(test_balance_hills),
       cmocka_unit_test(test_balance_coastdown_loss_model_udds),
+      cmocka_unit_test(test_balance_battery_limits_bind),
       cmocka_unit_test(test_balance_to_soc_floor),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

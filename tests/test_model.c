@@ -391,10 +391,12 @@ static void test_loss_model(void **state) {
   ASSERT_REL(aev_motor_electrical_power_w(&m, -100.0, 400.0, -40000.0),
              -38500.0, ROUNDING);
   /* generating with the loss above the power: 10 N m at 4 rad/s is 40 W,
-   * the loss 100 + 0.1 * 100 + 0.05 * 8 = 110.4 W: nothing returns */
+   * the loss 100 + 0.1 * 100 + 0.05 * 8 = 110.4 W: nothing returns (the
+   * efficiency is 0), and braking there draws 110.4 - 40 W from the bus */
   ASSERT_REL(aev_motor_loss_w(&m, -10.0, 4.0), 110.4, ROUNDING);
   assert_true(aev_motor_efficiency(&m, -10.0, 4.0) == 0.0);
-  assert_true(aev_motor_electrical_power_w(&m, -10.0, 4.0, -40.0) == 0.0);
+  ASSERT_REL(aev_motor_electrical_power_w(&m, -10.0, 4.0, -40.0), 70.4,
+             ROUNDING);
   /* the same point motoring draws 40 + 110.4 W */
   ASSERT_REL(aev_motor_electrical_power_w(&m, 10.0, 4.0, 40.0), 150.4,
              ROUNDING);
@@ -408,6 +410,11 @@ static void test_loss_model(void **state) {
   ASSERT_REL(aev_motor_loss_w(&m, 100.0, 0.0), 1100.0, ROUNDING);
   assert_true(aev_motor_efficiency(&m, 100.0, 0.0) == 1.0);
   assert_true(aev_motor_efficiency(&m, -100.0, 0.0) == 1.0);
+  /* but the held torque costs its loss: 1100 W from the bus, either sign */
+  ASSERT_REL(aev_motor_electrical_power_w(&m, 100.0, 0.0, 0.0), 1100.0,
+             ROUNDING);
+  ASSERT_REL(aev_motor_electrical_power_w(&m, -100.0, 0.0, 0.0), 1100.0,
+             ROUNDING);
   /* the iron exponent: k = 2 gives 0.05 * 400^2 = 8000 W of iron */
   m.losses.iron_exponent = 2.0;
   ASSERT_REL(aev_motor_loss_w(&m, 100.0, 400.0), 100.0 + 1000.0 + 8000.0,
@@ -1516,6 +1523,164 @@ static void test_loss_model_light_braking(void **state) {
   }
 }
 
+/* The paper vehicle with the generic loss model at nominal scale and regen
+ * by a share of the braking force (all of it), as vehicles/epa-generic.xml
+ * brakes. */
+static void loss_share_vehicle(aev_vehicle *v) {
+  paper_vehicle(v);
+  aev_motor_losses_generic(230.0, 75000.0, 1.0, 0.0, 1, &v->pt.motor.losses);
+  v->pt.brakes.regen_efficiency = 0.0;
+  v->pt.brakes.regen_share = 1.0;
+}
+
+/* The battery's limits bind with the loss model: the step keeps what the
+ * motor and auxiliaries ask of the battery within what it can give and
+ * take, so the battery never has to cut the current (which would lose
+ * energy from the books). Found by review: the closed forms took the
+ * efficiency at one operating point and stopped there. */
+static void test_battery_limits_loss_model(void **state) {
+  (void)state;
+  aev_vehicle v;
+  loss_share_vehicle(&v);
+  v.pt.battery.internal_resistance_ohm = 0.1;
+  v.pt.auxiliary_power_w = 300.0;
+  const double dt = 0.1;
+  /* drive: 40 m/s, full pedal, 85 A */
+  v.pt.battery.max_discharge_current_a = 85.0;
+  aev_powertrain_state s = {0};
+  s.speed_mps = 40.0;
+  s.battery.soc = 0.5;
+  double dis_w, chg_w;
+  uint32_t fd, fc;
+  aev_battery_power_limits(&v.pt.battery, &s.battery, dt, &dis_w, &chg_w, &fd,
+                           &fc);
+  aev_powertrain_input in = {0};
+  in.mode = AEV_DEMAND_PEDAL;
+  in.pedal = 1.0;
+  aev_powertrain_output o;
+  aev_powertrain_step(&v.pt, &s, &in, dt, &o);
+  double asked = o.motor_elec_power_w + o.aux_power_w;
+  assert_true(o.flags & AEV_LIMIT_CURRENT);
+  assert_true(asked <= dis_w * (1.0 + 1e-9));
+  ASSERT_REL(asked, dis_w, 1e-6); /* and it uses what there is */
+  ASSERT_REL(o.battery.power_w, asked, 1e-9);
+  /* regen: 9.5 m/s, full brake, 50 A of charge (the torque limit alone
+   * would return 27.8 kW) */
+  v.pt.battery.max_charge_current_a = 50.0;
+  s.speed_mps = 9.5;
+  s.battery.soc = 0.5;
+  aev_battery_power_limits(&v.pt.battery, &s.battery, dt, &dis_w, &chg_w, &fd,
+                           &fc);
+  in.pedal = -1.0;
+  aev_powertrain_step(&v.pt, &s, &in, dt, &o);
+  asked = o.motor_elec_power_w + o.aux_power_w;
+  assert_true(o.flags & AEV_LIMIT_REGEN);
+  assert_true(-asked <= chg_w * (1.0 + 1e-9));
+  ASSERT_REL(-asked, chg_w, 1e-6);
+  ASSERT_REL(o.battery.power_w, asked, 1e-9);
+  assert_true(o.friction_force_n > 0.0); /* friction took the rest */
+  /* the same through a steep efficiency map (0.3 to 0.95 over torque) */
+  paper_vehicle(&v);
+  aev_efficiency_map *m = &v.pt.motor.map;
+  m->n_torque = 2;
+  m->n_speed = 2;
+  m->torque_nm[0] = 0.0;
+  m->torque_nm[1] = 230.0;
+  m->speed_radps[0] = 0.0;
+  m->speed_radps[1] = 840.0;
+  m->eff[0][0] = m->eff[0][1] = 0.3;
+  m->eff[1][0] = m->eff[1][1] = 0.95;
+  v.pt.battery.max_discharge_current_a = 10.0;
+  s.speed_mps = 10.0;
+  s.battery.soc = 0.5;
+  aev_battery_power_limits(&v.pt.battery, &s.battery, dt, &dis_w, &chg_w, &fd,
+                           &fc);
+  in.pedal = 1.0;
+  aev_powertrain_step(&v.pt, &s, &in, dt, &o);
+  assert_true(o.motor_elec_power_w <= dis_w * (1.0 + 1e-9));
+  ASSERT_REL(o.motor_elec_power_w, dis_w, 1e-6);
+}
+
+/* A traction step that cannot keep the vehicle moving (it stops within the
+ * step and is held) is averaged at v0 / 2: the battery limit holds there
+ * too. The paper vehicle at 1 m/s on a 40 % climb, full pedal, 5 A. */
+static void test_battery_limit_stopping_step(void **state) {
+  (void)state;
+  aev_vehicle v;
+  paper_vehicle(&v);
+  v.pt.battery.max_discharge_current_a = 5.0; /* 1.8 kW at 360 V */
+  aev_powertrain_state s = {0};
+  s.speed_mps = 1.0;
+  s.battery.soc = 0.5;
+  aev_powertrain_input in = {0};
+  in.mode = AEV_DEMAND_PEDAL;
+  in.pedal = 1.0;
+  in.grade = 0.4;
+  aev_powertrain_output o;
+  aev_powertrain_step(&v.pt, &s, &in, 1.0, &o);
+  assert_true(o.speed_mps == 0.0);
+  ASSERT_REL(o.avg_speed_mps, 0.5, ROUNDING);
+  assert_true(o.motor_elec_power_w <= 1800.0 * (1.0 + 1e-9));
+  ASSERT_REL(o.motor_elec_power_w, 1800.0, 1e-6);
+  ASSERT_REL(o.battery.power_w, o.motor_elec_power_w, 1e-9);
+  assert_true(o.flags & AEV_LIMIT_CURRENT);
+}
+
+/* Regen at its limit with the friction brake making up the rest meets the
+ * imposed motion: `regen` is flagged, `tracking` is not. */
+static void test_regen_limit_not_tracking(void **state) {
+  (void)state;
+  aev_vehicle v;
+  paper_vehicle(&v);
+  v.pt.battery.max_charge_current_a = 5.0;
+  aev_powertrain_state s = {0};
+  s.speed_mps = 10.0;
+  s.battery.soc = 0.5;
+  aev_powertrain_input in = {0};
+  in.mode = AEV_DEMAND_ACCEL;
+  in.accel_mps2 = -0.6;
+  aev_powertrain_output o;
+  aev_powertrain_step(&v.pt, &s, &in, 0.1, &o);
+  ASSERT_REL(o.accel_mps2, -0.6, 1e-12);
+  assert_true(o.flags & AEV_LIMIT_REGEN);
+  assert_false(o.flags & AEV_LIMIT_TRACKING);
+  assert_true(o.friction_force_n > 0.0);
+  /* asked for more than regen and friction together: tracking */
+  in.accel_mps2 = -3.0;
+  s.speed_mps = 10.0;
+  aev_powertrain_step(&v.pt, &s, &in, 0.1, &o);
+  assert_true(o.flags & AEV_LIMIT_FRICTION);
+  assert_true(o.flags & AEV_LIMIT_TRACKING);
+}
+
+/* In the regen fade the step lets the motor take what the friction brake
+ * cannot; the deceleration limit given to SUMO says the same: asking a
+ * step for exactly that deceleration gets it. */
+static void test_decel_limit_in_fade(void **state) {
+  (void)state;
+  aev_vehicle v;
+  loss_share_vehicle(&v);
+  v.pt.brakes.regen_fade_low_mps = 0.5;
+  v.pt.brakes.regen_fade_high_mps = 2.0;
+  const double dt = 0.01;
+  const double speeds[] = {0.8, 1.0, 1.5, 3.0};
+  for (size_t i = 0; i < sizeof speeds / sizeof speeds[0]; i++) {
+    aev_powertrain_state s = {0};
+    s.speed_mps = speeds[i];
+    s.battery.soc = 0.5;
+    double amax, dmax;
+    aev_powertrain_accel_limits(&v.pt, &s, 0.0, dt, 0, &amax, &dmax);
+    assert_true(dmax > 800.0 / v.pt.body.mass_kg); /* regen counted */
+    aev_powertrain_input in = {0};
+    in.mode = AEV_DEMAND_ACCEL;
+    in.accel_mps2 = -dmax;
+    aev_powertrain_output o;
+    aev_powertrain_step(&v.pt, &s, &in, dt, &o);
+    ASSERT_REL(o.accel_mps2, -dmax, 1e-6);
+    assert_false(o.flags & AEV_LIMIT_TRACKING);
+  }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_driver_proportional),
@@ -1554,6 +1719,10 @@ int main(void) {
       cmocka_unit_test(test_udds_tiny_battery),
       cmocka_unit_test(test_traction_cut),
       cmocka_unit_test(test_accel_limits),
+      cmocka_unit_test(test_battery_limits_loss_model),
+      cmocka_unit_test(test_battery_limit_stopping_step),
+      cmocka_unit_test(test_regen_limit_not_tracking),
+      cmocka_unit_test(test_decel_limit_in_fade),
       cmocka_unit_test(test_top_speed),
       cmocka_unit_test(test_limit_format),
       cmocka_unit_test(test_standstill),

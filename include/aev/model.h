@@ -159,7 +159,9 @@ double aev_motor_max_torque_nm(const aev_motor_params *p, double speed_radps);
 double aev_motor_efficiency(const aev_motor_params *p, double torque_nm,
                             double speed_radps);
 /* Electrical power for a mechanical power at an operating point (eq. 5
- * generalised): motoring P_mech / eta, generating P_mech * eta. */
+ * generalised): motoring P_mech / eta, generating P_mech * eta; with a loss
+ * model or a loss map P_mech + loss in both quadrants, so a torque held at
+ * standstill costs its loss and generating below the loss draws power. */
 double aev_motor_electrical_power_w(const aev_motor_params *p, double torque_nm,
                                     double speed_radps, double mech_power_w);
 

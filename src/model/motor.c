@@ -124,6 +124,10 @@ double aev_motor_efficiency(const aev_motor_params *p, double torque_nm,
 
 double aev_motor_electrical_power_w(const aev_motor_params *p, double torque_nm,
                                     double speed_radps, double mech_power_w) {
+  /* A loss is a loss in either quadrant, at stall too: a held torque costs
+   * its copper losses, and generating below the losses draws from the bus. */
+  if (p->losses.enabled || p->loss_map.n_torque >= 2)
+    return mech_power_w + aev_motor_loss_w(p, torque_nm, speed_radps);
   double eta = aev_motor_efficiency(p, torque_nm, speed_radps);
   return mech_power_w >= 0.0 ? mech_power_w / eta : mech_power_w * eta;
 }

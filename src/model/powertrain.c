@@ -23,6 +23,30 @@ static double force_for_power(double power_w, double v0, double slope,
   return 2.0 * power_w / (b + sqrt(disc));
 }
 
+typedef struct {
+  double m_eff, slope, v0, w0, dt_s;
+  double wheel_per_motor_torque; /* G eta_t / r, motoring */
+  double max_discharge_w, max_charge_w;
+  uint32_t discharge_flag; /* which battery limit sets max_discharge_w */
+} step_ctx;
+
+/* Step-average speed for a net force: (v0 + v1) / 2, or v0 / 2 when the
+ * vehicle stops within the step (v1 < 0 is held at 0). */
+static double avg_speed(const step_ctx *c, double net_n) {
+  double v = c->v0 + c->slope * net_n;
+  return v < 0.5 * c->v0 ? 0.5 * c->v0 : v;
+}
+
+/* Largest traction force F >= 0 with F * avg_speed(F - f_res) <= power_w. */
+static double force_at_power(const step_ctx *c, double power_w, double f_res) {
+  double f = force_for_power(power_w, c->v0, c->slope, f_res);
+  /* Below the force that keeps v1 >= 0, the work is taken at v0 / 2. */
+  if (isfinite(f) && c->v0 > 0.0 &&
+      c->v0 + c->slope * (f - f_res) < 0.5 * c->v0)
+    f = 2.0 * power_w / c->v0;
+  return f;
+}
+
 /* The speed at which a (nearly) stopped vehicle's braking is rated. */
 #define BRAKE_RATING_MPS 1.0
 
@@ -35,19 +59,90 @@ static double regen_fade(const aev_brake_params *b, double speed_mps) {
          (b->regen_fade_high_mps - b->regen_fade_low_mps);
 }
 
+/* The motion of a step with these forces held: a vehicle that would
+ * reverse stops within the step and is held, the brakes, then the regen,
+ * then the (static) road load giving back what would reverse it. */
 typedef struct {
-  double m_eff, slope, v0, w0;
-  double wheel_per_motor_torque; /* G eta_t / r, motoring */
-  double max_discharge_w, max_charge_w;
-  uint32_t discharge_flag; /* which battery limit sets max_discharge_w */
-} step_ctx;
+  double drive_n, friction_n, accel_mps2, v1_mps, v_avg_mps;
+  aev_road_load road;
+} step_motion;
+
+static void motion_of(const step_ctx *c, double drive_n, double friction_n,
+                      aev_road_load road, step_motion *k) {
+  double f_res = road.rolling_n + road.aero_n + road.grade_n;
+  double net = drive_n - friction_n - f_res;
+  double a = net / c->m_eff;
+  double v1 = c->v0 + a * c->dt_s;
+  if (v1 < 0.0) {
+    double excess = c->m_eff * c->v0 / c->dt_s + net; /* < 0 */
+    double give = friction_n < -excess ? friction_n : -excess;
+    friction_n -= give;
+    excess += give;
+    if (excess < 0.0 && drive_n < 0.0) {
+      give = -drive_n < -excess ? -drive_n : -excess;
+      drive_n += give;
+      excess += give;
+    }
+    if (excess < 0.0 && f_res > 0.0) {
+      double s = (f_res + excess) / f_res;
+      road.rolling_n *= s;
+      road.aero_n *= s;
+      road.grade_n *= s;
+    }
+    v1 = 0.0;
+    a = -c->v0 / c->dt_s;
+  }
+  k->drive_n = drive_n;
+  k->friction_n = friction_n;
+  k->accel_mps2 = a;
+  k->v1_mps = v1;
+  k->v_avg_mps = 0.5 * (c->v0 + v1);
+  k->road = road;
+}
+
+/* Electrical power the motor takes from the bus (< 0: gives to it) for a
+ * wheel force held at a step-average speed. */
+static double motor_bus_w(const aev_powertrain_params *p, double drive_n,
+                          double v_avg_mps) {
+  double w = v_avg_mps * p->transmission.gear_ratio / p->body.wheel_radius_m;
+  double torque = aev_transmission_motor_torque_nm(
+      &p->transmission, drive_n * p->body.wheel_radius_m);
+  return aev_motor_electrical_power_w(&p->motor, torque, w, torque * w);
+}
+
+/* Bus power of a traction force with the motion the step will have. */
+static double traction_bus_w(const aev_powertrain_params *p, const step_ctx *c,
+                             aev_road_load road, double f) {
+  step_motion k;
+  motion_of(c, f, 0.0, road, &k);
+  return motor_bus_w(p, k.drive_n, k.v_avg_mps);
+}
+
+/* Largest F in [0, f_hi] whose bus power is within bus_w, by bisection:
+ * the closed forms take the efficiency at one point and the predicted
+ * average speed, which a loss model, a map or a step that stops the
+ * vehicle (averaged at v0 / 2) make inexact. F = 0 takes nothing. */
+static double traction_within(const aev_powertrain_params *p, const step_ctx *c,
+                              aev_road_load road, double f_hi, double bus_w) {
+  double lo = 0.0, hi = f_hi;
+  for (int it = 0; it < 100 && hi - lo > 1e-12 * hi; it++) {
+    double mid = 0.5 * (lo + hi);
+    if (traction_bus_w(p, c, road, mid) <= bus_w)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  return lo;
+}
 
 /* Traction force limit at the wheels and the flag of the binding limit. */
 static double traction_limit(const aev_powertrain_params *p, const step_ctx *c,
-                             double f_res, double dt_s, double demand_n,
+                             aev_road_load road, double demand_n,
                              uint32_t *flag) {
   const aev_motor_params *m = &p->motor;
   double eta_t = p->transmission.efficiency;
+  double f_res = road.rolling_n + road.aero_n + road.grade_n;
+  double dt_s = c->dt_s;
   double bus_w = c->max_discharge_w - p->auxiliary_power_w;
   double f = demand_n;
   *flag = 0;
@@ -70,8 +165,8 @@ static double traction_limit(const aev_powertrain_params *p, const step_ctx *c,
   }
   /* Solve for the power limit only when the candidate breaks it. */
   double p_max_wheel = m->max_power_w * eta_t;
-  if (f * (c->v0 + c->slope * (f - f_res)) > p_max_wheel) {
-    f = force_for_power(p_max_wheel, c->v0, c->slope, f_res);
+  if (f * avg_speed(c, f - f_res) > p_max_wheel) {
+    f = force_at_power(c, p_max_wheel, f_res);
     *flag = AEV_LIMIT_MOTOR_POWER;
   }
   if (bus_w <= 0.0) {
@@ -80,18 +175,27 @@ static double traction_limit(const aev_powertrain_params *p, const step_ctx *c,
   }
   /* Battery: F v_avg <= bus * eta_m * eta_t, with eta_m at the operating
    * point; a map makes it a fixed point, which converges in a few steps. */
+  int constant_eta =
+      m->map.n_speed < 2 && !m->losses.enabled && m->loss_map.n_torque < 2;
   for (int it = 0; it < 4; it++) {
-    double v_avg = c->v0 + c->slope * (f - f_res);
+    double v_avg = avg_speed(c, f - f_res);
     double torque = f / c->wheel_per_motor_torque;
     double w = v_avg * p->transmission.gear_ratio / p->body.wheel_radius_m;
     double eta_m = aev_motor_efficiency(m, torque, w);
     double elec = f * v_avg / (eta_t * eta_m);
     if (elec <= bus_w * (1.0 + 1e-12)) break;
-    f = force_for_power(bus_w * eta_m * eta_t, c->v0, c->slope, f_res);
+    f = force_at_power(c, bus_w * eta_m * eta_t, f_res);
     *flag = c->discharge_flag;
-    if (m->map.n_speed < 2) break;
+    if (constant_eta) break;
   }
-  return f < 0.0 ? 0.0 : f;
+  if (f < 0.0) f = 0.0;
+  /* The limit, made sure of with the motion and the losses the step will
+   * have (a loss model also loses at stall, where eta_m says 1). */
+  if (isfinite(f) && traction_bus_w(p, c, road, f) > bus_w * (1.0 + 1e-12)) {
+    f = traction_within(p, c, road, f, bus_w);
+    *flag = c->discharge_flag;
+  }
+  return f;
 }
 
 /* Regenerative force limit (magnitude at the wheels) at step-average speed
@@ -116,39 +220,34 @@ static double regen_limit(const aev_powertrain_params *p, const step_ctx *c,
     double f_batt = accept_w / (eta_t * eta_m * v_avg);
     if (f_batt < f) f = f_batt;
   }
-  return f > 0.0 ? f : 0.0;
+  if (f < 0.0) f = 0.0;
+  /* With a loss model or a map, eta_m at the torque limit is not eta_m at
+   * the force the battery allows: make sure of the limit by bisection. */
+  if (-motor_bus_w(p, -f, v_avg) > accept_w + 1e-12 * fabs(accept_w)) {
+    double lo = 0.0, hi = f;
+    for (int it = 0; it < 100 && hi - lo > 1e-12 * hi; it++) {
+      double mid = 0.5 * (lo + hi);
+      if (-motor_bus_w(p, -mid, v_avg) <= accept_w)
+        lo = mid;
+      else
+        hi = mid;
+    }
+    f = lo;
+  }
+  return f;
 }
 
 static void finish_step(const aev_powertrain_params *p, aev_powertrain_state *s,
                         const step_ctx *c, double drive_n, double friction_n,
                         aev_road_load road, double dt_s,
                         aev_powertrain_output *o) {
+  step_motion k;
+  motion_of(c, drive_n, friction_n, road, &k);
+  drive_n = k.drive_n;
+  friction_n = k.friction_n;
+  road = k.road;
   double f_res = road.rolling_n + road.aero_n + road.grade_n;
-  double net = drive_n - friction_n - f_res;
-  double a = net / c->m_eff;
-  double v1 = c->v0 + a * dt_s;
-  if (v1 < 0.0) {
-    /* The vehicle stops within the step and is held: the brakes, then the
-     * regen, then the (static) road load give back what would reverse it. */
-    double excess = c->m_eff * c->v0 / dt_s + net; /* < 0 */
-    double give = friction_n < -excess ? friction_n : -excess;
-    friction_n -= give;
-    excess += give;
-    if (excess < 0.0 && drive_n < 0.0) {
-      give = -drive_n < -excess ? -drive_n : -excess;
-      drive_n += give;
-      excess += give;
-    }
-    if (excess < 0.0 && f_res > 0.0) {
-      double k = (f_res + excess) / f_res;
-      road.rolling_n *= k;
-      road.aero_n *= k;
-      road.grade_n *= k;
-      f_res = road.rolling_n + road.aero_n + road.grade_n;
-    }
-    v1 = 0.0;
-    a = -c->v0 / dt_s;
-  }
+  double a = k.accel_mps2, v1 = k.v1_mps;
   double v_avg = 0.5 * (c->v0 + v1);
   const aev_motor_params *m = &p->motor;
   double gr = p->transmission.gear_ratio / p->body.wheel_radius_m;
@@ -159,7 +258,7 @@ static void finish_step(const aev_powertrain_params *p, aev_powertrain_state *s,
   double p_wheel = drive_n * v_avg;
   double p_mech = torque * w_avg;
   double eta_m = aev_motor_efficiency(m, torque, w_avg);
-  double p_elec = p_mech >= 0.0 ? p_mech / eta_m : p_mech * eta_m;
+  double p_elec = aev_motor_electrical_power_w(m, torque, w_avg, p_mech);
   /* Auxiliaries get what the battery can still give beside the motor. */
   double aux = p->auxiliary_power_w;
   if (p_elec + aux > c->max_discharge_w) {
@@ -198,6 +297,7 @@ static void finish_step(const aev_powertrain_params *p, aev_powertrain_state *s,
 static void init_ctx(const aev_powertrain_params *p,
                      const aev_powertrain_state *s, double dt_s, step_ctx *c) {
   c->m_eff = aev_body_inertial_mass_kg(&p->body);
+  c->dt_s = dt_s;
   c->slope = dt_s / (2.0 * c->m_eff);
   c->v0 = s->speed_mps > 0.0 ? s->speed_mps : 0.0;
   c->w0 = c->v0 * p->transmission.gear_ratio / p->body.wheel_radius_m;
@@ -213,10 +313,23 @@ static void init_ctx(const aev_powertrain_params *p,
  * braking work to the bus (or, with regen_share, that share of the force,
  * the return following from the motor's losses), or more when the friction
  * brake cannot cover the rest; friction makes up what regen cannot. */
+/* Bus power regen force r gives (> 0 into the bus) with the friction brake
+ * taking the rest of the braking demand within its limit, with the motion
+ * the step will have. */
+static double regen_bus_w(const aev_powertrain_params *p, const step_ctx *c,
+                          aev_road_load road, double brake_n, double r) {
+  double f = brake_n - r;
+  if (f > p->brakes.max_friction_force_n) f = p->brakes.max_friction_force_n;
+  step_motion k;
+  motion_of(c, -r, f, road, &k);
+  return -motor_bus_w(p, k.drive_n, k.v_avg_mps);
+}
+
 static void split_braking(const aev_powertrain_params *p, const step_ctx *c,
-                          double brake_n, double f_res, double *regen_n,
+                          double brake_n, aev_road_load road, double *regen_n,
                           double *friction_n, uint32_t *flags) {
   const aev_brake_params *b = &p->brakes;
+  double f_res = road.rolling_n + road.aero_n + road.grade_n;
   double f_max = b->max_friction_force_n;
   double r = 0.0, f = 0.0;
   int regen_limited = 0;
@@ -255,6 +368,35 @@ static void split_braking(const aev_powertrain_params *p, const step_ctx *c,
     f = brake_n - r;
     if (f > f_max) f = f_max;
     v_avg = c->v0 - c->slope * (r + f + f_res);
+  }
+  /* Regen whose losses exceed the power it brakes would draw from the bus
+   * (the passes above take eta_m at another torque): the friction brake
+   * takes it where it has room, as where eta_m is 0 (docs/model.md §6). */
+  if (r > 0.0 && regen_bus_w(p, c, road, brake_n, r) < 0.0) {
+    double must = brake_n - f_max; /* what friction cannot take */
+    r = must <= 0.0 ? 0.0 : (must < r ? must : r);
+    f = brake_n - r;
+    if (f > f_max) f = f_max;
+  }
+  /* The battery's limit was taken at the average speed of the pass before:
+   * make sure of it with the motion the step will have. Regen handed to
+   * the friction brake leaves the motion as it is while the brake has
+   * room. */
+  double accept_w = c->max_charge_w + p->auxiliary_power_w;
+  if (r > 0.0 &&
+      regen_bus_w(p, c, road, brake_n, r) > accept_w + 1e-12 * fabs(accept_w)) {
+    double lo = 0.0, hi = r;
+    for (int it = 0; it < 100 && hi - lo > 1e-12 * hi; it++) {
+      double mid = 0.5 * (lo + hi);
+      if (regen_bus_w(p, c, road, brake_n, mid) <= accept_w)
+        lo = mid;
+      else
+        hi = mid;
+    }
+    r = lo;
+    f = brake_n - r;
+    if (f > f_max) f = f_max;
+    regen_limited = 1;
   }
   if (regen_limited) *flags |= AEV_LIMIT_REGEN;
   if (r + f < brake_n * (1.0 - 1e-9)) *flags |= AEV_LIMIT_FRICTION;
@@ -300,19 +442,22 @@ void aev_powertrain_step(const aev_powertrain_params *p,
       drive = 0.0;
       flag = AEV_LIMIT_SOC;
     } else {
-      drive = traction_limit(p, &c, f_res, dt_s, demand, &flag);
+      drive = traction_limit(p, &c, road, demand, &flag);
     }
     if (drive < demand * (1.0 - 1e-9)) flags |= flag;
     if (isinf(demand)) demand = drive; /* full pedal: report what it got */
   } else if (demand < 0.0) {
     double regen;
-    split_braking(p, &c, -demand, f_res, &regen, &friction, &flags);
+    split_braking(p, &c, -demand, road, &regen, &friction, &flags);
     drive = -regen;
   }
   out->flags = flags;
   out->demand_force_n = demand;
   finish_step(p, s, &c, drive, friction, road, dt_s, out);
-  if (in->mode == AEV_DEMAND_ACCEL && (flags & AEV_LIMIT_ANY))
+  /* Regen that hit its limit while the friction brake made up the rest met
+   * the motion; any other limit did not. */
+  if (in->mode == AEV_DEMAND_ACCEL &&
+      (flags & AEV_LIMIT_ANY & ~(uint32_t)AEV_LIMIT_REGEN))
     out->flags |= AEV_LIMIT_TRACKING;
 }
 
@@ -327,7 +472,7 @@ void aev_powertrain_accel_limits(const aev_powertrain_params *p,
   aev_road_load road = aev_body_road_load(&p->body, c.v0, grade);
   double f_res = road.rolling_n + road.aero_n + road.grade_n;
   double drive =
-      traction_cut ? 0.0 : traction_limit(p, &c, f_res, dt_s, INFINITY, &flag);
+      traction_cut ? 0.0 : traction_limit(p, &c, road, INFINITY, &flag);
   *max_accel_mps2 = (drive - f_res) / c.m_eff; /* < 0: cannot hold speed */
   /* Braking is asked of a moving vehicle: from standstill (or crawling),
    * rate it at the speed it is about to move at, not at 0 where regen has
@@ -340,7 +485,12 @@ void aev_powertrain_accel_limits(const aev_powertrain_params *p,
     double v_rate = c.v0 > BRAKE_RATING_MPS ? c.v0 : BRAKE_RATING_MPS;
     moving.v0 = v_rate;
     moving.w0 = v_rate * p->transmission.gear_ratio / p->body.wheel_radius_m;
-    regen = regen_limit(p, &moving, v_rate) * regen_fade(&p->brakes, v_rate);
+    /* As in a step: the faded share is what the motor takes while the
+     * friction brake has room; beyond it the motor takes all it can
+     * wherever the fade is not 0. */
+    regen = regen_fade(&p->brakes, v_rate) > 0.0
+                ? regen_limit(p, &moving, v_rate)
+                : 0.0;
   }
   double d = (regen + p->brakes.max_friction_force_n + f_res) / c.m_eff;
   *max_decel_mps2 = d > 0.0 ? d : 0.0;
