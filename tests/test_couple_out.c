@@ -15,9 +15,11 @@
 
 #include <errno.h>
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -140,6 +142,19 @@ static aev_couple_sample sample_9(void) {
   s.lane_pos_m = 103.4;
   s.time_stopped_s = 0.0;
   return s;
+}
+
+/* Outputs with one finished step: the 10 s step and its sample of vehicle
+ * 9, marked done. */
+static aev_couple_out *open_one_step(const char *dir) {
+  aev_couple_out *o = open_ok(dir);
+  aev_error err = {0};
+  aev_couple_sample s = sample_9();
+  ok(aev_couple_out_mark(o, &err), &err);
+  ok(aev_couple_out_timestep(o, 10.0, &err), &err);
+  ok(aev_couple_out_sample(o, &s, &err), &err);
+  ok(aev_couple_out_mark(o, &err), &err);
+  return o;
 }
 
 /* A stopped vehicle with every XML and CSV special character in its id. */
@@ -538,16 +553,12 @@ static void test_incomplete_run_is_marked(void **state) {
   (void)state;
   char dir[512];
   tmp_dir(dir, sizeof dir, "incomplete");
-  aev_couple_out *o = open_ok(dir);
+  aev_couple_out *o = open_one_step(dir);
   char *run = slurp(dir, "run.json");
   assert_non_null(strstr(run, "\"status\": \"running\""));
   free(run);
   aev_error err = {0};
   aev_couple_sample s = sample_9();
-  ok(aev_couple_out_mark(o, &err), &err);
-  ok(aev_couple_out_timestep(o, 10.0, &err), &err);
-  ok(aev_couple_out_sample(o, &s, &err), &err);
-  ok(aev_couple_out_mark(o, &err), &err); /* the 10 s step is done */
   char *before = slurp(dir, "soc-trace.csv");
   /* the 11 s step fails half-way, after one sample and one vehicle row */
   ok(aev_couple_out_timestep(o, 11.0, &err), &err);
@@ -688,6 +699,78 @@ static void test_write_error_is_sticky(void **state) {
   remove_outputs(dir);
 }
 
+/* A write that fails part-way (a full disk; here a file-size limit) leaves
+ * part of a row on disk and in the stream. Closing cuts every failed file
+ * back to the last mark and still closes battery.xml: the outputs end on a
+ * whole row and parse, and the error is reported. (Review found
+ * battery.xml left unclosed with half an element.) The limit is lifted
+ * before closing, as cutting a file back gives its space back on a full
+ * disk. */
+static void test_write_failure_cut_back(void **state) {
+  (void)state;
+  char dir[512];
+  tmp_dir(dir, sizeof dir, "efbig");
+  aev_couple_out *o = open_one_step(dir);
+  aev_error err = {0};
+  aev_couple_sample s = sample_9();
+  char *trace_before = slurp(dir, "soc-trace.csv");
+  char *xml_before = slurp(dir, "battery.xml");
+  size_t biggest = strlen(trace_before) > strlen(xml_before)
+                       ? strlen(trace_before)
+                       : strlen(xml_before);
+
+  struct rlimit old_lim, lim;
+  assert_int_equal(getrlimit(RLIMIT_FSIZE, &old_lim), 0);
+  lim = old_lim;
+  lim.rlim_cur = (rlim_t)(biggest + 1000);
+  void (*old_sig)(int) = signal(SIGXFSZ, SIG_IGN);
+  assert_int_equal(setrlimit(RLIMIT_FSIZE, &lim), 0);
+  aev_status st = aev_couple_out_timestep(o, 11.0, &err);
+  s.time_s = 11.0;
+  for (int i = 0; st == AEV_OK && i < 1000; i++) {
+    st = aev_couple_out_sample(o, &s, &err);
+    if (st == AEV_OK && i % 50 == 49) st = aev_couple_out_mark(o, &err);
+  }
+  assert_int_equal(setrlimit(RLIMIT_FSIZE, &old_lim), 0);
+  signal(SIGXFSZ, old_sig);
+  assert_int_equal(st, AEV_ERR_IO);
+  assert_contains(err.message, strerror(EFBIG));
+
+  aev_couple_out_set_end(o, 0, err.message, 10.0, 11, 1);
+  aev_error cerr = {0};
+  assert_int_equal(aev_couple_out_close(&o, &cerr), AEV_ERR_IO);
+  assert_string_equal(cerr.message, err.message);
+
+  /* every file ends on a whole row; battery.xml parses and is closed */
+  const char *names[] = {"soc-trace.csv", "battery.xml", "vehicles.csv"};
+  for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
+    char *text = slurp(dir, names[i]);
+    size_t n = strlen(text);
+    assert_true(n > 0 && text[n - 1] == '\n');
+    free(text);
+  }
+  xmlDoc *doc = parse_battery(dir);
+  xmlNode *ts[2];
+  int n_ts = children(xmlDocGetRootElement(doc), "timestep", ts, 2);
+  assert_true(n_ts >= 1);
+  assert_attr(ts[0], "time", "10.00");
+  xmlFreeDoc(doc);
+  char *xml = slurp(dir, "battery.xml");
+  assert_non_null(strstr(xml, "<!-- aevsim: INCOMPLETE run: "));
+  assert_non_null(strstr(xml, "</battery-export>\n"));
+  free(xml);
+  /* the trace keeps whole rows of the marks, nothing of the failed part */
+  char *trace = slurp(dir, "soc-trace.csv");
+  assert_true(strncmp(trace, trace_before, strlen(trace_before)) == 0);
+  free(trace);
+  char *run = slurp(dir, "run.json");
+  assert_non_null(strstr(run, "\"status\": \"incomplete\""));
+  free(run);
+  free(trace_before);
+  free(xml_before);
+  remove_outputs(dir);
+}
+
 static void test_misuse(void **state) {
   (void)state;
   char dir[512];
@@ -736,6 +819,7 @@ int main(void) {
       cmocka_unit_test(test_close_mid_timestep),
       cmocka_unit_test(test_outdir_is_a_file),
       cmocka_unit_test(test_write_error_is_sticky),
+      cmocka_unit_test(test_write_failure_cut_back),
       cmocka_unit_test(test_misuse),
       cmocka_unit_test(test_close_null),
       cmocka_unit_test(test_incomplete_run_is_marked),

@@ -352,10 +352,13 @@ static double clamp_limit(double x, double cap) {
   return x < MIN_LIMIT_MPS2 ? MIN_LIMIT_MPS2 : x;
 }
 
-/* Sends a limit when it changed materially: by 2 % or 0.02 m/s^2. */
+/* Whether to send a new limit: whenever it is tighter than the one in
+ * force (SUMO must never be allowed more than the powertrain can do), and
+ * when it is looser only by a material change: 2 % or 0.02 m/s^2. */
 static int material(double now, double sent) {
-  double d = fabs(now - sent);
-  return sent < 0.0 || d > 0.02 || d > 0.02 * fabs(sent);
+  if (sent < 0.0 || now < sent) return 1;
+  double d = now - sent;
+  return d > 0.02 || d > 0.02 * sent;
 }
 
 /* Slows a vehicle gently (LIMP_DECEL_MPS2) down to the limp speed by
@@ -382,21 +385,29 @@ static aev_status send_limits(run_ctx *c, fleet_entry *e, double speed_mps,
   double a, d;
   const aev_vehicle *v = e->active;
   int cut = e->empty == EMPTY_HALTING || e->empty == EMPTY_STRANDED;
-  aev_powertrain_accel_limits(&v->pt, &e->st, e->grade, c->dt_s, cut, &a, &d);
-  e->accel_limit = clamp_limit(a, e->vtype_accel);
-  e->decel_limit = clamp_limit(d, e->vtype_decel);
-  if (material(e->accel_limit, e->accel_sent)) {
-    if (c->api->set_accel(c->sim, e->id, e->accel_limit) != 0)
+  /* At SUMO's speed, which the next step starts from: where the powertrain
+   * fell behind it (a tracking limit), its own speed would give a looser
+   * limit at power than SUMO's speed allows. */
+  aev_powertrain_state at = e->st;
+  at.speed_mps = speed_mps;
+  aev_powertrain_accel_limits(&v->pt, &at, e->grade, c->dt_s, cut, &a, &d);
+  double accel = clamp_limit(a, e->vtype_accel);
+  double decel = clamp_limit(d, e->vtype_decel);
+  if (material(accel, e->accel_sent)) {
+    if (c->api->set_accel(c->sim, e->id, accel) != 0)
       return sumo_fail(c, "setAccel for ", e->id, err);
-    e->accel_sent = e->accel_limit;
+    e->accel_sent = accel;
     c->sum->limit_commands++;
   }
-  if (material(e->decel_limit, e->decel_sent)) {
-    if (c->api->set_decel(c->sim, e->id, e->decel_limit) != 0)
+  if (material(decel, e->decel_sent)) {
+    if (c->api->set_decel(c->sim, e->id, decel) != 0)
       return sumo_fail(c, "setDecel for ", e->id, err);
-    e->decel_sent = e->decel_limit;
+    e->decel_sent = decel;
     c->sum->limit_commands++;
   }
+  /* In force over the next step: what SUMO was last given. */
+  e->accel_limit = e->accel_sent;
+  e->decel_limit = e->decel_sent;
   if (cut) return AEV_OK; /* the halt below has the speed */
   /* Full power cannot hold the speed (a steep climb for a weak car): SUMO's
    * accel cannot be negative, so impose the speed the powertrain can hold

@@ -564,25 +564,50 @@ aev_status aev_couple_out_mark(aev_couple_out *o, aev_error *err) {
   return AEV_OK;
 }
 
-/* The traces (soc-trace.csv, battery.xml) lose what the unfinished step
- * wrote. */
-static void rollback_traces(aev_couple_out *o) {
-  static const int traces[] = {F_TRACE, F_XML};
+/* A file whose write failed (a full disk) holds part of a row, and its
+ * stream part of another: close it, cut it back to the mark, which also
+ * gives back the space the failed write took, and reopen it there, so
+ * that it ends on a whole row and battery.xml can still be closed. The
+ * error stays the run's. Returns 1 when the file is usable again. */
+static int recover_file(aev_couple_out *o, int f) {
+  if (o->fp[f]) fclose(o->fp[f]); /* what it writes now is cut below */
+  o->fp[f] = NULL;
+  if (truncate(o->path[f], (off_t)o->mark_offset[f]) != 0) return 0;
+  o->fp[f] = fopen(o->path[f], "r+");
+  if (!o->fp[f]) return 0;
+  if (fseek(o->fp[f], 0, SEEK_END) != 0) return 0;
+  o->file_failed[f] = 0;
+  return 1;
+}
+
+/* Cuts the files back to the last mark: the traces (soc-trace.csv,
+ * battery.xml) when the step was unfinished (they lose what it wrote), and
+ * any file whose write failed. */
+static void rollback(aev_couple_out *o, int step_unfinished) {
   if (!o->marked) return;
-  for (int k = 0; k < 2; k++) {
-    int f = traces[k];
-    if (o->file_failed[f] || flush_file(o, f) != AEV_OK) continue;
+  int xml_cut = 0;
+  for (int f = 0; f < F_COUNT; f++) {
+    int trace = f == F_TRACE || f == F_XML;
+    if (o->file_failed[f]) {
+      if (recover_file(o, f) && f == F_XML) xml_cut = 1;
+      continue;
+    }
+    if (!trace || !step_unfinished || flush_file(o, f) != AEV_OK) continue;
     if (ftruncate(fileno(o->fp[f]), (off_t)o->mark_offset[f]) != 0 ||
         fseek(o->fp[f], o->mark_offset[f], SEEK_SET) != 0) {
       int e = errno;
       o->file_failed[f] = 1;
       fail(o, AEV_ERR_IO, "%s: cannot cut the unfinished step: %s", o->path[f],
            strerror(e));
+    } else if (f == F_XML) {
+      xml_cut = 1;
     }
   }
-  o->in_timestep = o->mark_in_timestep;
-  o->time_pending = o->mark_time_pending;
-  o->time_s = o->mark_time_s;
+  if (xml_cut) {
+    o->in_timestep = o->mark_in_timestep;
+    o->time_pending = o->mark_time_pending;
+    o->time_s = o->mark_time_s;
+  }
   o->marked = 0;
 }
 
@@ -617,7 +642,7 @@ aev_status aev_couple_out_close(aev_couple_out **op, aev_error *err) {
   if (!o) return AEV_OK;
   if (!o->end_set)
     aev_couple_out_set_end(o, 0, "the run did not say how it ended", NAN, 0, 0);
-  if (!o->end_completed && o->end_step_unfinished) rollback_traces(o);
+  rollback(o, !o->end_completed && o->end_step_unfinished);
   if (!o->file_failed[F_XML]) {
     row_start(o);
     if (o->in_timestep) row_puts(o, "    </timestep>\n");
@@ -640,6 +665,7 @@ aev_status aev_couple_out_close(aev_couple_out **op, aev_error *err) {
     }
   }
   for (int f = 0; f < F_COUNT; f++) {
+    if (!o->fp[f]) continue; /* lost in a failed recovery */
     flush_file(o, f);
     errno = 0;
     if (fclose(o->fp[f]) != 0) {
