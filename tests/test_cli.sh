@@ -461,6 +461,34 @@ assert all("rated_hp" in x["reason"] for x in d["vehicles"] if x["data_error"])
   else
     fail "validate weak row" "exit $rc: $(excerpt "$OUT") $(excerpt "$ERR")"
   fi
+  # A row that gives only its MPGe is measured by 33,705 / MPGe (the
+  # detector judges it so); a row with neither figure for a cycle is
+  # predicted but not compared, out of the fit and the baseline (before,
+  # its NaN reached both: the fit moved and the baseline's efficiencies
+  # were nan).
+  { head -1 "$EPA"; sed -n '2,5p;22,24p' "$EPA"
+    echo '"Lucid USA, Inc",Lucid Air Dream P,2022111,0,All Wheel Drive,1111,5500,34.190,0.13310,0.014440,155.4,152.6,,'
+    echo '"Lucid USA, Inc",Lucid Air Dream P,2022111,0,All Wheel Drive,1111,5500,34.190,0.13310,0.014440,,152.6,,'
+  } >"$TMP/epa-mpge-only.csv"
+  run validate --epa "$TMP/epa-mpge-only.csv" --fit --baseline constant-efficiency --json
+  if [ "$rc" -eq 0 ] && python3 -c '
+import json, math, sys
+d = json.load(open(sys.argv[1]))
+v = {x["line"]: x for x in d["vehicles"]}
+assert abs(v[9]["udds_measured"] - 33705 / 155.4) < 1e-6, v[9]  # JSON: 10 digits
+assert abs(v[9]["hwfet_measured"] - 33705 / 152.6) < 1e-6, v[9]
+assert not v[9]["data_error"] and math.isfinite(v[9]["udds_error_pct"]), v[9]
+assert not v[10]["data_error"] and v[10]["no_result"], v[10]
+assert v[10]["udds_error_pct"] is None and v[10]["udds_predicted"] > 0, v[10]
+assert d["clean"] == 8 and d["without_result"] == 1, (d["clean"], d["without_result"])
+b = d["baseline"]
+assert math.isfinite(b["drive_efficiency"]) and math.isfinite(b["regen_efficiency"]), b
+assert d["abs_error"]["udds"]["rows"] == 8 and math.isfinite(d["abs_error"]["udds"]["median_pct"]), d["abs_error"]
+' "$OUT"; then
+    ok "validate: a row of MPGe alone is measured by 33,705 / MPGe; one with no result is predicted, not compared, out of the fit"
+  else
+    fail "validate MPGe-only rows" "exit $rc: $(excerpt "$OUT") $(excerpt "$ERR")"
+  fi
   # The drive texts of EPA lists and their abbreviations: one car (the i4
   # eDrive40 of line 22) under each; one drive unit for the 2WD ones (the
   # same prediction whatever the axle: the regen cap does not bind on these
@@ -470,7 +498,8 @@ import csv, sys
 rows = list(csv.reader(open(sys.argv[1], newline="")))
 car = rows[21]
 drives = ["2-Wheel Drive, Front", "FWD", "2-Wheel Drive, Rear", "RWD", "2WD",
-          "All Wheel Drive", "AWD", "4-Wheel Drive", "Part-time 4-Wheel Drive", "4WD"]
+          "All Wheel Drive", "AWD", "4-Wheel Drive", "Part-time 4-Wheel Drive", "4WD",
+          "Front-biased All Wheel Drive"]
 with open(sys.argv[2], "w", newline="") as f:
     w = csv.writer(f)
     w.writerow(rows[0])
@@ -487,6 +516,22 @@ assert len(set(u[:5])) == 1 and len(set(u[5:])) == 1 and u[0] != u[5], u
     ok "validate: FWD/RWD/2WD texts give one drive unit, AWD/4WD texts two"
   else
     fail "validate drive texts" "exit $rc: $(excerpt "$ERR")"
+  fi
+  # Leaving one make out groups its spellings: "Mercedes-Benz" and
+  # "Mercedes Benz" are one make (before, two, each predicted with the other
+  # in its fit).
+  { head -1 "$EPA"; sed -n '47p;52,55p' "$EPA"; sed -n '49p' "$EPA" | sed 's/^Mercedes-Benz,/Mercedes Benz,/'
+  } >"$TMP/epa-spell.csv"
+  run validate --epa "$TMP/epa-spell.csv" --cross-validate --bootstrap 0 --no-plots --json
+  if [ "$rc" -eq 0 ] && python3 -c '
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["clean"] == 6, d["clean"]
+assert d["leave_one_make_out"]["makes"] == 2, d["leave_one_make_out"]
+' "$OUT"; then
+    ok "validate --cross-validate: Mercedes-Benz and Mercedes Benz are one make"
+  else
+    fail "validate make spellings" "exit $rc: $(excerpt "$OUT") $(excerpt "$ERR")"
   fi
   # Fits on one file, predictions of another (the cars not in the fit).
   head -31 "$EPA" >"$TMP/epa-train.csv"

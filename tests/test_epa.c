@@ -672,6 +672,14 @@ static void test_check_inconsistent(void **state) {
   assert_int_equal(check(&r, &CAR_U, &CAR_H, reason, sizeof reason),
                    AEV_EPA_UDDS_MPGE);
   assert_contains(reason, "only the Wh/mi fits, so the MPGe");
+  /* neither fits the band (60 MPGe is 561.8 Wh/mi, above 506; 125 Wh/mi is
+   * below 131): both stay flagged even though 125 Wh/mi would fit the
+   * HWFET figure's ratio (found by review: the ratio cleared one) */
+  r = crafted(60.0, 136.9, 125.0, 246.2);
+  assert_int_equal(check(&r, &CAR_U, &CAR_H, reason, sizeof reason),
+                   AEV_EPA_UDDS_MPGE | AEV_EPA_UDDS_WH);
+  assert_contains(reason, "one of them is wrong, and neither fits");
+  assert_null(strstr(reason, "only the"));
   r = crafted(130.0, 136.9, 214.1, 246.2);
   /* without the physics nothing can tell which */
   assert_int_equal(check(&r, NULL, NULL, reason, sizeof reason),

@@ -44,6 +44,7 @@ typedef struct {
   aev_epa_row epa;
   char make_key[32]; /* the make, normalised (for leave-one-make-out) */
   int data_error;    /* aev_epa_check bits; 0 = clean */
+  int no_result;     /* no MPGe nor Wh/mi on a cycle: predicted, not compared */
   char reason[2048];
   double wheel_pos_wh_per_mi[AEV_VAL_CYCLES],
       wheel_neg_wh_per_mi[AEV_VAL_CYCLES];
@@ -77,7 +78,8 @@ typedef struct {
 
 typedef struct {
   aev_validate_row *rows;
-  size_t n_rows, n_clean;
+  size_t n_rows, n_clean; /* clean: no data error, and a result to compare */
+  size_t n_no_result;     /* no data error, but no result on a cycle */
   /* Used for "ours": the two fitted scalars (loss-model scale, regen share
    * of braking work) and the charger efficiency, from the assumptions file
    * or (fit) fitted here. */

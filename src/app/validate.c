@@ -76,15 +76,18 @@ static double regen_at(int g) {
 }
 
 /* "Lucid USA, Inc" -> "lucid", "AUDI" -> "audi", "Polestar2 Dual Motor" ->
- * "polestar": the first word, lower case, without trailing digits. */
+ * "polestar", "Mercedes-Benz" and "Mercedes Benz" -> "mercedes": the first
+ * word (up to a space, hyphen or punctuation), lower case, without trailing
+ * digits. Bytes of UTF-8 letters ("Škoda") are part of the word, as they
+ * are (only ASCII is lowered). */
 static void make_key(const char *make, char *key, size_t size) {
   size_t k = 0;
   while (*make && isspace((unsigned char)*make))
     make++;
   for (; *make && k + 1 < size; make++) {
     unsigned char ch = (unsigned char)*make;
-    if (!isalnum(ch) && ch != '-') break;
-    key[k++] = (char)tolower(ch);
+    if (!isalnum(ch) && ch < 0x80) break;
+    key[k++] = (char)(ch < 0x80 ? tolower(ch) : ch);
   }
   while (k > 0 && isdigit((unsigned char)key[k - 1]))
     k--;
@@ -104,15 +107,16 @@ static layout drive_layout(const char *drive) {
   for (; drive[i] && i + 1 < sizeof low; i++)
     low[i] = (char)tolower((unsigned char)drive[i]);
   low[i] = '\0';
+  /* All-wheel words first: "Front-biased All Wheel Drive" is AWD. */
+  if (strstr(low, "all") || strstr(low, "awd") || strstr(low, "4-wheel") ||
+      strstr(low, "4 wheel") || strstr(low, "four") || strstr(low, "4wd"))
+    return LAYOUT_AWD;
   if (strstr(low, "front") || strstr(low, "fwd")) return LAYOUT_FWD;
   if (strstr(low, "rear") || strstr(low, "rwd")) return LAYOUT_RWD;
   if (strstr(low, "2-wheel") || strstr(low, "2 wheel") ||
       strstr(low, "two wheel") || strstr(low, "two-wheel") ||
       strstr(low, "2wd"))
     return LAYOUT_RWD;
-  if (strstr(low, "all") || strstr(low, "awd") || strstr(low, "4-wheel") ||
-      strstr(low, "4 wheel") || strstr(low, "four") || strstr(low, "4wd"))
-    return LAYOUT_AWD;
   return LAYOUT_UNKNOWN;
 }
 
@@ -299,7 +303,7 @@ static void abs_stats(const aev_validate_row *rows, size_t n, size_t offset_pct,
                       int k, aev_abs_error *out, double *scratch) {
   size_t m = 0;
   for (size_t i = 0; i < n; i++) {
-    if (rows[i].data_error) continue;
+    if (rows[i].data_error || rows[i].no_result) continue;
     const double *e =
         (const double *)(const void *)((const char *)&rows[i] + offset_pct);
     if (isfinite(e[k])) scratch[m++] = fabs(e[k]);
@@ -335,7 +339,8 @@ static aev_status make_spread(const aev_validate_row *rows, size_t n, int k,
     for (size_t j = i; j < n; j++) {
       if (strcmp(rows[j].make_key, rows[i].make_key) != 0) continue;
       taken[j] = 1;
-      if (!rows[j].data_error && isfinite(rows[j].cv_error_pct[k]))
+      if (!rows[j].data_error && !rows[j].no_result &&
+          isfinite(rows[j].cv_error_pct[k]))
         vals[nv++] = fabs(rows[j].cv_error_pct[k]);
     }
     if (nv == start[ng]) continue; /* no row of this make counts */
@@ -493,7 +498,7 @@ static aev_status write_plot(const aev_validate_options *o,
     double lo = INFINITY, hi = -INFINITY;
     for (size_t i = 0; i < n; i++) {
       const aev_validate_row *w = &r->rows[i];
-      if (w->data_error || !isfinite(w->predicted[k])) continue;
+      if (w->data_error || w->no_result || !isfinite(w->predicted[k])) continue;
       mx[m] = w->measured[k];
       py[m] = w->predicted[k];
       bx[m] = w->measured[k];
@@ -620,18 +625,31 @@ aev_status aev_validate_run(const aev_validate_options *o,
         w->baseline_error_pct[k] = w->cv[k] = w->cv_error_pct[k] = NAN;
         w->baseline_cv[k] = w->baseline_cv_error_pct[k] = NAN;
       }
-      w->measured[AEV_VAL_UDDS] = src[i].udds_wh_per_mi;
-      w->measured[AEV_VAL_HWFET] = src[i].hwfet_wh_per_mi;
-      w->ratio_measured = w->measured[0] / w->measured[1];
-      w->ratio_predicted = w->ratio_error_pct = NAN;
       int bits = aev_epa_check_reread(&src[i], &e[0], &e[1], w->reason,
                                       sizeof w->reason, w->reread_wh_per_mi);
       w->data_error = bits != 0;
+      /* The measured figure: the Wh/mi, or from the MPGe where the list
+       * gives only that (the detector judged it so). A row with neither
+       * on a cycle is predicted and shown but cannot be compared: a list
+       * of cars to predict may give no results at all. */
+      const double wh[AEV_VAL_CYCLES] = {src[i].udds_wh_per_mi,
+                                         src[i].hwfet_wh_per_mi};
+      const double mpge[AEV_VAL_CYCLES] = {src[i].udds_mpge, src[i].hwfet_mpge};
+      w->no_result = 0;
+      for (int k = 0; k < AEV_VAL_CYCLES; k++) {
+        w->measured[k] = isfinite(wh[k]) ? wh[k]
+                         : isfinite(mpge[k]) && mpge[k] > 0.0
+                             ? AEV_EPA_WH_PER_GALLON / mpge[k]
+                             : NAN;
+        if (!isfinite(w->measured[k])) w->no_result = 1;
+      }
+      w->ratio_measured = w->measured[0] / w->measured[1];
+      w->ratio_predicted = w->ratio_error_pct = NAN;
     }
   }
   size_t nt = separate ? n_train : n_epa;
   for (size_t i = 0; st == AEV_OK && i < nt; i++)
-    use[i] = !trows[i].data_error;
+    use[i] = !trows[i].data_error && !trows[i].no_result;
   /* The DC energies of the clean training rows at the lattice points the
    * fits visit. */
   fit_table tab = {&tpl, cycles, trows, dc, have, use, nt, scratch};
@@ -707,8 +725,11 @@ aev_status aev_validate_run(const aev_validate_options *o,
     r->rows = rows;
     r->n_rows = n_epa;
     rows = NULL;
-    for (size_t i = 0; i < r->n_rows; i++)
-      r->n_clean += !r->rows[i].data_error;
+    for (size_t i = 0; i < r->n_rows; i++) {
+      const aev_validate_row *w = &r->rows[i];
+      r->n_clean += !w->data_error && !w->no_result;
+      r->n_no_result += !w->data_error && w->no_result;
+    }
     for (int k = 0; k < AEV_VAL_CYCLES; k++) {
       abs_stats(r->rows, r->n_rows, offsetof(aev_validate_row, error_pct), k,
                 &r->ours[k], scratch);

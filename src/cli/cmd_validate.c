@@ -114,8 +114,12 @@ static int check_predictions(const cli_command *cmd, const validate_args *a,
 }
 
 static void print_text(const validate_args *a, const aev_validate_result *r) {
-  printf("aevsim validate: %s, %zu rows (%zu clean, %zu data errors)\n",
-         a->o.epa_path, r->n_rows, r->n_clean, r->n_rows - r->n_clean);
+  printf("aevsim validate: %s, %zu rows (%zu clean, %zu data errors",
+         a->o.epa_path, r->n_rows, r->n_clean,
+         r->n_rows - r->n_clean - r->n_no_result);
+  if (r->n_no_result)
+    printf(", %zu without a result: predicted, not compared", r->n_no_result);
+  printf(")\n");
   printf("  %-28s %-34s %9s %9s %7s %9s %9s %7s\n", "make", "model",
          "UDDS meas", "pred", "err %", "HWFET meas", "pred", "err %");
   for (size_t i = 0; i < r->n_rows; i++) {
@@ -128,7 +132,9 @@ static void print_text(const validate_args *a, const aev_validate_result *r) {
            num(c[3], sizeof c[3], 9, 1, w->measured[1]),
            num(c[4], sizeof c[4], 9, 1, w->predicted[1]),
            num(c[5], sizeof c[5], 7, 2, w->error_pct[1]),
-           w->data_error ? "  DATA ERROR" : "");
+           w->data_error  ? "  DATA ERROR"
+           : w->no_result ? "  NO RESULT"
+                          : "");
   }
   for (size_t i = 0; i < r->n_rows; i++)
     if (r->rows[i].data_error)
@@ -209,6 +215,8 @@ static int print_json(const cli_command *cmd, const validate_args *a,
   json_object_set_new(j, "assumptions", json_string(a->o.assumptions_path));
   json_object_set_new(j, "rows", json_integer((json_int_t)r->n_rows));
   json_object_set_new(j, "clean", json_integer((json_int_t)r->n_clean));
+  json_object_set_new(j, "without_result",
+                      json_integer((json_int_t)r->n_no_result));
   json_object_set_new(j, "loss_scale", cli_json_real(r->loss_scale));
   json_object_set_new(j, "regen_share", cli_json_real(r->regen_share));
   json_object_set_new(j, "charger_efficiency",
@@ -258,6 +266,7 @@ static int print_json(const cli_command *cmd, const validate_args *a,
     json_object_set_new(x, "make", json_string(w->epa.make));
     json_object_set_new(x, "model", json_string(w->epa.model));
     json_object_set_new(x, "data_error", json_boolean(w->data_error));
+    json_object_set_new(x, "no_result", json_boolean(w->no_result));
     if (w->data_error) json_object_set_new(x, "reason", json_string(w->reason));
     json_object_set_new(x, "udds_measured", cli_json_real(w->measured[0]));
     json_object_set_new(x, "udds_predicted", cli_json_real(w->predicted[0]));

@@ -323,8 +323,12 @@ static void eval_cycle(cycle_eval *c) {
     } else {
       c->flags |= c->bit_mpge | c->bit_wh;
       if (c->we != NULL) {
-        c->ambiguous_w = c->wh;
-        c->ambiguous_m = wm;
+        /* Only when each fits can the other cycle tell them apart; when
+         * neither does, both stay wrong whatever the ratio says. */
+        if (w_ok) {
+          c->ambiguous_w = c->wh;
+          c->ambiguous_m = wm;
+        }
         say(c->msg, sizeof c->msg,
             ": one of them is wrong, and %s fits this car's road load "
             "(%.0f-%.0f Wh/mi; the MPGe means %.1f): check both against the "
