@@ -256,12 +256,16 @@ static aev_status split(epa_reader *r, aev_error *err) {
       }
       while (is_blank(*in, r->sep))
         in++;
-      if (*in != '\0' && *in != r->sep)
+      if (*in != '\0' && *in != r->sep) {
+        const char *name = field_name(r, r->nfields);
+        char col[160] = "";
+        if (name != NULL) snprintf(col, sizeof col, " (column '%s')", name);
         return aev_error_set(err, AEV_ERR_PARSE,
-                             "%s:%zu: field %zu: unexpected '%c' after the "
+                             "%s:%zu: field %zu%s: unexpected '%c' after the "
                              "closing quote (write a quote inside a quoted "
                              "field as \"\")",
-                             r->path, r->line, r->nfields + 1, *in);
+                             r->path, r->line, r->nfields + 1, col, *in);
+      }
       const int more = *in == r->sep;
       *out = '\0'; /* out < in: the closing quote was read */
       if ((st = push_field(r, field, err)) != AEV_OK) return st;
@@ -394,8 +398,16 @@ static aev_status get_number(const epa_reader *r, int k, int optional,
   char *end;
   *x = strtod(s, &end);
   if (end == s || *end != '\0')
+    return aev_error_set(
+        err, AEV_ERR_PARSE, "%s:%zu: column '%s': '%.40s' is not a number%s",
+        r->path, r->line, r->name[k], s,
+        strchr(s, ',') ? " (a decimal comma? write a point)" : "");
+  /* strtod also reads C's hexadecimal floats ("0x157c" is 5500): no list
+   * writes those, and a cell that looks like one is a mistake. */
+  if (strpbrk(s, "xX"))
     return aev_error_set(err, AEV_ERR_PARSE,
-                         "%s:%zu: column '%s': '%.40s' is not a number",
+                         "%s:%zu: column '%s': '%.40s' is not a decimal "
+                         "number",
                          r->path, r->line, r->name[k], s);
   if (!isfinite(*x))
     return aev_error_set(err, AEV_ERR_PARSE,
