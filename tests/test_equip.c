@@ -190,6 +190,49 @@ static void test_sumocfg_lists(void **state) {
   aev_sumocfg_free(&cfg);
 }
 
+/* SUMO's command line wins: files given to it replace the sumocfg's, as
+ * given (relative to the working directory); other words are ignored. */
+static void test_sumocfg_apply_args(void **state) {
+  char path[512];
+  aev_sumocfg cfg;
+  aev_error err = {AEV_OK, ""};
+  (void)state;
+  write_file("test_equip_args.sumocfg",
+             "<configuration><input>\n"
+             "  <net-file value=\"n.net.xml\"/>\n"
+             "  <route-files value=\"a.rou.xml\"/>\n"
+             "  <additional-files value=\"x.add.xml\"/>\n"
+             "</input></configuration>\n",
+             path, sizeof path);
+  read_ok(path, &cfg);
+  const char *none[] = {"--step-length", "0.1", "--no-warnings"};
+  assert_int_equal(aev_sumocfg_apply_args(&cfg, none, 3, &err), AEV_OK);
+  assert_string_equal(cfg.net_file, AEV_TEST_TMPDIR "/n.net.xml");
+  assert_int_equal(cfg.n_route_files, 1);
+  assert_int_equal(cfg.n_additional_files, 1);
+  const char *args[] = {
+      "--route-files=r1.xml,r2.xml", "-n", "other.net.xml", "--seed", "3", "-a",
+      "p.add.xml q.add.xml"};
+  assert_int_equal(aev_sumocfg_apply_args(&cfg, args, 7, &err), AEV_OK);
+  assert_string_equal(cfg.net_file, "other.net.xml");
+  assert_int_equal(cfg.n_route_files, 2);
+  assert_string_equal(cfg.route_files[0], "r1.xml");
+  assert_string_equal(cfg.route_files[1], "r2.xml");
+  assert_int_equal(cfg.n_additional_files, 2);
+  assert_string_equal(cfg.additional_files[0], "p.add.xml");
+  assert_string_equal(cfg.additional_files[1], "q.add.xml");
+  /* the long forms with a separate value, the last one given wins */
+  const char *again[] = {"--additional-files", "z.add.xml",
+                         "--route-files",      "s.xml",
+                         "--route-files",      "t.xml"};
+  assert_int_equal(aev_sumocfg_apply_args(&cfg, again, 6, &err), AEV_OK);
+  assert_int_equal(cfg.n_route_files, 1);
+  assert_string_equal(cfg.route_files[0], "t.xml");
+  assert_int_equal(cfg.n_additional_files, 1);
+  assert_string_equal(cfg.additional_files[0], "z.add.xml");
+  aev_sumocfg_free(&cfg);
+}
+
 /* A sumocfg named without a folder: its files stay relative, to the same
  * folder (the current one). */
 static void test_sumocfg_bare_name(void **state) {
@@ -977,6 +1020,7 @@ int main(void) {
       cmocka_unit_test(test_sumocfg_bologna),
       cmocka_unit_test(test_net_is_flat),
       cmocka_unit_test(test_sumocfg_lists),
+      cmocka_unit_test(test_sumocfg_apply_args),
       cmocka_unit_test(test_sumocfg_bare_name),
       cmocka_unit_test(test_sumocfg_no_end),
       cmocka_unit_test(test_sumocfg_missing),

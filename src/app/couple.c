@@ -1046,6 +1046,8 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
   if (!o->connect_host) {
     st = aev_sumocfg_read(o->sumocfg, &c.cfg, err);
     c.cfg_loaded = st == AEV_OK;
+    if (st == AEV_OK)
+      st = aev_sumocfg_apply_args(&c.cfg, o->sumo_args, o->n_sumo_args, err);
     if (st == AEV_OK) st = check_net(&c.cfg, err);
     if (st == AEV_OK) st = aev_vtype_index_build(&c.cfg, &c.types, err);
     if (st == AEV_OK) c.flat_net = aev_net_is_flat(c.cfg.net_file);

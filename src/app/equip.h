@@ -43,6 +43,12 @@ typedef struct {
  * net-file) returns an error naming the file (and line). */
 aev_status aev_sumocfg_read(const char *path, aev_sumocfg *out, aev_error *err);
 void aev_sumocfg_free(aev_sumocfg *c);
+/* SUMO's command line wins over its configuration: a --net-file (-n),
+ * --route-files (-r) or --additional-files (-a) among args (the words
+ * passed to SUMO) replaces the file's, with its paths as given (relative to
+ * the working directory, as SUMO reads them). */
+aev_status aev_sumocfg_apply_args(aev_sumocfg *c, const char *const *args,
+                                  int n, aev_error *err);
 
 /* 1 when every lane of the net lies at one height (every shape point's z
  * equal, a missing z being 0): SUMO's slope is then 0 everywhere and need

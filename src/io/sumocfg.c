@@ -406,6 +406,73 @@ static void free_list(char **list, size_t n) {
   free(list);
 }
 
+/* The value of SUMO option name (or its short form) among args: "--name
+ * VALUE", "--name=VALUE" or "-s VALUE"; the last one given, or NULL. */
+static const char *arg_value(const char *const *args, int n, const char *name,
+                             const char *shrt) {
+  const char *v = NULL;
+  size_t len = strlen(name);
+  for (int i = 0; i < n; i++) {
+    const char *a = args[i];
+    if ((strcmp(a, name) == 0 || strcmp(a, shrt) == 0) && i + 1 < n)
+      v = args[++i];
+    else if (strncmp(a, name, len) == 0 && a[len] == '=')
+      v = a + len + 1;
+  }
+  return v;
+}
+
+static int list_sep(char ch) {
+  return ch == ',' || ch == ' ' || ch == '\t';
+}
+
+/* Replaces *list by the files of value, separated by commas or blanks as in
+ * a sumocfg. */
+static aev_status set_list(const char *value, char ***list, size_t *n,
+                           aev_error *err) {
+  size_t m = 1;
+  for (const char *p = value; *p; p++)
+    m += list_sep(*p);
+  char **out = calloc(m, sizeof *out);
+  size_t k = 0;
+  const char *start = value;
+  for (const char *p = value; out; p++) {
+    if (!list_sep(*p) && *p != '\0') continue;
+    if (p > start) {
+      if (!(out[k] = malloc((size_t)(p - start) + 1))) break;
+      memcpy(out[k], start, (size_t)(p - start));
+      out[k++][p - start] = '\0';
+    }
+    if (*p == '\0') {
+      free_list(*list, *n);
+      *list = out;
+      *n = k;
+      return AEV_OK;
+    }
+    start = p + 1;
+  }
+  free_list(out, k);
+  return aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
+}
+
+aev_status aev_sumocfg_apply_args(aev_sumocfg *c, const char *const *args,
+                                  int n, aev_error *err) {
+  const char *net = arg_value(args, n, "--net-file", "-n");
+  const char *routes = arg_value(args, n, "--route-files", "-r");
+  const char *adds = arg_value(args, n, "--additional-files", "-a");
+  if (net) {
+    char *copy = aev__strdup(net);
+    if (!copy) return aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
+    free(c->net_file);
+    c->net_file = copy;
+  }
+  aev_status st = AEV_OK;
+  if (routes) st = set_list(routes, &c->route_files, &c->n_route_files, err);
+  if (st == AEV_OK && adds)
+    st = set_list(adds, &c->additional_files, &c->n_additional_files, err);
+  return st;
+}
+
 void aev_sumocfg_free(aev_sumocfg *c) {
   if (!c) return;
   free(c->path);
