@@ -12,6 +12,9 @@
  *   teleport=I@T      SUMO teleports car I in step T
  *   fail=T            the step to time T fails as libsumo's throw does
  *   fail_call=T       at time T, the first command (setAccel...) fails
+ *   refuse_stop=1     every setStop fails, as SUMO's does for a stop it
+ *                     cannot make
+ * A car told setSpeed(0) brakes at 2 m/s^2 to a halt and stays there.
  * One of each key. Time is the step number (dt = 1 s). */
 #include <math.h>
 #include <stdio.h>
@@ -29,7 +32,8 @@ typedef struct {
 } fake_event;
 
 struct aev_sumo {
-  int cars, steps, step, fail_step, fail_call, calls_failed;
+  int cars, steps, step, fail_step, fail_call, calls_failed, refuse_stop;
+  int halted[MAX_CARS];
   fake_event speed, slope, teleport;
   double v[MAX_CARS];
   char ids[MAX_CARS][16];
@@ -73,6 +77,7 @@ static aev_sumo *fake_new(void) {
     if (strcmp(tok, "steps") == 0) s->steps = atoi(val);
     if (strcmp(tok, "fail") == 0) s->fail_step = atoi(val);
     if (strcmp(tok, "fail_call") == 0) s->fail_call = atoi(val);
+    if (strcmp(tok, "refuse_stop") == 0) s->refuse_stop = atoi(val);
     if (strcmp(tok, "speed") == 0) event(val, &s->speed);
     if (strcmp(tok, "slope") == 0) event(val, &s->slope);
     if (strcmp(tok, "teleport") == 0) event(val, &s->teleport);
@@ -131,7 +136,10 @@ static int fake_step(aev_sumo *s, double *time_s) {
       s->arrived[s->n_arrived++] = s->ids[i];
     if (!present(s, i)) continue;
     int old = s->step > i + 1;
-    if (old) s->v[i] = s->v[i] + 1.0 < 10.0 ? s->v[i] + 1.0 : 10.0;
+    if (old && s->halted[i])
+      s->v[i] = s->v[i] - 2.0 > 0.0 ? s->v[i] - 2.0 : 0.0;
+    else if (old)
+      s->v[i] = s->v[i] + 1.0 < 10.0 ? s->v[i] + 1.0 : 10.0;
     aev_sumo_vehicle_state *st = &s->state[s->n_state++];
     memset(st, 0, sizeof *st);
     st->id = s->ids[i];
@@ -231,18 +239,27 @@ static int fake_set_accel(aev_sumo *s, const char *id, double a) {
   (void)a;
   return command(s);
 }
+static int car_index(const aev_sumo *s, const char *id) {
+  for (int i = 0; i < s->cars; i++)
+    if (strcmp(s->ids[i], id) == 0) return i;
+  return -1;
+}
+
 static int fake_set_speed(aev_sumo *s, const char *id, double v) {
-  (void)id;
-  (void)v;
+  int i = car_index(s, id);
+  if (i >= 0 && v == 0.0) s->halted[i] = 1;
   return command(s);
 }
 static int fake_set_stop(aev_sumo *s, const char *id, const char *edge,
                          double pos, int lane, double d) {
-  (void)id;
-  (void)edge;
-  (void)pos;
-  (void)lane;
   (void)d;
+  if (s->refuse_stop) {
+    snprintf(s->error, sizeof s->error,
+             "fake libsumo: stop for vehicle '%s' on lane '%s_%d' at %.2f "
+             "refused",
+             id, edge, lane, pos);
+    return -1;
+  }
   return command(s);
 }
 static int fake_set_param(aev_sumo *s, const char *id, const char *k,

@@ -230,6 +230,21 @@ static void test_sumocfg_apply_args(void **state) {
   assert_string_equal(cfg.route_files[0], "t.xml");
   assert_int_equal(cfg.n_additional_files, 1);
   assert_string_equal(cfg.additional_files[0], "z.add.xml");
+  /* --end (-e) replaces the end time, in SUMO's time forms; -1 is no end */
+  const char *end[] = {"--end", "600"};
+  assert_int_equal(aev_sumocfg_apply_args(&cfg, end, 2, &err), AEV_OK);
+  assert_true(cfg.end_s == 600.0);
+  const char *end_hms[] = {"-e", "1:02:03"};
+  assert_int_equal(aev_sumocfg_apply_args(&cfg, end_hms, 2, &err), AEV_OK);
+  assert_true(cfg.end_s == 3723.0);
+  const char *no_end[] = {"--end", "-1"};
+  assert_int_equal(aev_sumocfg_apply_args(&cfg, no_end, 2, &err), AEV_OK);
+  assert_true(isnan(cfg.end_s));
+  const char *bad_end[] = {"--end", "soon"};
+  assert_int_equal(aev_sumocfg_apply_args(&cfg, bad_end, 2, &err),
+                   AEV_ERR_ARGUMENT);
+  assert_string_equal(err.message,
+                      "--sumo-arg --end: 'soon' is not a time in seconds");
   aev_sumocfg_free(&cfg);
 }
 

@@ -25,7 +25,7 @@ fake() {
   local name=$1 script=$2
   shift 2
   AEV_FAKE_SUMO=$script AEVSIM_SUMO_SHIM=$FAKE_SHIM run sumo --connect \
-    localhost:1 --vehicle "$VEH" --outdir "$TMP/$name" --quiet --json "$@"
+    localhost:1 --vehicle "${FAKE_VEH:-$VEH}" --outdir "$TMP/$name" --quiet --json "$@"
 }
 
 # status NAME WANT: the exit status of the last run.
@@ -108,6 +108,20 @@ pycheck teleport column "$TMP/teleport" car2 teleports 1
 if grep -q '^20.000,car2,teleported,' "$TMP/teleport/strandings.csv"; then
   ok "teleport: recorded in strandings.csv"
 else fail teleport "no teleported event: $(excerpt "$TMP/teleport/strandings.csv")"; fi
+
+# A stranded car whose parking stop SUMO refuses: the refusal is recorded
+# after the stranding, and is not a SoC-floor event of its own.
+FAKE_VEH=$SRC/tests/fixtures/tiny-battery-aev.xml fake parkrefused \
+  "vehicles=1,steps=300,refuse_stop=1"
+status "parking stop refused" 0
+pycheck parkrefused json "$OUT" soc_floor_events 1
+pycheck parkrefused column "$TMP/parkrefused" car0 stranded 1
+events=$(cut -d, -f2,3 "$TMP/parkrefused/strandings.csv" | tail -n +2 | tr '\n' ' ')
+if [ "$events" = "car0,stranded car0,park-refused " ] &&
+  [ "$(sed -n 2p "$TMP/parkrefused/strandings.csv" | cut -d, -f1)" = \
+    "$(sed -n 3p "$TMP/parkrefused/strandings.csv" | cut -d, -f1)" ]; then
+  ok "parking stop refused: strandings.csv has stranded then park-refused, at one time"
+else fail "parking stop refused" "events: $events ($(excerpt "$TMP/parkrefused/strandings.csv"))"; fi
 
 # ---- failures inside a run (fake shim) --------------------------------------
 

@@ -740,6 +740,30 @@ if sumo_run "grid, trace period 1" "$TMP/grid-tp1" -c "$GRID" --vehicle "$VEH" -
   pycheck "sparse samples" sparse_samples "$TMP/grid-tp1" "$TMP/grid-tp10"
 fi
 
+# --end as plain SUMO's: the last step is the one before the end (0..99 for
+# 100), whether given to aevsim or to SUMO with --sumo-arg (which replaces the
+# sumocfg's end, as it does for SUMO).
+last_fcd_step() {
+  grep -o '<timestep time="[0-9.]*"' "$1" | tail -n 1 | grep -o '[0-9.]*'
+}
+if sumo -c "$GRID" --end 100 --no-step-log --fcd-output "$TMP/end-plain.fcd.xml" >/dev/null 2>&1 &&
+  sumo_run "grid --end 100" "$TMP/end-aev" -c "$GRID" --vehicle "$VEH" --end 100 \
+    --sumo-arg --fcd-output --sumo-arg "$TMP/end-aev.fcd.xml" &&
+  sumo_run "grid --sumo-arg --end 100" "$TMP/end-arg" -c "$GRID" --vehicle "$VEH" \
+    --sumo-arg --end --sumo-arg 100; then
+  want=$(last_fcd_step "$TMP/end-plain.fcd.xml")
+  got=$(last_fcd_step "$TMP/end-aev.fcd.xml")
+  steps=$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["steps"])' "$TMP/end-arg.json")
+  steps_own=$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["steps"])' "$TMP/end-aev.json")
+  if [ "$want" = "99.00" ] && [ "$got" = "$want" ] && [ "$steps" = 100 ] && [ "$steps_own" = 100 ]; then
+    ok "--end 100 and --sumo-arg --end 100: 100 steps, the last at t = 99 as plain SUMO's"
+  else
+    fail "--end as plain SUMO" "plain SUMO's last step $want, aevsim's $got; steps $steps_own (--end), $steps (--sumo-arg --end), want 100"
+  fi
+else
+  fail "--end as plain SUMO" "a run failed: $(excerpt "$ERR")"
+fi
+
 # ---- 5. outputs valid --------------------------------------------------------
 
 dirs=()

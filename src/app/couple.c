@@ -617,7 +617,7 @@ static aev_status record_event(run_ctx *c, fleet_entry *e, double t,
   aev_couple_stranding s = {t, e->id, event, edge, pos, e->st.battery.soc};
   if (strcmp(event, "teleported") == 0)
     c->sum->teleports++;
-  else
+  else if (strcmp(event, "park-refused") != 0)
     c->sum->strandings++;
   return aev_couple_out_stranding(c->out, &s, err);
 }
@@ -702,17 +702,24 @@ static aev_status on_departed(run_ctx *c, const char *id, double t,
   return st;
 }
 
-/* The SoC floor: what the vehicle does next depends on the policy. */
 /* A stranded vehicle is parked where it stands with a SUMO stop, so that
  * SUMO does not teleport it for waiting too long. Junction lanes take no
- * stops: there it stays held by its zero speed alone. */
-static void park(run_ctx *c, fleet_entry *e, const aev_sumo_vehicle_state *vs) {
+ * stops: there it stays held by its zero speed alone. When SUMO refuses the
+ * stop, the vehicle is held the same way and the refusal is recorded (event
+ * park-refused): SUMO may then teleport it after --time-to-teleport. */
+static aev_status park(run_ctx *c, fleet_entry *e, double t,
+                       const aev_sumo_vehicle_state *vs, aev_error *err) {
   const char *lane = vs->lane_id;
   const char *us = strrchr(lane, '_');
-  if (lane[0] == ':' || !us) return;
-  c->api->set_stop(c->sim, e->id, vs->road_id, vs->lane_pos_m + 0.01,
-                   atoi(us + 1), STRANDED_FOR_S);
+  if (lane[0] == ':' || !us) return AEV_OK;
+  if (c->api->set_stop(c->sim, e->id, vs->road_id, vs->lane_pos_m + 0.01,
+                       atoi(us + 1), STRANDED_FOR_S) == 0)
+    return AEV_OK;
+  return record_event(c, e, t, "park-refused", vs->road_id, vs->lane_pos_m,
+                      err);
 }
+
+/* The SoC floor: what the vehicle does next depends on the policy. */
 
 static aev_status check_empty(run_ctx *c, fleet_entry *e, double t,
                               const aev_sumo_vehicle_state *vs,
@@ -721,8 +728,9 @@ static aev_status check_empty(run_ctx *c, fleet_entry *e, double t,
   double floor = e->active->pt.battery.soc_min;
   if (e->empty == EMPTY_HALTING && vs->speed_mps < STOPPED_MPS) {
     e->empty = EMPTY_STRANDED;
-    park(c, e, vs);
-    return record_event(c, e, t, "stranded", vs->road_id, vs->lane_pos_m, err);
+    aev_status st =
+        record_event(c, e, t, "stranded", vs->road_id, vs->lane_pos_m, err);
+    return st == AEV_OK ? park(c, e, t, vs, err) : st;
   }
   if (e->limp_cap_pending) {
     aev_status st = lower_limp_cap(c, e, err);
@@ -1093,7 +1101,10 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
       c.step_started = 0;
       c.last_done_s = s->time_s;
       report_progress(&c);
-      if (c.end_s >= 0.0 && s->time_s + 1e-9 >= c.end_s) break;
+      /* As plain SUMO: the last step is the one that starts before the
+       * end (end 100 at 1 s steps: 0..99), as libsumo does not stop by
+       * itself. */
+      if (c.end_s >= 0.0 && s->time_s + c.dt_s + 1e-9 >= c.end_s) break;
       int expected = c.api->min_expected(c.sim);
       /* Done when nothing is left to move but stranded vehicles. */
       if (expected <= c.stranded_now && (c.end_s < 0.0 || expected == 0)) break;

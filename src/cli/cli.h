@@ -185,7 +185,8 @@ int cli_sumo_exit_code(aev_status st);
        "unset"},                                                               \
       {"trace-period", CLI_OPT_TRACE_PERIOD, "S",                              \
        "sample period of soc-trace.csv and battery.xml; 0 = every step", "1"}, \
-      {"end", CLI_OPT_END, "S", "stop at this simulated time",                 \
+      {"end", CLI_OPT_END, "S",                                                \
+       "stop at this simulated time, as SUMO's --end",                         \
        "the scenario's end, or when all vehicles have arrived"},               \
       {"on-empty", CLI_OPT_ON_EMPTY, "stop|limp|ignore",                       \
        "at the SoC floor: stop = brake to a halt and stay stranded; limp = "   \

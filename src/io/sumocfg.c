@@ -460,6 +460,16 @@ aev_status aev_sumocfg_apply_args(aev_sumocfg *c, const char *const *args,
   const char *net = arg_value(args, n, "--net-file", "-n");
   const char *routes = arg_value(args, n, "--route-files", "-r");
   const char *adds = arg_value(args, n, "--additional-files", "-a");
+  const char *end = arg_value(args, n, "--end", "-e");
+  if (end) {
+    double t;
+    if (!parse_time(end, &t))
+      return aev_error_set(err, AEV_ERR_ARGUMENT,
+                           "--sumo-arg --end: '%.60s' is not a time in seconds",
+                           end);
+    /* -1 is SUMO's "no end", as in the file */
+    c->end_s = t < 0 ? NAN : t;
+  }
   if (net) {
     char *copy = aev__strdup(net);
     if (!copy) return aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
