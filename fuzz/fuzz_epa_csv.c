@@ -12,6 +12,8 @@
 #include "fuzz_util.h"
 
 #include <math.h>
+#include <stdio.h>
+#include <string.h>
 
 #include "aev/cycle.h"
 #include "aev/epa.h"
@@ -143,5 +145,34 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   }
   aev_epa_free(&rows);
   FUZZ_CHECK(rows == NULL, "aev_epa_free left the pointer");
+
+  /* Keeping refused rows: it fails only where the strict load fails for the
+   * file's structure; the rows it keeps whole are the strict load's checks,
+   * and a refused row names its line. */
+  size_t n_keep = (size_t)-1;
+  aev_error kerr;
+  fuzz_error_init(&kerr);
+  aev_status kst = aev_epa_load_keep(path, &rows, &n_keep, &kerr);
+  if (st == AEV_OK)
+    FUZZ_CHECK(kst == AEV_OK && n_keep == n, "keep: %s, %zu rows against %zu",
+               aev_status_name(kst), n_keep, n);
+  if (kst == AEV_OK) {
+    for (size_t i = 0; i < n_keep; i++) {
+      const aev_epa_row *r = &rows[i];
+      if (r->refused == AEV_OK) {
+        check_row(r, i > 0 ? rows[i - 1].line : 0);
+        continue;
+      }
+      char where[32];
+      snprintf(where, sizeof where, ":%d: ", r->line);
+      FUZZ_CHECK(strstr(r->refused_why, where) != NULL,
+                 "refused row without its line: %s", r->refused_why);
+    }
+  } else {
+    FUZZ_CHECK(st != AEV_OK, "keep failed (%s) where the strict load passed",
+               aev_status_name(kst));
+    fuzz_check_error(kst, &kerr, path);
+  }
+  aev_epa_free(&rows);
   return 0;
 }

@@ -449,6 +449,40 @@ assert all("rated_hp" in x["reason"] for x in d["vehicles"] if x["data_error"])
   else
     fail "validate reread prediction" "exit $rc: $(excerpt "$ERR")"
   fi
+  # Rows with values that cannot be used are refused one by one: the others
+  # are still predicted (the same figures as alone), written and summarised;
+  # stderr names each refused row, and the exit status is 3.
+  good='"Lucid USA, Inc",Lucid Air Dream P,2022111,0,All Wheel Drive,1111,5500,34.190,0.13310,0.014440,155.4,152.6,216.9,220.9'
+  printf '%s\n%s\n' "$(head -1 "$EPA")" "$good" >"$TMP/epa-good1.csv"
+  printf '%s\n%s\n%s\n%s\n' "$(head -1 "$EPA")" \
+    '"Lucid USA, Inc",Lucid Air Dream R,2022112,0,All Wheel Drive,,5500,34.190,0.13310,0.014440,155.4,152.6,216.9,220.9' \
+    "$good" \
+    '"Lucid USA, Inc",Lucid Air Dream S,2022113,0,Hovercraft,1111,5500,34.190,0.13310,0.014440,155.4,152.6,216.9,220.9' \
+    >"$TMP/epa-refused.csv"
+  run validate --epa "$TMP/epa-good1.csv" --json
+  cp "$OUT" "$TMP/epa-good1.json"
+  run validate --epa "$TMP/epa-refused.csv" --json --outdir "$TMP/val-refused" --no-plots
+  if [ "$rc" -eq 3 ] && grep -qF "epa-refused.csv:2: column 'rated_hp': empty, a value is required" "$ERR" &&
+    grep -qF "epa-refused.csv:4: column 'drive': 'Hovercraft' is not a drive layout" "$ERR" &&
+    grep -qF "2 of 3 rows refused (input errors)" "$ERR" && python3 -c '
+import csv, json, sys
+d = json.load(open(sys.argv[1]))
+one = json.load(open(sys.argv[2]))["vehicles"][0]
+v = d["vehicles"]
+assert d["rows"] == 3 and d["clean"] == 1 and d["input_errors"] == 2, d
+assert [x["input_error"] for x in v] == [True, False, True], v
+assert v[0]["udds_predicted"] is None and "rated_hp" in v[0]["reason"], v[0]
+assert v[1]["udds_predicted"] == one["udds_predicted"], (v[1], one)
+assert v[1]["hwfet_predicted"] == one["hwfet_predicted"], (v[1], one)
+assert d["abs_error"]["udds"]["median_pct"] == abs(one["udds_error_pct"]), d
+rows = list(csv.DictReader(open(sys.argv[3])))
+assert [r["input_error"] for r in rows] == ["1", "0", "1"], rows
+assert "Hovercraft" in rows[2]["reason"] and rows[2]["udds_predicted_wh_per_mi"] == "", rows[2]
+' "$OUT" "$TMP/epa-good1.json" "$TMP/val-refused/validation.csv"; then
+    ok "validate: two refused rows (empty rated_hp, unknown drive) are named, exit 3; the third is predicted as alone"
+  else
+    fail "validate refused rows" "exit $rc: $(excerpt "$ERR") $(excerpt "$OUT")"
+  fi
   # A car too weak for the cycle (10 hp, 50,000 lb) is a data error of the
   # list, with its reason, not a failure.
   printf '%s\n%s\n' "$(head -1 "$EPA")" \

@@ -37,6 +37,11 @@ typedef struct {
   double b_lbf_per_mph;  /* B: any sign (a coast-down fit can give B < 0) */
   double c_lbf_per_mph2; /* C, >= 0 */
   double udds_mpge, hwfet_mpge, udds_wh_per_mi, hwfet_wh_per_mi; /* > 0 */
+  /* AEV_OK, or (aev_epa_load_keep) why the row's values cannot be used,
+   * the message naming the file, line and column: the fields after the
+   * failing one are not read. */
+  aev_status refused;
+  char refused_why[AEV_ERROR_MESSAGE_SIZE];
 } aev_epa_row;
 
 /* Loads an EPA BEV results CSV. The header names the columns (any order, any
@@ -60,6 +65,16 @@ typedef struct {
  * too long for its field), AEV_ERR_NOMEM, AEV_ERR_ARGUMENT (NULLs). */
 aev_status aev_epa_load(const char *path, aev_epa_row **rows, size_t *n,
                         aev_error *err);
+
+/* aev_epa_load, except that a data row with a value it would refuse (a
+ * cell empty, not a number, out of range, a road load that is not positive,
+ * a text too long) is kept with refused set and the message in refused_why,
+ * instead of failing the whole file: a list with a few bad rows can still
+ * be used. What breaks the file's structure still fails it (cannot read,
+ * not text, no header, a missing or repeated column, a row without the
+ * header's number of fields, a quote left open, no rows). */
+aev_status aev_epa_load_keep(const char *path, aev_epa_row **rows, size_t *n,
+                             aev_error *err);
 
 /* Frees and nulls *rows; accepts NULL and *rows == NULL. */
 void aev_epa_free(aev_epa_row **rows);

@@ -45,6 +45,10 @@ typedef struct {
   char make_key[32]; /* the make, normalised (for leave-one-make-out) */
   int data_error;    /* aev_epa_check bits; 0 = clean */
   int no_result;     /* no MPGe nor Wh/mi on a cycle: predicted, not compared */
+  /* The row cannot be used: a value the reader refused (aev_epa_load_keep),
+   * a drive text that is no layout, a car that cannot drive a cycle. Not
+   * predicted (NAN), in no fit and no statistic; reason says why. */
+  int input_error;
   char reason[2048];
   double wheel_pos_wh_per_mi[AEV_VAL_CYCLES],
       wheel_neg_wh_per_mi[AEV_VAL_CYCLES];
@@ -80,6 +84,7 @@ typedef struct {
   aev_validate_row *rows;
   size_t n_rows, n_clean; /* clean: no data error, and a result to compare */
   size_t n_no_result;     /* no data error, but no result on a cycle */
+  size_t n_input_errors;  /* rows refused (input_error) */
   /* Used for "ours": the two fitted scalars (loss-model scale, regen share
    * of braking work) and the charger efficiency, from the assumptions file
    * or (fit) fitted here. */

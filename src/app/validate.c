@@ -181,6 +181,69 @@ static aev_status simulate(const aev_vehicle *v, aev_cycle *const *cycles,
   return AEV_OK;
 }
 
+/* A row that takes part in the statistics and the fits. */
+static int compared(const aev_validate_row *w) {
+  return !w->data_error && !w->no_result && !w->input_error;
+}
+
+/* Marks w refused, with why (a message naming the file and line). */
+static void refuse(aev_validate_row *w, const char *why) {
+  w->input_error = 1;
+  w->data_error = 0;
+  w->no_result = 0;
+  snprintf(w->reason, sizeof w->reason, "%s", why);
+  for (int k = 0; k < AEV_VAL_CYCLES; k++) {
+    w->predicted[k] = w->error_pct[k] = w->baseline[k] = NAN;
+    w->baseline_error_pct[k] = w->cv[k] = w->cv_error_pct[k] = NAN;
+    w->baseline_cv[k] = w->baseline_cv_error_pct[k] = NAN;
+  }
+  w->ratio_predicted = w->ratio_error_pct = NAN;
+}
+
+/* Simulates row w's car at (scale, regen) into dc_wh_per_mi (may be NULL).
+ * A car that cannot be built from the row, or covers no distance on a
+ * cycle, refuses w (AEV_OK is returned); only running out of memory fails. */
+static aev_status drivable(const aev_vehicle *tpl, aev_cycle *const *cycles,
+                           aev_validate_row *w, const char *path, double scale,
+                           double regen, double *dc_wh_per_mi, aev_error *err) {
+  aev_vehicle v;
+  double d[AEV_VAL_CYCLES];
+  aev_error e = {AEV_OK, ""};
+  aev_status st = build_vehicle(tpl, &w->epa, scale, regen, &v, &e);
+  if (st == AEV_OK) st = simulate(&v, cycles, d, &e);
+  if (st == AEV_ERR_NOMEM) return aev_error_set(err, st, "%s", e.message);
+  /* A data error stays one: its reason already says what is wrong with the
+   * row, and a car it describes may well not drive (shown as no figure). */
+  if (w->data_error) {
+    for (int k = 0; dc_wh_per_mi && k < AEV_VAL_CYCLES; k++)
+      dc_wh_per_mi[k] = st == AEV_OK ? d[k] : NAN;
+    return AEV_OK;
+  }
+  char why[AEV_ERROR_MESSAGE_SIZE + 128];
+  if (st != AEV_OK) {
+    snprintf(why, sizeof why, "%s:%d: %s %s: %s", path, w->epa.line,
+             w->epa.make, w->epa.model, e.message);
+    refuse(w, why);
+    return AEV_OK;
+  }
+  for (int k = 0; k < AEV_VAL_CYCLES; k++)
+    if (!isfinite(d[k])) {
+      snprintf(why, sizeof why,
+               "%s:%d: %s %s: the car of this row cannot drive %s (its "
+               "predicted energy per mile is not a number): check rated_hp, "
+               "etw_lb and the road-load targets, and the assumptions' "
+               "transmission and motor",
+               path, w->epa.line, w->epa.make, w->epa.model,
+               k == 0 ? "UDDS" : "HWFET");
+      refuse(w, why);
+      return AEV_OK;
+    }
+  if (dc_wh_per_mi)
+    for (int k = 0; k < AEV_VAL_CYCLES; k++)
+      dc_wh_per_mi[k] = d[k];
+  return AEV_OK;
+}
+
 /* ---- fits ---- */
 
 typedef struct {
@@ -303,7 +366,7 @@ static void abs_stats(const aev_validate_row *rows, size_t n, size_t offset_pct,
                       int k, aev_abs_error *out, double *scratch) {
   size_t m = 0;
   for (size_t i = 0; i < n; i++) {
-    if (rows[i].data_error || rows[i].no_result) continue;
+    if (!compared(&rows[i])) continue;
     const double *e =
         (const double *)(const void *)((const char *)&rows[i] + offset_pct);
     if (isfinite(e[k])) scratch[m++] = fabs(e[k]);
@@ -339,8 +402,7 @@ static aev_status make_spread(const aev_validate_row *rows, size_t n, int k,
     for (size_t j = i; j < n; j++) {
       if (strcmp(rows[j].make_key, rows[i].make_key) != 0) continue;
       taken[j] = 1;
-      if (!rows[j].data_error && !rows[j].no_result &&
-          isfinite(rows[j].cv_error_pct[k]))
+      if (compared(&rows[j]) && isfinite(rows[j].cv_error_pct[k]))
         vals[nv++] = fabs(rows[j].cv_error_pct[k]);
     }
     if (nv == start[ng]) continue; /* no row of this make counts */
@@ -398,7 +460,7 @@ static aev_status write_csv(const aev_validate_options *o,
   aev_status st = aev__out_open(&f, r->csv_path, NULL, err);
   if (st != AEV_OK) return st;
   FILE *fp = f.fp;
-  fputs("line,make,model,test_id,config,drive,data_error,reason,"
+  fputs("line,make,model,test_id,config,drive,data_error,input_error,reason,"
         "udds_measured_wh_per_mi,udds_predicted_wh_per_mi,udds_error_pct,"
         "hwfet_measured_wh_per_mi,hwfet_predicted_wh_per_mi,hwfet_error_pct,"
         "ratio_measured,ratio_predicted,ratio_error_pct,"
@@ -412,7 +474,7 @@ static aev_status write_csv(const aev_validate_options *o,
     const aev_validate_row *w = &r->rows[i];
     fprintf(fp, "%d,", w->epa.line);
     csv_ident(fp, &w->epa);
-    fprintf(fp, ",%d,", w->data_error ? 1 : 0);
+    fprintf(fp, ",%d,%d,", w->data_error ? 1 : 0, w->input_error ? 1 : 0);
     aev__csv_quoted(fp, w->reason);
     for (int k = 0; k < AEV_VAL_CYCLES; k++) {
       csv_num(fp, w->measured[k]);
@@ -498,7 +560,7 @@ static aev_status write_plot(const aev_validate_options *o,
     double lo = INFINITY, hi = -INFINITY;
     for (size_t i = 0; i < n; i++) {
       const aev_validate_row *w = &r->rows[i];
-      if (w->data_error || w->no_result || !isfinite(w->predicted[k])) continue;
+      if (!compared(w) || !isfinite(w->predicted[k])) continue;
       mx[m] = w->measured[k];
       py[m] = w->predicted[k];
       bx[m] = w->measured[k];
@@ -576,9 +638,9 @@ aev_status aev_validate_run(const aev_validate_options *o,
   aev_epa_row *epa = NULL, *train = NULL;
   size_t n_epa = 0, n_train = 0;
   int separate = !same_path(o->epa_path, o->train_path);
-  if (st == AEV_OK) st = aev_epa_load(o->epa_path, &epa, &n_epa, err);
+  if (st == AEV_OK) st = aev_epa_load_keep(o->epa_path, &epa, &n_epa, err);
   if (st == AEV_OK && separate)
-    st = aev_epa_load(o->train_path, &train, &n_train, err);
+    st = aev_epa_load_keep(o->train_path, &train, &n_train, err);
   aev_validate_row *rows = NULL, *trows = NULL;
   double(*dc)[N_POINTS][AEV_VAL_CYCLES] = NULL;
   unsigned char *have = NULL;
@@ -606,16 +668,25 @@ aev_status aev_validate_run(const aev_validate_options *o,
     for (size_t i = 0; i < n; i++) {
       aev_validate_row *w = &set[i];
       w->epa = src[i];
-      if (drive_layout(src[i].drive) == LAYOUT_UNKNOWN) {
-        st = aev_error_set(
-            err, AEV_ERR_RANGE,
-            "%s:%d: column 'drive': '%s' is not a drive layout (expected "
-            "front, rear, 2-wheel, all-wheel or 4-wheel drive, or FWD, RWD, "
-            "2WD, AWD, 4WD)",
-            pass ? o->train_path : o->epa_path, src[i].line, src[i].drive);
-        break;
-      }
       make_key(src[i].make, w->make_key, sizeof w->make_key);
+      for (int k = 0; k < AEV_VAL_CYCLES; k++)
+        w->measured[k] = w->wheel_pos_wh_per_mi[k] = w->wheel_neg_wh_per_mi[k] =
+            w->reread_wh_per_mi[k] = NAN;
+      w->ratio_measured = NAN;
+      if (src[i].refused != AEV_OK) {
+        refuse(w, src[i].refused_why);
+        continue;
+      }
+      if (drive_layout(src[i].drive) == LAYOUT_UNKNOWN) {
+        char why[AEV_ERROR_MESSAGE_SIZE];
+        snprintf(why, sizeof why,
+                 "%s:%d: column 'drive': '%s' is not a drive layout (expected "
+                 "front, rear, 2-wheel, all-wheel or 4-wheel drive, or FWD, "
+                 "RWD, 2WD, AWD, 4WD)",
+                 pass ? o->train_path : o->epa_path, src[i].line, src[i].drive);
+        refuse(w, why);
+        continue;
+      }
       aev_cycle_wheel_energy e[AEV_VAL_CYCLES];
       for (int k = 0; k < AEV_VAL_CYCLES; k++) {
         e[k] = aev_epa_wheel_energy(&src[i], cycles[k]);
@@ -649,7 +720,22 @@ aev_status aev_validate_run(const aev_validate_options *o,
   }
   size_t nt = separate ? n_train : n_epa;
   for (size_t i = 0; st == AEV_OK && i < nt; i++)
-    use[i] = !trows[i].data_error && !trows[i].no_result;
+    use[i] = compared(&trows[i]);
+  /* A training row whose car cannot be built or cannot drive a cycle on
+   * the assumptions is refused before a fit (ours, the baseline's) uses it.
+   * Without a fit these are the predictions of the rows. */
+  double(*tdc)[AEV_VAL_CYCLES] =
+      st == AEV_OK ? calloc(nt ? nt : 1, sizeof *tdc) : NULL;
+  if (st == AEV_OK && !tdc)
+    st = aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
+  for (size_t i = 0; st == AEV_OK && i < nt; i++) {
+    if (!use[i]) continue;
+    st = drivable(&tpl, cycles, &trows[i],
+                  separate ? o->train_path : o->epa_path,
+                  tpl.pt.motor.losses.generic_scale,
+                  *fitted_regen(&tpl.pt.brakes), tdc[i], err);
+    use[i] = compared(&trows[i]);
+  }
   /* The DC energies of the clean training rows at the lattice points the
    * fits visit. */
   fit_table tab = {&tpl, cycles, trows, dc, have, use, nt, scratch};
@@ -674,10 +760,14 @@ aev_status aev_validate_run(const aev_validate_options *o,
   /* Predictions of every row (data errors too: shown, not counted). */
   for (size_t i = 0; st == AEV_OK && i < n_epa; i++) {
     aev_validate_row *w = &rows[i];
-    aev_vehicle v;
     double d[AEV_VAL_CYCLES];
-    st = build_vehicle(&tpl, &w->epa, r->loss_scale, r->regen_share, &v, err);
-    if (st == AEV_OK) st = simulate(&v, cycles, d, err);
+    if (w->input_error) continue;
+    if (!separate && !r->fitted && use[i])
+      memcpy(d, tdc[i], sizeof d); /* simulated above, at these scalars */
+    else
+      st = drivable(&tpl, cycles, w, o->epa_path, r->loss_scale, r->regen_share,
+                    d, err);
+    if (w->input_error) continue;
     for (int k = 0; st == AEV_OK && k < AEV_VAL_CYCLES; k++) {
       w->predicted[k] = d[k] / r->charger_efficiency;
       w->error_pct[k] = pct(w->predicted[k], w->measured[k]);
@@ -727,8 +817,9 @@ aev_status aev_validate_run(const aev_validate_options *o,
     rows = NULL;
     for (size_t i = 0; i < r->n_rows; i++) {
       const aev_validate_row *w = &r->rows[i];
-      r->n_clean += !w->data_error && !w->no_result;
+      r->n_clean += compared(w);
       r->n_no_result += !w->data_error && w->no_result;
+      r->n_input_errors += w->input_error != 0;
     }
     for (int k = 0; k < AEV_VAL_CYCLES; k++) {
       abs_stats(r->rows, r->n_rows, offsetof(aev_validate_row, error_pct), k,
@@ -753,6 +844,7 @@ aev_status aev_validate_run(const aev_validate_options *o,
   if (separate) free(trows);
   free(rows);
   free(dc);
+  free(tdc);
   free(have);
   free(use);
   free(scratch);

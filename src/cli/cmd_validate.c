@@ -90,35 +90,35 @@ static const char *num(char *buf, size_t size, int w, int prec, double x) {
   return buf;
 }
 
-/* A clean row whose prediction is not a number: the car it describes
- * cannot drive the cycle (it covers no distance), so its figures cannot be
- * right. Returns 0, or an exit status after naming the row. */
-static int check_predictions(const cli_command *cmd, const validate_args *a,
-                             const aev_validate_result *r) {
-  for (size_t i = 0; i < r->n_rows; i++) {
-    const aev_validate_row *w = &r->rows[i];
-    if (w->data_error) continue;
-    for (int k = 0; k < AEV_VAL_CYCLES; k++)
-      if (!isfinite(w->predicted[k])) {
-        cli_error(cmd,
-                  "%s:%d: %s %s: the car of this row cannot drive %s (its "
-                  "predicted energy per mile is not a number): check "
-                  "rated_hp, etw_lb and the road-load targets, and the "
-                  "assumptions' transmission and motor",
-                  a->o.epa_path, w->epa.line, w->epa.make, w->epa.model,
-                  k == 0 ? "UDDS" : "HWFET");
-        return CLI_EXIT_INPUT;
-      }
-  }
-  return 0;
+/* The rows refused as input errors, on stderr (the first MAX_REFUSED_SHOWN;
+ * the outputs list every one). Returns the exit status: CLI_EXIT_INPUT when
+ * any row was refused, else 0. */
+#define MAX_REFUSED_SHOWN 20
+static int report_refused(const cli_command *cmd,
+                          const aev_validate_result *r) {
+  size_t shown = 0;
+  for (size_t i = 0; i < r->n_rows && shown < MAX_REFUSED_SHOWN; i++)
+    if (r->rows[i].input_error) {
+      cli_error(cmd, "%s", r->rows[i].reason);
+      shown++;
+    }
+  if (r->n_input_errors == 0) return 0;
+  cli_error(cmd,
+            "%zu of %zu rows refused (input errors%s): they are left out; "
+            "the other rows are predicted and compared",
+            r->n_input_errors, r->n_rows,
+            r->n_input_errors > shown ? ", the first shown above" : "");
+  return CLI_EXIT_INPUT;
 }
 
 static void print_text(const validate_args *a, const aev_validate_result *r) {
   printf("aevsim validate: %s, %zu rows (%zu clean, %zu data errors",
          a->o.epa_path, r->n_rows, r->n_clean,
-         r->n_rows - r->n_clean - r->n_no_result);
+         r->n_rows - r->n_clean - r->n_no_result - r->n_input_errors);
   if (r->n_no_result)
     printf(", %zu without a result: predicted, not compared", r->n_no_result);
+  if (r->n_input_errors)
+    printf(", %zu refused: input errors", r->n_input_errors);
   printf(")\n");
   printf("  %-28s %-34s %9s %9s %7s %9s %9s %7s\n", "make", "model",
          "UDDS meas", "pred", "err %", "HWFET meas", "pred", "err %");
@@ -132,9 +132,10 @@ static void print_text(const validate_args *a, const aev_validate_result *r) {
            num(c[3], sizeof c[3], 9, 1, w->measured[1]),
            num(c[4], sizeof c[4], 9, 1, w->predicted[1]),
            num(c[5], sizeof c[5], 7, 2, w->error_pct[1]),
-           w->data_error  ? "  DATA ERROR"
-           : w->no_result ? "  NO RESULT"
-                          : "");
+           w->input_error  ? "  INPUT ERROR"
+           : w->data_error ? "  DATA ERROR"
+           : w->no_result  ? "  NO RESULT"
+                           : "");
   }
   for (size_t i = 0; i < r->n_rows; i++)
     if (r->rows[i].data_error)
@@ -217,6 +218,8 @@ static int print_json(const cli_command *cmd, const validate_args *a,
   json_object_set_new(j, "clean", json_integer((json_int_t)r->n_clean));
   json_object_set_new(j, "without_result",
                       json_integer((json_int_t)r->n_no_result));
+  json_object_set_new(j, "input_errors",
+                      json_integer((json_int_t)r->n_input_errors));
   json_object_set_new(j, "loss_scale", cli_json_real(r->loss_scale));
   json_object_set_new(j, "regen_share", cli_json_real(r->regen_share));
   json_object_set_new(j, "charger_efficiency",
@@ -267,7 +270,9 @@ static int print_json(const cli_command *cmd, const validate_args *a,
     json_object_set_new(x, "model", json_string(w->epa.model));
     json_object_set_new(x, "data_error", json_boolean(w->data_error));
     json_object_set_new(x, "no_result", json_boolean(w->no_result));
-    if (w->data_error) json_object_set_new(x, "reason", json_string(w->reason));
+    json_object_set_new(x, "input_error", json_boolean(w->input_error));
+    if (w->data_error || w->input_error)
+      json_object_set_new(x, "reason", json_string(w->reason));
     json_object_set_new(x, "udds_measured", cli_json_real(w->measured[0]));
     json_object_set_new(x, "udds_predicted", cli_json_real(w->predicted[0]));
     json_object_set_new(x, "udds_error_pct", cli_json_real(w->error_pct[0]));
@@ -303,13 +308,10 @@ static int validate_main(const cli_command *cmd, int argc, char **argv) {
     cli_error(cmd, "%s", err.message);
     return st == AEV_ERR_NOMEM ? CLI_EXIT_INTERNAL : CLI_EXIT_INPUT;
   }
-  if ((rc = check_predictions(cmd, &a, &r)) != 0) {
-    aev_validate_result_free(&r);
-    return rc;
-  }
   rc = a.json ? print_json(cmd, &a, &r) : (print_text(&a, &r), 0);
+  int refused = report_refused(cmd, &r);
   aev_validate_result_free(&r);
-  return rc;
+  return rc != 0 ? rc : refused;
 }
 
 static const cli_option validate_options[] = {
@@ -366,8 +368,11 @@ const cli_command cli_cmd_validate = {
     "measured one. Rows whose figures cannot be unadjusted results (MPGe x "
     "Wh/mi is not 33,705; kWh/100 mi in the MPGe column; energies, or a rated "
     "power, the car's road load rules out) are reported as data errors and "
-    "kept out of the statistics. Prints median, p90 and max absolute error per "
-    "cycle.",
+    "kept out of the statistics. A row with a value that cannot be used (an "
+    "empty, non-numeric or impossible cell, a drive text that is no layout, a "
+    "car that cannot drive the cycles) is refused and named on stderr; the "
+    "other rows are still predicted and written, and the exit status is 3. "
+    "Prints median, p90 and max absolute error per cycle.",
     validate_options,
     "  aevsim validate --epa ../shared/validation/epa-2022-bev-train.csv "
     "--baseline constant-efficiency --cross-validate --outdir out/validation\n"

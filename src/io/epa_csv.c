@@ -476,8 +476,8 @@ static double road_load_not_positive_at(double a, double b, double c) {
   return -1.0;
 }
 
-static aev_status parse_row(const epa_reader *r, aev_epa_row *row,
-                            aev_error *err) {
+/* The row's structure: what no row can be read without. */
+static aev_status check_fields(const epa_reader *r, aev_error *err) {
   if (r->nfields != r->header_fields)
     return aev_error_set(err, AEV_ERR_PARSE,
                          "%s:%zu: %zu field%s, but the header (line %zu) has "
@@ -488,6 +488,12 @@ static aev_status parse_row(const epa_reader *r, aev_epa_row *row,
   if (r->line > INT_MAX)
     return aev_error_set(err, AEV_ERR_RANGE, "%s:%zu: too many lines", r->path,
                          r->line);
+  return AEV_OK;
+}
+
+/* The row's values (its fields are the header's in number). */
+static aev_status parse_row(const epa_reader *r, aev_epa_row *row,
+                            aev_error *err) {
   memset(row, 0, sizeof *row);
   row->line = (int)r->line;
   aev_status st;
@@ -546,8 +552,8 @@ static aev_status parse_row(const epa_reader *r, aev_epa_row *row,
   return AEV_OK;
 }
 
-static aev_status read_rows(epa_reader *r, aev_epa_row **rows, size_t *n,
-                            aev_error *err) {
+static aev_status read_rows(epa_reader *r, int keep, aev_epa_row **rows,
+                            size_t *n, aev_error *err) {
   aev_status st = read_header(r, err);
   if (st != AEV_OK) return st;
   size_t cap = 0;
@@ -555,6 +561,7 @@ static aev_status read_rows(epa_reader *r, aev_epa_row **rows, size_t *n,
   while ((rc = read_line(r, &st, err)) == 1) {
     if (!is_content(r->buf)) continue;
     if ((st = split(r, err)) != AEV_OK) return st;
+    if ((st = check_fields(r, err)) != AEV_OK) return st;
     if (*n == cap) {
       size_t ncap = cap != 0 ? 2 * cap : 64;
       aev_epa_row *grown = ncap < SIZE_MAX / sizeof **rows
@@ -566,7 +573,16 @@ static aev_status read_rows(epa_reader *r, aev_epa_row **rows, size_t *n,
       *rows = grown;
       cap = ncap;
     }
-    if ((st = parse_row(r, &(*rows)[*n], err)) != AEV_OK) return st;
+    aev_epa_row *row = &(*rows)[*n];
+    aev_error why = {AEV_OK, ""};
+    if ((st = parse_row(r, row, &why)) != AEV_OK) {
+      if (!keep || st == AEV_ERR_NOMEM) {
+        if (err) *err = why;
+        return st;
+      }
+      row->refused = st;
+      snprintf(row->refused_why, sizeof row->refused_why, "%s", why.message);
+    }
     (*n)++;
   }
   if (rc < 0) return st;
@@ -577,8 +593,8 @@ static aev_status read_rows(epa_reader *r, aev_epa_row **rows, size_t *n,
   return AEV_OK;
 }
 
-aev_status aev_epa_load(const char *path, aev_epa_row **rows, size_t *n,
-                        aev_error *err) {
+static aev_status load(const char *path, int keep, aev_epa_row **rows,
+                       size_t *n, aev_error *err) {
   if (rows != NULL) *rows = NULL;
   if (n != NULL) *n = 0;
   if (path == NULL || rows == NULL || n == NULL)
@@ -590,7 +606,7 @@ aev_status aev_epa_load(const char *path, aev_epa_row **rows, size_t *n,
   if (r.fp == NULL)
     return aev_error_set(err, AEV_ERR_IO, "%s: cannot open EPA results: %s",
                          path, strerror(errno));
-  aev_status st = read_rows(&r, rows, n, err);
+  aev_status st = read_rows(&r, keep, rows, n, err);
   fclose(r.fp);
   free(r.buf);
   free(r.fields);
@@ -601,6 +617,16 @@ aev_status aev_epa_load(const char *path, aev_epa_row **rows, size_t *n,
     *n = 0;
   }
   return st;
+}
+
+aev_status aev_epa_load(const char *path, aev_epa_row **rows, size_t *n,
+                        aev_error *err) {
+  return load(path, 0, rows, n, err);
+}
+
+aev_status aev_epa_load_keep(const char *path, aev_epa_row **rows, size_t *n,
+                             aev_error *err) {
+  return load(path, 1, rows, n, err);
 }
 
 void aev_epa_free(aev_epa_row **rows) {

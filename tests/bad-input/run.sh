@@ -105,7 +105,7 @@ setup_huge_epa() {
   {
     printf '%s\n' "$head"
     awk -v row="$row" 'BEGIN { for (i = 0; i < 150000; i++) print row }'
-    printf '%s\n' "$row" | sed 's/,5500,/,heavy,/'
+    printf '%s\n' "$row" | sed 's/,5500,/,55,00,/'
   } >"$T/huge-epa.csv"
 }
 
