@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # reproduction.sh - every command whose output docs/reproduction.md quotes,
-# in the order the document quotes them. Usage: scripts/reproduction.sh [BUILD]
+# grouped by experiment (the paper table first). Usage:
+# scripts/reproduction.sh [BUILD]
 set -u
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 aevsim=${1:-$here/build}/aevsim
@@ -48,3 +49,11 @@ for g in "1 0.1" "2 0.2" "3 0.3"; do
     echo "kp=$1 ki=$2 dt=$dt: max error $e"
   done
 done
+
+echo
+echo "== where the energy goes on one UDDS (energy_j, kWh)"
+"$aevsim" cycle --vehicle "$veh" --cycle udds --json | field '" ".join("%s %.2f" % (k, v / 3.6e6) for k, v in d["energy_j"].items())'
+
+echo
+echo "== the imposed speed (the SUMO coupling's mode) against the PI driver"
+"$aevsim" cycle --vehicle "$veh" --cycle udds --driver exact --json | field '"exact: %.1f Wh/km" % d["wh_per_km"]'

@@ -147,12 +147,19 @@ else
   fi
 fi
 
-run cycle --vehicle "$VEH" --cycle udds --dt 0.5 --trace -
-if [ "$rc" -eq 0 ] && grep -q '^time_s,' "$OUT" && grep -qF distance "$OUT"; then
-  ok "cycle --trace - writes the trace and the summary to stdout"
-else
-  fail "cycle --trace -" "exit $rc: $(excerpt "$OUT")"
-fi
+# --trace -: stdout is the CSV alone (a tool can read it), the summary goes
+# to stderr.
+for sub in "cycle --cycle udds" "range --cycle udds" "accel" "topspeed --time 30"; do
+  # shellcheck disable=SC2086
+  run $sub --vehicle "$VEH" --dt 0.5 --trace -
+  if [ "$rc" -eq 0 ] && head -1 "$OUT" | grep -q '^time_s,' &&
+    awk -F, 'NR == 1 { n = NF } NF != n { exit 1 }' "$OUT" &&
+    grep -qF "aevsim ${sub%% *}: paper-aev" "$ERR" && ! grep -qF "aevsim ${sub%% *}:" "$OUT"; then
+    ok "${sub%% *} --trace -: stdout is the CSV alone, the summary on stderr"
+  else
+    fail "${sub%% *} --trace -" "exit $rc: $(excerpt "$ERR") $(tail -c 300 "$OUT")"
+  fi
+done
 
 run cycle --vehicle "$VEH" --cycle udds --driver exact --json
 if [ "$rc" -ne 0 ] || ! json_ok "$OUT"; then
@@ -324,6 +331,15 @@ else
   else
     fail "paper --json summaries" "missing tracking/range_regen/range_noregen"
   fi
+fi
+
+# A pack too large to empty in the range runs' 1000 UDDS repeats has no
+# range: "not reached" (null in JSON), not the distance at the cap.
+run paper --json --dt 0.5 --set battery.capacity_ah=100000
+if [ "$rc" -eq 0 ] && [ "$(json_get "$OUT" '[r["ours"] for r in d["rows"] if r["key"] in ("range_regen_cycles", "range_regen_km", "range_noregen_km", "regen_gain_pct")]')" = "[None, None, None, None]" ]; then
+  ok "paper: a range not reached in 1000 cycles is null, not the capped distance"
+else
+  fail "paper capped range" "exit $rc: $(excerpt "$OUT")"
 fi
 
 # --set overrides: applied in order, validated like the file, errors named.

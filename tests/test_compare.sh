@@ -249,7 +249,7 @@ PATTERN = ("mean_speed_mps", "max_speed_mps", "idle_share", "stops_per_km",
            "pke_mps2", "rpa_mps2", "limited_share")
 EXCLUDED = ("short_trip", "running_at_end", "teleported", "stranded",
             "other_vehicle_file")
-REASONS = {"trip shorter than the minimum": "short_trip",
+REASONS = {"trip shorter than the minimum (or of no distance)": "short_trip",
            "still driving at the end of the run": "running_at_end",
            "teleported by SUMO": "teleported",
            "stranded at the SoC floor": "stranded",
@@ -329,7 +329,7 @@ def json_figures(label, outdir, jsonpath, min_km, want="some"):
             if not (dm >= min_m and num(r["distance_m"]) >= min_m):
                 bad.append("%s counted with %s m (vehicles.csv %s m)"
                            % (r["id"], r["distance_m"], dm))
-        elif r["reason"] == "trip shorter than the minimum" and not dm <= min_m:
+        elif r["reason"].startswith("trip shorter than the minimum") and not dm <= min_m:
             bad.append("%s short trip with %s m" % (r["id"], dm))
     verdict("%s: every counted vehicle drove >= %g m, every short trip <= it"
             % (label, min_m), bad, "shortest counted %.1f m" % low)
@@ -608,6 +608,28 @@ D15=$TMP/grid-1.5km
 if compare_run "grid --min-trip-km 1.5" "$D15" --vehicle "$VEH" -c "$GRID" --min-trip-km 1.5 --no-plots; then
   pycheck "grid 1.5 km json" json_figures "grid --min-trip-km 1.5" "$D15" "$D15.json" 1.5
   [ -f "$D.json" ] && pycheck "short trips grow" short_grows "$D.json" "$D15.json" "$D15"
+fi
+
+# A trip of no distance (z0 arrives where it departs) is never counted, even
+# with --min-trip-km 0: it has no Wh/km (before, its NaN reached the
+# histogram and the run failed). --bootstrap 0 prints no interval, not NaN.
+ZT=$SRC/tests/fixtures/zero-trip/zero-trip.sumocfg
+DZ=$TMP/zero-trip
+run compare --quiet --outdir "$DZ" --vehicle "$VEH" -c "$ZT" --min-trip-km 0 --cycles udds --bootstrap 0
+if [ "$rc" -eq 0 ] && grep -q '^"z0",0,trip shorter than the minimum (or of no distance),0,' "$DZ/vehicles-counted.csv" &&
+  grep -q '^"z1",1,counted,' "$DZ/vehicles-counted.csv" &&
+  grep -q 'traffic/udds *[0-9.]* (vehicles p10-p90' "$OUT" &&
+  ! grep -qiw 'nan' "$OUT" "$DZ/report.md" "$DZ/compare.csv"; then
+  ok "a 0 m trip is not counted with --min-trip-km 0; --bootstrap 0 prints no NaN interval"
+else
+  fail "0 m trip / --bootstrap 0" "exit $rc: $(excerpt "$ERR") $(excerpt "$OUT")"
+fi
+# The cycles' PI driver above its stability limit: a warning.
+run compare --quiet --outdir "$TMP/zero-trip-dt" --vehicle "$VEH" -c "$ZT" --cycles udds --cycle-dt 0.5 --no-plots
+if [ "$rc" -eq 0 ] && grep -q "warning: dt 0.5 s is above the PI driver's stability limit" "$ERR"; then
+  ok "--cycle-dt 0.5: warns that the PI driver is past its stability limit"
+else
+  fail "--cycle-dt 0.5 warning" "exit $rc: $(excerpt "$ERR")"
 fi
 
 # ---- 4. hilly through aevsim sumo --export-cycles ------------------------------

@@ -442,6 +442,43 @@ static void test_csv_kmh(void **state) {
   aev_cycle_free(&c);
 }
 
+/* The second sample's speed, m/s, of text loaded in unit. */
+static double second_speed(const char *name, const char *text,
+                           aev_speed_unit unit) {
+  aev_cycle *c = load_ok(name, text, unit);
+  double v = aev_cycle_speed_mps(c)[1];
+  aev_cycle_free(&c);
+  return v;
+}
+
+/* AEV_UNIT_AUTO reads the unit the speed column's name states (else m/s);
+ * an explicit unit the name contradicts is refused, naming the column. */
+static void test_csv_unit_from_header(void **state) {
+  (void)state;
+  aev_cycle *c = NULL;
+  assert_rel(
+      second_speed("auto_kmh", "time,speed_kmh\n0,0\n1,36\n", AEV_UNIT_AUTO),
+      10.0, 1e-15);
+  assert_rel(second_speed("auto_mph", "t,MPH\n0,0\n1,10\n", AEV_UNIT_AUTO),
+             4.4704, 1e-15);
+  assert_rel(
+      second_speed("auto_plain", "time,speed\n0,0\n1,10\n", AEV_UNIT_AUTO),
+      10.0, 1e-15);
+  assert_rel(second_speed("auto_headerless", "0,0\n1,10\n", AEV_UNIT_AUTO),
+             10.0, 1e-15);
+  assert_rel(
+      second_speed("mps_named", "time,speed_mps\n0,0\n1,10\n", AEV_UNIT_MPS),
+      10.0, 1e-15);
+  expect_csv_error("kmh_as_mps", "time,speed_kmh\n0,0\n1,36\n", AEV_ERR_PARSE,
+                   1, "speed_kmh");
+  char path[512];
+  aev_error err = {0};
+  load_text("kmh_as_mps2", "time,speed_kmh\n0,0\n1,36\n", AEV_UNIT_MPS, &c,
+            &err, path, sizeof path);
+  assert_contains(err.message, "is in km/h, but the speed unit asked for is "
+                               "m/s (--unit mps): give --unit kmh or none");
+}
+
 static void test_csv_mph(void **state) {
   (void)state;
   aev_cycle *c = load_ok("mph", "t,mph\n0,0\n1,10\n2,60\n", AEV_UNIT_MPH);
@@ -659,6 +696,7 @@ int main(void) {
       cmocka_unit_test(test_resample_bad_dt),
       cmocka_unit_test(test_samples_errors),
       cmocka_unit_test(test_csv_kmh),
+      cmocka_unit_test(test_csv_unit_from_header),
       cmocka_unit_test(test_csv_mph),
       cmocka_unit_test(test_csv_mps_fastsim_layout),
       cmocka_unit_test(test_csv_semicolon),

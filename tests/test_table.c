@@ -326,6 +326,28 @@ static void test_id_interning_order(void **state) {
   aev_table_free(&t);
 }
 
+/* Quoted fields, as aevsim writes ids and reasons in vehicles-counted.csv:
+ * unquoted, "" for a quote, a comma inside kept. */
+static void test_quoted_fields(void **state) {
+  (void)state;
+  aev_table *t = open_ok("quoted", "\"id\",reason,wh_per_km\n"
+                                   "\"mix80\",\"short, \"\"tiny\"\"\",196.2\n"
+                                   "car0,counted,\"198.5\"\n");
+  size_t idcol = 0;
+  assert_int_equal(aev_table_has_column(t, "id", &idcol), 1);
+  size_t cols[1] = {column(t, "wh_per_km")};
+  read_ok(t, cols, 1, idcol);
+  assert_int_equal(aev_table_row_count(t), 2);
+  assert_string_equal(aev_table_id_name(t, 0), "mix80");
+  assert_string_equal(aev_table_id_name(t, 1), "car0");
+  size_t id = 99;
+  assert_int_equal(aev_table_find_id(t, "mix80", &id), 1);
+  assert_int_equal(id, 0);
+  const double *v = aev_table_values(t, 0);
+  assert_true(v[0] == 196.2 && v[1] == 198.5);
+  aev_table_free(&t);
+}
+
 /* Many ids, so that the hash index grows several times. */
 static void test_many_ids(void **state) {
   (void)state;
@@ -514,6 +536,7 @@ int main(void) {
       cmocka_unit_test(test_not_a_number),
       cmocka_unit_test(test_wrong_field_count),
       cmocka_unit_test(test_id_interning_order),
+      cmocka_unit_test(test_quoted_fields),
       cmocka_unit_test(test_many_ids),
       cmocka_unit_test(test_filter_skips_rows_unparsed),
       cmocka_unit_test(test_very_long_line),

@@ -13,7 +13,14 @@ extern "C" {
 
 typedef struct aev_cycle aev_cycle;
 
-typedef enum { AEV_UNIT_MPS, AEV_UNIT_KMH, AEV_UNIT_MPH } aev_speed_unit;
+/* AEV_UNIT_AUTO: the unit the speed column's name states (speed_kmh, kmh:
+ * km/h; speed_mph, mph: mph; speed_mps, mps, cycMps: m/s), else m/s. */
+typedef enum {
+  AEV_UNIT_MPS,
+  AEV_UNIT_KMH,
+  AEV_UNIT_MPH,
+  AEV_UNIT_AUTO
+} aev_speed_unit;
 
 /* Built-in names: "udds", "hwfet", "us06", "wltc3b" (also "wltc_3b"),
  * "nedc". Case-insensitive. Returns NULL after the last one. */
@@ -27,7 +34,9 @@ aev_status aev_cycle_builtin(const char *name, double dt_s, aev_cycle **out,
  * optional grade column (rise/run). A header line is optional; columns are
  * found by name (time/t/cycSecs..., speed/v/cycMps..., grade/cycGrade) or
  * taken as the first two. Separators ',', ';' or tab. Times must start at
- * >= 0 and strictly increase; speeds must be finite and >= 0. */
+ * >= 0 and strictly increase; speeds must be finite and >= 0. A unit other
+ * than AEV_UNIT_AUTO that contradicts the unit the speed column's name
+ * states is an error (AEV_ERR_PARSE naming the column). */
 aev_status aev_cycle_load_csv(const char *path, aev_speed_unit unit,
                               double dt_s, aev_cycle **out, aev_error *err);
 

@@ -85,7 +85,7 @@ typedef struct {
   double distance_m;
   double cycles; /* repetitions completed, fractional */
   double soc_start, soc_end, soc_min;
-  double wh_per_km;     /* battery terminal net energy per km */
+  double wh_per_km;     /* battery terminal net energy per km; NAN: no km */
   double max_speed_mps; /* reached */
   double max_error_mps; /* max |target - actual| */
   double rms_error_mps;

@@ -74,7 +74,7 @@ const char *cmp_reason_text(int reason) {
   case CMP_STRANDED:
     return "stranded at the SoC floor";
   case CMP_SHORT:
-    return "trip shorter than the minimum";
+    return "trip shorter than the minimum (or of no distance)";
   default:
     return "?";
   }
@@ -186,7 +186,7 @@ static aev_status load_cycle(const char *name, double dt_s, aev_cycle **out,
     if (st != AEV_OK && err) *err = builtin_err;
     return st;
   }
-  st = aev_cycle_load_csv(name, AEV_UNIT_MPS, dt_s, out, err);
+  st = aev_cycle_load_csv(name, AEV_UNIT_AUTO, dt_s, out, err);
   /* A file that is not there may have been meant as a built-in name. */
   if (st == AEV_ERR_IO && err) {
     char why[AEV_ERROR_MESSAGE_SIZE];
@@ -262,10 +262,12 @@ static aev_status run_cycle(cmp_ctx *c, int index, aev_error *err) {
     st = aev_run_cycle(&v, cycle, &ro, &sum, err);
     if (rob.nomem) st = aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
     if (st == AEV_OK) {
+      /* no range where the floor was not reached within the repeats */
+      double km = sum.stopped_by_soc ? sum.distance_m / 1000.0 : NAN;
       if (regen)
-        c->r->range_regen_km = sum.distance_m / 1000.0;
+        c->r->range_regen_km = km;
       else
-        c->r->range_noregen_km = sum.distance_m / 1000.0;
+        c->r->range_noregen_km = km;
     }
   }
   aev_cycle_free(&cycle);
@@ -340,8 +342,8 @@ static int on_vehicle(void *user, const aev_couple_vehicle *v) {
     e->reason = CMP_TELEPORTED;
   else if (v->stranded)
     e->reason = CMP_STRANDED;
-  else if (v->distance_m < c->o->min_trip_m)
-    e->reason = CMP_SHORT;
+  else if (v->distance_m < c->o->min_trip_m || !(v->distance_m > 0.0))
+    e->reason = CMP_SHORT; /* a trip of no distance has no Wh/km */
   else
     e->reason = CMP_COUNTED;
   if (e->reason != CMP_COUNTED) return 0;

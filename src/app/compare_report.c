@@ -47,6 +47,13 @@ static const char *fmt_num(char *buf, size_t size, const show *s, double x) {
   return buf;
 }
 
+/* A range in km with one decimal, or "-" where there is none. */
+static const char *fmt_range(char *buf, size_t size, double km) {
+  if (!isfinite(km)) return "-";
+  snprintf(buf, size, "%.1f", km);
+  return buf;
+}
+
 /* ---- compare.csv and vehicles-counted.csv ---- */
 
 static void csv_num(FILE *fp, double x) {
@@ -589,9 +596,12 @@ static void ratio_table(doc *d, const aev_compare_result *r) {
     snprintf(cells[n++], CELL, "%s", aev_compare_energy_name(k));
     for (int j = 0; j < r->n_cycles; j++) {
       const aev_compare_dist *q = &r->cycles[j].ratio[k];
-      if (isfinite(q->mean))
+      if (isfinite(q->mean) && isfinite(q->ci_lo) && isfinite(q->ci_hi))
         snprintf(cells[n++], CELL, "%.3f [%.3f, %.3f] (%.2f-%.2f)", q->mean,
                  q->ci_lo, q->ci_hi, q->p10, q->p90);
+      else if (isfinite(q->mean)) /* --bootstrap 0: no interval */
+        snprintf(cells[n++], CELL, "%.3f [-] (%.2f-%.2f)", q->mean, q->p10,
+                 q->p90);
       else
         snprintf(cells[n++], CELL, "-");
     }
@@ -677,6 +687,7 @@ static void figures_section(doc *d, const cmp_ctx *c) {
 }
 
 static void write_doc(doc *d, const cmp_ctx *c) {
+  char rr[32], rn[32];
   const aev_compare_result *r = c->r;
   const aev_compare_options *o = c->o;
   if (d->html)
@@ -704,9 +715,10 @@ static void write_doc(doc *d, const cmp_ctx *c) {
        "(net energy over distance, regen in over energy out, SoC drop over "
        "distance); the projected range is the SoC window over the SoC drop "
        "per km. For the paper's range experiment the first cycle was also "
-       "driven from the initial SoC to the floor: %.1f km with regen, %.1f km "
-       "without.",
-       r->range_regen_km, r->range_noregen_km);
+       "driven from the initial SoC to the floor: %s km with regen, %s km "
+       "without (- where the floor was not reached in 1000 repeats).",
+       fmt_range(rr, sizeof rr, r->range_regen_km),
+       fmt_range(rn, sizeof rn, r->range_noregen_km));
   heading(d, 2, "How wrong is each cycle for this traffic");
   ratio_table(d, r);
   para(d,

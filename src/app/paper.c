@@ -1,5 +1,6 @@
 /* paper.c - every experiment of the paper (section "Simulation and
  * Evaluation") with one vehicle, side by side with the paper's figures. */
+#include <math.h>
 #include <string.h>
 
 #include "aev/sim.h"
@@ -58,8 +59,12 @@ aev_status aev_paper_run(const aev_vehicle *v, double dt_s,
   if (st != AEV_OK) return st;
 
   const aev_run_summary *t = &r->tracking;
-  double km_regen = r->range_regen.distance_m / 1000.0;
-  double km_plain = r->range_noregen.distance_m / 1000.0;
+  /* A range run that did not reach the SoC floor within its repeats has no
+   * range: NAN, shown as not reached. */
+  const int full_regen = r->range_regen.stopped_by_soc;
+  const int full_plain = r->range_noregen.stopped_by_soc;
+  double km_regen = full_regen ? r->range_regen.distance_m / 1000.0 : NAN;
+  double km_plain = full_plain ? r->range_noregen.distance_m / 1000.0 : NAN;
   add_row(r, "tracking_max_error_pct",
           "UDDS max speed error, % of the cycle's peak speed", "%", 1.5,
           100.0 * t->max_error_mps / t->cycle_max_speed_mps,
@@ -68,13 +73,14 @@ aev_status aev_paper_run(const aev_vehicle *v, double dt_s,
           1.5 / 100.0 * t->cycle_max_speed_mps * 3.6, t->max_error_mps * 3.6,
           "1.5 % of the UDDS peak (91.25 km/h)");
   add_row(r, "range_regen_cycles", "UDDS cycles, SoC 0.9 to 0.1, regen",
-          "cycles", 32.0, r->range_regen.cycles, "\"32 UDDS cycles\"");
+          "cycles", 32.0, full_regen ? r->range_regen.cycles : NAN,
+          "\"32 UDDS cycles\"");
   add_row(r, "range_regen_km", "Range with regen (0.5)", "km", 352.0, km_regen,
           "\"approximately 352 km\"");
   add_row(r, "range_noregen_km", "Range without regen", "km", 286.0, km_plain,
           "\"approximately 286 km\"");
   add_row(r, "regen_gain_pct", "Range gained by regen", "%", 23.0,
-          km_plain > 0.0 ? 100.0 * (km_regen / km_plain - 1.0) : 0.0,
+          km_plain > 0.0 ? 100.0 * (km_regen / km_plain - 1.0) : NAN,
           "23 % (Sec. 5.2); 25.5 % (Conclusion)");
   add_row(r, "accel_0_100_s", "0-100 km/h, full throttle", "s", 9.5,
           r->accel.reached ? r->accel.time_s : -1.0, "\"approximately 9.5 s\"");

@@ -105,7 +105,8 @@ static void summary_finish(const aev_vehicle *v, const aev_powertrain_state *s,
   r->energy.kinetic_delta_j =
       0.5 * m_eff * (s->speed_mps * s->speed_mps - v_start * v_start);
   double net_wh = (r->energy.terminal_out_j - r->energy.terminal_in_j) / 3600.0;
-  r->wh_per_km = s->distance_m > 0.0 ? net_wh / (s->distance_m / 1000.0) : 0.0;
+  /* Over no distance there is no energy per km (not 0). */
+  r->wh_per_km = s->distance_m > 0.0 ? net_wh / (s->distance_m / 1000.0) : NAN;
 }
 
 aev_status aev_run_cycle(const aev_vehicle *v, const aev_cycle *c,

@@ -270,7 +270,8 @@ int cli_parse_word(const cli_command *cmd, const cli_option *opt,
 #define CLI_OPTION_TRACE                                                       \
   {                                                                            \
     "trace", CLI_OPT_TRACE, "FILE",                                            \
-        "write one CSV row per step to FILE ('-' = stdout, not with --json)",  \
+        "write one CSV row per step to FILE ('-' = stdout, the summary then "  \
+        "on stderr; not with --json)",                                         \
         "none"                                                                 \
   }
 #define CLI_OPTION_JSON                                                        \
@@ -325,6 +326,10 @@ int cli_load_vehicle(const cli_command *cmd, const cli_common_args *a,
                      aev_vehicle *v);
 /* Warns on stderr when dt_s is above the PI driver's stability limit. */
 void cli_warn_pi_dt(const cli_command *cmd, const aev_vehicle *v, double dt_s);
+
+/* Where the text summary goes: stderr when the trace is written to stdout
+ * (--trace -), so that stdout stays one CSV; else stdout. */
+FILE *cli_text_out(const cli_common_args *a);
 /* Re-validates a vehicle changed by options; a failure is a usage error. */
 int cli_check_vehicle(const cli_command *cmd, const aev_vehicle *v,
                       const char *path);

@@ -333,6 +333,10 @@ int cli_load_vehicle(const cli_command *cmd, const cli_common_args *a,
   return 0;
 }
 
+FILE *cli_text_out(const cli_common_args *a) {
+  return a->trace && strcmp(a->trace, "-") == 0 ? stderr : stdout;
+}
+
 void cli_warn_pi_dt(const cli_command *cmd, const aev_vehicle *v, double dt_s) {
   double limit_s = aev_run_pi_stable_dt_s(v);
   if (dt_s > limit_s)
@@ -462,7 +466,10 @@ void cli_summary_text(FILE *fp, const aev_run_summary *s) {
            s->energy.terminal_out_j / J_PER_KWH);
   cli_line(fp, "regen energy in", "%.3f kWh",
            s->energy.terminal_in_j / J_PER_KWH);
-  cli_line(fp, "net consumption", "%.1f Wh/km", s->wh_per_km);
+  if (isfinite(s->wh_per_km))
+    cli_line(fp, "net consumption", "%.1f Wh/km", s->wh_per_km);
+  else
+    cli_line(fp, "net consumption", "- (no distance driven)");
   cli_line(fp, "SoC", "%.4f -> %.4f (min %.4f)", s->soc_start, s->soc_end,
            s->soc_min);
   cli_line(fp, "speed error",

@@ -240,6 +240,8 @@ void cli_sumo_report_failure(const cli_sumo_args *a, aev_status st,
   if (st == AEV_ERR_INTERRUPTED)
     cli_error(a->cmd, "%s by %s", err->message,
               stop_signal == SIGTERM ? "SIGTERM" : "SIGINT");
+  else if (st == AEV_ERR_ARGUMENT) /* an option's value: a usage error */
+    cli_usage_error(a->cmd, "%s", err->message);
   else
     cli_error(a->cmd, "%s", err->message);
   if (steps > 0)

@@ -112,10 +112,13 @@ static void print_text(const compare_args *a, const aev_compare_result *r) {
     const aev_compare_dist *q = &r->cycles[j].ratio[AEV_CMP_WH_PER_KM];
     char label[96];
     snprintf(label, sizeof label, "Wh/km traffic/%s", r->cycles[j].name);
-    if (isfinite(q->mean))
+    if (isfinite(q->mean) && isfinite(q->ci_lo) && isfinite(q->ci_hi))
       cli_line(stdout, label,
                "%.3f (95 %% CI %.3f-%.3f; vehicles p10-p90 %.2f-%.2f)", q->mean,
                q->ci_lo, q->ci_hi, q->p10, q->p90);
+    else if (isfinite(q->mean)) /* --bootstrap 0: no interval */
+      cli_line(stdout, label, "%.3f (vehicles p10-p90 %.2f-%.2f)", q->mean,
+               q->p10, q->p90);
     else
       cli_line(stdout, label, "-");
   }
@@ -212,6 +215,11 @@ static int compare_main(const cli_command *cmd, int argc, char **argv) {
   if (!a.c.outdir)
     return cli_usage_error(cmd, "missing required option --outdir DIR");
   if ((rc = cli_sumo_prepare(&a.s)) != 0) return rc;
+  /* The cycles are driven by the PI driver at --cycle-dt: above its
+   * stability limit their figures are wrong (the traffic's are not). */
+  aev_vehicle v;
+  if (aev_vehicle_load(a.s.o.vehicle, &v, &err) == AEV_OK)
+    cli_warn_pi_dt(cmd, &v, a.c.cycle_dt_s);
   a.c.vehicle = a.s.o.vehicle;
   a.c.cycles = a.cycles;
   a.c.sumo = a.s.o;
@@ -223,7 +231,10 @@ static int compare_main(const cli_command *cmd, int argc, char **argv) {
   aev_status st = aev_compare_run(&a.c, r, &err);
   if (a.s.o.on_progress) fprintf(stderr, "\r%*s\r", 100, "");
   if (st != AEV_OK) {
-    cli_error(cmd, "%s", err.message);
+    if (st == AEV_ERR_ARGUMENT) /* an option's value: a usage error */
+      cli_usage_error(cmd, "%s", err.message);
+    else
+      cli_error(cmd, "%s", err.message);
     free(r);
     return cli_sumo_exit_code(st);
   }

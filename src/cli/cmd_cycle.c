@@ -133,10 +133,9 @@ static const char *regen_text(const aev_vehicle *v) {
   return v->pt.brakes.regen_enabled ? "regen on" : "regen off";
 }
 
-static void incomplete_text(const aev_run_summary *s) {
+static void incomplete_text(FILE *out, const aev_run_summary *s) {
   if (!s->completed)
-    cli_line(stdout, "status", "INCOMPLETE (stopped after %.1f s)",
-             s->duration_s);
+    cli_line(out, "status", "INCOMPLETE (stopped after %.1f s)", s->duration_s);
 }
 
 /* The fields that say what was run, first in both JSON objects. */
@@ -166,7 +165,7 @@ static int drive(const cli_command *cmd, int argc, char **argv, int range,
 #define CYCLE_ARGS_DEFAULT(cycle_name)                                         \
   {                                                                            \
     .common = {NULL, CLI_DT_DEFAULT_S, NULL, 0}, .cycle = (cycle_name),        \
-    .driver = AEV_DRIVER_PI, .repeat = 1, .unit = AEV_UNIT_MPS,                \
+    .driver = AEV_DRIVER_PI, .repeat = 1, .unit = AEV_UNIT_AUTO,               \
     .soc_start = -1.0, .soc_end = -1.0                                         \
   }
 
@@ -183,18 +182,19 @@ static int cycle_report(const cli_command *cmd, const cycle_args *a,
     int rc_out = cli_json_print(cmd, head, cli_summary_json(s));
     return rc != 0 ? rc : rc_out;
   }
-  printf("aevsim cycle: %s on %s, %d x %.1f s at dt %g s, %s, %s\n",
-         r->vehicle.id, aev_cycle_name(r->cycle), a->repeat,
-         aev_cycle_duration_s(r->cycle), a->common.dt_s, driver_text(a->driver),
-         regen_text(&r->vehicle));
-  incomplete_text(s);
+  FILE *out = cli_text_out(&a->common);
+  fprintf(out, "aevsim cycle: %s on %s, %d x %.1f s at dt %g s, %s, %s\n",
+          r->vehicle.id, aev_cycle_name(r->cycle), a->repeat,
+          aev_cycle_duration_s(r->cycle), a->common.dt_s,
+          driver_text(a->driver), regen_text(&r->vehicle));
+  incomplete_text(out, s);
   if (a->repeat == 1)
-    cli_line(stdout, "distance", "%.2f km (cycle %.2f km)",
-             s->distance_m / 1000.0, cycle_km);
+    cli_line(out, "distance", "%.2f km (cycle %.2f km)", s->distance_m / 1000.0,
+             cycle_km);
   else
-    cli_line(stdout, "distance", "%.2f km (cycle %d x %.2f km)",
+    cli_line(out, "distance", "%.2f km (cycle %d x %.2f km)",
              s->distance_m / 1000.0, a->repeat, cycle_km);
-  cli_summary_text(stdout, s);
+  cli_summary_text(out, s);
   return rc;
 }
 
@@ -219,8 +219,10 @@ static int cycle_main(const cli_command *cmd, int argc, char **argv) {
   }
 #define OPTION_UNIT                                                            \
   {                                                                            \
-    "unit", CLI_OPT_UNIT, "mps|kmh|mph", "speed unit of a CSV cycle file",     \
-        "mps"                                                                  \
+    "unit", CLI_OPT_UNIT, "mps|kmh|mph",                                       \
+        "speed unit of a CSV cycle file; one its speed column's name "         \
+        "contradicts is an error",                                             \
+        "the column's (speed_kmh/kmh, speed_mph/mph), else mps"                \
   }
 #define OPTION_SOC_START                                                       \
   {                                                                            \
@@ -280,17 +282,19 @@ static int range_report(const cli_command *cmd, const cycle_args *a,
     int rc_out = cli_json_print(cmd, head, cli_summary_json(s));
     return rc != 0 ? rc : rc_out;
   }
-  printf("aevsim range: %s on %s repeated from SoC %.4f down to %.4f at dt "
-         "%g s, %s, %s\n",
-         r->vehicle.id, aev_cycle_name(r->cycle), s->soc_start, floor_soc,
-         a->common.dt_s, driver_text(a->driver), regen_text(&r->vehicle));
-  incomplete_text(s);
-  if (!reached) cli_line(stdout, "status", "SoC floor NOT reached");
-  cli_line(stdout, "range", "%.2f km", s->distance_m / 1000.0);
-  cli_line(stdout, "cycles", "%.2f (%.0f whole cycles)", s->cycles, whole);
-  cli_line(stdout, "duration", "%.1f s (%.2f h)", s->duration_s,
+  FILE *out = cli_text_out(&a->common);
+  fprintf(out,
+          "aevsim range: %s on %s repeated from SoC %.4f down to %.4f at dt "
+          "%g s, %s, %s\n",
+          r->vehicle.id, aev_cycle_name(r->cycle), s->soc_start, floor_soc,
+          a->common.dt_s, driver_text(a->driver), regen_text(&r->vehicle));
+  incomplete_text(out, s);
+  if (!reached) cli_line(out, "status", "SoC floor NOT reached");
+  cli_line(out, "range", "%.2f km", s->distance_m / 1000.0);
+  cli_line(out, "cycles", "%.2f (%.0f whole cycles)", s->cycles, whole);
+  cli_line(out, "duration", "%.1f s (%.2f h)", s->duration_s,
            s->duration_s / 3600.0);
-  cli_summary_text(stdout, s);
+  cli_summary_text(out, s);
   return rc;
 }
 

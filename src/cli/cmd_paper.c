@@ -13,7 +13,8 @@
 
 /* A time the experiment never reached comes back negative. */
 static int row_missing(const aev_paper_row *row) {
-  return strcmp(row->unit, "s") == 0 && row->ours < 0.0;
+  return !isfinite(row->ours) ||
+         (strcmp(row->unit, "s") == 0 && row->ours < 0.0);
 }
 
 static void print_table(const aev_paper_results *res) {
@@ -46,11 +47,18 @@ static void print_table(const aev_paper_results *res) {
 }
 
 static void print_range(const char *label, const aev_run_summary *s) {
+  char wh[32] = "-";
+  if (isfinite(s->wh_per_km)) snprintf(wh, sizeof wh, "%.1f", s->wh_per_km);
   cli_line(stdout, label,
-           "%.2f km, %.2f cycles, %.1f Wh/km, regen in %.3f kWh, SoC %.4f -> "
+           "%.2f km, %.2f cycles, %s Wh/km, regen in %.3f kWh, SoC %.4f -> "
            "%.4f",
-           s->distance_m / 1000.0, s->cycles, s->wh_per_km,
+           s->distance_m / 1000.0, s->cycles, wh,
            s->energy.terminal_in_j / 3.6e6, s->soc_start, s->soc_end);
+  if (!s->stopped_by_soc)
+    cli_line(stdout, "",
+             "not a range: the SoC floor was not reached in %.0f UDDS cycles, "
+             "where the runs stop",
+             s->cycles);
   /* A range is only comparable where the schedule was followed. */
   cli_line(stdout, "",
            "tracking: max error %.2f km/h, %d EPA violations "

@@ -81,15 +81,15 @@ static int print_json(const cli_command *cmd, const perf_run *r,
 
 /* "time to 100 km/h   9.50 s"; t_s < 0: not reached (within within_s, if
  * that is > 0). */
-static void time_to_line(double kmh, double t_s, double within_s) {
+static void time_to_line(FILE *out, double kmh, double t_s, double within_s) {
   char label[48];
   snprintf(label, sizeof label, "time to %g km/h", kmh);
   if (t_s >= 0.0)
-    cli_line(stdout, label, "%.2f s", t_s);
+    cli_line(out, label, "%.2f s", t_s);
   else if (within_s > 0.0)
-    cli_line(stdout, label, "not reached within %g s", within_s);
+    cli_line(out, label, "not reached within %g s", within_s);
   else
-    cli_line(stdout, label, "not reached");
+    cli_line(out, label, "not reached");
 }
 
 /* ---- aevsim accel ---- */
@@ -108,13 +108,15 @@ static int accel_body(const cli_command *cmd, const perf_args *a, perf_run *r) {
   if (a->common.json)
     return print_json(cmd, r, a, "max_time_s", cli_accel_json(&res, to_mps),
                       rc);
-  printf("aevsim accel: %s, full throttle from standstill to %g km/h at dt "
-         "%g s\n",
-         r->vehicle.id, a->speed_kmh, a->common.dt_s);
-  time_to_line(a->speed_kmh, res.reached ? res.time_s : -1.0, a->time_s);
-  cli_line(stdout, "distance", "%.1f m", res.distance_m);
-  cli_line(stdout, "battery energy", "%.4f kWh", res.energy_j / 3.6e6);
-  cli_limits_seen(stdout, res.flags_seen);
+  FILE *out = cli_text_out(&a->common);
+  fprintf(out,
+          "aevsim accel: %s, full throttle from standstill to %g km/h at dt "
+          "%g s\n",
+          r->vehicle.id, a->speed_kmh, a->common.dt_s);
+  time_to_line(out, a->speed_kmh, res.reached ? res.time_s : -1.0, a->time_s);
+  cli_line(out, "distance", "%.1f m", res.distance_m);
+  cli_line(out, "battery energy", "%.4f kWh", res.energy_j / 3.6e6);
+  cli_limits_seen(out, res.flags_seen);
   return rc;
 }
 
@@ -155,19 +157,21 @@ static int topspeed_body(const cli_command *cmd, const perf_args *a,
   if (a->common.json)
     return print_json(cmd, r, a, "time_s", cli_topspeed_json(&res, target_mps),
                       rc);
-  printf("aevsim topspeed: %s, PI driver asked for %g km/h for %g s at dt "
-         "%g s\n",
-         r->vehicle.id, a->speed_kmh, a->time_s, a->common.dt_s);
-  cli_line(stdout, "top speed", "%.2f km/h (analytic %.2f km/h)",
+  FILE *out = cli_text_out(&a->common);
+  fprintf(out,
+          "aevsim topspeed: %s, PI driver asked for %g km/h for %g s at dt "
+          "%g s\n",
+          r->vehicle.id, a->speed_kmh, a->time_s, a->common.dt_s);
+  cli_line(out, "top speed", "%.2f km/h (analytic %.2f km/h)",
            res.top_speed_mps * KMH_PER_MPS,
            res.analytic_top_speed_mps * KMH_PER_MPS);
   if (res.time_to_top_s >= 0.0)
-    cli_line(stdout, "time to top speed", "%.2f s (first within 1 %%)",
+    cli_line(out, "time to top speed", "%.2f s (first within 1 %%)",
              res.time_to_top_s);
   else
-    cli_line(stdout, "time to top speed", "not reached");
-  time_to_line(a->speed_kmh, res.time_to_target_s, 0.0);
-  cli_limits_seen(stdout, res.flags_seen);
+    cli_line(out, "time to top speed", "not reached");
+  time_to_line(out, a->speed_kmh, res.time_to_target_s, 0.0);
+  cli_limits_seen(out, res.flags_seen);
   return rc;
 }
 

@@ -22,7 +22,9 @@
  * first field is not a number. Header names (trimmed, unquoted, any case) pick
  * the time, speed and grade columns; a role not named falls back to the first
  * two columns (time, then speed), and without a header there is no grade.
- * The unit argument, not the column name, says how speed is read. A control
+ * The speed unit is the one asked for, or with AEV_UNIT_AUTO the one the
+ * speed column's name states (speed_kmh, mph, ...; m/s when it states none);
+ * asking for one the name contradicts is an error. A control
  * byte (a binary file) or a '\r' inside a line is an error, and so is a row
  * with more non-empty fields than the first line (a decimal comma, say).
  *
@@ -485,7 +487,19 @@ typedef struct {
   size_t index[3];
   int present[3];
   char name[3][64];
+  int speed_unit; /* the aev_speed_unit the speed column's name states, or -1 */
 } csv_columns;
+
+/* The unit a speed column's name states, or -1. */
+static int named_unit(const char *name) {
+  static const char *const kmh[] = {"speed_kmh", "kmh", NULL};
+  static const char *const mph[] = {"speed_mph", "mph", NULL};
+  static const char *const mps[] = {"speed_mps", "mps", "cycMps", NULL};
+  if (name_in(name, kmh)) return AEV_UNIT_KMH;
+  if (name_in(name, mph)) return AEV_UNIT_MPH;
+  if (name_in(name, mps)) return AEV_UNIT_MPS;
+  return -1;
+}
 
 static void csv_find_columns(const csv_reader *r, int header,
                              csv_columns *cols) {
@@ -500,6 +514,7 @@ static void csv_find_columns(const csv_reader *r, int header,
   static const char *const roles[3] = {"time", "speed", "grade"};
 
   memset(cols, 0, sizeof *cols);
+  cols->speed_unit = -1;
   for (size_t i = 0; header && i < r->nfields; i++) {
     for (int role = 0; role < 3; role++) {
       if (!cols->present[role] && name_in(r->fields[i], names[role])) {
@@ -525,6 +540,8 @@ static void csv_find_columns(const csv_reader *r, int header,
       name = r->fields[cols->index[role]];
     snprintf(cols->name[role], sizeof cols->name[role], "%s", name);
   }
+  if (header && cols->index[1] < r->nfields)
+    cols->speed_unit = named_unit(r->fields[cols->index[1]]);
 }
 
 /* Growable sample arrays. */
@@ -570,8 +587,8 @@ static aev_status csv_field(const csv_reader *r, const csv_columns *cols,
   return AEV_OK;
 }
 
-static aev_status csv_read_samples(csv_reader *r, sample_buf *s,
-                                   aev_error *err) {
+static aev_status csv_read_samples(csv_reader *r, aev_speed_unit *unit,
+                                   sample_buf *s, aev_error *err) {
   int rc;
   while ((rc = csv_read_line(r, err)) == 1 && !is_content(r->buf)) {
   }
@@ -591,6 +608,19 @@ static aev_status csv_read_samples(csv_reader *r, sample_buf *s,
   csv_columns cols;
   csv_find_columns(r, header, &cols);
   const char *const col_names[3] = {cols.name[0], cols.name[1], cols.name[2]};
+  static const char *const unit_names[3] = {"m/s", "km/h", "mph"};
+  static const char *const unit_words[3] = {"mps", "kmh", "mph"};
+  if (*unit == AEV_UNIT_AUTO)
+    *unit =
+        cols.speed_unit >= 0 ? (aev_speed_unit)cols.speed_unit : AEV_UNIT_MPS;
+  else if (cols.speed_unit >= 0 && cols.speed_unit != (int)*unit)
+    return aev_error_set(err, AEV_ERR_PARSE,
+                         "%s:%zu: column '%s' is in %s, but the speed unit "
+                         "asked for is %s (--unit %s): give --unit %s or "
+                         "none, or rename the column",
+                         r->path, first_line, cols.name[1],
+                         unit_names[cols.speed_unit], unit_names[*unit],
+                         unit_words[*unit], unit_words[cols.speed_unit]);
 
   /* Without a header the first line, already split, is the first row. */
   int split = !header;
@@ -645,7 +675,8 @@ aev_status aev_cycle_load_csv(const char *path, aev_speed_unit unit,
   if (path == NULL)
     return aev_error_set(err, AEV_ERR_ARGUMENT,
                          "aev_cycle_load_csv: path must not be NULL");
-  if (unit != AEV_UNIT_MPS && unit != AEV_UNIT_KMH && unit != AEV_UNIT_MPH)
+  if (unit != AEV_UNIT_MPS && unit != AEV_UNIT_KMH && unit != AEV_UNIT_MPH &&
+      unit != AEV_UNIT_AUTO)
     return aev_error_set(err, AEV_ERR_ARGUMENT, "%s: unknown speed unit %d",
                          path, (int)unit);
   aev_status st = check_dt(path, dt_s, err);
@@ -658,7 +689,7 @@ aev_status aev_cycle_load_csv(const char *path, aev_speed_unit unit,
     return aev_error_set(err, AEV_ERR_IO, "%s: cannot open cycle file: %s",
                          path, strerror(errno));
   sample_buf s = {0};
-  st = csv_read_samples(&r, &s, err);
+  st = csv_read_samples(&r, &unit, &s, err);
   fclose(r.fp);
   free(r.buf);
   free(r.fields);

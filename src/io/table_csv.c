@@ -103,6 +103,31 @@ static size_t split_fields(char *line, char ***fields, size_t *cap) {
       *cap = c;
     }
     (*fields)[n++] = p;
+    if (*p == '"') {
+      /* A quoted field (aevsim quotes ids and reasons): unquoted in place,
+       * "" for a quote; what follows the closing quote up to the comma is
+       * kept. A quote left open runs to the end of the line. */
+      char *out = p;
+      const char *in = p + 1;
+      while (*in != '\0') {
+        if (in[0] == '"' && in[1] == '"') {
+          *out++ = '"';
+          in += 2;
+        } else if (in[0] == '"') {
+          in++;
+          break;
+        } else {
+          *out++ = *in++;
+        }
+      }
+      while (*in != '\0' && *in != ',')
+        *out++ = *in++;
+      const int more = *in == ',';
+      *out = '\0';
+      if (!more) return n;
+      p = (char *)in + 1;
+      continue;
+    }
     char *comma = strchr(p, ',');
     if (comma == NULL) return n;
     *comma = '\0';

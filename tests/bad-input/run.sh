@@ -255,6 +255,10 @@ run_case() {
       fi
     done
   fi
+  # docs/errors.md: a usage error (status 2) is followed by the Try line.
+  if [ -z "$why" ] && [ "$want" -eq 2 ] && ! grep -qF -- "Try 'aevsim " "$err"; then
+    why="a usage error without the \"Try 'aevsim ... --help'\" line: $(excerpt "$err")"
+  fi
   if [ -z "$why" ] && grep -qEiw -- '-?nan|-?inf(inity)?' "$out"; then
     why="stdout shows a NaN or infinite result: $(grep -Eiw -m 2 -- '-?nan|-?inf(inity)?' "$out" | tr '\n' ' ')"
   fi
