@@ -632,6 +632,28 @@ else
   fail "--cycle-dt 0.5 warning" "exit $rc: $(excerpt "$ERR")"
 fi
 
+# A second run into an outdir that holds a first run's outputs leaves none of
+# them behind: a run that counts nobody has no representative cycle, no
+# histogram, and only its own exported cycles.
+if [ -f "$D/representative-cycle.csv" ]; then
+  DR=$TMP/grid-reused
+  rm -rf "$DR" && cp -r "$D" "$DR"
+  printf 'keep me\n' >"$DR/cycles/notes.csv"
+  run compare --quiet --outdir "$DR" --vehicle "$VEH" -c "$GRID" --end 5 --no-plots
+  left=""
+  for f in representative-cycle.csv plots/3-soc-time.png plots/4-wh-per-km-histogram.svg; do
+    [ -e "$DR/$f" ] && left="$left $f"
+  done
+  n_old=$(ls "$D/cycles" | wc -l)
+  n_new=$(ls "$DR/cycles" | grep -vc '^notes.csv$')
+  if [ "$rc" -eq 0 ] && [ -z "$left" ] && [ "$n_new" -lt 10 ] && [ "$n_old" -gt 100 ] &&
+    [ -f "$DR/cycles/notes.csv" ] && [ -f "$DR/report.md" ]; then
+    ok "a run into a used outdir removes the old run's outputs ($n_old exported cycles -> $n_new), keeps other files"
+  else
+    fail "reused outdir" "exit $rc, left:$left, cycles $n_old -> $n_new: $(excerpt "$ERR")"
+  fi
+fi
+
 # ---- 4. hilly through aevsim sumo --export-cycles ------------------------------
 
 H=$TMP/hilly

@@ -602,6 +602,7 @@ aev_status aev_compare_run(const aev_compare_options *o, aev_compare_result *r,
   if (st == AEV_OK && !realpath(o->vehicle, c->vehicle_real))
     snprintf(c->vehicle_real, sizeof c->vehicle_real, "%s", o->vehicle);
   if (st == AEV_OK) st = aev__make_dirs(o->outdir, err);
+  if (st == AEV_OK) cmp_clear_outputs(o->outdir);
   for (int j = 0; st == AEV_OK && j < o->n_cycles; j++) {
     st = run_cycle(c, j, err);
     r->n_cycles = j + (st == AEV_OK);

@@ -74,4 +74,9 @@ const char *cmp_reason_text(int reason);
  * report.md and report.html. */
 aev_status cmp_write_outputs(cmp_ctx *c, aev_error *err);
 
+/* Removes what an earlier run into the same outdir wrote (the reports, the
+ * tables, the figures, the exported cycles: files aevsim names, and cycle
+ * CSVs with its header), so that nothing of it passes for this run's. */
+void cmp_clear_outputs(const char *outdir);
+
 #endif

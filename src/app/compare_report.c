@@ -3,6 +3,7 @@
  * self-contained report.html (the PNGs embedded as data URIs). Every file
  * is written under a temporary name and renamed when whole. */
 #define _POSIX_C_SOURCE 200809L
+#include <dirent.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -434,6 +435,52 @@ static const char *const fig_captions[] = {
     "speed x acceleration cell, cycle against traffic.",
     "Full-throttle acceleration and top-speed runs (Figs. 10 and 12)."};
 #define N_FIGS 6
+
+/* Whether path is a cycle CSV aevsim wrote (aev_cycle_save_csv's header). */
+static int is_saved_cycle(const char *path) {
+  static const char header[] = "time_s,speed_mps,grade\n";
+  char buf[sizeof header] = "";
+  FILE *f = fopen(path, "r");
+  if (!f) return 0;
+  size_t n = fread(buf, 1, sizeof header - 1, f);
+  fclose(f);
+  return n == sizeof header - 1 && memcmp(buf, header, n) == 0;
+}
+
+void cmp_clear_outputs(const char *outdir) {
+  static const char *const files[] = {"report.md",
+                                      "report.html",
+                                      "compare.csv",
+                                      "vehicles-counted.csv",
+                                      "representative-cycle.csv",
+                                      "sumo/run.json",
+                                      "sumo/soc-trace.csv",
+                                      "sumo/battery.xml",
+                                      "sumo/vehicles.csv",
+                                      "sumo/strandings.csv"};
+  char path[4096];
+  for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
+    snprintf(path, sizeof path, "%s/%s", outdir, files[i]);
+    remove(path);
+  }
+  for (int i = 0; i < N_FIGS; i++) {
+    snprintf(path, sizeof path, "%s/plots/%s.png", outdir, fig_stems[i]);
+    remove(path);
+    snprintf(path, sizeof path, "%s/plots/%s.svg", outdir, fig_stems[i]);
+    remove(path);
+  }
+  char dir[4096];
+  snprintf(dir, sizeof dir, "%s/cycles", outdir);
+  DIR *d = opendir(dir);
+  if (!d) return;
+  for (struct dirent *e; (e = readdir(d)) != NULL;) {
+    size_t len = strlen(e->d_name);
+    if (len < 5 || strcmp(e->d_name + len - 4, ".csv") != 0) continue;
+    snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
+    if (is_saved_cycle(path)) remove(path);
+  }
+  closedir(d);
+}
 
 static aev_status write_figures(const cmp_ctx *c, aev_error *err) {
   char dir[4096];
