@@ -147,6 +147,13 @@ else
   fi
 fi
 
+run cycle --vehicle "$VEH" --cycle udds --dt 0.5 --unit kmh
+if [ "$rc" -eq 0 ] && grep -qF "warning: --unit applies to CSV cycle files; the built-in cycle 'udds' is used as it is" "$ERR"; then
+  ok "cycle --cycle udds --unit kmh: warns that --unit is for CSV files"
+else
+  fail "--unit with a built-in cycle" "exit $rc: $(excerpt "$ERR")"
+fi
+
 # --trace -: stdout is the CSV alone (a tool can read it), the summary goes
 # to stderr.
 for sub in "cycle --cycle udds" "range --cycle udds" "accel" "topspeed --time 30"; do

@@ -154,11 +154,15 @@ void cli_sumo_report_failure(const cli_sumo_args *a, aev_status st,
 int cli_sumo_exit_code(aev_status st);
 
 /* The option-list entries of the scenario options. */
+/* CLI_SUMO_OPTIONS_WITH(VEHICLE_HELP, VEHICLE_DEFAULT): --vehicle's text
+ * differs (aevsim compare needs it, aevsim sumo does not). */
 #define CLI_SUMO_OPTIONS                                                       \
+  CLI_SUMO_OPTIONS_WITH(                                                       \
+      "equip every passenger-class vehicle with this vehicle file", "none")
+#define CLI_SUMO_OPTIONS_WITH(vehicle_help, vehicle_default)                   \
   {"config", CLI_OPT_CONFIG, "SUMOCFG", "the SUMO scenario to run",            \
    "required unless --connect"},                                               \
-      {"vehicle", CLI_OPT_VEHICLE, "FILE",                                     \
-       "equip every passenger-class vehicle with this vehicle file", "none"},  \
+      {"vehicle", CLI_OPT_VEHICLE, "FILE", vehicle_help, vehicle_default},     \
       {"equip-type", CLI_OPT_EQUIP_TYPE, "ID=FILE",                            \
        "equip vehicles of vType or vTypeDistribution ID (repeatable; rules "   \
        "are "                                                                  \
@@ -333,7 +337,8 @@ FILE *cli_text_out(const cli_common_args *a);
 /* Re-validates a vehicle changed by options; a failure is a usage error. */
 int cli_check_vehicle(const cli_command *cmd, const aev_vehicle *v,
                       const char *path);
-/* name is a built-in cycle or else a CSV file in unit. */
+/* name is a built-in cycle or else a CSV file in unit (AEV_UNIT_AUTO: the
+ * file's; any other unit with a built-in cycle is warned about). */
 int cli_load_cycle(const cli_command *cmd, const char *name,
                    aev_speed_unit unit, double dt_s, aev_cycle **out);
 

@@ -358,6 +358,11 @@ int cli_load_cycle(const cli_command *cmd, const char *name,
                    aev_speed_unit unit, double dt_s, aev_cycle **out) {
   aev_error err = {AEV_OK, ""}, builtin_err = {AEV_OK, ""};
   aev_status st = aev_cycle_builtin(name, dt_s, out, &builtin_err);
+  if (st == AEV_OK && unit != AEV_UNIT_AUTO)
+    cli_error(cmd,
+              "warning: --unit applies to CSV cycle files; the built-in cycle "
+              "'%s' is used as it is",
+              name);
   if (st == AEV_OK) return 0;
   if (st != AEV_ERR_UNKNOWN_CYCLE) {
     /* A valid cycle with a --dt it cannot be resampled at. */

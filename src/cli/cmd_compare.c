@@ -251,7 +251,10 @@ static const cli_option compare_options[] = {
      "comma-separated built-in cycles (udds, hwfet, us06, wltc3b, nedc, ...) "
      "or CSV files (time_s,speed_mps[,grade])",
      "udds,hwfet"},
-    CLI_SUMO_OPTIONS,
+    CLI_SUMO_OPTIONS_WITH("the vehicle compared: driven over the cycles, and "
+                          "equipping every passenger-class SUMO vehicle that "
+                          "no equip rule matches",
+                          "required"),
     {"outdir", CLI_OPT_OUTDIR, "DIR",
      "where the report, plots, CSVs, cycles/ and sumo/ go", "required"},
     {"cycle-dt", CLI_OPT_CYCLE_DT, "S", "time step of the cycle runs", "0.1"},

@@ -84,6 +84,9 @@ static int split_list(const cli_command *cmd, const char *opt, char *list,
       return cli_usage_error(cmd, "--%s: empty name in the list", opt);
     if (*n >= max)
       return cli_usage_error(cmd, "--%s: at most %d names", opt, max);
+    for (int k = 0; k < *n; k++)
+      if (strcmp(items[k], p) == 0)
+        return cli_usage_error(cmd, "--%s: '%s' is given twice", opt, p);
     items[(*n)++] = p;
     if (!comma) return 0;
     p = comma + 1;

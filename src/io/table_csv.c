@@ -143,6 +143,7 @@ static int parse_value(const char *s, double *out) {
     *out = NAN;
     return 0;
   }
+  if (strpbrk(s, "xX")) return -1; /* no hexadecimal floats ("0x10") */
   char *end = NULL;
   double v = strtod(s, &end);
   if (end == s) return -1;
