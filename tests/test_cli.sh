@@ -154,6 +154,21 @@ else
   fail "--unit with a built-in cycle" "exit $rc: $(excerpt "$ERR")"
 fi
 
+# Resampling keeps whole steps: a tail shorter than --dt is warned about.
+printf 'time_s,speed_mps\n0,0\n1,2\n2.5,0\n' >"$TMP/tail.csv"
+run cycle --vehicle "$VEH" --cycle "$TMP/tail.csv" --dt 1 --driver exact
+if [ "$rc" -eq 0 ] && grep -qF "warning: the last 0.5 s of cycle '$TMP/tail.csv' (from 2 to 2.5 s) are shorter than --dt 1" "$ERR"; then
+  ok "cycle: a 0.5 s tail shorter than --dt 1 is warned about"
+else
+  fail "cycle tail warning" "exit $rc: $(excerpt "$ERR")"
+fi
+run cycle --vehicle "$VEH" --cycle udds --dt 0.5 --driver exact
+if grep -qF "warning: the last" "$ERR"; then
+  fail "udds at --dt 0.5: no tail warning" "$(excerpt "$ERR")"
+else
+  ok "udds at --dt 0.5 (a divisor of 1369 s): no tail warning"
+fi
+
 # --trace -: stdout is the CSV alone (a tool can read it), the summary goes
 # to stderr.
 for sub in "cycle --cycle udds" "range --cycle udds" "accel" "topspeed --time 30"; do

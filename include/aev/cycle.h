@@ -60,7 +60,10 @@ void aev_cycle_free(aev_cycle **c);
 const char *aev_cycle_name(const aev_cycle *c);
 size_t aev_cycle_length(const aev_cycle *c); /* samples, incl. t = 0 */
 double aev_cycle_dt_s(const aev_cycle *c);
-double aev_cycle_duration_s(const aev_cycle *c);       /* (length - 1) * dt */
+double aev_cycle_duration_s(const aev_cycle *c); /* (length - 1) * dt */
+/* The duration of the samples it was resampled from: longer than
+ * aev_cycle_duration_s by the tail shorter than dt that resampling drops. */
+double aev_cycle_source_duration_s(const aev_cycle *c);
 const double *aev_cycle_speed_mps(const aev_cycle *c); /* length values */
 const double *aev_cycle_grade(const aev_cycle *c);     /* length values */
 double aev_cycle_distance_m(const aev_cycle *c);       /* trapezoidal */

@@ -354,6 +354,17 @@ int cli_check_vehicle(const cli_command *cmd, const aev_vehicle *v,
   return cli_usage_error(cmd, "with these options: %s", err.message);
 }
 
+/* Resampling at dt keeps whole steps: a tail shorter than dt is lost. */
+static void warn_dropped_tail(const cli_command *cmd, const aev_cycle *c) {
+  double src = aev_cycle_source_duration_s(c), kept = aev_cycle_duration_s(c);
+  if (src - kept > 1e-9 * (src > 1.0 ? src : 1.0))
+    cli_error(cmd,
+              "warning: the last %.3g s of cycle '%s' (from %.10g to %.10g s) "
+              "are shorter than --dt %g and are not driven: use a --dt that "
+              "divides the cycle's duration",
+              src - kept, aev_cycle_name(c), kept, src, aev_cycle_dt_s(c));
+}
+
 int cli_load_cycle(const cli_command *cmd, const char *name,
                    aev_speed_unit unit, double dt_s, aev_cycle **out) {
   aev_error err = {AEV_OK, ""}, builtin_err = {AEV_OK, ""};
@@ -363,7 +374,10 @@ int cli_load_cycle(const cli_command *cmd, const char *name,
               "warning: --unit applies to CSV cycle files; the built-in cycle "
               "'%s' is used as it is",
               name);
-  if (st == AEV_OK) return 0;
+  if (st == AEV_OK) {
+    warn_dropped_tail(cmd, *out);
+    return 0;
+  }
   if (st != AEV_ERR_UNKNOWN_CYCLE) {
     /* A valid cycle with a --dt it cannot be resampled at. */
     if (st == AEV_ERR_ARGUMENT)
@@ -372,7 +386,10 @@ int cli_load_cycle(const cli_command *cmd, const char *name,
     return st == AEV_ERR_NOMEM ? CLI_EXIT_INTERNAL : CLI_EXIT_INPUT;
   }
   st = aev_cycle_load_csv(name, unit, dt_s, out, &err);
-  if (st == AEV_OK) return 0;
+  if (st == AEV_OK) {
+    warn_dropped_tail(cmd, *out);
+    return 0;
+  }
   if (st == AEV_ERR_ARGUMENT)
     return cli_usage_error(cmd, "--dt %g: %s", dt_s, err.message);
   cli_error(cmd, "%s", err.message);

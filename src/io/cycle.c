@@ -57,6 +57,7 @@ struct aev_cycle {
   double *grade;
   double distance_m;
   double max_speed_mps;
+  double source_duration_s; /* of the samples it was resampled from */
 };
 
 /* A sanity bound on the resampled length, far above any real use (a day at
@@ -143,6 +144,7 @@ static aev_status cycle_build(const char *name, const double *t,
     return aev_error_set(err, AEV_ERR_NOMEM, "%s: out of memory", name);
   c->n = steps + 1;
   c->dt_s = dt_s;
+  c->source_duration_s = span;
   c->name = str_dup(name);
   c->speed_mps = malloc(c->n * sizeof *c->speed_mps);
   c->grade = malloc(c->n * sizeof *c->grade);
@@ -736,6 +738,10 @@ double aev_cycle_dt_s(const aev_cycle *c) {
 
 double aev_cycle_duration_s(const aev_cycle *c) {
   return c != NULL ? (double)(c->n - 1) * c->dt_s : 0.0;
+}
+
+double aev_cycle_source_duration_s(const aev_cycle *c) {
+  return c != NULL ? c->source_duration_s : 0.0;
 }
 
 const double *aev_cycle_speed_mps(const aev_cycle *c) {
