@@ -117,6 +117,25 @@ run plot "$SOC" --y soc --ids mix0,car1 --out "$TMP/soc-ids.svg"
 [ "$rc" -eq 0 ] && wrote_line "--ids: the lines asked for" "$TMP/soc-ids.svg" 2 ||
   fail "--ids" "exit $rc: $(excerpt "$ERR")"
 
+# A table of one row per vehicle, as vehicles.csv: --points draws every row
+# as one cloud (without it, each vehicle is a one-point line and only the
+# first --max-lines are drawn).
+PER=$TMP/per-vehicle.csv
+{
+  echo 'id,distance_m,wh_per_km'
+  for i in $(seq 0 29); do echo "\"car$i\",$((1000 + 100 * i)),$((150 + i))"; done
+} >"$PER"
+run plot "$PER" --x distance_m --y wh_per_km --points --out "$TMP/per.png"
+if [ "$rc" -eq 0 ] && grep -Eq "^wrote $TMP/per.png \(30 points, 1 lines\)$" "$OUT"; then
+  ok "--points: 30 vehicles' rows are one series of 30 points"
+else
+  fail "--points" "exit $rc: $(excerpt "$OUT") $(excerpt "$ERR")"
+fi
+run plot "$PER" --x distance_m --y wh_per_km --out "$TMP/per-lines.png"
+grep -qF -- "--points for a table of one row per vehicle" "$ERR" &&
+  ok "without --points: the left-out warning points to --points" ||
+  fail "left-out warning names --points" "$(excerpt "$ERR")"
+
 # ---- errors ----
 
 expect "missing file" 3 "$TMP/none.csv" "No such file" -- \

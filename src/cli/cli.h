@@ -88,6 +88,7 @@ enum {
   CLI_OPT_WIDTH,
   CLI_OPT_HEIGHT,
   CLI_OPT_OUT,
+  CLI_OPT_POINTS,
   CLI_OPT_CONFIG = 'c' /* letters are also short options */
 };
 

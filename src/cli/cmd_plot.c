@@ -27,6 +27,7 @@ typedef struct {
   const char *trace;
   const char *y, *x, *ids, *title, *out;
   int max_lines, width, height; /* height 0: from the number of panels */
+  int points; /* every row a point of one series, ids ignored */
 } plot_args;
 
 /* ---- options ---- */
@@ -55,6 +56,9 @@ static int plot_option(void *ctx, const cli_command *cmd, const cli_option *opt,
     return cli_parse_int(cmd, opt, arg, 1, PLOT_MAX_IDS, &a->max_lines);
   case CLI_OPT_TITLE:
     a->title = arg;
+    return 0;
+  case CLI_OPT_POINTS:
+    a->points = 1;
     return 0;
   case CLI_OPT_WIDTH:
     return cli_parse_int(cmd, opt, arg, 100, 10000, &a->width);
@@ -151,6 +155,10 @@ static int resolve_columns(const cli_command *cmd, const plot_args *a,
       return rc;
   d->ny = ny;
   d->has_id = aev_table_has_column(d->t, "id", &d->idcol);
+  /* --points: a table of one row per vehicle is one cloud of points. */
+  if (a->points && a->ids)
+    return cli_usage_error(cmd, "--points draws every row: not with --ids");
+  if (a->points) d->has_id = 0;
   if (d->has_id) {
     if (d->xcol == d->idcol)
       return cli_usage_error(cmd, "--x: the id column holds names, not "
@@ -328,7 +336,9 @@ static int draw(const cli_command *cmd, const plot_args *a, plot_data *d) {
       s->n = g.count[l];
       s->label = k == 0 ? g.label[l] : NULL; /* one legend, at the top */
       /* After the palette's eight colours, the same colours dashed. */
-      s->style = (l / 8) % 2 ? AEV_PLOT_DASHED : AEV_PLOT_LINE;
+      s->style = a->points     ? AEV_PLOT_POINTS
+                 : (l / 8) % 2 ? AEV_PLOT_DASHED
+                               : AEV_PLOT_LINE;
       s->color = l;
       panel_points += finite_points(s->x, s->y, s->n);
     }
@@ -374,7 +384,8 @@ static int check_ids(const cli_command *cmd, const plot_args *a,
   if (n_ids > (size_t)a->max_lines)
     cli_error(cmd,
               "plotting the first %d of %zu ids; %zu left out (use "
-              "--max-lines or --ids)",
+              "--max-lines or --ids, or --points for a table of one row per "
+              "vehicle)",
               a->max_lines, n_ids, n_ids - (size_t)a->max_lines);
   return 0;
 }
@@ -382,7 +393,7 @@ static int check_ids(const cli_command *cmd, const plot_args *a,
 static int plot_main(const cli_command *cmd, int argc, char **argv) {
   plot_args a = {NULL, NULL, "time_s",           NULL,
                  NULL, NULL, PLOT_DEFAULT_LINES, PLOT_DEFAULT_W,
-                 0};
+                 0,    0};
   const char *pos[1] = {NULL};
   char *ylist = NULL, *idlist = NULL, *ynames[PLOT_MAX_Y];
   int n_pos = 0, ny = 0, rc;
@@ -443,6 +454,10 @@ static const cli_option plot_options[] = {
      "the first --max-lines ids"},
     {"max-lines", CLI_OPT_MAX_LINES, "N",
      "at most N vehicles, the first in the file, 1 to 64", "10"},
+    {"points", CLI_OPT_POINTS, NULL,
+     "draw every row as a point of one series, the id column ignored: for "
+     "tables of one row per vehicle (vehicles.csv, vehicles-counted.csv)",
+     "off: lines, one per id"},
     {"title", CLI_OPT_TITLE, "TEXT", "the figure's title", "the file name"},
     {"width", CLI_OPT_WIDTH, "PX", "figure width in pixels, 100 to 10000",
      "1000"},
@@ -467,5 +482,7 @@ const cli_command cli_cmd_plot = {
     plot_options,
     "  aevsim plot out/udds-trace.csv --y speed,soc --out udds.png\n"
     "  aevsim plot out/grid/soc-trace.csv --y soc --ids car0,car1 --out "
-    "soc.svg",
+    "soc.svg\n"
+    "  aevsim plot out/compare/vehicles-counted.csv --x distance_m --y "
+    "wh_per_km --points --out wh.png",
     plot_main};
