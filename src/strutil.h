@@ -24,6 +24,14 @@ static inline char *aev__strndup(const char *s, size_t n) {
   return d;
 }
 
+/* x as printed with digits (0 to 7) decimals: 0 where it rounds to zero, so
+ * that a tiny negative value prints as 0.000, not -0.000. */
+static inline double aev__shown(double x, int digits) {
+  static const double half[8] = {0.5,  0.05, 0.005, 5e-4,
+                                 5e-5, 5e-6, 5e-7,  5e-8};
+  return (x < 0 ? -x : x) < half[digits & 7] ? 0.0 : x;
+}
+
 /* ASCII lower case (locale-independent). */
 static inline int aev__ascii_lower(int c) {
   return (c >= 'A' && c <= 'Z') ? c - 'A' + 'a' : c;

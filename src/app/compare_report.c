@@ -476,7 +476,9 @@ void cmp_clear_outputs(const char *outdir) {
   for (struct dirent *e; (e = readdir(d)) != NULL;) {
     size_t len = strlen(e->d_name);
     if (len < 5 || strcmp(e->d_name + len - 4, ".csv") != 0) continue;
-    snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
+    if (snprintf(path, sizeof path, "%s/%s", dir, e->d_name) >=
+        (int)sizeof path)
+      continue; /* a path too long is none of ours */
     if (is_saved_cycle(path)) remove(path);
   }
   closedir(d);

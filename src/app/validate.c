@@ -10,6 +10,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include <ctype.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -200,6 +201,21 @@ static void refuse(aev_validate_row *w, const char *why) {
   w->ratio_predicted = w->ratio_error_pct = NAN;
 }
 
+/* refuse() with a formatted reason (cut to the reason's size). */
+static void refusef(aev_validate_row *w, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+static void refusef(aev_validate_row *w, const char *fmt, ...) {
+  char why[sizeof w->reason];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(why, sizeof why, fmt, ap);
+  va_end(ap);
+  refuse(w, why);
+}
+
 /* Simulates row w's car at (scale, regen) into dc_wh_per_mi (may be NULL).
  * A car that cannot be built from the row, or covers no distance on a
  * cycle, refuses w (AEV_OK is returned); only running out of memory fails. */
@@ -219,23 +235,20 @@ static aev_status drivable(const aev_vehicle *tpl, aev_cycle *const *cycles,
       dc_wh_per_mi[k] = st == AEV_OK ? d[k] : NAN;
     return AEV_OK;
   }
-  char why[AEV_ERROR_MESSAGE_SIZE + 128];
   if (st != AEV_OK) {
-    snprintf(why, sizeof why, "%s:%d: %s %s: %s", path, w->epa.line,
-             w->epa.make, w->epa.model, e.message);
-    refuse(w, why);
+    refusef(w, "%s:%d: %s %s: %s", path, w->epa.line, w->epa.make, w->epa.model,
+            e.message);
     return AEV_OK;
   }
   for (int k = 0; k < AEV_VAL_CYCLES; k++)
     if (!isfinite(d[k])) {
-      snprintf(why, sizeof why,
-               "%s:%d: %s %s: the car of this row cannot drive %s (its "
-               "predicted energy per mile is not a number): check rated_hp, "
-               "etw_lb and the road-load targets, and the assumptions' "
-               "transmission and motor",
-               path, w->epa.line, w->epa.make, w->epa.model,
-               k == 0 ? "UDDS" : "HWFET");
-      refuse(w, why);
+      refusef(w,
+              "%s:%d: %s %s: the car of this row cannot drive %s (its "
+              "predicted energy per mile is not a number): check rated_hp, "
+              "etw_lb and the road-load targets, and the assumptions' "
+              "transmission and motor",
+              path, w->epa.line, w->epa.make, w->epa.model,
+              k == 0 ? "UDDS" : "HWFET");
       return AEV_OK;
     }
   if (dc_wh_per_mi)
@@ -678,13 +691,11 @@ aev_status aev_validate_run(const aev_validate_options *o,
         continue;
       }
       if (drive_layout(src[i].drive) == LAYOUT_UNKNOWN) {
-        char why[AEV_ERROR_MESSAGE_SIZE];
-        snprintf(why, sizeof why,
-                 "%s:%d: column 'drive': '%s' is not a drive layout (expected "
-                 "front, rear, 2-wheel, all-wheel or 4-wheel drive, or FWD, "
-                 "RWD, 2WD, AWD, 4WD)",
-                 pass ? o->train_path : o->epa_path, src[i].line, src[i].drive);
-        refuse(w, why);
+        refusef(w,
+                "%s:%d: column 'drive': '%s' is not a drive layout (expected "
+                "front, rear, 2-wheel, all-wheel or 4-wheel drive, or FWD, "
+                "RWD, 2WD, AWD, 4WD)",
+                pass ? o->train_path : o->epa_path, src[i].line, src[i].drive);
         continue;
       }
       aev_cycle_wheel_energy e[AEV_VAL_CYCLES];

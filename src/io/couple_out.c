@@ -19,6 +19,7 @@
 
 #include "couple_out.h"
 #include "io/fsutil.h"
+#include "strutil.h"
 
 #include <errno.h>
 #include <math.h>
@@ -445,12 +446,14 @@ aev_status aev_couple_out_sample(aev_couple_out *o, const aev_couple_sample *s,
   row_start(o);
   row_printf(o, "%.3f,", s->time_s);
   row_csv(o, s->id);
-  row_printf(o,
-             ",%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%.3f,%.1f,%.7f,%.4f,%.4f,%d,%s\n",
-             s->speed_mps, s->accel_mps2, s->grade, s->motor_torque_nm,
-             s->motor_speed_radps, s->battery_current_a, s->battery_voltage_v,
-             s->battery_power_w, s->soc, s->accel_limit_mps2,
-             s->decel_limit_mps2, s->limit_binding ? 1 : 0, flags);
+  row_printf(
+      o, ",%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%.3f,%.1f,%.7f,%.4f,%.4f,%d,%s\n",
+      aev__shown(s->speed_mps, 4), aev__shown(s->accel_mps2, 4),
+      aev__shown(s->grade, 4), aev__shown(s->motor_torque_nm, 3),
+      aev__shown(s->motor_speed_radps, 3), aev__shown(s->battery_current_a, 3),
+      aev__shown(s->battery_voltage_v, 3), aev__shown(s->battery_power_w, 1),
+      s->soc, aev__shown(s->accel_limit_mps2, 4),
+      aev__shown(s->decel_limit_mps2, 4), s->limit_binding ? 1 : 0, flags);
   if (row_write(o, F_TRACE) != AEV_OK) return report(o, err);
 
   /* SUMO counts whole stopped steps; we write whole seconds. The epsilon

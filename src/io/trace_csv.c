@@ -13,6 +13,7 @@
 
 #include "aev/trace.h"
 #include "io/fsutil.h"
+#include "strutil.h"
 
 struct aev_trace {
   FILE *fp;
@@ -72,12 +73,16 @@ aev_status aev_trace_write(aev_trace *t, const aev_step_record *rec,
       row, sizeof row,
       "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.1f,%.1f,%.3f,%.3f,%.3f,%.1f,"
       "%.7f,%.1f,%.2f,%.2f,%.3f,%s\n",
-      rec->time_s, rec->target_speed_mps, o->speed_mps, o->accel_mps2,
-      rec->pedal, rec->grade, o->motor_torque_nm, o->motor_speed_radps,
-      o->motor_mech_power_w, o->motor_elec_power_w, o->motor_current_a,
-      o->battery.current_a, o->battery.voltage_v, o->battery.power_w,
-      rec->state->battery.soc, o->regen_power_w, o->friction_force_n,
-      o->wheel_force_n, rec->state->distance_m, flags);
+      rec->time_s, aev__shown(rec->target_speed_mps, 4),
+      aev__shown(o->speed_mps, 4), aev__shown(o->accel_mps2, 4),
+      aev__shown(rec->pedal, 4), aev__shown(rec->grade, 4),
+      aev__shown(o->motor_torque_nm, 3), aev__shown(o->motor_speed_radps, 3),
+      aev__shown(o->motor_mech_power_w, 1),
+      aev__shown(o->motor_elec_power_w, 1), aev__shown(o->motor_current_a, 3),
+      aev__shown(o->battery.current_a, 3), aev__shown(o->battery.voltage_v, 3),
+      aev__shown(o->battery.power_w, 1), rec->state->battery.soc,
+      aev__shown(o->regen_power_w, 1), aev__shown(o->friction_force_n, 2),
+      aev__shown(o->wheel_force_n, 2), rec->state->distance_m, flags);
   if (t->failed || n < 0 || fwrite(row, 1, (size_t)n, t->fp) != (size_t)n) {
     t->failed = 1;
     return aev_error_set(err, AEV_ERR_IO, "%s: write failed: %s", t->path,
