@@ -32,6 +32,13 @@ static inline double aev__shown(double x, int digits) {
   return (x < 0 ? -x : x) < half[digits & 7] ? 0.0 : x;
 }
 
+/* Whether a number field looks like one of C's hexadecimal floats, which
+ * strtod reads ("0x10" as 16) but no file aevsim reads writes: such a cell
+ * is a mistake, not a number. */
+static inline int aev__hex_like(const char *s) {
+  return strpbrk(s, "xX") != NULL;
+}
+
 /* ASCII lower case (locale-independent). */
 static inline int aev__ascii_lower(int c) {
   return (c >= 'A' && c <= 'Z') ? c - 'A' + 'a' : c;

@@ -48,13 +48,6 @@ static const char *fmt_num(char *buf, size_t size, const show *s, double x) {
   return buf;
 }
 
-/* A range in km with one decimal, or "-" where there is none. */
-static const char *fmt_range(char *buf, size_t size, double km) {
-  if (!isfinite(km)) return "-";
-  snprintf(buf, size, "%.1f", km);
-  return buf;
-}
-
 /* ---- compare.csv and vehicles-counted.csv ---- */
 
 static void csv_num(FILE *fp, double x) {
@@ -736,6 +729,7 @@ static void figures_section(doc *d, const cmp_ctx *c) {
 }
 
 static void write_doc(doc *d, const cmp_ctx *c) {
+  static const show km_show = {1.0, "km", "%.1f"};
   char rr[32], rn[32];
   const aev_compare_result *r = c->r;
   const aev_compare_options *o = c->o;
@@ -766,8 +760,8 @@ static void write_doc(doc *d, const cmp_ctx *c) {
        "per km. For the paper's range experiment the first cycle was also "
        "driven from the initial SoC to the floor: %s km with regen, %s km "
        "without (- where the floor was not reached in 1000 repeats).",
-       fmt_range(rr, sizeof rr, r->range_regen_km),
-       fmt_range(rn, sizeof rn, r->range_noregen_km));
+       fmt_num(rr, sizeof rr, &km_show, r->range_regen_km),
+       fmt_num(rn, sizeof rn, &km_show, r->range_noregen_km));
   heading(d, 2, "How wrong is each cycle for this traffic");
   ratio_table(d, r);
   para(d,

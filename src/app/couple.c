@@ -720,7 +720,6 @@ static aev_status park(run_ctx *c, fleet_entry *e, double t,
 }
 
 /* The SoC floor: what the vehicle does next depends on the policy. */
-
 static aev_status check_empty(run_ctx *c, fleet_entry *e, double t,
                               const aev_sumo_vehicle_state *vs,
                               aev_error *err) {

@@ -187,33 +187,27 @@ static int compared(const aev_validate_row *w) {
   return !w->data_error && !w->no_result && !w->input_error;
 }
 
-/* Marks w refused, with why (a message naming the file and line). */
-static void refuse(aev_validate_row *w, const char *why) {
+/* Marks w refused, with the reason fmt formats (a message naming the file
+ * and line; cut to the reason's size). */
+static void refuse(aev_validate_row *w, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+static void refuse(aev_validate_row *w, const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(w->reason, sizeof w->reason, fmt, ap);
+  va_end(ap);
   w->input_error = 1;
   w->data_error = 0;
   w->no_result = 0;
-  snprintf(w->reason, sizeof w->reason, "%s", why);
   for (int k = 0; k < AEV_VAL_CYCLES; k++) {
     w->predicted[k] = w->error_pct[k] = w->baseline[k] = NAN;
     w->baseline_error_pct[k] = w->cv[k] = w->cv_error_pct[k] = NAN;
     w->baseline_cv[k] = w->baseline_cv_error_pct[k] = NAN;
   }
   w->ratio_predicted = w->ratio_error_pct = NAN;
-}
-
-/* refuse() with a formatted reason (cut to the reason's size). */
-static void refusef(aev_validate_row *w, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 2, 3)))
-#endif
-    ;
-static void refusef(aev_validate_row *w, const char *fmt, ...) {
-  char why[sizeof w->reason];
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(why, sizeof why, fmt, ap);
-  va_end(ap);
-  refuse(w, why);
 }
 
 /* Simulates row w's car at (scale, regen) into dc_wh_per_mi (may be NULL).
@@ -236,19 +230,19 @@ static aev_status drivable(const aev_vehicle *tpl, aev_cycle *const *cycles,
     return AEV_OK;
   }
   if (st != AEV_OK) {
-    refusef(w, "%s:%d: %s %s: %s", path, w->epa.line, w->epa.make, w->epa.model,
-            e.message);
+    refuse(w, "%s:%d: %s %s: %s", path, w->epa.line, w->epa.make, w->epa.model,
+           e.message);
     return AEV_OK;
   }
   for (int k = 0; k < AEV_VAL_CYCLES; k++)
     if (!isfinite(d[k])) {
-      refusef(w,
-              "%s:%d: %s %s: the car of this row cannot drive %s (its "
-              "predicted energy per mile is not a number): check rated_hp, "
-              "etw_lb and the road-load targets, and the assumptions' "
-              "transmission and motor",
-              path, w->epa.line, w->epa.make, w->epa.model,
-              k == 0 ? "UDDS" : "HWFET");
+      refuse(w,
+             "%s:%d: %s %s: the car of this row cannot drive %s (its "
+             "predicted energy per mile is not a number): check rated_hp, "
+             "etw_lb and the road-load targets, and the assumptions' "
+             "transmission and motor",
+             path, w->epa.line, w->epa.make, w->epa.model,
+             k == 0 ? "UDDS" : "HWFET");
       return AEV_OK;
     }
   if (dc_wh_per_mi)
@@ -687,15 +681,15 @@ aev_status aev_validate_run(const aev_validate_options *o,
             w->reread_wh_per_mi[k] = NAN;
       w->ratio_measured = NAN;
       if (src[i].refused != AEV_OK) {
-        refuse(w, src[i].refused_why);
+        refuse(w, "%s", src[i].refused_why);
         continue;
       }
       if (drive_layout(src[i].drive) == LAYOUT_UNKNOWN) {
-        refusef(w,
-                "%s:%d: column 'drive': '%s' is not a drive layout (expected "
-                "front, rear, 2-wheel, all-wheel or 4-wheel drive, or FWD, "
-                "RWD, 2WD, AWD, 4WD)",
-                pass ? o->train_path : o->epa_path, src[i].line, src[i].drive);
+        refuse(w,
+               "%s:%d: column 'drive': '%s' is not a drive layout (expected "
+               "front, rear, 2-wheel, all-wheel or 4-wheel drive, or FWD, "
+               "RWD, 2WD, AWD, 4WD)",
+               pass ? o->train_path : o->epa_path, src[i].line, src[i].drive);
         continue;
       }
       aev_cycle_wheel_energy e[AEV_VAL_CYCLES];

@@ -470,10 +470,9 @@ static int is_content(const char *line) {
   return *line != '\0' && *line != '#';
 }
 
-/* A decimal number using the whole field (strtod would also read C's
- * hexadecimal floats, "0x10" as 16: no cycle file writes those). */
+/* A decimal number using the whole field (not a hexadecimal float). */
 static int parse_number(const char *s, double *x) {
-  if (*s == '\0' || strpbrk(s, "xX")) return 0;
+  if (*s == '\0' || aev__hex_like(s)) return 0;
   char *end;
   *x = strtod(s, &end);
   return end != s && *end == '\0';

@@ -402,9 +402,8 @@ static aev_status get_number(const epa_reader *r, int k, int optional,
         err, AEV_ERR_PARSE, "%s:%zu: column '%s': '%.40s' is not a number%s",
         r->path, r->line, r->name[k], s,
         strchr(s, ',') ? " (a decimal comma? write a point)" : "");
-  /* strtod also reads C's hexadecimal floats ("0x157c" is 5500): no list
-   * writes those, and a cell that looks like one is a mistake. */
-  if (strpbrk(s, "xX"))
+  /* strtod would read "0x157c" as 5500 */
+  if (aev__hex_like(s))
     return aev_error_set(err, AEV_ERR_PARSE,
                          "%s:%zu: column '%s': '%.40s' is not a decimal "
                          "number",

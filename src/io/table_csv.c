@@ -8,6 +8,7 @@
 #define _POSIX_C_SOURCE 200809L
 
 #include "aev/table.h"
+#include "strutil.h"
 
 #include <errno.h>
 #include <math.h>
@@ -143,7 +144,7 @@ static int parse_value(const char *s, double *out) {
     *out = NAN;
     return 0;
   }
-  if (strpbrk(s, "xX")) return -1; /* no hexadecimal floats ("0x10") */
+  if (aev__hex_like(s)) return -1;
   char *end = NULL;
   double v = strtod(s, &end);
   if (end == s) return -1;
