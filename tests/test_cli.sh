@@ -364,6 +364,21 @@ else
   fail "paper capped range" "exit $rc: $(excerpt "$OUT")"
 fi
 
+# The paper's range rows are from SoC 0.9 to 0.1: another window is named,
+# and the paper's own vehicle gets no such warning.
+run paper --dt 0.5 --set battery.soc_min=0.2
+if [ "$rc" -eq 0 ] && grep -qF "warning: the paper's range figures are from SoC 0.9 down to 0.1; this vehicle runs from 0.9 down to 0.2" "$ERR"; then
+  ok "paper warns when the vehicle's SoC window is not the paper's"
+else
+  fail "paper SoC window warning" "exit $rc: $(excerpt "$ERR")"
+fi
+run paper --dt 0.5
+if [ "$rc" -eq 0 ] && ! grep -qF "SoC 0.9 down to" "$ERR"; then
+  ok "paper: no SoC window warning for the paper's window"
+else
+  fail "paper SoC window, paper vehicle" "exit $rc: $(excerpt "$ERR")"
+fi
+
 # --set overrides: applied in order, validated like the file, errors named.
 run accel --vehicle "$VEH" --json --set motor.max_torque_nm=430 --set motor.max_power_w=100000
 t=$(json_get "$OUT" 'd["time_s"]' 2>/dev/null)

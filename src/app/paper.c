@@ -72,11 +72,11 @@ aev_status aev_paper_run(const aev_vehicle *v, double dt_s,
   add_row(r, "tracking_max_error_kmh", "UDDS max speed error", "km/h",
           1.5 / 100.0 * t->cycle_max_speed_mps * 3.6, t->max_error_mps * 3.6,
           "1.5 % of the UDDS peak (91.25 km/h)");
-  add_row(r, "range_regen_cycles", "UDDS cycles, SoC 0.9 to 0.1, regen",
+  add_row(r, "range_regen_cycles", "UDDS cycles to the SoC floor, regen",
           "cycles", 32.0, full_regen ? r->range_regen.cycles : NAN,
-          "\"32 UDDS cycles\"");
-  add_row(r, "range_regen_km", "Range with regen (0.5)", "km", 352.0, km_regen,
-          "\"approximately 352 km\"");
+          "\"32 UDDS cycles\" (SoC 0.9 to 0.1)");
+  add_row(r, "range_regen_km", "Range with regen", "km", 352.0, km_regen,
+          "\"approximately 352 km\" (regen 0.5)");
   add_row(r, "range_noregen_km", "Range without regen", "km", 286.0, km_plain,
           "\"approximately 286 km\"");
   add_row(r, "regen_gain_pct", "Range gained by regen", "%", 23.0,

@@ -10,6 +10,8 @@
 #endif
 
 #define KMH_PER_MPS 3.6
+#define PAPER_SOC_START 0.9
+#define PAPER_SOC_FLOOR 0.1
 
 /* A time the experiment never reached comes back negative. */
 static int row_missing(const aev_paper_row *row) {
@@ -91,6 +93,19 @@ static json_t *rows_json(const aev_paper_results *res) {
   return rows;
 }
 
+/* The paper's range figures run from SoC 0.9 down to 0.1; a vehicle with
+ * another window runs its own, which the paper's rows do not describe. */
+static void warn_soc_window(const cli_command *cmd, const aev_vehicle *v) {
+  const aev_battery_params *b = &v->pt.battery;
+  if (fabs(b->soc_initial - PAPER_SOC_START) > 1e-9 ||
+      fabs(b->soc_min - PAPER_SOC_FLOOR) > 1e-9)
+    cli_error(cmd,
+              "warning: the paper's range figures are from SoC %.1f down to "
+              "%.1f; this vehicle runs from %.4g down to %.4g, so the range "
+              "rows do not compare like with like",
+              PAPER_SOC_START, PAPER_SOC_FLOOR, b->soc_initial, b->soc_min);
+}
+
 static int paper_main(const cli_command *cmd, int argc, char **argv) {
   cli_common_args a = {AEV_DEFAULT_VEHICLE, CLI_DT_DEFAULT_S, NULL, 0, {0}, 0};
   aev_vehicle v;
@@ -100,6 +115,7 @@ static int paper_main(const cli_command *cmd, int argc, char **argv) {
   if (rc != 0) return rc < 0 ? 0 : rc;
   if ((rc = cli_load_vehicle(cmd, &a, &v)) != 0) return rc;
   cli_warn_pi_dt(cmd, &v, a.dt_s);
+  warn_soc_window(cmd, &v);
   aev_status st = aev_paper_run(&v, a.dt_s, &res, &err);
   if ((rc = cli_run_status(cmd, st, &err)) != 0) return rc;
 
