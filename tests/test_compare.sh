@@ -17,9 +17,10 @@
 # Offline vs coupled net battery energy (energy_out_kwh - regen_in_kwh of
 # `aevsim cycle --driver exact --dt 1` on the exported cycle, against net_wh
 # of sumo/vehicles.csv), worst relative error seen when this was written:
-# grid, all 270 counted vehicles: 0.00023 % (car281); representative-cycle.csv
-# (mix24): 0.00017 %; hilly, all 175 vehicles, grade non-zero in every cycle:
-# 0.0074 % (W_north_E.8, 563.896 Wh coupled). The limit checked is 0.5 %.
+# grid, all 270 counted vehicles: 0.00022 % (mix36); representative-cycle.csv
+# (car25): 0.00016 %; hilly, all 175 vehicles, grade non-zero in every cycle:
+# 0.0043 % (W_north_E.23). (Re-run 2026-12-21, after the grid's trips were made
+# to start and end at rest.) The limit checked is 0.5 %.
 set -u
 
 SRC=${1:?usage: test_compare.sh SOURCE_DIR SCRATCH_DIR}
@@ -479,6 +480,42 @@ def cycle_file(cdir, vid):
                                + "-????????.csv"))
     return g[0] if len(g) == 1 else None
 
+def trip_ends(label, outdir, jsonpath, mass_kg, want_start, want_end):
+    """The trip-end figures from the exported cycles (first and last speed of
+    each counted vehicle) and sumo/vehicles.csv's net_wh, by hand; want_*:
+    "none" (no trip starts/ends above the threshold), "all", or "any"."""
+    d = load_json(jsonpath)["traffic"]
+    te = d["trip_ends"]
+    v_mov = te["moving_above_mps"]
+    sv = {r["id"]: r for r in rows(os.path.join(outdir, "sumo", "vehicles.csv"))}
+    ids = [r["id"] for r in counted_rows(outdir)]
+    n_s = n_e = 0
+    ke_s = ke_e = net = 0.0
+    for i in ids:
+        path = cycle_file(os.path.join(outdir, "cycles"), i)
+        sp = [num(r["speed_mps"]) for r in rows(path)]
+        n_s += sp[0] > v_mov
+        n_e += sp[-1] > v_mov
+        ke_s += 0.5 * float(mass_kg) * sp[0] ** 2 / 3600.0
+        ke_e += 0.5 * float(mass_kg) * sp[-1] ** 2 / 3600.0
+        net += num(sv[i]["net_wh"])
+    bad = []
+    if (te["start_moving"], te["end_moving"]) != (n_s, n_e):
+        bad.append("JSON %d start / %d end moving, by hand %d / %d"
+                   % (te["start_moving"], te["end_moving"], n_s, n_e))
+    for k, mine in (("start_kinetic_share", ke_s / net), ("end_kinetic_share", ke_e / net)):
+        # the cycles' speeds have 6 decimals, net_wh 3
+        if not abs(te[k] - mine) <= 1e-6 + 1e-4 * mine:
+            bad.append("%s: JSON %r, by hand %r" % (k, te[k], mine))
+    for k, n, want in (("start", n_s, want_start), ("end", n_e, want_end)):
+        if (want == "none" and n != 0) or (want == "all" and n != len(ids)) or \
+           (want == "any" and n == 0):
+            bad.append("%d of %d trips %s moving, want %s" % (n, len(ids), k, want))
+    verdict("%s: trip_ends (moving at the first/last sample, kinetic energy share of "
+            "the net energy) == by hand from cycles/ and sumo/vehicles.csv" % label, bad,
+            "%d/%d of %d moving, kinetic %.2f %% in, %.2f %% out"
+            % (n_s, n_e, len(ids), 100 * ke_s / net, 100 * ke_e / net))
+
 def offline_wh(vehfile, path):
     p = subprocess.run([AEVSIM, "cycle", "--vehicle", vehfile, "--cycle", path,
                         "--driver", "exact", "--dt", "1", "--json"],
@@ -589,6 +626,33 @@ if compare_run "grid: full aevsim compare" "$D" --vehicle "$VEH" -c "$GRID"; the
   pycheck "grid by hand" by_hand "grid" "$D" "$D.json"
   pycheck "grid offline" offline "grid" "$D/sumo" "$D/cycles" "$VEH" 10 "$D/vehicles-counted.csv" 0
   pycheck "grid representative" representative "$D" "$D.json" "$VEH"
+  # The town's trips start and end at rest (nets/grid/build.sh); the last
+  # sample before arrival may still be braking. Paper car: 1549 kg, no
+  # rotating share.
+  pycheck "grid trip ends" trip_ends "grid" "$D" "$D.json" 1549 none any
+  if grep -qF "counted trips start above" "$D.err"; then
+    fail "grid: no trip-start warning" "$(excerpt "$D.err")"
+  else
+    ok "grid: no trip-start warning for trips that start at rest"
+  fi
+fi
+
+# The same town with its vehicles inserted at speed and leaving the net
+# moving (the recipe before 2026-12-21): both ends are warned about.
+mkdir -p "$TMP/grid-at-speed"
+cp "$SRC"/scenarios/grid/grid.sumocfg "$SRC"/scenarios/grid/grid.vtypes.add.xml "$TMP/grid-at-speed/"
+sed -i "s|../../nets|$SRC/nets|" "$TMP/grid-at-speed/grid.sumocfg"
+sed 's/departSpeed="0.00" arrivalSpeed="0.00"/departSpeed="max"/' \
+  "$SRC/scenarios/grid/grid.rou.xml" >"$TMP/grid-at-speed/grid.rou.xml"
+DS=$TMP/grid-speed
+if compare_run "grid inserted at speed" "$DS" --vehicle "$VEH" -c "$TMP/grid-at-speed/grid.sumocfg" --no-plots; then
+  pycheck "grid at speed trip ends" trip_ends "grid at speed" "$DS" "$DS.json" 1549 any all
+  if grep -qF 'counted trips start above 5 m/s (SUMO inserted them moving, e.g. departSpeed="max")' "$DS.err" &&
+    grep -qF 'counted trips end above 5 m/s (they left the net moving; arrivalSpeed="0" stops them)' "$DS.err"; then
+    ok "grid inserted at speed: both trip-end warnings"
+  else
+    fail "grid inserted at speed: warnings" "$(excerpt "$DS.err")"
+  fi
 fi
 
 # The grid's longest trip is ~1.99 km: at 2 km every trip is short and

@@ -65,6 +65,10 @@ typedef struct {
   double vehicle_mean;  /* unweighted mean of the per-vehicle values */
 } aev_compare_dist;
 
+/* A trip whose first or last sample is above this speed does not start or
+ * end at rest (aev_compare_result.trips_start_moving). */
+#define AEV_CMP_MOVING_MPS 5.0
+
 /* The energy figures of one run or one population. */
 enum {
   AEV_CMP_WH_PER_KM,      /* battery terminal net energy per km */
@@ -110,6 +114,16 @@ typedef struct {
       excluded_other_vehicle;
   aev_compare_dist energy[AEV_CMP_ENERGY_FIGURES];
   aev_compare_dist pattern[AEV_CMP_PATTERN_FIGURES];
+  /* Counted trips that do not start or end at rest (first or last sample
+   * above AEV_CMP_MOVING_MPS): SUMO inserted them at speed (departSpeed
+   * "max", a flow entering the net) or they left the net moving. The
+   * kinetic energy (inertial mass, incl. the rotating share) they carry in
+   * at their first sample and out at their last, as shares of the counted
+   * trips' net battery energy: what a rest-to-rest trip would add to pay
+   * for the launch, and what it would brake away at the end. NAN when no
+   * trip is counted or their net energy is not positive. */
+  long trips_start_moving, trips_end_moving;
+  double start_kinetic_share, end_kinetic_share;
   double sumo_dt_s; /* the scenario's step */
   char representative_id[128];
   double representative_wh_per_km;

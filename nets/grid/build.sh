@@ -31,11 +31,11 @@ strip_stamp grid.net.xml
 RT() { python3 "$TOOLS/randomTrips.py" -n grid.net.xml -b 0 -e 1800 --fringe-factor 10 \
         --min-distance 300 "$@" >/dev/null; }
 RT -o $TMP/car.trips.xml      --seed 1 -p 5  --prefix car \
-   --trip-attributes 'type="car" departLane="best" departSpeed="max"'
+   --trip-attributes 'type="car" departLane="best" departSpeed="0" arrivalSpeed="0"'
 RT -o $TMP/mix.trips.xml      --seed 2 -p 20 --prefix mix \
-   --trip-attributes 'type="mix" departLane="best" departSpeed="max"'
+   --trip-attributes 'type="mix" departLane="best" departSpeed="0" arrivalSpeed="0"'
 RT -o $TMP/delivery.trips.xml --seed 3 -p 90 --prefix delivery \
-   --trip-attributes 'type="delivery" departLane="best" departSpeed="max"'
+   --trip-attributes 'type="delivery" departLane="best" departSpeed="0" arrivalSpeed="0"'
 
 # Route (shortest travel time on the empty net). --keep-vtype-distributions keeps
 # type="mix" in the output; the vTypes themselves stay in grid.vtypes.add.xml

@@ -29,1414 +29,1414 @@
 -->
 
 <routes xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance" xsi:noNamespaceSchemaLocation="http://sumo.dlr.de/xsd/routes_file.xsd">
-    <vehicle id="car0" type="car" depart="0.00" departLane="best" departSpeed="max">
+    <vehicle id="car0" type="car" depart="0.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C1D1 D1D2 D2E2 E2right2"/>
     </vehicle>
-    <vehicle id="mix0" type="mix" depart="0.00" departLane="best" departSpeed="max">
+    <vehicle id="mix0" type="mix" depart="0.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top3D4 D4E4 E4right4"/>
     </vehicle>
-    <vehicle id="delivery0" type="delivery" depart="0.00" departLane="best" departSpeed="max">
+    <vehicle id="delivery0" type="delivery" depart="0.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left4A4 A4A3 A3A2 A2A1 A1A0 A0left0"/>
     </vehicle>
-    <vehicle id="car1" type="car" depart="5.00" departLane="best" departSpeed="max">
+    <vehicle id="car1" type="car" depart="5.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right3E3 E3D3 D3C3 C3B3 B3B4 B4A4 A4left4"/>
     </vehicle>
-    <vehicle id="car2" type="car" depart="10.00" departLane="best" departSpeed="max">
+    <vehicle id="car2" type="car" depart="10.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left0A0 A0B0 B0C0 C0bottom2"/>
     </vehicle>
-    <vehicle id="car3" type="car" depart="15.00" departLane="best" departSpeed="max">
+    <vehicle id="car3" type="car" depart="15.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B3B4 B4B3 B3B2 B2A2 A2A1 A1A0 A0bottom0"/>
     </vehicle>
-    <vehicle id="mix1" type="mix" depart="20.00" departLane="best" departSpeed="max">
+    <vehicle id="mix1" type="mix" depart="20.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B0C0 C0B0 B0A0 A0A1 A1A2"/>
     </vehicle>
-    <vehicle id="car4" type="car" depart="20.00" departLane="best" departSpeed="max">
+    <vehicle id="car4" type="car" depart="20.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top0A4 A4B4 B4C4 C4C3 C3C2 C2C1 C1C0 C0B0"/>
     </vehicle>
-    <vehicle id="car5" type="car" depart="25.00" departLane="best" departSpeed="max">
+    <vehicle id="car5" type="car" depart="25.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right3E3 E3E2 E2E1 E1E0 E0D0 D0C0 C0B0 B0A0 A0A1"/>
     </vehicle>
-    <vehicle id="car6" type="car" depart="30.00" departLane="best" departSpeed="max">
+    <vehicle id="car6" type="car" depart="30.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="D4C4 C4D4 D4E4 E4right4"/>
     </vehicle>
-    <vehicle id="car7" type="car" depart="35.00" departLane="best" departSpeed="max">
+    <vehicle id="car7" type="car" depart="35.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top2C4 C4C3 C3C2 C2C1 C1B1 B1A1 A1A0 A0bottom0"/>
     </vehicle>
-    <vehicle id="car8" type="car" depart="40.00" departLane="best" departSpeed="max">
+    <vehicle id="car8" type="car" depart="40.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="A2B2 B2C2 C2C3 C3C4 C4top2"/>
     </vehicle>
-    <vehicle id="mix2" type="mix" depart="40.00" departLane="best" departSpeed="max">
+    <vehicle id="mix2" type="mix" depart="40.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top0A4 A4A3 A3A2 A2A1 A1A0 A0B0 B0C0 C0D0 D0E0 E0bottom4"/>
     </vehicle>
-    <vehicle id="car9" type="car" depart="45.00" departLane="best" departSpeed="max">
+    <vehicle id="car9" type="car" depart="45.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top3D4 D4D3 D3C3 C3B3 B3B4"/>
     </vehicle>
-    <vehicle id="car10" type="car" depart="50.00" departLane="best" departSpeed="max">
+    <vehicle id="car10" type="car" depart="50.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="D3C3 C3B3 B3B4 B4top1"/>
     </vehicle>
-    <vehicle id="car11" type="car" depart="55.00" departLane="best" departSpeed="max">
+    <vehicle id="car11" type="car" depart="55.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom4E0 E0E1 E1E2 E2D2 D2C2 C2B2"/>
     </vehicle>
-    <vehicle id="car12" type="car" depart="60.00" departLane="best" departSpeed="max">
+    <vehicle id="car12" type="car" depart="60.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="D4D3 D3C3 C3B3 B3B4 B4A4 A4left4"/>
     </vehicle>
-    <vehicle id="mix3" type="mix" depart="60.00" departLane="best" departSpeed="max">
+    <vehicle id="mix3" type="mix" depart="60.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right0E0 E0D0 D0C0 C0B0 B0bottom1"/>
     </vehicle>
-    <vehicle id="car13" type="car" depart="65.00" departLane="best" departSpeed="max">
+    <vehicle id="car13" type="car" depart="65.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="D3D2 D2D1 D1D0 D0C0 C0bottom2"/>
     </vehicle>
-    <vehicle id="car14" type="car" depart="70.00" departLane="best" departSpeed="max">
+    <vehicle id="car14" type="car" depart="70.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top0A4 A4B4 B4C4 C4top2"/>
     </vehicle>
-    <vehicle id="car15" type="car" depart="75.00" departLane="best" departSpeed="max">
+    <vehicle id="car15" type="car" depart="75.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top4E4 E4E3 E3E2 E2right2"/>
     </vehicle>
-    <vehicle id="car16" type="car" depart="80.00" departLane="best" departSpeed="max">
+    <vehicle id="car16" type="car" depart="80.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right2E2 E2E1 E1E0 E0bottom4"/>
     </vehicle>
-    <vehicle id="mix4" type="mix" depart="80.00" departLane="best" departSpeed="max">
+    <vehicle id="mix4" type="mix" depart="80.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left3A3 A3B3 B3C3 C3D3 D3D2 D2D1 D1D0 D0bottom3"/>
     </vehicle>
-    <vehicle id="car17" type="car" depart="85.00" departLane="best" departSpeed="max">
+    <vehicle id="car17" type="car" depart="85.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top3D4 D4C4 C4B4 B4top1"/>
     </vehicle>
-    <vehicle id="delivery1" type="delivery" depart="90.00" departLane="best" departSpeed="max">
+    <vehicle id="delivery1" type="delivery" depart="90.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="A1A2 A2B2 B2C2 C2D2 D2E2 E2E3"/>
     </vehicle>
-    <vehicle id="car18" type="car" depart="90.00" departLane="best" departSpeed="max">
+    <vehicle id="car18" type="car" depart="90.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top0A4 A4B4 B4C4 C4D4 D4top3"/>
     </vehicle>
-    <vehicle id="car19" type="car" depart="95.00" departLane="best" departSpeed="max">
+    <vehicle id="car19" type="car" depart="95.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom0A0 A0B0 B0C0 C0D0 D0bottom3"/>
     </vehicle>
-    <vehicle id="car20" type="car" depart="100.00" departLane="best" departSpeed="max">
+    <vehicle id="car20" type="car" depart="100.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top1B4 B4B3 B3B2 B2C2 C2D2 D2E2 E2right2"/>
     </vehicle>
-    <vehicle id="mix5" type="mix" depart="100.00" departLane="best" departSpeed="max">
+    <vehicle id="mix5" type="mix" depart="100.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom4E0 E0D0 D0C0 C0B0 B0B1 B1B2 B2B3 B3B4 B4C4"/>
     </vehicle>
-    <vehicle id="car21" type="car" depart="105.00" departLane="best" departSpeed="max">
+    <vehicle id="car21" type="car" depart="105.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left1A1 A1B1 B1C1 C1D1 D1D0 D0bottom3"/>
     </vehicle>
-    <vehicle id="car22" type="car" depart="110.00" departLane="best" departSpeed="max">
+    <vehicle id="car22" type="car" depart="110.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right4E4 E4D4 D4C4 C4B4 B4top1"/>
     </vehicle>
-    <vehicle id="car23" type="car" depart="115.00" departLane="best" departSpeed="max">
+    <vehicle id="car23" type="car" depart="115.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right1E1 E1D1 D1D2 D2D3 D3D4 D4top3"/>
     </vehicle>
-    <vehicle id="car24" type="car" depart="120.00" departLane="best" departSpeed="max">
+    <vehicle id="car24" type="car" depart="120.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom2C0 C0C1"/>
     </vehicle>
-    <vehicle id="mix6" type="mix" depart="120.00" departLane="best" departSpeed="max">
+    <vehicle id="mix6" type="mix" depart="120.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right2E2 E2E3 E3E4 E4top4"/>
     </vehicle>
-    <vehicle id="car25" type="car" depart="125.00" departLane="best" departSpeed="max">
+    <vehicle id="car25" type="car" depart="125.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left1A1 A1B1 B1C1 C1D1 D1D0 D0E0 E0right0"/>
     </vehicle>
-    <vehicle id="car26" type="car" depart="130.00" departLane="best" departSpeed="max">
+    <vehicle id="car26" type="car" depart="130.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left1A1 A1A2 A2A3 A3A4 A4B4 B4C4"/>
     </vehicle>
-    <vehicle id="car27" type="car" depart="135.00" departLane="best" departSpeed="max">
+    <vehicle id="car27" type="car" depart="135.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="A4B4 B4C4 C4D4 D4top3"/>
     </vehicle>
-    <vehicle id="car28" type="car" depart="140.00" departLane="best" departSpeed="max">
+    <vehicle id="car28" type="car" depart="140.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top4E4 E4E3 E3E2 E2E1 E1D1 D1D0 D0bottom3"/>
     </vehicle>
-    <vehicle id="mix7" type="mix" depart="140.00" departLane="best" departSpeed="max">
+    <vehicle id="mix7" type="mix" depart="140.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom4E0 E0E1 E1E2 E2E3 E3E4 E4D4 D4C4 C4B4 B4A4 A4top0"/>
     </vehicle>
-    <vehicle id="car29" type="car" depart="145.00" departLane="best" departSpeed="max">
+    <vehicle id="car29" type="car" depart="145.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom3D0 D0D1 D1D2 D2C2 C2B2 B2A2 A2left2"/>
     </vehicle>
-    <vehicle id="car30" type="car" depart="150.00" departLane="best" departSpeed="max">
+    <vehicle id="car30" type="car" depart="150.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left1A1 A1B1 B1C1 C1D1 D1E1 E1E2 E2E3 E3E4 E4top4"/>
     </vehicle>
-    <vehicle id="car31" type="car" depart="155.00" departLane="best" departSpeed="max">
+    <vehicle id="car31" type="car" depart="155.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right3E3 E3D3 D3C3 C3C4 C4top2"/>
     </vehicle>
-    <vehicle id="car32" type="car" depart="160.00" departLane="best" departSpeed="max">
+    <vehicle id="car32" type="car" depart="160.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top1B4 B4A4 A4left4"/>
     </vehicle>
-    <vehicle id="mix8" type="mix" depart="160.00" departLane="best" departSpeed="max">
+    <vehicle id="mix8" type="mix" depart="160.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="A3B3 B3B2 B2B1 B1A1 A1A0 A0bottom0"/>
     </vehicle>
-    <vehicle id="car33" type="car" depart="165.00" departLane="best" departSpeed="max">
+    <vehicle id="car33" type="car" depart="165.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left1A1 A1A2 A2A3 A3A4 A4B4 B4C4 C4D4 D4E4 E4right4"/>
     </vehicle>
-    <vehicle id="car34" type="car" depart="170.00" departLane="best" departSpeed="max">
+    <vehicle id="car34" type="car" depart="170.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left3A3 A3B3 B3C3 C3C2 C2C1 C1C0 C0bottom2"/>
     </vehicle>
-    <vehicle id="car35" type="car" depart="175.00" departLane="best" departSpeed="max">
+    <vehicle id="car35" type="car" depart="175.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="E3D3 D3C3 C3C4 C4top2"/>
     </vehicle>
-    <vehicle id="car36" type="car" depart="180.00" departLane="best" departSpeed="max">
+    <vehicle id="car36" type="car" depart="180.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top3D4 D4D3 D3D2 D2D1 D1D0 D0C0 C0B0 B0A0 A0B0"/>
     </vehicle>
-    <vehicle id="mix9" type="mix" depart="180.00" departLane="best" departSpeed="max">
+    <vehicle id="mix9" type="mix" depart="180.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left0A0 A0B0 B0bottom1"/>
     </vehicle>
-    <vehicle id="delivery2" type="delivery" depart="180.00" departLane="best" departSpeed="max">
+    <vehicle id="delivery2" type="delivery" depart="180.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="E2D2 D2C2 C2B2 B2A2 A2A3 A3A4 A4left4"/>
     </vehicle>
-    <vehicle id="car37" type="car" depart="185.00" departLane="best" departSpeed="max">
+    <vehicle id="car37" type="car" depart="185.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right3E3 E3E2 E2E1 E1right1"/>
     </vehicle>
-    <vehicle id="car38" type="car" depart="190.00" departLane="best" departSpeed="max">
+    <vehicle id="car38" type="car" depart="190.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top1B4 B4C4 C4D4 D4E4 E4E3 E3E2 E2E1 E1E0 E0bottom4"/>
     </vehicle>
-    <vehicle id="car39" type="car" depart="195.00" departLane="best" departSpeed="max">
+    <vehicle id="car39" type="car" depart="195.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right4E4 E4E3 E3D3 D3C3 C3D3"/>
     </vehicle>
-    <vehicle id="car40" type="car" depart="200.00" departLane="best" departSpeed="max">
+    <vehicle id="car40" type="car" depart="200.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left2A2 A2B2 B2B3 B3B4 B4top1"/>
     </vehicle>
-    <vehicle id="mix10" type="mix" depart="200.00" departLane="best" departSpeed="max">
+    <vehicle id="mix10" type="mix" depart="200.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom2C0 C0C1 C1C2 C2C3 C3D3 D3E3 E3right3"/>
     </vehicle>
-    <vehicle id="car41" type="car" depart="205.00" departLane="best" departSpeed="max">
+    <vehicle id="car41" type="car" depart="205.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B0C0 C0C1 C1C2 C2D2 D2E2 E2right2"/>
     </vehicle>
-    <vehicle id="car42" type="car" depart="210.00" departLane="best" departSpeed="max">
+    <vehicle id="car42" type="car" depart="210.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left1A1 A1B1 B1C1 C1C0"/>
     </vehicle>
-    <vehicle id="car43" type="car" depart="215.00" departLane="best" departSpeed="max">
+    <vehicle id="car43" type="car" depart="215.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom1B0 B0B1 B1A1"/>
     </vehicle>
-    <vehicle id="mix11" type="mix" depart="220.00" departLane="best" departSpeed="max">
+    <vehicle id="mix11" type="mix" depart="220.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left1A1 A1B1 B1C1 C1C2 C2C3 C3C4 C4top2"/>
     </vehicle>
-    <vehicle id="car44" type="car" depart="220.00" departLane="best" departSpeed="max">
+    <vehicle id="car44" type="car" depart="220.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left2A2 A2B2 B2C2 C2D2 D2D1 D1D2"/>
     </vehicle>
-    <vehicle id="car45" type="car" depart="225.00" departLane="best" departSpeed="max">
+    <vehicle id="car45" type="car" depart="225.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left4A4 A4B4 B4C4 C4C3 C3C2 C2C1 C1C0 C0bottom2"/>
     </vehicle>
-    <vehicle id="car46" type="car" depart="230.00" departLane="best" departSpeed="max">
+    <vehicle id="car46" type="car" depart="230.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="A2B2 B2A2 A2A3 A3A4 A4left4"/>
     </vehicle>
-    <vehicle id="car47" type="car" depart="235.00" departLane="best" departSpeed="max">
+    <vehicle id="car47" type="car" depart="235.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top1B4 B4B3 B3B2 B2B1 B1C1 C1D1 D1E1 E1right1"/>
     </vehicle>
-    <vehicle id="car48" type="car" depart="240.00" departLane="best" departSpeed="max">
+    <vehicle id="car48" type="car" depart="240.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right4E4 E4E3 E3E2 E2E1 E1right1"/>
     </vehicle>
-    <vehicle id="mix12" type="mix" depart="240.00" departLane="best" departSpeed="max">
+    <vehicle id="mix12" type="mix" depart="240.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="D4E4 E4E3 E3E2 E2E1 E1E0 E0D0 D0C0 C0B0 B0A0 A0bottom0"/>
     </vehicle>
-    <vehicle id="car49" type="car" depart="245.00" departLane="best" departSpeed="max">
+    <vehicle id="car49" type="car" depart="245.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right0E0 E0D0 D0C0 C0B0 B0A0 A0A1 A1A2"/>
     </vehicle>
-    <vehicle id="car50" type="car" depart="250.00" departLane="best" departSpeed="max">
+    <vehicle id="car50" type="car" depart="250.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="A1B1 B1B0 B0A0 A0bottom0"/>
     </vehicle>
-    <vehicle id="car51" type="car" depart="255.00" departLane="best" departSpeed="max">
+    <vehicle id="car51" type="car" depart="255.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right3E3 E3D3 D3C3 C3B3 B3B4 B4A4 A4left4"/>
     </vehicle>
-    <vehicle id="car52" type="car" depart="260.00" departLane="best" departSpeed="max">
+    <vehicle id="car52" type="car" depart="260.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B4C4 C4D4 D4D3 D3D2 D2D1 D1D2"/>
     </vehicle>
-    <vehicle id="mix13" type="mix" depart="260.00" departLane="best" departSpeed="max">
+    <vehicle id="mix13" type="mix" depart="260.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom1B0 B0B1 B1B2 B2A2 A2left2"/>
     </vehicle>
-    <vehicle id="car53" type="car" depart="265.00" departLane="best" departSpeed="max">
+    <vehicle id="car53" type="car" depart="265.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom1B0 B0A0 A0left0"/>
     </vehicle>
-    <vehicle id="delivery3" type="delivery" depart="270.00" departLane="best" departSpeed="max">
+    <vehicle id="delivery3" type="delivery" depart="270.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top4E4 E4E3 E3E2 E2E1 E1D1 D1C1 C1C0 C0bottom2"/>
     </vehicle>
-    <vehicle id="car54" type="car" depart="270.00" departLane="best" departSpeed="max">
+    <vehicle id="car54" type="car" depart="270.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C4C3 C3B3 B3A3 A3A4 A4top0"/>
     </vehicle>
-    <vehicle id="car55" type="car" depart="275.00" departLane="best" departSpeed="max">
+    <vehicle id="car55" type="car" depart="275.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right1E1 E1D1 D1C1 C1C0 C0bottom2"/>
     </vehicle>
-    <vehicle id="car56" type="car" depart="280.00" departLane="best" departSpeed="max">
+    <vehicle id="car56" type="car" depart="280.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="A2A3 A3A4 A4B4 B4A4"/>
     </vehicle>
-    <vehicle id="mix14" type="mix" depart="280.00" departLane="best" departSpeed="max">
+    <vehicle id="mix14" type="mix" depart="280.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left1A1 A1B1 B1C1 C1D1 D1E1 E1E2 E2E3 E3E4 E4top4"/>
     </vehicle>
-    <vehicle id="car57" type="car" depart="285.00" departLane="best" departSpeed="max">
+    <vehicle id="car57" type="car" depart="285.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom3D0 D0D1 D1D2 D2D3 D3C3 C3B3 B3A3 A3left3"/>
     </vehicle>
-    <vehicle id="car58" type="car" depart="290.00" departLane="best" departSpeed="max">
+    <vehicle id="car58" type="car" depart="290.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B4C4 C4D4 D4E4 E4E3 E3right3"/>
     </vehicle>
-    <vehicle id="car59" type="car" depart="295.00" departLane="best" departSpeed="max">
+    <vehicle id="car59" type="car" depart="295.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left1A1 A1A2 A2A3 A3left3"/>
     </vehicle>
-    <vehicle id="car60" type="car" depart="300.00" departLane="best" departSpeed="max">
+    <vehicle id="car60" type="car" depart="300.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left3A3 A3B3 B3C3 C3D3 D3D2 D2D1 D1E1 E1right1"/>
     </vehicle>
-    <vehicle id="mix15" type="mix" depart="300.00" departLane="best" departSpeed="max">
+    <vehicle id="mix15" type="mix" depart="300.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right0E0 E0D0 D0C0 C0B0 B0A0 A0A1 A1A2 A2A3 A3B3"/>
     </vehicle>
-    <vehicle id="car61" type="car" depart="305.00" departLane="best" departSpeed="max">
+    <vehicle id="car61" type="car" depart="305.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="A2A1 A1A0 A0bottom0"/>
     </vehicle>
-    <vehicle id="car62" type="car" depart="310.00" departLane="best" departSpeed="max">
+    <vehicle id="car62" type="car" depart="310.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C2D2 D2E2 E2E1 E1E0 E0bottom4"/>
     </vehicle>
-    <vehicle id="car63" type="car" depart="315.00" departLane="best" departSpeed="max">
+    <vehicle id="car63" type="car" depart="315.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C3C4 C4D4 D4E4 E4E3 E3E2 E2E1 E1E0 E0D0"/>
     </vehicle>
-    <vehicle id="car64" type="car" depart="320.00" departLane="best" departSpeed="max">
+    <vehicle id="car64" type="car" depart="320.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right0E0 E0D0 D0C0 C0C1 C1C2 C2C3 C3C4 C4top2"/>
     </vehicle>
-    <vehicle id="mix16" type="mix" depart="320.00" departLane="best" departSpeed="max">
+    <vehicle id="mix16" type="mix" depart="320.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top2C4 C4C3 C3C2 C2C1 C1D1 D1E1 E1right1"/>
     </vehicle>
-    <vehicle id="car65" type="car" depart="325.00" departLane="best" departSpeed="max">
+    <vehicle id="car65" type="car" depart="325.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="D3D2 D2D3 D3D4 D4E4 E4top4"/>
     </vehicle>
-    <vehicle id="car66" type="car" depart="330.00" departLane="best" departSpeed="max">
+    <vehicle id="car66" type="car" depart="330.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right4E4 E4E3 E3D3 D3C3 C3C4"/>
     </vehicle>
-    <vehicle id="car67" type="car" depart="335.00" departLane="best" departSpeed="max">
+    <vehicle id="car67" type="car" depart="335.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom0A0 A0A1 A1A2 A2B2 B2C2 C2D2 D2C2"/>
     </vehicle>
-    <vehicle id="car68" type="car" depart="340.00" departLane="best" departSpeed="max">
+    <vehicle id="car68" type="car" depart="340.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top4E4 E4E3 E3D3"/>
     </vehicle>
-    <vehicle id="mix17" type="mix" depart="340.00" departLane="best" departSpeed="max">
+    <vehicle id="mix17" type="mix" depart="340.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom1B0 B0B1 B1B2 B2B3 B3C3 C3D3 D3E3 E3E4 E4top4"/>
     </vehicle>
-    <vehicle id="car69" type="car" depart="345.00" departLane="best" departSpeed="max">
+    <vehicle id="car69" type="car" depart="345.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom0A0 A0A1 A1A2 A2B2 B2C2 C2D2 D2E2 E2right2"/>
     </vehicle>
-    <vehicle id="car70" type="car" depart="350.00" departLane="best" departSpeed="max">
+    <vehicle id="car70" type="car" depart="350.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom0A0 A0A1 A1A2 A2A3 A3A4 A4B4 B4C4 C4D4 D4E4 E4right4"/>
     </vehicle>
-    <vehicle id="car71" type="car" depart="355.00" departLane="best" departSpeed="max">
+    <vehicle id="car71" type="car" depart="355.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right2E2 E2D2 D2C2 C2B2 B2B3 B3B4 B4top1"/>
     </vehicle>
-    <vehicle id="car72" type="car" depart="360.00" departLane="best" departSpeed="max">
+    <vehicle id="car72" type="car" depart="360.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="E1E0 E0D0 D0C0 C0B0 B0A0 A0bottom0"/>
     </vehicle>
-    <vehicle id="mix18" type="mix" depart="360.00" departLane="best" departSpeed="max">
+    <vehicle id="mix18" type="mix" depart="360.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top3D4 D4D3 D3D2 D2C2 C2B2 B2A2 A2left2"/>
     </vehicle>
-    <vehicle id="delivery4" type="delivery" depart="360.00" departLane="best" departSpeed="max">
+    <vehicle id="delivery4" type="delivery" depart="360.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top0A4 A4B4 B4C4 C4C3 C3C2 C2C1 C1C0 C0bottom2"/>
     </vehicle>
-    <vehicle id="car73" type="car" depart="365.00" departLane="best" departSpeed="max">
+    <vehicle id="car73" type="car" depart="365.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top1B4 B4B3 B3B2 B2B1 B1A1 A1A0 A0bottom0"/>
     </vehicle>
-    <vehicle id="car74" type="car" depart="370.00" departLane="best" departSpeed="max">
+    <vehicle id="car74" type="car" depart="370.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top1B4 B4C4 C4D4 D4E4 E4top4"/>
     </vehicle>
-    <vehicle id="car75" type="car" depart="375.00" departLane="best" departSpeed="max">
+    <vehicle id="car75" type="car" depart="375.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right1E1 E1D1 D1D2 D2D3 D3C3 C3B3"/>
     </vehicle>
-    <vehicle id="car76" type="car" depart="380.00" departLane="best" departSpeed="max">
+    <vehicle id="car76" type="car" depart="380.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="D2D1 D1D2 D2D3 D3D4 D4top3"/>
     </vehicle>
-    <vehicle id="mix19" type="mix" depart="380.00" departLane="best" departSpeed="max">
+    <vehicle id="mix19" type="mix" depart="380.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right3E3 E3E2 E2E1 E1E0 E0bottom4"/>
     </vehicle>
-    <vehicle id="car77" type="car" depart="385.00" departLane="best" departSpeed="max">
+    <vehicle id="car77" type="car" depart="385.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom4E0 E0E1 E1E2 E2E3 E3D3 D3C3 C3B3 B3A3 A3left3"/>
     </vehicle>
-    <vehicle id="car78" type="car" depart="390.00" departLane="best" departSpeed="max">
+    <vehicle id="car78" type="car" depart="390.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B4B3 B3B4 B4C4 C4D4 D4E4"/>
     </vehicle>
-    <vehicle id="car79" type="car" depart="395.00" departLane="best" departSpeed="max">
+    <vehicle id="car79" type="car" depart="395.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom0A0 A0A1 A1A2 A2B2 B2C2 C2C1"/>
     </vehicle>
-    <vehicle id="car80" type="car" depart="400.00" departLane="best" departSpeed="max">
+    <vehicle id="car80" type="car" depart="400.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom1B0 B0B1 B1B2 B2C2 C2D2 D2E2 E2right2"/>
     </vehicle>
-    <vehicle id="mix20" type="mix" depart="400.00" departLane="best" departSpeed="max">
+    <vehicle id="mix20" type="mix" depart="400.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom4E0 E0D0 D0C0 C0C1 C1C2 C2C3 C3C4 C4D4"/>
     </vehicle>
-    <vehicle id="car81" type="car" depart="405.00" departLane="best" departSpeed="max">
+    <vehicle id="car81" type="car" depart="405.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top2C4 C4C3 C3C2 C2C1 C1B1 B1A1 A1A0 A0bottom0"/>
     </vehicle>
-    <vehicle id="car82" type="car" depart="410.00" departLane="best" departSpeed="max">
+    <vehicle id="car82" type="car" depart="410.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="D2C2 C2B2 B2B1 B1B0 B0bottom1"/>
     </vehicle>
-    <vehicle id="car83" type="car" depart="415.00" departLane="best" departSpeed="max">
+    <vehicle id="car83" type="car" depart="415.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top4E4 E4E3 E3E2 E2E1 E1D1"/>
     </vehicle>
-    <vehicle id="mix21" type="mix" depart="420.00" departLane="best" departSpeed="max">
+    <vehicle id="mix21" type="mix" depart="420.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left0A0 A0B0 B0C0 C0C1 C1C2 C2C3 C3C4 C4D4 D4E4 E4D4"/>
     </vehicle>
-    <vehicle id="car84" type="car" depart="420.00" departLane="best" departSpeed="max">
+    <vehicle id="car84" type="car" depart="420.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom1B0 B0B1 B1B2 B2B3 B3A3 A3left3"/>
     </vehicle>
-    <vehicle id="car85" type="car" depart="425.00" departLane="best" departSpeed="max">
+    <vehicle id="car85" type="car" depart="425.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right0E0 E0E1 E1E2 E2E3"/>
     </vehicle>
-    <vehicle id="car86" type="car" depart="430.00" departLane="best" departSpeed="max">
+    <vehicle id="car86" type="car" depart="430.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top3D4 D4D3 D3D2 D2D1 D1C1 C1B1 B1A1"/>
     </vehicle>
-    <vehicle id="car87" type="car" depart="435.00" departLane="best" departSpeed="max">
+    <vehicle id="car87" type="car" depart="435.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top1B4 B4C4 C4D4 D4top3"/>
     </vehicle>
-    <vehicle id="car88" type="car" depart="440.00" departLane="best" departSpeed="max">
+    <vehicle id="car88" type="car" depart="440.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left0A0 A0B0 B0C0 C0D0 D0E0 E0E1 E1E2 E2E3 E3E4 E4top4"/>
     </vehicle>
-    <vehicle id="mix22" type="mix" depart="440.00" departLane="best" departSpeed="max">
+    <vehicle id="mix22" type="mix" depart="440.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left1A1 A1B1 B1C1 C1C2 C2D2 D2E2 E2D2"/>
     </vehicle>
-    <vehicle id="car89" type="car" depart="445.00" departLane="best" departSpeed="max">
+    <vehicle id="car89" type="car" depart="445.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="D4D3 D3D2 D2D1 D1E1 E1E0 E0bottom4"/>
     </vehicle>
-    <vehicle id="delivery5" type="delivery" depart="450.00" departLane="best" departSpeed="max">
+    <vehicle id="delivery5" type="delivery" depart="450.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left4A4 A4A3 A3A2 A2left2"/>
     </vehicle>
-    <vehicle id="car90" type="car" depart="450.00" departLane="best" departSpeed="max">
+    <vehicle id="car90" type="car" depart="450.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B2C2 C2B2 B2A2 A2left2"/>
     </vehicle>
-    <vehicle id="car91" type="car" depart="455.00" departLane="best" departSpeed="max">
+    <vehicle id="car91" type="car" depart="455.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top2C4 C4C3 C3B3 B3A3 A3left3"/>
     </vehicle>
-    <vehicle id="car92" type="car" depart="460.00" departLane="best" departSpeed="max">
+    <vehicle id="car92" type="car" depart="460.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right3E3 E3D3 D3D2 D2D1 D1D0 D0bottom3"/>
     </vehicle>
-    <vehicle id="mix23" type="mix" depart="460.00" departLane="best" departSpeed="max">
+    <vehicle id="mix23" type="mix" depart="460.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom1B0 B0B1 B1B2 B2B3 B3C3 C3D3 D3E3 E3E4"/>
     </vehicle>
-    <vehicle id="car93" type="car" depart="465.00" departLane="best" departSpeed="max">
+    <vehicle id="car93" type="car" depart="465.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top0A4 A4A3 A3A2 A2B2 B2C2"/>
     </vehicle>
-    <vehicle id="car94" type="car" depart="470.00" departLane="best" departSpeed="max">
+    <vehicle id="car94" type="car" depart="470.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom1B0 B0B1 B1B2 B2A2 A2A3 A3A4 A4top0"/>
     </vehicle>
-    <vehicle id="car95" type="car" depart="475.00" departLane="best" departSpeed="max">
+    <vehicle id="car95" type="car" depart="475.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top1B4 B4C4 C4D4 D4D3 D3D2 D2D1 D1D0 D0bottom3"/>
     </vehicle>
-    <vehicle id="car96" type="car" depart="480.00" departLane="best" departSpeed="max">
+    <vehicle id="car96" type="car" depart="480.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top3D4 D4D3 D3E3 E3right3"/>
     </vehicle>
-    <vehicle id="mix24" type="mix" depart="480.00" departLane="best" departSpeed="max">
+    <vehicle id="mix24" type="mix" depart="480.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top2C4 C4C3 C3C2 C2C1 C1C0 C0bottom2"/>
     </vehicle>
-    <vehicle id="car97" type="car" depart="485.00" departLane="best" departSpeed="max">
+    <vehicle id="car97" type="car" depart="485.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C1D1 D1C1 C1C2 C2C3 C3C4 C4top2"/>
     </vehicle>
-    <vehicle id="car98" type="car" depart="490.00" departLane="best" departSpeed="max">
+    <vehicle id="car98" type="car" depart="490.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B4B3 B3B2 B2B1 B1A1 A1A0 A0bottom0"/>
     </vehicle>
-    <vehicle id="car99" type="car" depart="495.00" departLane="best" departSpeed="max">
+    <vehicle id="car99" type="car" depart="495.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B2A2 A2B2 B2C2 C2D2 D2E2 E2right2"/>
     </vehicle>
-    <vehicle id="car100" type="car" depart="500.00" departLane="best" departSpeed="max">
+    <vehicle id="car100" type="car" depart="500.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right4E4 E4E3 E3E2 E2E1 E1right1"/>
     </vehicle>
-    <vehicle id="mix25" type="mix" depart="500.00" departLane="best" departSpeed="max">
+    <vehicle id="mix25" type="mix" depart="500.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left2A2 A2B2 B2C2 C2C3 C3D3 D3E3 E3right3"/>
     </vehicle>
-    <vehicle id="car101" type="car" depart="505.00" departLane="best" departSpeed="max">
+    <vehicle id="car101" type="car" depart="505.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom1B0 B0B1 B1C1 C1D1 D1C1"/>
     </vehicle>
-    <vehicle id="car102" type="car" depart="510.00" departLane="best" departSpeed="max">
+    <vehicle id="car102" type="car" depart="510.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right3E3 E3D3 D3C3 C3B3 B3B2"/>
     </vehicle>
-    <vehicle id="car103" type="car" depart="515.00" departLane="best" departSpeed="max">
+    <vehicle id="car103" type="car" depart="515.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left2A2 A2A3 A3A4 A4B4"/>
     </vehicle>
-    <vehicle id="car104" type="car" depart="520.00" departLane="best" departSpeed="max">
+    <vehicle id="car104" type="car" depart="520.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B2B3 B3A3 A3A4 A4top0"/>
     </vehicle>
-    <vehicle id="mix26" type="mix" depart="520.00" departLane="best" departSpeed="max">
+    <vehicle id="mix26" type="mix" depart="520.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right2E2 E2E1 E1D1 D1C1 C1C2"/>
     </vehicle>
-    <vehicle id="car105" type="car" depart="525.00" departLane="best" departSpeed="max">
+    <vehicle id="car105" type="car" depart="525.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top2C4 C4C3 C3C2 C2C1 C1C0 C0bottom2"/>
     </vehicle>
-    <vehicle id="car106" type="car" depart="530.00" departLane="best" departSpeed="max">
+    <vehicle id="car106" type="car" depart="530.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="E3E4 E4E3 E3E2 E2E1 E1E0"/>
     </vehicle>
-    <vehicle id="car107" type="car" depart="535.00" departLane="best" departSpeed="max">
+    <vehicle id="car107" type="car" depart="535.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top0A4 A4A3 A3A2 A2A1 A1A0 A0bottom0"/>
     </vehicle>
-    <vehicle id="car108" type="car" depart="540.00" departLane="best" departSpeed="max">
+    <vehicle id="car108" type="car" depart="540.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right0E0 E0D0 D0C0 C0B0 B0B1 B1A1 A1left1"/>
     </vehicle>
-    <vehicle id="mix27" type="mix" depart="540.00" departLane="best" departSpeed="max">
+    <vehicle id="mix27" type="mix" depart="540.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="D3D4 D4D3 D3D2 D2D1 D1C1 C1B1 B1B0 B0bottom1"/>
     </vehicle>
-    <vehicle id="delivery6" type="delivery" depart="540.00" departLane="best" departSpeed="max">
+    <vehicle id="delivery6" type="delivery" depart="540.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left4A4 A4B4 B4C4 C4D4 D4D3 D3D2 D2E2 E2right2"/>
     </vehicle>
-    <vehicle id="car109" type="car" depart="545.00" departLane="best" departSpeed="max">
+    <vehicle id="car109" type="car" depart="545.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C0C1 C1C2 C2C3 C3D3 D3E3 E3E4"/>
     </vehicle>
-    <vehicle id="car110" type="car" depart="550.00" departLane="best" departSpeed="max">
+    <vehicle id="car110" type="car" depart="550.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top4E4 E4D4 D4C4 C4B4 B4top1"/>
     </vehicle>
-    <vehicle id="car111" type="car" depart="555.00" departLane="best" departSpeed="max">
+    <vehicle id="car111" type="car" depart="555.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C0C1 C1C2 C2B2 B2A2 A2left2"/>
     </vehicle>
-    <vehicle id="car112" type="car" depart="560.00" departLane="best" departSpeed="max">
+    <vehicle id="car112" type="car" depart="560.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B4A4 A4B4 B4C4 C4C3 C3D3 D3E3 E3right3"/>
     </vehicle>
-    <vehicle id="mix28" type="mix" depart="560.00" departLane="best" departSpeed="max">
+    <vehicle id="mix28" type="mix" depart="560.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right1E1 E1D1 D1C1 C1B1 B1B2 B2A2 A2left2"/>
     </vehicle>
-    <vehicle id="car113" type="car" depart="565.00" departLane="best" departSpeed="max">
+    <vehicle id="car113" type="car" depart="565.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom2C0 C0C1 C1C2 C2C3 C3D3 D3E3 E3E4 E4top4"/>
     </vehicle>
-    <vehicle id="car114" type="car" depart="570.00" departLane="best" departSpeed="max">
+    <vehicle id="car114" type="car" depart="570.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top2C4 C4B4 B4A4 A4top0"/>
     </vehicle>
-    <vehicle id="car115" type="car" depart="575.00" departLane="best" departSpeed="max">
+    <vehicle id="car115" type="car" depart="575.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="E1E0 E0D0 D0C0 C0bottom2"/>
     </vehicle>
-    <vehicle id="car116" type="car" depart="580.00" departLane="best" departSpeed="max">
+    <vehicle id="car116" type="car" depart="580.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B4A4 A4B4 B4C4 C4D4 D4D3 D3D4"/>
     </vehicle>
-    <vehicle id="mix29" type="mix" depart="580.00" departLane="best" departSpeed="max">
+    <vehicle id="mix29" type="mix" depart="580.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top2C4 C4B4 B4A4 A4top0"/>
     </vehicle>
-    <vehicle id="car117" type="car" depart="585.00" departLane="best" departSpeed="max">
+    <vehicle id="car117" type="car" depart="585.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="A4A3 A3A2 A2A1 A1A0 A0bottom0"/>
     </vehicle>
-    <vehicle id="car118" type="car" depart="590.00" departLane="best" departSpeed="max">
+    <vehicle id="car118" type="car" depart="590.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top4E4 E4D4 D4C4 C4B4 B4A4 A4top0"/>
     </vehicle>
-    <vehicle id="car119" type="car" depart="595.00" departLane="best" departSpeed="max">
+    <vehicle id="car119" type="car" depart="595.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left3A3 A3B3 B3C3 C3C2 C2C1 C1C0 C0bottom2"/>
     </vehicle>
-    <vehicle id="car120" type="car" depart="600.00" departLane="best" departSpeed="max">
+    <vehicle id="car120" type="car" depart="600.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top2C4 C4D4 D4E4 E4top4"/>
     </vehicle>
-    <vehicle id="mix30" type="mix" depart="600.00" departLane="best" departSpeed="max">
+    <vehicle id="mix30" type="mix" depart="600.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top2C4 C4C3 C3C2 C2C1 C1B1 B1B0 B0bottom1"/>
     </vehicle>
-    <vehicle id="car121" type="car" depart="605.00" departLane="best" departSpeed="max">
+    <vehicle id="car121" type="car" depart="605.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top4E4 E4E3 E3E2 E2E1 E1D1 D1C1 C1B1 B1A1 A1left1"/>
     </vehicle>
-    <vehicle id="car122" type="car" depart="610.00" departLane="best" departSpeed="max">
+    <vehicle id="car122" type="car" depart="610.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="D3C3 C3D3 D3D2 D2D1 D1C1"/>
     </vehicle>
-    <vehicle id="car123" type="car" depart="615.00" departLane="best" departSpeed="max">
+    <vehicle id="car123" type="car" depart="615.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top4E4 E4D4 D4C4 C4top2"/>
     </vehicle>
-    <vehicle id="mix31" type="mix" depart="620.00" departLane="best" departSpeed="max">
+    <vehicle id="mix31" type="mix" depart="620.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top3D4 D4D3 D3D2 D2E2 E2E1 E1E0 E0D0"/>
     </vehicle>
-    <vehicle id="car124" type="car" depart="620.00" departLane="best" departSpeed="max">
+    <vehicle id="car124" type="car" depart="620.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right1E1 E1D1 D1D2 D2D3 D3D4 D4D3"/>
     </vehicle>
-    <vehicle id="car125" type="car" depart="625.00" departLane="best" departSpeed="max">
+    <vehicle id="car125" type="car" depart="625.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="E2D2 D2C2 C2C3 C3C4 C4top2"/>
     </vehicle>
-    <vehicle id="delivery7" type="delivery" depart="630.00" departLane="best" departSpeed="max">
+    <vehicle id="delivery7" type="delivery" depart="630.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left1A1 A1B1 B1C1 C1D1 D1E1 E1E0 E0bottom4"/>
     </vehicle>
-    <vehicle id="car126" type="car" depart="630.00" departLane="best" departSpeed="max">
+    <vehicle id="car126" type="car" depart="630.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom0A0 A0A1 A1A2 A2A3 A3A4 A4left4"/>
     </vehicle>
-    <vehicle id="car127" type="car" depart="635.00" departLane="best" departSpeed="max">
+    <vehicle id="car127" type="car" depart="635.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B2B3 B3A3 A3A4 A4top0"/>
     </vehicle>
-    <vehicle id="car128" type="car" depart="640.00" departLane="best" departSpeed="max">
+    <vehicle id="car128" type="car" depart="640.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top4E4 E4E3 E3E2 E2E1 E1D1 D1C1 C1C0 C0bottom2"/>
     </vehicle>
-    <vehicle id="mix32" type="mix" depart="640.00" departLane="best" departSpeed="max">
+    <vehicle id="mix32" type="mix" depart="640.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left1A1 A1B1 B1C1 C1C2 C2C3 C3C4"/>
     </vehicle>
-    <vehicle id="car129" type="car" depart="645.00" departLane="best" departSpeed="max">
+    <vehicle id="car129" type="car" depart="645.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right0E0 E0E1 E1E2 E2E3 E3D3 D3C3"/>
     </vehicle>
-    <vehicle id="car130" type="car" depart="650.00" departLane="best" departSpeed="max">
+    <vehicle id="car130" type="car" depart="650.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top3D4 D4C4 C4B4 B4B3"/>
     </vehicle>
-    <vehicle id="car131" type="car" depart="655.00" departLane="best" departSpeed="max">
+    <vehicle id="car131" type="car" depart="655.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom0A0 A0A1 A1A2 A2B2 B2C2 C2D2 D2E2 E2right2"/>
     </vehicle>
-    <vehicle id="car132" type="car" depart="660.00" departLane="best" departSpeed="max">
+    <vehicle id="car132" type="car" depart="660.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top2C4 C4C3 C3C2 C2C1 C1C0 C0B0 B0B1"/>
     </vehicle>
-    <vehicle id="mix33" type="mix" depart="660.00" departLane="best" departSpeed="max">
+    <vehicle id="mix33" type="mix" depart="660.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right0E0 E0D0 D0bottom3"/>
     </vehicle>
-    <vehicle id="car133" type="car" depart="665.00" departLane="best" departSpeed="max">
+    <vehicle id="car133" type="car" depart="665.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom1B0 B0B1 B1B2 B2B3 B3C3 C3C4 C4top2"/>
     </vehicle>
-    <vehicle id="car134" type="car" depart="670.00" departLane="best" departSpeed="max">
+    <vehicle id="car134" type="car" depart="670.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left3A3 A3B3 B3C3 C3D3 D3D2 D2D1 D1D0 D0bottom3"/>
     </vehicle>
-    <vehicle id="car135" type="car" depart="675.00" departLane="best" departSpeed="max">
+    <vehicle id="car135" type="car" depart="675.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="E0E1 E1E0 E0D0 D0C0 C0B0 B0A0 A0bottom0"/>
     </vehicle>
-    <vehicle id="car136" type="car" depart="680.00" departLane="best" departSpeed="max">
+    <vehicle id="car136" type="car" depart="680.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="E0E1 E1E0 E0D0 D0C0 C0B0 B0A0 A0left0"/>
     </vehicle>
-    <vehicle id="mix34" type="mix" depart="680.00" departLane="best" departSpeed="max">
+    <vehicle id="mix34" type="mix" depart="680.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom0A0 A0A1 A1A2 A2A3 A3left3"/>
     </vehicle>
-    <vehicle id="car137" type="car" depart="685.00" departLane="best" departSpeed="max">
+    <vehicle id="car137" type="car" depart="685.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left2A2 A2A1 A1A0 A0left0"/>
     </vehicle>
-    <vehicle id="car138" type="car" depart="690.00" departLane="best" departSpeed="max">
+    <vehicle id="car138" type="car" depart="690.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B2B1 B1B2 B2C2 C2D2 D2D1"/>
     </vehicle>
-    <vehicle id="car139" type="car" depart="695.00" departLane="best" departSpeed="max">
+    <vehicle id="car139" type="car" depart="695.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom0A0 A0A1 A1B1 B1C1 C1D1 D1E1 E1E2"/>
     </vehicle>
-    <vehicle id="car140" type="car" depart="700.00" departLane="best" departSpeed="max">
+    <vehicle id="car140" type="car" depart="700.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left0A0 A0A1 A1A2 A2B2 B2C2 C2D2 D2E2 E2right2"/>
     </vehicle>
-    <vehicle id="mix35" type="mix" depart="700.00" departLane="best" departSpeed="max">
+    <vehicle id="mix35" type="mix" depart="700.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left1A1 A1A2 A2A3 A3A4 A4B4 B4C4 C4D4 D4E4 E4right4"/>
     </vehicle>
-    <vehicle id="car141" type="car" depart="705.00" departLane="best" departSpeed="max">
+    <vehicle id="car141" type="car" depart="705.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right4E4 E4D4 D4C4 C4C3 C3C2 C2C1 C1C0 C0B0 B0A0 A0left0"/>
     </vehicle>
-    <vehicle id="car142" type="car" depart="710.00" departLane="best" departSpeed="max">
+    <vehicle id="car142" type="car" depart="710.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top3D4 D4C4 C4B4 B4A4 A4A3 A3A2"/>
     </vehicle>
-    <vehicle id="car143" type="car" depart="715.00" departLane="best" departSpeed="max">
+    <vehicle id="car143" type="car" depart="715.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right3E3 E3E4 E4top4"/>
     </vehicle>
-    <vehicle id="car144" type="car" depart="720.00" departLane="best" departSpeed="max">
+    <vehicle id="car144" type="car" depart="720.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top0A4 A4A3 A3A2 A2B2 B2B1 B1B0 B0bottom1"/>
     </vehicle>
-    <vehicle id="mix36" type="mix" depart="720.00" departLane="best" departSpeed="max">
+    <vehicle id="mix36" type="mix" depart="720.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left4A4 A4A3 A3A2 A2A1 A1A0 A0left0"/>
     </vehicle>
-    <vehicle id="delivery8" type="delivery" depart="720.00" departLane="best" departSpeed="max">
+    <vehicle id="delivery8" type="delivery" depart="720.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right0E0 E0D0 D0C0 C0B0 B0A0 A0left0"/>
     </vehicle>
-    <vehicle id="car145" type="car" depart="725.00" departLane="best" departSpeed="max">
+    <vehicle id="car145" type="car" depart="725.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top2C4 C4B4 B4A4 A4top0"/>
     </vehicle>
-    <vehicle id="car146" type="car" depart="730.00" departLane="best" departSpeed="max">
+    <vehicle id="car146" type="car" depart="730.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top2C4 C4C3 C3C2 C2B2 B2A2 A2left2"/>
     </vehicle>
-    <vehicle id="car147" type="car" depart="735.00" departLane="best" departSpeed="max">
+    <vehicle id="car147" type="car" depart="735.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top2C4 C4C3 C3C2 C2C1 C1B1 B1A1 A1A0 A0bottom0"/>
     </vehicle>
-    <vehicle id="car148" type="car" depart="740.00" departLane="best" departSpeed="max">
+    <vehicle id="car148" type="car" depart="740.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom0A0 A0A1 A1A2 A2A3 A3B3 B3C3 C3D3 D3E3 E3right3"/>
     </vehicle>
-    <vehicle id="mix37" type="mix" depart="740.00" departLane="best" departSpeed="max">
+    <vehicle id="mix37" type="mix" depart="740.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right4E4 E4E3 E3E2 E2E1 E1E0 E0bottom4"/>
     </vehicle>
-    <vehicle id="car149" type="car" depart="745.00" departLane="best" departSpeed="max">
+    <vehicle id="car149" type="car" depart="745.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top0A4 A4A3 A3A2 A2B2 B2C2 C2D2 D2E2 E2E1 E1E0 E0bottom4"/>
     </vehicle>
-    <vehicle id="car150" type="car" depart="750.00" departLane="best" departSpeed="max">
+    <vehicle id="car150" type="car" depart="750.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right1E1 E1D1 D1C1 C1B1 B1A1 A1A2 A2A3 A3A4"/>
     </vehicle>
-    <vehicle id="car151" type="car" depart="755.00" departLane="best" departSpeed="max">
+    <vehicle id="car151" type="car" depart="755.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom4E0 E0E1 E1E2 E2D2 D2C2 C2B2 B2A2 A2left2"/>
     </vehicle>
-    <vehicle id="car152" type="car" depart="760.00" departLane="best" departSpeed="max">
+    <vehicle id="car152" type="car" depart="760.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right2E2 E2D2 D2D3 D3D4 D4E4"/>
     </vehicle>
-    <vehicle id="mix38" type="mix" depart="760.00" departLane="best" departSpeed="max">
+    <vehicle id="mix38" type="mix" depart="760.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top2C4 C4C3 C3B3 B3A3 A3left3"/>
     </vehicle>
-    <vehicle id="car153" type="car" depart="765.00" departLane="best" departSpeed="max">
+    <vehicle id="car153" type="car" depart="765.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="E1E0 E0D0 D0C0 C0B0 B0A0 A0left0"/>
     </vehicle>
-    <vehicle id="car154" type="car" depart="770.00" departLane="best" departSpeed="max">
+    <vehicle id="car154" type="car" depart="770.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top3D4 D4D3 D3D2 D2D1 D1E1 E1right1"/>
     </vehicle>
-    <vehicle id="car155" type="car" depart="775.00" departLane="best" departSpeed="max">
+    <vehicle id="car155" type="car" depart="775.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left2A2 A2B2 B2C2 C2C3 C3C4 C4top2"/>
     </vehicle>
-    <vehicle id="car156" type="car" depart="780.00" departLane="best" departSpeed="max">
+    <vehicle id="car156" type="car" depart="780.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top0A4 A4B4 B4C4 C4C3 C3C2 C2C1 C1C0 C0bottom2"/>
     </vehicle>
-    <vehicle id="mix39" type="mix" depart="780.00" departLane="best" departSpeed="max">
+    <vehicle id="mix39" type="mix" depart="780.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right2E2 E2E1 E1E0 E0D0 D0C0 C0B0 B0A0 A0left0"/>
     </vehicle>
-    <vehicle id="car157" type="car" depart="785.00" departLane="best" departSpeed="max">
+    <vehicle id="car157" type="car" depart="785.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom3D0 D0C0 C0B0 B0bottom1"/>
     </vehicle>
-    <vehicle id="car158" type="car" depart="790.00" departLane="best" departSpeed="max">
+    <vehicle id="car158" type="car" depart="790.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="E2D2 D2C2 C2B2 B2A2 A2A1 A1A0 A0bottom0"/>
     </vehicle>
-    <vehicle id="car159" type="car" depart="795.00" departLane="best" departSpeed="max">
+    <vehicle id="car159" type="car" depart="795.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right0E0 E0D0 D0C0 C0B0 B0B1 B1B2 B2B3 B3B4 B4top1"/>
     </vehicle>
-    <vehicle id="car160" type="car" depart="800.00" departLane="best" departSpeed="max">
+    <vehicle id="car160" type="car" depart="800.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left2A2 A2A1 A1A0 A0left0"/>
     </vehicle>
-    <vehicle id="mix40" type="mix" depart="800.00" departLane="best" departSpeed="max">
+    <vehicle id="mix40" type="mix" depart="800.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right0E0 E0D0 D0C0 C0B0 B0A0 A0A1 A1A2 A2A3 A3A4 A4top0"/>
     </vehicle>
-    <vehicle id="car161" type="car" depart="805.00" departLane="best" departSpeed="max">
+    <vehicle id="car161" type="car" depart="805.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom1B0 B0B1 B1B2 B2A2 A2left2"/>
     </vehicle>
-    <vehicle id="delivery9" type="delivery" depart="810.00" departLane="best" departSpeed="max">
+    <vehicle id="delivery9" type="delivery" depart="810.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right3E3 E3D3 D3D2 D2D1 D1D0 D0bottom3"/>
     </vehicle>
-    <vehicle id="car162" type="car" depart="810.00" departLane="best" departSpeed="max">
+    <vehicle id="car162" type="car" depart="810.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C1C0 C0B0 B0A0 A0A1 A1A2 A2A3 A3A4 A4left4"/>
     </vehicle>
-    <vehicle id="car163" type="car" depart="815.00" departLane="best" departSpeed="max">
+    <vehicle id="car163" type="car" depart="815.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="D4D3 D3D2 D2D1 D1D0 D0C0 C0B0 B0A0 A0bottom0"/>
     </vehicle>
-    <vehicle id="mix41" type="mix" depart="820.00" departLane="best" departSpeed="max">
+    <vehicle id="mix41" type="mix" depart="820.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="A3A2 A2B2 B2B1"/>
     </vehicle>
-    <vehicle id="car164" type="car" depart="820.00" departLane="best" departSpeed="max">
+    <vehicle id="car164" type="car" depart="820.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left1A1 A1B1 B1C1 C1C2 C2C3"/>
     </vehicle>
-    <vehicle id="car165" type="car" depart="825.00" departLane="best" departSpeed="max">
+    <vehicle id="car165" type="car" depart="825.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right0E0 E0D0 D0C0 C0C1"/>
     </vehicle>
-    <vehicle id="car166" type="car" depart="830.00" departLane="best" departSpeed="max">
+    <vehicle id="car166" type="car" depart="830.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right1E1 E1E0 E0bottom4"/>
     </vehicle>
-    <vehicle id="car167" type="car" depart="835.00" departLane="best" departSpeed="max">
+    <vehicle id="car167" type="car" depart="835.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="D4E4 E4E3 E3E2 E2D2 D2C2 C2B2"/>
     </vehicle>
-    <vehicle id="car168" type="car" depart="840.00" departLane="best" departSpeed="max">
+    <vehicle id="car168" type="car" depart="840.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left0A0 A0A1 A1A2 A2A3 A3A4 A4left4"/>
     </vehicle>
-    <vehicle id="mix42" type="mix" depart="840.00" departLane="best" departSpeed="max">
+    <vehicle id="mix42" type="mix" depart="840.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B2C2 C2C3 C3C4 C4D4 D4E4 E4right4"/>
     </vehicle>
-    <vehicle id="car169" type="car" depart="845.00" departLane="best" departSpeed="max">
+    <vehicle id="car169" type="car" depart="845.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom3D0 D0D1 D1D2 D2C2 C2C3 C3C4 C4top2"/>
     </vehicle>
-    <vehicle id="car170" type="car" depart="850.00" departLane="best" departSpeed="max">
+    <vehicle id="car170" type="car" depart="850.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top2C4 C4C3 C3D3 D3E3 E3right3"/>
     </vehicle>
-    <vehicle id="car171" type="car" depart="855.00" departLane="best" departSpeed="max">
+    <vehicle id="car171" type="car" depart="855.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="E3E4 E4E3 E3D3 D3C3"/>
     </vehicle>
-    <vehicle id="car172" type="car" depart="860.00" departLane="best" departSpeed="max">
+    <vehicle id="car172" type="car" depart="860.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B0A0 A0left0"/>
     </vehicle>
-    <vehicle id="mix43" type="mix" depart="860.00" departLane="best" departSpeed="max">
+    <vehicle id="mix43" type="mix" depart="860.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="A2B2 B2C2 C2D2 D2E2 E2E1 E1E0 E0bottom4"/>
     </vehicle>
-    <vehicle id="car173" type="car" depart="865.00" departLane="best" departSpeed="max">
+    <vehicle id="car173" type="car" depart="865.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left1A1 A1A2 A2A3 A3B3 B3C3 C3D3 D3E3 E3D3"/>
     </vehicle>
-    <vehicle id="car174" type="car" depart="870.00" departLane="best" departSpeed="max">
+    <vehicle id="car174" type="car" depart="870.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C3C4 C4D4 D4E4 E4E3 E3E2 E2E1 E1E0 E0right0"/>
     </vehicle>
-    <vehicle id="car175" type="car" depart="875.00" departLane="best" departSpeed="max">
+    <vehicle id="car175" type="car" depart="875.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top1B4 B4B3 B3B2 B2B1 B1B0 B0bottom1"/>
     </vehicle>
-    <vehicle id="car176" type="car" depart="880.00" departLane="best" departSpeed="max">
+    <vehicle id="car176" type="car" depart="880.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom2C0 C0C1 C1C2 C2C3 C3D3 D3D4 D4top3"/>
     </vehicle>
-    <vehicle id="mix44" type="mix" depart="880.00" departLane="best" departSpeed="max">
+    <vehicle id="mix44" type="mix" depart="880.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="A2A1 A1A2 A2A3 A3A4 A4left4"/>
     </vehicle>
-    <vehicle id="car177" type="car" depart="885.00" departLane="best" departSpeed="max">
+    <vehicle id="car177" type="car" depart="885.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right2E2 E2D2 D2D1 D1D0 D0bottom3"/>
     </vehicle>
-    <vehicle id="car178" type="car" depart="890.00" departLane="best" departSpeed="max">
+    <vehicle id="car178" type="car" depart="890.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top0A4 A4A3 A3B3 B3C3 C3D3 D3E3 E3right3"/>
     </vehicle>
-    <vehicle id="car179" type="car" depart="895.00" departLane="best" departSpeed="max">
+    <vehicle id="car179" type="car" depart="895.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top3D4 D4D3 D3D2 D2D1 D1D0 D0C0"/>
     </vehicle>
-    <vehicle id="car180" type="car" depart="900.00" departLane="best" departSpeed="max">
+    <vehicle id="car180" type="car" depart="900.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="D0C0 C0B0 B0A0 A0A1 A1A2 A2A3 A3A4 A4left4"/>
     </vehicle>
-    <vehicle id="mix45" type="mix" depart="900.00" departLane="best" departSpeed="max">
+    <vehicle id="mix45" type="mix" depart="900.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right4E4 E4E3 E3E2 E2D2 D2C2 C2B2 B2A2 A2left2"/>
     </vehicle>
-    <vehicle id="delivery10" type="delivery" depart="900.00" departLane="best" departSpeed="max">
+    <vehicle id="delivery10" type="delivery" depart="900.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top1B4 B4B3 B3B2 B2C2 C2C1 C1C0 C0bottom2"/>
     </vehicle>
-    <vehicle id="car181" type="car" depart="905.00" departLane="best" departSpeed="max">
+    <vehicle id="car181" type="car" depart="905.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="D3C3 C3D3 D3D2 D2D1 D1D0 D0C0"/>
     </vehicle>
-    <vehicle id="car182" type="car" depart="910.00" departLane="best" departSpeed="max">
+    <vehicle id="car182" type="car" depart="910.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right3E3 E3E2 E2E1 E1E0 E0D0 D0C0 C0B0 B0A0 A0left0"/>
     </vehicle>
-    <vehicle id="car183" type="car" depart="915.00" departLane="best" departSpeed="max">
+    <vehicle id="car183" type="car" depart="915.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right1E1 E1E0 E0bottom4"/>
     </vehicle>
-    <vehicle id="car184" type="car" depart="920.00" departLane="best" departSpeed="max">
+    <vehicle id="car184" type="car" depart="920.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom1B0 B0B1 B1B2 B2B3 B3C3 C3C4"/>
     </vehicle>
-    <vehicle id="mix46" type="mix" depart="920.00" departLane="best" departSpeed="max">
+    <vehicle id="mix46" type="mix" depart="920.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="D0E0 E0D0 D0D1 D1D2 D2D3 D3D4 D4top3"/>
     </vehicle>
-    <vehicle id="car185" type="car" depart="925.00" departLane="best" departSpeed="max">
+    <vehicle id="car185" type="car" depart="925.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C4B4 B4C4 C4D4 D4E4 E4E3 E3E2 E2E1 E1E0 E0bottom4"/>
     </vehicle>
-    <vehicle id="car186" type="car" depart="930.00" departLane="best" departSpeed="max">
+    <vehicle id="car186" type="car" depart="930.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="A4A3 A3A4 A4B4 B4C4 C4D4 D4E4 E4top4"/>
     </vehicle>
-    <vehicle id="car187" type="car" depart="935.00" departLane="best" departSpeed="max">
+    <vehicle id="car187" type="car" depart="935.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right4E4 E4E3 E3E2 E2E1 E1D1 D1E1"/>
     </vehicle>
-    <vehicle id="car188" type="car" depart="940.00" departLane="best" departSpeed="max">
+    <vehicle id="car188" type="car" depart="940.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top3D4 D4D3 D3D2 D2C2 C2B2 B2A2 A2left2"/>
     </vehicle>
-    <vehicle id="mix47" type="mix" depart="940.00" departLane="best" departSpeed="max">
+    <vehicle id="mix47" type="mix" depart="940.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom2C0 C0B0 B0A0 A0left0"/>
     </vehicle>
-    <vehicle id="car189" type="car" depart="945.00" departLane="best" departSpeed="max">
+    <vehicle id="car189" type="car" depart="945.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right0E0 E0D0 D0D1 D1D2 D2D3 D3D4 D4top3"/>
     </vehicle>
-    <vehicle id="car190" type="car" depart="950.00" departLane="best" departSpeed="max">
+    <vehicle id="car190" type="car" depart="950.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom4E0 E0E1 E1E2 E2E3 E3E4 E4D4"/>
     </vehicle>
-    <vehicle id="car191" type="car" depart="955.00" departLane="best" departSpeed="max">
+    <vehicle id="car191" type="car" depart="955.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top4E4 E4E3 E3D3 D3C3 C3B3 B3C3"/>
     </vehicle>
-    <vehicle id="car192" type="car" depart="960.00" departLane="best" departSpeed="max">
+    <vehicle id="car192" type="car" depart="960.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right4E4 E4D4 D4C4 C4C3 C3C2 C2C1 C1C0 C0B0"/>
     </vehicle>
-    <vehicle id="mix48" type="mix" depart="960.00" departLane="best" departSpeed="max">
+    <vehicle id="mix48" type="mix" depart="960.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top4E4 E4E3 E3E2 E2D2 D2C2 C2B2 B2A2 A2left2"/>
     </vehicle>
-    <vehicle id="car193" type="car" depart="965.00" departLane="best" departSpeed="max">
+    <vehicle id="car193" type="car" depart="965.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C4B4 B4B3 B3B2 B2B1 B1B0 B0bottom1"/>
     </vehicle>
-    <vehicle id="car194" type="car" depart="970.00" departLane="best" departSpeed="max">
+    <vehicle id="car194" type="car" depart="970.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C1C0 C0C1 C1C2 C2C3 C3D3 D3E3 E3right3"/>
     </vehicle>
-    <vehicle id="car195" type="car" depart="975.00" departLane="best" departSpeed="max">
+    <vehicle id="car195" type="car" depart="975.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top3D4 D4D3 D3D2 D2D1 D1C1 C1B1 B1A1 A1left1"/>
     </vehicle>
-    <vehicle id="car196" type="car" depart="980.00" departLane="best" departSpeed="max">
+    <vehicle id="car196" type="car" depart="980.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left3A3 A3B3 B3B4 B4top1"/>
     </vehicle>
-    <vehicle id="mix49" type="mix" depart="980.00" departLane="best" departSpeed="max">
+    <vehicle id="mix49" type="mix" depart="980.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="A3B3 B3B2 B2B1 B1A1"/>
     </vehicle>
-    <vehicle id="car197" type="car" depart="985.00" departLane="best" departSpeed="max">
+    <vehicle id="car197" type="car" depart="985.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C0D0 D0C0 C0B0 B0A0 A0A1 A1A2 A2A3 A3A4 A4top0"/>
     </vehicle>
-    <vehicle id="car198" type="car" depart="990.00" departLane="best" departSpeed="max">
+    <vehicle id="car198" type="car" depart="990.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="A0B0 B0A0 A0A1 A1A2 A2A3 A3left3"/>
     </vehicle>
-    <vehicle id="delivery11" type="delivery" depart="990.00" departLane="best" departSpeed="max">
+    <vehicle id="delivery11" type="delivery" depart="990.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right1E1 E1E2 E2E3 E3right3"/>
     </vehicle>
-    <vehicle id="car199" type="car" depart="995.00" departLane="best" departSpeed="max">
+    <vehicle id="car199" type="car" depart="995.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom4E0 E0D0 D0C0 C0B0 B0A0 A0bottom0"/>
     </vehicle>
-    <vehicle id="car200" type="car" depart="1000.00" departLane="best" departSpeed="max">
+    <vehicle id="car200" type="car" depart="1000.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left4A4 A4B4 B4C4 C4D4 D4D3 D3D2 D2D1 D1D0 D0bottom3"/>
     </vehicle>
-    <vehicle id="mix50" type="mix" depart="1000.00" departLane="best" departSpeed="max">
+    <vehicle id="mix50" type="mix" depart="1000.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left4A4 A4B4 B4C4 C4D4 D4E4 E4E3 E3E2 E2E1 E1E0 E0bottom4"/>
     </vehicle>
-    <vehicle id="car201" type="car" depart="1005.00" departLane="best" departSpeed="max">
+    <vehicle id="car201" type="car" depart="1005.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top0A4 A4A3 A3left3"/>
     </vehicle>
-    <vehicle id="car202" type="car" depart="1010.00" departLane="best" departSpeed="max">
+    <vehicle id="car202" type="car" depart="1010.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="E4E3 E3D3 D3C3 C3C4 C4top2"/>
     </vehicle>
-    <vehicle id="car203" type="car" depart="1015.00" departLane="best" departSpeed="max">
+    <vehicle id="car203" type="car" depart="1015.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="E3E2 E2E1 E1E0 E0D0 D0bottom3"/>
     </vehicle>
-    <vehicle id="mix51" type="mix" depart="1020.00" departLane="best" departSpeed="max">
+    <vehicle id="mix51" type="mix" depart="1020.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="A3A2 A2B2 B2C2 C2C1 C1C0 C0bottom2"/>
     </vehicle>
-    <vehicle id="car204" type="car" depart="1020.00" departLane="best" departSpeed="max">
+    <vehicle id="car204" type="car" depart="1020.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="E1E0 E0D0 D0D1 D1D2 D2D3 D3D4 D4top3"/>
     </vehicle>
-    <vehicle id="car205" type="car" depart="1025.00" departLane="best" departSpeed="max">
+    <vehicle id="car205" type="car" depart="1025.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right4E4 E4E3 E3E2 E2E1 E1right1"/>
     </vehicle>
-    <vehicle id="car206" type="car" depart="1030.00" departLane="best" departSpeed="max">
+    <vehicle id="car206" type="car" depart="1030.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top4E4 E4D4 D4C4 C4top2"/>
     </vehicle>
-    <vehicle id="car207" type="car" depart="1035.00" departLane="best" departSpeed="max">
+    <vehicle id="car207" type="car" depart="1035.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left0A0 A0A1 A1A2 A2B2 B2C2 C2D2 D2E2 E2right2"/>
     </vehicle>
-    <vehicle id="car208" type="car" depart="1040.00" departLane="best" departSpeed="max">
+    <vehicle id="car208" type="car" depart="1040.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right3E3 E3E2 E2E1 E1E0 E0D0 D0C0"/>
     </vehicle>
-    <vehicle id="mix52" type="mix" depart="1040.00" departLane="best" departSpeed="max">
+    <vehicle id="mix52" type="mix" depart="1040.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right3E3 E3E2 E2E1 E1E0 E0bottom4"/>
     </vehicle>
-    <vehicle id="car209" type="car" depart="1045.00" departLane="best" departSpeed="max">
+    <vehicle id="car209" type="car" depart="1045.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom2C0 C0B0 B0A0 A0A1 A1A2 A2A3 A3A4 A4top0"/>
     </vehicle>
-    <vehicle id="car210" type="car" depart="1050.00" departLane="best" departSpeed="max">
+    <vehicle id="car210" type="car" depart="1050.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B4C4 C4D4 D4E4 E4E3 E3E2 E2E1 E1right1"/>
     </vehicle>
-    <vehicle id="car211" type="car" depart="1055.00" departLane="best" departSpeed="max">
+    <vehicle id="car211" type="car" depart="1055.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C0D0 D0E0 E0right0"/>
     </vehicle>
-    <vehicle id="car212" type="car" depart="1060.00" departLane="best" departSpeed="max">
+    <vehicle id="car212" type="car" depart="1060.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left2A2 A2B2 B2C2 C2D2 D2E2 E2E3 E3E4 E4top4"/>
     </vehicle>
-    <vehicle id="mix53" type="mix" depart="1060.00" departLane="best" departSpeed="max">
+    <vehicle id="mix53" type="mix" depart="1060.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top2C4 C4C3 C3C2 C2C1 C1C0 C0D0 D0E0 E0right0"/>
     </vehicle>
-    <vehicle id="car213" type="car" depart="1065.00" departLane="best" departSpeed="max">
+    <vehicle id="car213" type="car" depart="1065.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right3E3 E3E4 E4top4"/>
     </vehicle>
-    <vehicle id="car214" type="car" depart="1070.00" departLane="best" departSpeed="max">
+    <vehicle id="car214" type="car" depart="1070.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left3A3 A3B3 B3B2 B2B1 B1B0 B0bottom1"/>
     </vehicle>
-    <vehicle id="car215" type="car" depart="1075.00" departLane="best" departSpeed="max">
+    <vehicle id="car215" type="car" depart="1075.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left1A1 A1B1 B1C1"/>
     </vehicle>
-    <vehicle id="delivery12" type="delivery" depart="1080.00" departLane="best" departSpeed="max">
+    <vehicle id="delivery12" type="delivery" depart="1080.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom3D0 D0D1 D1E1 E1right1"/>
     </vehicle>
-    <vehicle id="car216" type="car" depart="1080.00" departLane="best" departSpeed="max">
+    <vehicle id="car216" type="car" depart="1080.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom4E0 E0D0 D0C0 C0bottom2"/>
     </vehicle>
-    <vehicle id="mix54" type="mix" depart="1080.00" departLane="best" departSpeed="max">
+    <vehicle id="mix54" type="mix" depart="1080.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top1B4 B4C4 C4D4 D4E4 E4E3 E3E2 E2E1 E1E0 E0D0"/>
     </vehicle>
-    <vehicle id="car217" type="car" depart="1085.00" departLane="best" departSpeed="max">
+    <vehicle id="car217" type="car" depart="1085.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom0A0 A0A1 A1A2 A2A3 A3B3 B3B4 B4top1"/>
     </vehicle>
-    <vehicle id="car218" type="car" depart="1090.00" departLane="best" departSpeed="max">
+    <vehicle id="car218" type="car" depart="1090.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right3E3 E3D3 D3D4 D4top3"/>
     </vehicle>
-    <vehicle id="car219" type="car" depart="1095.00" departLane="best" departSpeed="max">
+    <vehicle id="car219" type="car" depart="1095.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left0A0 A0A1 A1A2 A2A3 A3B3 B3C3 C3D3 D3D2"/>
     </vehicle>
-    <vehicle id="car220" type="car" depart="1100.00" departLane="best" departSpeed="max">
+    <vehicle id="car220" type="car" depart="1100.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom2C0 C0C1 C1C2 C2C3 C3B3 B3A3 A3left3"/>
     </vehicle>
-    <vehicle id="mix55" type="mix" depart="1100.00" departLane="best" departSpeed="max">
+    <vehicle id="mix55" type="mix" depart="1100.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left0A0 A0A1 A1A2 A2A3 A3A4 A4left4"/>
     </vehicle>
-    <vehicle id="car221" type="car" depart="1105.00" departLane="best" departSpeed="max">
+    <vehicle id="car221" type="car" depart="1105.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="A0B0 B0A0 A0A1 A1A2 A2A3 A3A4 A4top0"/>
     </vehicle>
-    <vehicle id="car222" type="car" depart="1110.00" departLane="best" departSpeed="max">
+    <vehicle id="car222" type="car" depart="1110.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left3A3 A3B3 B3C3 C3D3 D3E3 E3E2"/>
     </vehicle>
-    <vehicle id="car223" type="car" depart="1115.00" departLane="best" departSpeed="max">
+    <vehicle id="car223" type="car" depart="1115.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top0A4 A4B4 B4C4 C4C3 C3C2"/>
     </vehicle>
-    <vehicle id="car224" type="car" depart="1120.00" departLane="best" departSpeed="max">
+    <vehicle id="car224" type="car" depart="1120.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top4E4 E4E3 E3E2 E2E1 E1D1 D1C1 C1C0 C0bottom2"/>
     </vehicle>
-    <vehicle id="mix56" type="mix" depart="1120.00" departLane="best" departSpeed="max">
+    <vehicle id="mix56" type="mix" depart="1120.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right0E0 E0D0 D0C0 C0B0 B0bottom1"/>
     </vehicle>
-    <vehicle id="car225" type="car" depart="1125.00" departLane="best" departSpeed="max">
+    <vehicle id="car225" type="car" depart="1125.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right2E2 E2E3 E3E4 E4top4"/>
     </vehicle>
-    <vehicle id="car226" type="car" depart="1130.00" departLane="best" departSpeed="max">
+    <vehicle id="car226" type="car" depart="1130.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom0A0 A0A1 A1A2 A2left2"/>
     </vehicle>
-    <vehicle id="car227" type="car" depart="1135.00" departLane="best" departSpeed="max">
+    <vehicle id="car227" type="car" depart="1135.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left4A4 A4B4 B4C4 C4D4"/>
     </vehicle>
-    <vehicle id="car228" type="car" depart="1140.00" departLane="best" departSpeed="max">
+    <vehicle id="car228" type="car" depart="1140.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom2C0 C0B0 B0A0 A0A1"/>
     </vehicle>
-    <vehicle id="mix57" type="mix" depart="1140.00" departLane="best" departSpeed="max">
+    <vehicle id="mix57" type="mix" depart="1140.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B4A4 A4B4 B4C4 C4C3 C3C2 C2C1 C1C0 C0bottom2"/>
     </vehicle>
-    <vehicle id="car229" type="car" depart="1145.00" departLane="best" departSpeed="max">
+    <vehicle id="car229" type="car" depart="1145.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom2C0 C0C1 C1C2 C2B2 B2B3 B3B4 B4top1"/>
     </vehicle>
-    <vehicle id="car230" type="car" depart="1150.00" departLane="best" departSpeed="max">
+    <vehicle id="car230" type="car" depart="1150.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom3D0 D0D1 D1D2 D2E2 E2right2"/>
     </vehicle>
-    <vehicle id="car231" type="car" depart="1155.00" departLane="best" departSpeed="max">
+    <vehicle id="car231" type="car" depart="1155.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left3A3 A3B3 B3C3 C3D3 D3E3 E3E2 E2E1 E1E0 E0bottom4"/>
     </vehicle>
-    <vehicle id="car232" type="car" depart="1160.00" departLane="best" departSpeed="max">
+    <vehicle id="car232" type="car" depart="1160.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top2C4 C4C3 C3C2 C2C1 C1C0 C0D0 D0E0 E0right0"/>
     </vehicle>
-    <vehicle id="mix58" type="mix" depart="1160.00" departLane="best" departSpeed="max">
+    <vehicle id="mix58" type="mix" depart="1160.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top1B4 B4B3 B3B2 B2A2 A2A1"/>
     </vehicle>
-    <vehicle id="car233" type="car" depart="1165.00" departLane="best" departSpeed="max">
+    <vehicle id="car233" type="car" depart="1165.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left0A0 A0B0 B0C0 C0D0 D0E0 E0bottom4"/>
     </vehicle>
-    <vehicle id="car234" type="car" depart="1170.00" departLane="best" departSpeed="max">
+    <vehicle id="car234" type="car" depart="1170.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left4A4 A4B4 B4C4 C4D4 D4D3 D3D2"/>
     </vehicle>
-    <vehicle id="delivery13" type="delivery" depart="1170.00" departLane="best" departSpeed="max">
+    <vehicle id="delivery13" type="delivery" depart="1170.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom4E0 E0E1 E1E2 E2E3 E3E4 E4right4"/>
     </vehicle>
-    <vehicle id="car235" type="car" depart="1175.00" departLane="best" departSpeed="max">
+    <vehicle id="car235" type="car" depart="1175.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left4A4 A4B4 B4top1"/>
     </vehicle>
-    <vehicle id="car236" type="car" depart="1180.00" departLane="best" departSpeed="max">
+    <vehicle id="car236" type="car" depart="1180.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left4A4 A4B4 B4C4 C4D4 D4D3 D3D2 D2D1"/>
     </vehicle>
-    <vehicle id="mix59" type="mix" depart="1180.00" departLane="best" departSpeed="max">
+    <vehicle id="mix59" type="mix" depart="1180.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left3A3 A3A4 A4B4 B4C4"/>
     </vehicle>
-    <vehicle id="car237" type="car" depart="1185.00" departLane="best" departSpeed="max">
+    <vehicle id="car237" type="car" depart="1185.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top3D4 D4D3 D3D2 D2E2 E2E1 E1D1"/>
     </vehicle>
-    <vehicle id="car238" type="car" depart="1190.00" departLane="best" departSpeed="max">
+    <vehicle id="car238" type="car" depart="1190.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top0A4 A4A3 A3A2 A2A1 A1A0 A0B0 B0C0 C0D0 D0E0 E0right0"/>
     </vehicle>
-    <vehicle id="car239" type="car" depart="1195.00" departLane="best" departSpeed="max">
+    <vehicle id="car239" type="car" depart="1195.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right4E4 E4D4 D4D3 D3D2 D2D1 D1D0 D0bottom3"/>
     </vehicle>
-    <vehicle id="car240" type="car" depart="1200.00" departLane="best" departSpeed="max">
+    <vehicle id="car240" type="car" depart="1200.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom1B0 B0B1 B1B2 B2A2 A2A3 A3A4 A4top0"/>
     </vehicle>
-    <vehicle id="mix60" type="mix" depart="1200.00" departLane="best" departSpeed="max">
+    <vehicle id="mix60" type="mix" depart="1200.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top3D4 D4C4 C4B4 B4A4 A4left4"/>
     </vehicle>
-    <vehicle id="car241" type="car" depart="1205.00" departLane="best" departSpeed="max">
+    <vehicle id="car241" type="car" depart="1205.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top0A4 A4B4 B4C4 C4C3 C3C2 C2C1 C1C0"/>
     </vehicle>
-    <vehicle id="car242" type="car" depart="1210.00" departLane="best" departSpeed="max">
+    <vehicle id="car242" type="car" depart="1210.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left1A1 A1B1 B1C1 C1D1 D1E1 E1E0 E0bottom4"/>
     </vehicle>
-    <vehicle id="car243" type="car" depart="1215.00" departLane="best" departSpeed="max">
+    <vehicle id="car243" type="car" depart="1215.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom3D0 D0C0 C0B0 B0B1 B1C1"/>
     </vehicle>
-    <vehicle id="mix61" type="mix" depart="1220.00" departLane="best" departSpeed="max">
+    <vehicle id="mix61" type="mix" depart="1220.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left3A3 A3B3 B3B4 B4top1"/>
     </vehicle>
-    <vehicle id="car244" type="car" depart="1220.00" departLane="best" departSpeed="max">
+    <vehicle id="car244" type="car" depart="1220.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right0E0 E0D0 D0C0 C0B0 B0A0 A0bottom0"/>
     </vehicle>
-    <vehicle id="car245" type="car" depart="1225.00" departLane="best" departSpeed="max">
+    <vehicle id="car245" type="car" depart="1225.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left1A1 A1A2 A2A3 A3A4 A4B4 B4C4 C4D4 D4E4 E4right4"/>
     </vehicle>
-    <vehicle id="car246" type="car" depart="1230.00" departLane="best" departSpeed="max">
+    <vehicle id="car246" type="car" depart="1230.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right1E1 E1D1 D1C1 C1B1 B1B2 B2B3 B3B4 B4top1"/>
     </vehicle>
-    <vehicle id="car247" type="car" depart="1235.00" departLane="best" departSpeed="max">
+    <vehicle id="car247" type="car" depart="1235.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right1E1 E1D1 D1D0 D0bottom3"/>
     </vehicle>
-    <vehicle id="car248" type="car" depart="1240.00" departLane="best" departSpeed="max">
+    <vehicle id="car248" type="car" depart="1240.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="D2D3 D3C3 C3B3 B3A3 A3left3"/>
     </vehicle>
-    <vehicle id="mix62" type="mix" depart="1240.00" departLane="best" departSpeed="max">
+    <vehicle id="mix62" type="mix" depart="1240.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="A2A1 A1A2 A2A3 A3A4 A4B4 B4C4 C4top2"/>
     </vehicle>
-    <vehicle id="car249" type="car" depart="1245.00" departLane="best" departSpeed="max">
+    <vehicle id="car249" type="car" depart="1245.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B2A2 A2B2 B2C2 C2D2 D2E2 E2D2"/>
     </vehicle>
-    <vehicle id="car250" type="car" depart="1250.00" departLane="best" departSpeed="max">
+    <vehicle id="car250" type="car" depart="1250.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left1A1 A1A2 A2B2 B2C2"/>
     </vehicle>
-    <vehicle id="car251" type="car" depart="1255.00" departLane="best" departSpeed="max">
+    <vehicle id="car251" type="car" depart="1255.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left1A1 A1B1 B1C1 C1D1 D1E1 E1E0 E0bottom4"/>
     </vehicle>
-    <vehicle id="delivery14" type="delivery" depart="1260.00" departLane="best" departSpeed="max">
+    <vehicle id="delivery14" type="delivery" depart="1260.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top1B4 B4B3 B3B2 B2B1 B1A1 A1left1"/>
     </vehicle>
-    <vehicle id="car252" type="car" depart="1260.00" departLane="best" departSpeed="max">
+    <vehicle id="car252" type="car" depart="1260.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="E3D3 D3D2 D2D1 D1D0 D0bottom3"/>
     </vehicle>
-    <vehicle id="mix63" type="mix" depart="1260.00" departLane="best" departSpeed="max">
+    <vehicle id="mix63" type="mix" depart="1260.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C2C1 C1C0 C0B0 B0A0 A0left0"/>
     </vehicle>
-    <vehicle id="car253" type="car" depart="1265.00" departLane="best" departSpeed="max">
+    <vehicle id="car253" type="car" depart="1265.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C4D4 D4E4 E4E3 E3E2 E2E1 E1E2"/>
     </vehicle>
-    <vehicle id="car254" type="car" depart="1270.00" departLane="best" departSpeed="max">
+    <vehicle id="car254" type="car" depart="1270.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top1B4 B4B3 B3B2 B2B1 B1B0 B0bottom1"/>
     </vehicle>
-    <vehicle id="car255" type="car" depart="1275.00" departLane="best" departSpeed="max">
+    <vehicle id="car255" type="car" depart="1275.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="D3D4 D4E4 E4right4"/>
     </vehicle>
-    <vehicle id="car256" type="car" depart="1280.00" departLane="best" departSpeed="max">
+    <vehicle id="car256" type="car" depart="1280.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="A3A2 A2A3 A3B3 B3C3 C3D3 D3E3 E3right3"/>
     </vehicle>
-    <vehicle id="mix64" type="mix" depart="1280.00" departLane="best" departSpeed="max">
+    <vehicle id="mix64" type="mix" depart="1280.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B3B4 B4C4 C4D4 D4D3 D3D2 D2D1"/>
     </vehicle>
-    <vehicle id="car257" type="car" depart="1285.00" departLane="best" departSpeed="max">
+    <vehicle id="car257" type="car" depart="1285.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left4A4 A4B4 B4B3 B3B2 B2B1 B1B0 B0bottom1"/>
     </vehicle>
-    <vehicle id="car258" type="car" depart="1290.00" departLane="best" departSpeed="max">
+    <vehicle id="car258" type="car" depart="1290.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right3E3 E3D3 D3C3 C3B3 B3A3 A3left3"/>
     </vehicle>
-    <vehicle id="car259" type="car" depart="1295.00" departLane="best" departSpeed="max">
+    <vehicle id="car259" type="car" depart="1295.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left4A4 A4A3 A3A2 A2left2"/>
     </vehicle>
-    <vehicle id="car260" type="car" depart="1300.00" departLane="best" departSpeed="max">
+    <vehicle id="car260" type="car" depart="1300.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top4E4 E4E3 E3E2 E2E1 E1D1 D1C1 C1C0 C0bottom2"/>
     </vehicle>
-    <vehicle id="mix65" type="mix" depart="1300.00" departLane="best" departSpeed="max">
+    <vehicle id="mix65" type="mix" depart="1300.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left1A1 A1B1 B1C1 C1D1 D1E1 E1E2 E2E3 E3E4 E4top4"/>
     </vehicle>
-    <vehicle id="car261" type="car" depart="1305.00" departLane="best" departSpeed="max">
+    <vehicle id="car261" type="car" depart="1305.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top2C4 C4D4 D4E4 E4E3 E3E2 E2E1 E1E0 E0bottom4"/>
     </vehicle>
-    <vehicle id="car262" type="car" depart="1310.00" departLane="best" departSpeed="max">
+    <vehicle id="car262" type="car" depart="1310.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left3A3 A3A4 A4top0"/>
     </vehicle>
-    <vehicle id="car263" type="car" depart="1315.00" departLane="best" departSpeed="max">
+    <vehicle id="car263" type="car" depart="1315.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C2B2 B2C2 C2D2 D2E2 E2E1 E1E0 E0bottom4"/>
     </vehicle>
-    <vehicle id="car264" type="car" depart="1320.00" departLane="best" departSpeed="max">
+    <vehicle id="car264" type="car" depart="1320.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom2C0 C0D0 D0E0 E0right0"/>
     </vehicle>
-    <vehicle id="mix66" type="mix" depart="1320.00" departLane="best" departSpeed="max">
+    <vehicle id="mix66" type="mix" depart="1320.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="D4D3 D3D2 D2D1 D1D0 D0C0 C0bottom2"/>
     </vehicle>
-    <vehicle id="car265" type="car" depart="1325.00" departLane="best" departSpeed="max">
+    <vehicle id="car265" type="car" depart="1325.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right2E2 E2E1 E1E0 E0D0 D0C0 C0B0 B0C0"/>
     </vehicle>
-    <vehicle id="car266" type="car" depart="1330.00" departLane="best" departSpeed="max">
+    <vehicle id="car266" type="car" depart="1330.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="D1C1 C1B1 B1A1 A1A0 A0left0"/>
     </vehicle>
-    <vehicle id="car267" type="car" depart="1335.00" departLane="best" departSpeed="max">
+    <vehicle id="car267" type="car" depart="1335.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left3A3 A3B3 B3C3 C3D3 D3E3 E3right3"/>
     </vehicle>
-    <vehicle id="car268" type="car" depart="1340.00" departLane="best" departSpeed="max">
+    <vehicle id="car268" type="car" depart="1340.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="D3C3 C3B3 B3A3 A3A2 A2A1 A1A0 A0bottom0"/>
     </vehicle>
-    <vehicle id="mix67" type="mix" depart="1340.00" departLane="best" departSpeed="max">
+    <vehicle id="mix67" type="mix" depart="1340.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="E1E0 E0D0 D0bottom3"/>
     </vehicle>
-    <vehicle id="car269" type="car" depart="1345.00" departLane="best" departSpeed="max">
+    <vehicle id="car269" type="car" depart="1345.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top3D4 D4D3 D3D2 D2D1 D1D0 D0bottom3"/>
     </vehicle>
-    <vehicle id="car270" type="car" depart="1350.00" departLane="best" departSpeed="max">
+    <vehicle id="car270" type="car" depart="1350.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom1B0 B0C0 C0D0 D0E0 E0E1 E1E2 E2E3"/>
     </vehicle>
-    <vehicle id="delivery15" type="delivery" depart="1350.00" departLane="best" departSpeed="max">
+    <vehicle id="delivery15" type="delivery" depart="1350.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C2B2 B2A2 A2A3 A3left3"/>
     </vehicle>
-    <vehicle id="car271" type="car" depart="1355.00" departLane="best" departSpeed="max">
+    <vehicle id="car271" type="car" depart="1355.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C0D0 D0D1 D1D2 D2D3 D3D4 D4top3"/>
     </vehicle>
-    <vehicle id="car272" type="car" depart="1360.00" departLane="best" departSpeed="max">
+    <vehicle id="car272" type="car" depart="1360.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B3B4 B4top1"/>
     </vehicle>
-    <vehicle id="mix68" type="mix" depart="1360.00" departLane="best" departSpeed="max">
+    <vehicle id="mix68" type="mix" depart="1360.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left4A4 A4B4 B4C4 C4D4 D4E4 E4E3 E3E2 E2E1 E1right1"/>
     </vehicle>
-    <vehicle id="car273" type="car" depart="1365.00" departLane="best" departSpeed="max">
+    <vehicle id="car273" type="car" depart="1365.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left0A0 A0A1 A1A2 A2A3 A3B3 B3B2"/>
     </vehicle>
-    <vehicle id="car274" type="car" depart="1370.00" departLane="best" departSpeed="max">
+    <vehicle id="car274" type="car" depart="1370.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C4C3 C3B3 B3A3 A3A4 A4left4"/>
     </vehicle>
-    <vehicle id="car275" type="car" depart="1375.00" departLane="best" departSpeed="max">
+    <vehicle id="car275" type="car" depart="1375.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right4E4 E4D4 D4C4 C4C3 C3C2 C2C1 C1C0 C0bottom2"/>
     </vehicle>
-    <vehicle id="car276" type="car" depart="1380.00" departLane="best" departSpeed="max">
+    <vehicle id="car276" type="car" depart="1380.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right2E2 E2D2 D2C2 C2B2 B2B1 B1B0 B0bottom1"/>
     </vehicle>
-    <vehicle id="mix69" type="mix" depart="1380.00" departLane="best" departSpeed="max">
+    <vehicle id="mix69" type="mix" depart="1380.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right1E1 E1D1 D1C1 C1B1 B1A1 A1A2 A2A3 A3A4 A4left4"/>
     </vehicle>
-    <vehicle id="car277" type="car" depart="1385.00" departLane="best" departSpeed="max">
+    <vehicle id="car277" type="car" depart="1385.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left3A3 A3B3 B3C3 C3D3 D3E3 E3right3"/>
     </vehicle>
-    <vehicle id="car278" type="car" depart="1390.00" departLane="best" departSpeed="max">
+    <vehicle id="car278" type="car" depart="1390.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top4E4 E4E3 E3E2 E2E1 E1E0 E0D0 D0C0 C0B0 B0A0 A0left0"/>
     </vehicle>
-    <vehicle id="car279" type="car" depart="1395.00" departLane="best" departSpeed="max">
+    <vehicle id="car279" type="car" depart="1395.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right4E4 E4E3 E3E2 E2right2"/>
     </vehicle>
-    <vehicle id="car280" type="car" depart="1400.00" departLane="best" departSpeed="max">
+    <vehicle id="car280" type="car" depart="1400.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom0A0 A0A1 A1A2 A2A3 A3B3 B3C3"/>
     </vehicle>
-    <vehicle id="mix70" type="mix" depart="1400.00" departLane="best" departSpeed="max">
+    <vehicle id="mix70" type="mix" depart="1400.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom3D0 D0D1 D1D2 D2C2 C2C3 C3C4 C4C3"/>
     </vehicle>
-    <vehicle id="car281" type="car" depart="1405.00" departLane="best" departSpeed="max">
+    <vehicle id="car281" type="car" depart="1405.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left3A3 A3B3 B3C3 C3D3 D3E3 E3right3"/>
     </vehicle>
-    <vehicle id="car282" type="car" depart="1410.00" departLane="best" departSpeed="max">
+    <vehicle id="car282" type="car" depart="1410.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom3D0 D0D1 D1D2 D2D3 D3E3 E3E2"/>
     </vehicle>
-    <vehicle id="car283" type="car" depart="1415.00" departLane="best" departSpeed="max">
+    <vehicle id="car283" type="car" depart="1415.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right3E3 E3D3 D3C3 C3C2 C2B2 B2A2 A2left2"/>
     </vehicle>
-    <vehicle id="mix71" type="mix" depart="1420.00" departLane="best" departSpeed="max">
+    <vehicle id="mix71" type="mix" depart="1420.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom3D0 D0D1 D1C1 C1B1 B1A1 A1left1"/>
     </vehicle>
-    <vehicle id="car284" type="car" depart="1420.00" departLane="best" departSpeed="max">
+    <vehicle id="car284" type="car" depart="1420.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top2C4 C4C3 C3C2 C2C1 C1B1 B1A1 A1A0 A0bottom0"/>
     </vehicle>
-    <vehicle id="car285" type="car" depart="1425.00" departLane="best" departSpeed="max">
+    <vehicle id="car285" type="car" depart="1425.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C2C3 C3C4 C4D4 D4E4"/>
     </vehicle>
-    <vehicle id="car286" type="car" depart="1430.00" departLane="best" departSpeed="max">
+    <vehicle id="car286" type="car" depart="1430.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B0C0 C0B0 B0B1 B1B2 B2B3 B3B4"/>
     </vehicle>
-    <vehicle id="car287" type="car" depart="1435.00" departLane="best" departSpeed="max">
+    <vehicle id="car287" type="car" depart="1435.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C1C2 C2C1 C1C0 C0bottom2"/>
     </vehicle>
-    <vehicle id="delivery16" type="delivery" depart="1440.00" departLane="best" departSpeed="max">
+    <vehicle id="delivery16" type="delivery" depart="1440.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top4E4 E4E3 E3E2 E2E1 E1E0 E0D0 D0C0 C0C1"/>
     </vehicle>
-    <vehicle id="car288" type="car" depart="1440.00" departLane="best" departSpeed="max">
+    <vehicle id="car288" type="car" depart="1440.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top0A4 A4A3 A3B3 B3C3 C3D3 D3E3 E3right3"/>
     </vehicle>
-    <vehicle id="mix72" type="mix" depart="1440.00" departLane="best" departSpeed="max">
+    <vehicle id="mix72" type="mix" depart="1440.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right2E2 E2D2 D2C2 C2B2 B2B3 B3B4 B4A4 A4left4"/>
     </vehicle>
-    <vehicle id="car289" type="car" depart="1445.00" departLane="best" departSpeed="max">
+    <vehicle id="car289" type="car" depart="1445.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="A3A4 A4A3 A3A2 A2A1 A1A0 A0left0"/>
     </vehicle>
-    <vehicle id="car290" type="car" depart="1450.00" departLane="best" departSpeed="max">
+    <vehicle id="car290" type="car" depart="1450.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top0A4 A4A3 A3A2 A2A1 A1A0 A0bottom0"/>
     </vehicle>
-    <vehicle id="car291" type="car" depart="1455.00" departLane="best" departSpeed="max">
+    <vehicle id="car291" type="car" depart="1455.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="E3E2 E2E1 E1D1 D1C1 C1B1 B1A1 A1left1"/>
     </vehicle>
-    <vehicle id="car292" type="car" depart="1460.00" departLane="best" departSpeed="max">
+    <vehicle id="car292" type="car" depart="1460.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B3B2 B2B1 B1B0 B0A0 A0bottom0"/>
     </vehicle>
-    <vehicle id="mix73" type="mix" depart="1460.00" departLane="best" departSpeed="max">
+    <vehicle id="mix73" type="mix" depart="1460.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="D4C4 C4B4 B4A4 A4A3 A3left3"/>
     </vehicle>
-    <vehicle id="car293" type="car" depart="1465.00" departLane="best" departSpeed="max">
+    <vehicle id="car293" type="car" depart="1465.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left4A4 A4B4 B4C4 C4D4 D4E4 E4E3 E3E2 E2E1 E1E0 E0bottom4"/>
     </vehicle>
-    <vehicle id="car294" type="car" depart="1470.00" departLane="best" departSpeed="max">
+    <vehicle id="car294" type="car" depart="1470.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right0E0 E0D0 D0C0 C0B0 B0B1 B1B2 B2B3 B3B4 B4B3"/>
     </vehicle>
-    <vehicle id="car295" type="car" depart="1475.00" departLane="best" departSpeed="max">
+    <vehicle id="car295" type="car" depart="1475.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left4A4 A4B4 B4C4 C4D4 D4E4 E4top4"/>
     </vehicle>
-    <vehicle id="car296" type="car" depart="1480.00" departLane="best" departSpeed="max">
+    <vehicle id="car296" type="car" depart="1480.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B1A1 A1A2 A2A3 A3A4 A4B4 B4C4 C4D4 D4E4 E4right4"/>
     </vehicle>
-    <vehicle id="mix74" type="mix" depart="1480.00" departLane="best" departSpeed="max">
+    <vehicle id="mix74" type="mix" depart="1480.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left1A1 A1B1 B1C1 C1C0 C0bottom2"/>
     </vehicle>
-    <vehicle id="car297" type="car" depart="1485.00" departLane="best" departSpeed="max">
+    <vehicle id="car297" type="car" depart="1485.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left3A3 A3B3 B3B2 B2B1 B1B0"/>
     </vehicle>
-    <vehicle id="car298" type="car" depart="1490.00" departLane="best" departSpeed="max">
+    <vehicle id="car298" type="car" depart="1490.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left3A3 A3B3 B3C3 C3C4 C4top2"/>
     </vehicle>
-    <vehicle id="car299" type="car" depart="1495.00" departLane="best" departSpeed="max">
+    <vehicle id="car299" type="car" depart="1495.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom1B0 B0B1 B1B2 B2B3 B3B4 B4top1"/>
     </vehicle>
-    <vehicle id="car300" type="car" depart="1500.00" departLane="best" departSpeed="max">
+    <vehicle id="car300" type="car" depart="1500.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom3D0 D0D1 D1D2 D2D3 D3D4 D4D3"/>
     </vehicle>
-    <vehicle id="mix75" type="mix" depart="1500.00" departLane="best" departSpeed="max">
+    <vehicle id="mix75" type="mix" depart="1500.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom0A0 A0A1 A1A2 A2B2 B2C2 C2D2 D2E2"/>
     </vehicle>
-    <vehicle id="car301" type="car" depart="1505.00" departLane="best" departSpeed="max">
+    <vehicle id="car301" type="car" depart="1505.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right1E1 E1E0 E0bottom4"/>
     </vehicle>
-    <vehicle id="car302" type="car" depart="1510.00" departLane="best" departSpeed="max">
+    <vehicle id="car302" type="car" depart="1510.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right2E2 E2E1 E1E0 E0right0"/>
     </vehicle>
-    <vehicle id="car303" type="car" depart="1515.00" departLane="best" departSpeed="max">
+    <vehicle id="car303" type="car" depart="1515.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="E1E0 E0E1 E1E2 E2E3 E3E4 E4top4"/>
     </vehicle>
-    <vehicle id="car304" type="car" depart="1520.00" departLane="best" departSpeed="max">
+    <vehicle id="car304" type="car" depart="1520.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C3B3 B3C3 C3D3 D3E3 E3right3"/>
     </vehicle>
-    <vehicle id="mix76" type="mix" depart="1520.00" departLane="best" departSpeed="max">
+    <vehicle id="mix76" type="mix" depart="1520.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="D2E2 E2E3 E3right3"/>
     </vehicle>
-    <vehicle id="car305" type="car" depart="1525.00" departLane="best" departSpeed="max">
+    <vehicle id="car305" type="car" depart="1525.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top0A4 A4A3 A3A2 A2B2 B2C2 C2D2 D2E2 E2right2"/>
     </vehicle>
-    <vehicle id="car306" type="car" depart="1530.00" departLane="best" departSpeed="max">
+    <vehicle id="car306" type="car" depart="1530.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B0B1 B1A1 A1left1"/>
     </vehicle>
-    <vehicle id="delivery17" type="delivery" depart="1530.00" departLane="best" departSpeed="max">
+    <vehicle id="delivery17" type="delivery" depart="1530.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left4A4 A4B4 B4B3 B3B2 B2B1 B1B0 B0B1"/>
     </vehicle>
-    <vehicle id="car307" type="car" depart="1535.00" departLane="best" departSpeed="max">
+    <vehicle id="car307" type="car" depart="1535.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right4E4 E4D4 D4C4 C4C3 C3C2 C2C1 C1C0 C0bottom2"/>
     </vehicle>
-    <vehicle id="car308" type="car" depart="1540.00" departLane="best" departSpeed="max">
+    <vehicle id="car308" type="car" depart="1540.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom2C0 C0C1 C1C2 C2C3 C3D3 D3E3 E3E4 E4top4"/>
     </vehicle>
-    <vehicle id="mix77" type="mix" depart="1540.00" departLane="best" departSpeed="max">
+    <vehicle id="mix77" type="mix" depart="1540.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top3D4 D4D3 D3D2 D2E2 E2E1 E1E0 E0bottom4"/>
     </vehicle>
-    <vehicle id="car309" type="car" depart="1545.00" departLane="best" departSpeed="max">
+    <vehicle id="car309" type="car" depart="1545.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="A4A3 A3A4 A4B4 B4C4 C4D4"/>
     </vehicle>
-    <vehicle id="car310" type="car" depart="1550.00" departLane="best" departSpeed="max">
+    <vehicle id="car310" type="car" depart="1550.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom4E0 E0D0 D0C0 C0B0 B0A0 A0A1 A1A2 A2A1"/>
     </vehicle>
-    <vehicle id="car311" type="car" depart="1555.00" departLane="best" departSpeed="max">
+    <vehicle id="car311" type="car" depart="1555.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom3D0 D0E0 E0E1"/>
     </vehicle>
-    <vehicle id="car312" type="car" depart="1560.00" departLane="best" departSpeed="max">
+    <vehicle id="car312" type="car" depart="1560.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top1B4 B4B3 B3B2 B2B1 B1A1 A1A0 A0bottom0"/>
     </vehicle>
-    <vehicle id="mix78" type="mix" depart="1560.00" departLane="best" departSpeed="max">
+    <vehicle id="mix78" type="mix" depart="1560.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom4E0 E0D0 D0C0 C0C1 C1C2 C2C3 C3C2"/>
     </vehicle>
-    <vehicle id="car313" type="car" depart="1565.00" departLane="best" departSpeed="max">
+    <vehicle id="car313" type="car" depart="1565.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right4E4 E4E3 E3E2 E2E1 E1D1 D1C1 C1B1 B1A1 A1B1"/>
     </vehicle>
-    <vehicle id="car314" type="car" depart="1570.00" departLane="best" departSpeed="max">
+    <vehicle id="car314" type="car" depart="1570.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="A3A4 A4B4 B4B3 B3C3"/>
     </vehicle>
-    <vehicle id="car315" type="car" depart="1575.00" departLane="best" departSpeed="max">
+    <vehicle id="car315" type="car" depart="1575.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right2E2 E2D2 D2C2 C2B2 B2B1 B1B0 B0bottom1"/>
     </vehicle>
-    <vehicle id="car316" type="car" depart="1580.00" departLane="best" departSpeed="max">
+    <vehicle id="car316" type="car" depart="1580.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C1C2 C2D2 D2E2 E2E1 E1right1"/>
     </vehicle>
-    <vehicle id="mix79" type="mix" depart="1580.00" departLane="best" departSpeed="max">
+    <vehicle id="mix79" type="mix" depart="1580.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left3A3 A3A2 A2A1 A1A0 A0left0"/>
     </vehicle>
-    <vehicle id="car317" type="car" depart="1585.00" departLane="best" departSpeed="max">
+    <vehicle id="car317" type="car" depart="1585.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right4E4 E4E3 E3E2 E2right2"/>
     </vehicle>
-    <vehicle id="car318" type="car" depart="1590.00" departLane="best" departSpeed="max">
+    <vehicle id="car318" type="car" depart="1590.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom0A0 A0A1 A1A2 A2A3 A3B3 B3B4 B4top1"/>
     </vehicle>
-    <vehicle id="car319" type="car" depart="1595.00" departLane="best" departSpeed="max">
+    <vehicle id="car319" type="car" depart="1595.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="E0E1 E1D1 D1C1 C1C2 C2C3 C3C4 C4top2"/>
     </vehicle>
-    <vehicle id="car320" type="car" depart="1600.00" departLane="best" departSpeed="max">
+    <vehicle id="car320" type="car" depart="1600.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left3A3 A3A2 A2A1 A1left1"/>
     </vehicle>
-    <vehicle id="mix80" type="mix" depart="1600.00" departLane="best" departSpeed="max">
+    <vehicle id="mix80" type="mix" depart="1600.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom3D0 D0D1 D1D2 D2C2 C2C3 C3C4 C4C3"/>
     </vehicle>
-    <vehicle id="car321" type="car" depart="1605.00" departLane="best" departSpeed="max">
+    <vehicle id="car321" type="car" depart="1605.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right0E0 E0D0 D0C0 C0bottom2"/>
     </vehicle>
-    <vehicle id="car322" type="car" depart="1610.00" departLane="best" departSpeed="max">
+    <vehicle id="car322" type="car" depart="1610.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top4E4 E4E3 E3E2 E2E1 E1E0 E0bottom4"/>
     </vehicle>
-    <vehicle id="car323" type="car" depart="1615.00" departLane="best" departSpeed="max">
+    <vehicle id="car323" type="car" depart="1615.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top0A4 A4B4 B4C4 C4D4 D4top3"/>
     </vehicle>
-    <vehicle id="mix81" type="mix" depart="1620.00" departLane="best" departSpeed="max">
+    <vehicle id="mix81" type="mix" depart="1620.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="D0D1 D1C1 C1B1 B1A1 A1left1"/>
     </vehicle>
-    <vehicle id="delivery18" type="delivery" depart="1620.00" departLane="best" departSpeed="max">
+    <vehicle id="delivery18" type="delivery" depart="1620.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left1A1 A1A2 A2A3 A3A4 A4B4 B4A4"/>
     </vehicle>
-    <vehicle id="car324" type="car" depart="1620.00" departLane="best" departSpeed="max">
+    <vehicle id="car324" type="car" depart="1620.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left1A1 A1A2 A2A3 A3B3 B3C3 C3D3 D3E3 E3right3"/>
     </vehicle>
-    <vehicle id="car325" type="car" depart="1625.00" departLane="best" departSpeed="max">
+    <vehicle id="car325" type="car" depart="1625.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom1B0 B0C0 C0D0 D0D1"/>
     </vehicle>
-    <vehicle id="car326" type="car" depart="1630.00" departLane="best" departSpeed="max">
+    <vehicle id="car326" type="car" depart="1630.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="A4B4 B4C4 C4D4 D4E4 E4E3 E3E2 E2E1 E1right1"/>
     </vehicle>
-    <vehicle id="car327" type="car" depart="1635.00" departLane="best" departSpeed="max">
+    <vehicle id="car327" type="car" depart="1635.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right0E0 E0D0 D0C0 C0B0 B0bottom1"/>
     </vehicle>
-    <vehicle id="car328" type="car" depart="1640.00" departLane="best" departSpeed="max">
+    <vehicle id="car328" type="car" depart="1640.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom0A0 A0A1 A1B1 B1B2"/>
     </vehicle>
-    <vehicle id="mix82" type="mix" depart="1640.00" departLane="best" departSpeed="max">
+    <vehicle id="mix82" type="mix" depart="1640.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right4E4 E4E3 E3E2 E2D2 D2C2 C2B2 B2B3"/>
     </vehicle>
-    <vehicle id="car329" type="car" depart="1645.00" departLane="best" departSpeed="max">
+    <vehicle id="car329" type="car" depart="1645.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom1B0 B0C0 C0D0 D0E0 E0right0"/>
     </vehicle>
-    <vehicle id="car330" type="car" depart="1650.00" departLane="best" departSpeed="max">
+    <vehicle id="car330" type="car" depart="1650.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left1A1 A1A2 A2A3 A3A4 A4B4 B4C4 C4C3"/>
     </vehicle>
-    <vehicle id="car331" type="car" depart="1655.00" departLane="best" departSpeed="max">
+    <vehicle id="car331" type="car" depart="1655.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C2D2 D2D3 D3E3 E3right3"/>
     </vehicle>
-    <vehicle id="car332" type="car" depart="1660.00" departLane="best" departSpeed="max">
+    <vehicle id="car332" type="car" depart="1660.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B1C1 C1D1 D1E1 E1E2 E2E3 E3E4 E4top4"/>
     </vehicle>
-    <vehicle id="mix83" type="mix" depart="1660.00" departLane="best" departSpeed="max">
+    <vehicle id="mix83" type="mix" depart="1660.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left1A1 A1A2 A2A3 A3A4 A4B4 B4C4 C4D4 D4E4 E4D4"/>
     </vehicle>
-    <vehicle id="car333" type="car" depart="1665.00" departLane="best" departSpeed="max">
+    <vehicle id="car333" type="car" depart="1665.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left0A0 A0A1 A1A2 A2A3 A3B3 B3C3 C3D3 D3E3 E3right3"/>
     </vehicle>
-    <vehicle id="car334" type="car" depart="1670.00" departLane="best" departSpeed="max">
+    <vehicle id="car334" type="car" depart="1670.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top2C4 C4D4 D4E4 E4top4"/>
     </vehicle>
-    <vehicle id="car335" type="car" depart="1675.00" departLane="best" departSpeed="max">
+    <vehicle id="car335" type="car" depart="1675.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top2C4 C4C3 C3C2 C2C1 C1D1 D1E1 E1right1"/>
     </vehicle>
-    <vehicle id="car336" type="car" depart="1680.00" departLane="best" departSpeed="max">
+    <vehicle id="car336" type="car" depart="1680.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C1D1 D1C1 C1C2 C2C3 C3C4 C4B4"/>
     </vehicle>
-    <vehicle id="mix84" type="mix" depart="1680.00" departLane="best" departSpeed="max">
+    <vehicle id="mix84" type="mix" depart="1680.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top4E4 E4E3 E3D3 D3C3 C3B3 B3A3"/>
     </vehicle>
-    <vehicle id="car337" type="car" depart="1685.00" departLane="best" departSpeed="max">
+    <vehicle id="car337" type="car" depart="1685.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left3A3 A3B3 B3C3 C3D3 D3E3 E3E4 E4top4"/>
     </vehicle>
-    <vehicle id="car338" type="car" depart="1690.00" departLane="best" departSpeed="max">
+    <vehicle id="car338" type="car" depart="1690.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right3E3 E3D3 D3D4 D4top3"/>
     </vehicle>
-    <vehicle id="car339" type="car" depart="1695.00" departLane="best" departSpeed="max">
+    <vehicle id="car339" type="car" depart="1695.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right2E2 E2D2 D2C2 C2B2 B2B1"/>
     </vehicle>
-    <vehicle id="car340" type="car" depart="1700.00" departLane="best" departSpeed="max">
+    <vehicle id="car340" type="car" depart="1700.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top3D4 D4D3 D3C3"/>
     </vehicle>
-    <vehicle id="mix85" type="mix" depart="1700.00" departLane="best" departSpeed="max">
+    <vehicle id="mix85" type="mix" depart="1700.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="A2A1 A1A2 A2A3 A3A4 A4B4 B4C4 C4D4 D4top3"/>
     </vehicle>
-    <vehicle id="car341" type="car" depart="1705.00" departLane="best" departSpeed="max">
+    <vehicle id="car341" type="car" depart="1705.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C4B4 B4B3 B3B2 B2A2 A2left2"/>
     </vehicle>
-    <vehicle id="car342" type="car" depart="1710.00" departLane="best" departSpeed="max">
+    <vehicle id="car342" type="car" depart="1710.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right1E1 E1D1 D1C1 C1C2 C2C3 C3C4 C4top2"/>
     </vehicle>
-    <vehicle id="delivery19" type="delivery" depart="1710.00" departLane="best" departSpeed="max">
+    <vehicle id="delivery19" type="delivery" depart="1710.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom1B0 B0C0 C0D0 D0bottom3"/>
     </vehicle>
-    <vehicle id="car343" type="car" depart="1715.00" departLane="best" departSpeed="max">
+    <vehicle id="car343" type="car" depart="1715.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top2C4 C4C3 C3B3 B3A3 A3left3"/>
     </vehicle>
-    <vehicle id="car344" type="car" depart="1720.00" departLane="best" departSpeed="max">
+    <vehicle id="car344" type="car" depart="1720.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B0B1 B1A1 A1left1"/>
     </vehicle>
-    <vehicle id="mix86" type="mix" depart="1720.00" departLane="best" departSpeed="max">
+    <vehicle id="mix86" type="mix" depart="1720.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B4A4 A4B4 B4B3 B3B2 B2B1 B1B0 B0C0"/>
     </vehicle>
-    <vehicle id="car345" type="car" depart="1725.00" departLane="best" departSpeed="max">
+    <vehicle id="car345" type="car" depart="1725.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left2A2 A2A3 A3A4 A4top0"/>
     </vehicle>
-    <vehicle id="car346" type="car" depart="1730.00" departLane="best" departSpeed="max">
+    <vehicle id="car346" type="car" depart="1730.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left4A4 A4B4 B4C4 C4C3"/>
     </vehicle>
-    <vehicle id="car347" type="car" depart="1735.00" departLane="best" departSpeed="max">
+    <vehicle id="car347" type="car" depart="1735.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="B2B1 B1B0 B0A0 A0left0"/>
     </vehicle>
-    <vehicle id="car348" type="car" depart="1740.00" departLane="best" departSpeed="max">
+    <vehicle id="car348" type="car" depart="1740.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top0A4 A4B4 B4C4 C4D4 D4D3 D3C3"/>
     </vehicle>
-    <vehicle id="mix87" type="mix" depart="1740.00" departLane="best" departSpeed="max">
+    <vehicle id="mix87" type="mix" depart="1740.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top0A4 A4B4 B4C4 C4D4 D4top3"/>
     </vehicle>
-    <vehicle id="car349" type="car" depart="1745.00" departLane="best" departSpeed="max">
+    <vehicle id="car349" type="car" depart="1745.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="C4D4 D4E4 E4E3 E3E2 E2right2"/>
     </vehicle>
-    <vehicle id="car350" type="car" depart="1750.00" departLane="best" departSpeed="max">
+    <vehicle id="car350" type="car" depart="1750.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="A2A3 A3B3 B3B2 B2C2"/>
     </vehicle>
-    <vehicle id="car351" type="car" depart="1755.00" departLane="best" departSpeed="max">
+    <vehicle id="car351" type="car" depart="1755.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top0A4 A4A3 A3A2 A2B2 B2C2 C2D2 D2E2 E2E1 E1E0 E0E1"/>
     </vehicle>
-    <vehicle id="car352" type="car" depart="1760.00" departLane="best" departSpeed="max">
+    <vehicle id="car352" type="car" depart="1760.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left3A3 A3B3 B3C3 C3D3 D3D2 D2E2 E2right2"/>
     </vehicle>
-    <vehicle id="mix88" type="mix" depart="1760.00" departLane="best" departSpeed="max">
+    <vehicle id="mix88" type="mix" depart="1760.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="A1B1 B1C1 C1C0 C0bottom2"/>
     </vehicle>
-    <vehicle id="car353" type="car" depart="1765.00" departLane="best" departSpeed="max">
+    <vehicle id="car353" type="car" depart="1765.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right0E0 E0D0 D0C0 C0C1 C1C2 C2C3 C3C4 C4top2"/>
     </vehicle>
-    <vehicle id="car354" type="car" depart="1770.00" departLane="best" departSpeed="max">
+    <vehicle id="car354" type="car" depart="1770.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top3D4 D4D3 D3D2 D2D1 D1E1 E1right1"/>
     </vehicle>
-    <vehicle id="car355" type="car" depart="1775.00" departLane="best" departSpeed="max">
+    <vehicle id="car355" type="car" depart="1775.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top4E4 E4D4 D4C4 C4B4 B4A4 A4left4"/>
     </vehicle>
-    <vehicle id="car356" type="car" depart="1780.00" departLane="best" departSpeed="max">
+    <vehicle id="car356" type="car" depart="1780.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="D2C2 C2D2 D2E2 E2E1 E1E0 E0right0"/>
     </vehicle>
-    <vehicle id="mix89" type="mix" depart="1780.00" departLane="best" departSpeed="max">
+    <vehicle id="mix89" type="mix" depart="1780.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="bottom3D0 D0C0 C0C1 C1C2"/>
     </vehicle>
-    <vehicle id="car357" type="car" depart="1785.00" departLane="best" departSpeed="max">
+    <vehicle id="car357" type="car" depart="1785.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="right3E3 E3D3 D3C3 C3C2"/>
     </vehicle>
-    <vehicle id="car358" type="car" depart="1790.00" departLane="best" departSpeed="max">
+    <vehicle id="car358" type="car" depart="1790.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="left0A0 A0B0 B0B1 B1B2 B2B3 B3B4 B4top1"/>
     </vehicle>
-    <vehicle id="car359" type="car" depart="1795.00" departLane="best" departSpeed="max">
+    <vehicle id="car359" type="car" depart="1795.00" departLane="best" departSpeed="0.00" arrivalSpeed="0.00">
         <route edges="top1B4 B4B3 B3B2 B2B1 B1C1 C1D1 D1E1 E1right1"/>
     </vehicle>
 </routes>

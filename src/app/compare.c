@@ -326,6 +326,8 @@ static int on_vehicle(void *user, const aev_couple_vehicle *v) {
   e->soc_end = v->soc_end;
   e->window = v->soc_start - v->soc_floor;
   e->drive = v->drive;
+  e->speed_first_mps = v->n ? v->speed_mps[0] : 0.0;
+  e->speed_last_mps = v->n ? v->speed_mps[v->n - 1] : 0.0;
   energy_figures(v->distance_m, v->energy_out_wh, v->energy_in_wh,
                  v->soc_start - v->soc_end, e->window, e->energy);
   pattern_figures(&v->drive, e->pattern);
@@ -409,6 +411,26 @@ static void quantiles(double *vals, size_t n, aev_compare_dist *d) {
   d->p90 = aev_quantile_sorted(vals, m, 0.90);
 }
 
+/* How far the counted trips are from rest to rest (see compare.h). */
+static void trip_ends(cmp_ctx *c) {
+  aev_compare_result *r = c->r;
+  double half_m = 0.5 * aev_body_inertial_mass_kg(&c->vehicle.pt.body);
+  double ke_in_j = 0.0, ke_out_j = 0.0, net_wh = 0.0;
+  r->trips_start_moving = r->trips_end_moving = 0;
+  for (size_t i = 0; i < c->n_veh; i++) {
+    const cmp_vehicle *e = &c->veh[i];
+    if (e->reason != CMP_COUNTED) continue;
+    r->trips_start_moving += e->speed_first_mps > AEV_CMP_MOVING_MPS;
+    r->trips_end_moving += e->speed_last_mps > AEV_CMP_MOVING_MPS;
+    ke_in_j += half_m * e->speed_first_mps * e->speed_first_mps;
+    ke_out_j += half_m * e->speed_last_mps * e->speed_last_mps;
+    net_wh += e->out_wh - e->in_wh;
+  }
+  int defined = r->counted > 0 && net_wh > 0.0;
+  r->start_kinetic_share = defined ? ke_in_j / 3600.0 / net_wh : NAN;
+  r->end_kinetic_share = defined ? ke_out_j / 3600.0 / net_wh : NAN;
+}
+
 static aev_status statistics(cmp_ctx *c, aev_error *err) {
   aev_compare_result *r = c->r;
   size_t n = 0;
@@ -435,6 +457,7 @@ static aev_status statistics(cmp_ctx *c, aev_error *err) {
   }
   r->equipped = (long)c->n_veh;
   r->counted = (long)n;
+  trip_ends(c);
   for (int f = 0; f < AEV_CMP_ENERGY_FIGURES; f++)
     r->energy[f] = (aev_compare_dist){NAN, NAN, NAN, NAN, NAN, NAN, NAN};
   for (int f = 0; f < AEV_CMP_PATTERN_FIGURES; f++)

@@ -41,7 +41,8 @@ typedef struct {
   char *id;
   int reason;
   double distance_m, duration_s, out_wh, in_wh, soc_start, soc_end, window;
-  double energy[AEV_CMP_ENERGY_FIGURES]; /* NAN where undefined */
+  double speed_first_mps, speed_last_mps; /* SUMO's, at the ends of the trip */
+  double energy[AEV_CMP_ENERGY_FIGURES];  /* NAN where undefined */
   double pattern[AEV_CMP_PATTERN_FIGURES];
   aev_drive_metrics drive;
   cmp_series soc; /* SoC over time since departure (counted vehicles) */

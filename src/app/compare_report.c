@@ -787,6 +787,16 @@ static void write_doc(doc *d, const cmp_ctx *c) {
        r->counted, r->equipped, r->excluded_short, o->min_trip_m / 1000.0,
        r->excluded_running, r->excluded_teleported, r->excluded_stranded,
        r->excluded_other_vehicle);
+  if (r->counted > 0)
+    para(d,
+         "Trip ends: a cycle runs from rest to rest. Of the counted trips, "
+         "%ld start and %ld end above %g m/s (SUMO's speed at their first "
+         "and last step). The kinetic energy they carry in at the start is "
+         "%.1f %% of their net battery energy (a launch no powertrain paid "
+         "for), and out at the end %.1f %% (never braked, so regen returns "
+         "none of it).",
+         r->trips_start_moving, r->trips_end_moving, AEV_CMP_MOVING_MPS,
+         100.0 * r->start_kinetic_share, 100.0 * r->end_kinetic_share);
   if (r->representative_id[0])
     para(d,
          "Representative vehicle: %s, %.1f Wh/km, the closest to the median "

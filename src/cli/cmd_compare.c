@@ -101,6 +101,12 @@ static void print_text(const compare_args *a, const aev_compare_result *r) {
            r->counted, r->equipped, r->excluded_short, r->excluded_running,
            r->excluded_teleported, r->excluded_stranded,
            r->excluded_other_vehicle);
+  if (r->counted > 0)
+    cli_line(stdout, "trip ends",
+             "%ld start and %ld end above %g m/s; kinetic energy in %.1f %%, "
+             "out %.1f %% of the traffic energy",
+             r->trips_start_moving, r->trips_end_moving, AEV_CMP_MOVING_MPS,
+             100.0 * r->start_kinetic_share, 100.0 * r->end_kinetic_share);
   print_dist_line("traffic energy", 1.0, "Wh/km",
                   &r->energy[AEV_CMP_WH_PER_KM]);
   print_dist_line("traffic regen share", 100.0, "%",
@@ -182,6 +188,17 @@ static int print_json(const compare_args *a, const aev_compare_result *r) {
                       json_integer(r->excluded_other_vehicle));
   json_object_set_new(t, "excluded", ex);
   json_object_set_new(t, "min_trip_km", cli_json_real(a->c.min_trip_m / 1e3));
+  json_t *ends = json_object();
+  json_object_set_new(ends, "moving_above_mps",
+                      cli_json_real(AEV_CMP_MOVING_MPS));
+  json_object_set_new(ends, "start_moving",
+                      json_integer(r->trips_start_moving));
+  json_object_set_new(ends, "end_moving", json_integer(r->trips_end_moving));
+  json_object_set_new(ends, "start_kinetic_share",
+                      cli_json_real(r->start_kinetic_share));
+  json_object_set_new(ends, "end_kinetic_share",
+                      cli_json_real(r->end_kinetic_share));
+  json_object_set_new(t, "trip_ends", ends);
   for (int f = 0; f < AEV_CMP_ENERGY_FIGURES; f++)
     json_object_set_new(t, energy_keys[f], dist_json(&r->energy[f]));
   for (int f = 0; f < AEV_CMP_PATTERN_FIGURES; f++)
@@ -196,6 +213,32 @@ static int print_json(const compare_args *a, const aev_compare_result *r) {
   json_object_set_new(j, "range_noregen_km",
                       cli_json_real(r->range_noregen_km));
   return cli_json_print(a->s.cmd, j, NULL);
+}
+
+/* A cycle runs from rest to rest; traffic trips that SUMO inserts or
+ * removes at speed leave out a launch or a last stop. Warned about when the
+ * kinetic energy at either end is a noticeable share of the energy. */
+#define TRIP_ENDS_WARN_SHARE 0.01
+
+static void warn_trip_ends(const cli_command *cmd,
+                           const aev_compare_result *r) {
+  if (r->start_kinetic_share > TRIP_ENDS_WARN_SHARE)
+    cli_error(cmd,
+              "warning: %ld of %ld counted trips start above %g m/s (SUMO "
+              "inserted them moving, e.g. departSpeed=\"max\"): the kinetic "
+              "energy they bring in, %.1f %% of the traffic energy, is a "
+              "launch no powertrain paid for, so the traffic figures are low "
+              "against a cycle that starts at rest (docs/compare.md)",
+              r->trips_start_moving, r->counted, AEV_CMP_MOVING_MPS,
+              100.0 * r->start_kinetic_share);
+  if (r->end_kinetic_share > TRIP_ENDS_WARN_SHARE)
+    cli_error(cmd,
+              "warning: %ld of %ld counted trips end above %g m/s (they left "
+              "the net moving; arrivalSpeed=\"0\" stops them): the kinetic "
+              "energy they take out, %.1f %% of the traffic energy, is never "
+              "braked, so no regen returns any of it (docs/compare.md)",
+              r->trips_end_moving, r->counted, AEV_CMP_MOVING_MPS,
+              100.0 * r->end_kinetic_share);
 }
 
 static int compare_main(const cli_command *cmd, int argc, char **argv) {
@@ -242,6 +285,7 @@ static int compare_main(const cli_command *cmd, int argc, char **argv) {
   if (r->counted == 0)
     cli_error(cmd, "warning: no SUMO vehicle was counted (see "
                    "vehicles-counted.csv for the reasons)");
+  warn_trip_ends(cmd, r);
   free(r);
   return rc;
 }
@@ -284,7 +328,10 @@ const cli_command cli_cmd_compare = {
     "ratio traffic / cycle with a bootstrap 95 % interval and the p10-p90 "
     "spread over the vehicles. Only trips of --min-trip-km or more that "
     "arrived without teleport or stranding are counted; the rest are listed "
-    "with their reason in vehicles-counted.csv. Writes report.md, "
+    "with their reason in vehicles-counted.csv. A cycle runs from rest to "
+    "rest: how many counted trips start or end above 5 m/s, and the kinetic "
+    "energy they carry in and out, are reported ('trip ends'), with a "
+    "warning above 1 % of the traffic energy. Writes report.md, "
     "report.html (self-contained), plots/*.png and *.svg, compare.csv, "
     "representative-cycle.csv (the vehicle closest to the median Wh/km), "
     "cycles/ (every vehicle's speed history) and sumo/ (the coupled run's "
