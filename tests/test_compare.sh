@@ -491,15 +491,18 @@ def trip_ends(label, outdir, jsonpath, mass_kg, want_start, want_end):
     ids = [r["id"] for r in counted_rows(outdir)]
     n_s = n_e = 0
     ke_s = ke_e = net = 0.0
+    bad = []
     for i in ids:
         path = cycle_file(os.path.join(outdir, "cycles"), i)
         sp = [num(r["speed_mps"]) for r in rows(path)]
+        for k, v in (("speed_first_mps", sp[0]), ("speed_last_mps", sp[-1])):
+            if not abs(num(sv[i][k]) - v) <= 1e-4:
+                bad.append("%s: vehicles.csv %s %s, cycle %r" % (i, k, sv[i][k], v))
         n_s += sp[0] > v_mov
         n_e += sp[-1] > v_mov
         ke_s += 0.5 * float(mass_kg) * sp[0] ** 2 / 3600.0
         ke_e += 0.5 * float(mass_kg) * sp[-1] ** 2 / 3600.0
         net += num(sv[i]["net_wh"])
-    bad = []
     if (te["start_moving"], te["end_moving"]) != (n_s, n_e):
         bad.append("JSON %d start / %d end moving, by hand %d / %d"
                    % (te["start_moving"], te["end_moving"], n_s, n_e))
@@ -512,7 +515,8 @@ def trip_ends(label, outdir, jsonpath, mass_kg, want_start, want_end):
            (want == "any" and n == 0):
             bad.append("%d of %d trips %s moving, want %s" % (n, len(ids), k, want))
     verdict("%s: trip_ends (moving at the first/last sample, kinetic energy share of "
-            "the net energy) == by hand from cycles/ and sumo/vehicles.csv" % label, bad,
+            "the net energy) == by hand from cycles/ and sumo/vehicles.csv, whose "
+            "speed_first_mps/speed_last_mps are the cycles' first and last speeds" % label, bad,
             "%d/%d of %d moving, kinetic %.2f %% in, %.2f %% out"
             % (n_s, n_e, len(ids), 100 * ke_s / net, 100 * ke_e / net))
 

@@ -325,6 +325,8 @@ static void test_run_files(void **state) {
   dm.rpa_mps2 = 0.1875;
   r1.drive = &dm;
   r1.teleports = 2;
+  r1.speed_first_mps = 13.89;
+  r1.speed_last_mps = -1e-9; /* rounds to zero: printed 0.0000, not -0.0000 */
   ok(aev_couple_out_vehicle(o, &r1, &err), &err);
 
   aev_couple_vehicle_row r2 = {0};
@@ -366,13 +368,15 @@ static void test_run_files(void **state) {
               "energy_out_wh,energy_in_wh,net_wh,wh_per_km,regen_share,"
               "soc_start,soc_end,soc_min,time_equipped_s,time_limited_s,"
               "stranded,completed,mean_speed_mps,max_speed_mps,idle_share,"
-              "stops_per_km,pke_mps2,rpa_mps2,teleports,sumo_values_rejected\n"
+              "stops_per_km,pke_mps2,rpa_mps2,teleports,sumo_values_rejected,"
+              "speed_first_mps,speed_last_mps\n"
               "\"ev,1\",\"veh \"\"x\"\".xml\",evType,0.500,120.250,1500.000,"
               "300.000,60.000,240.000,160.000,0.2000,0.8000000,0.7000000,"
               "0.6900000,119.750,5.000,0,1,12.5000,20.2500,0.12500,1.5000,"
-              "0.37500,0.18750,2,0\n"
+              "0.37500,0.18750,2,0,13.8900,0.0000\n"
               "\"a&\"\"b'<>\",v.xml,,3.000,,0.500,0.250,0.000,0.250,,,"
-              "0.5000000,0.4900000,0.4900000,10.000,0.000,1,0,,,,,,,0,0\n");
+              "0.5000000,0.4900000,0.4900000,10.000,0.000,1,0,,,,,,,0,0,0.0000,"
+              "0.0000\n");
   free(veh);
 
   char *strand = slurp(dir, "strandings.csv");

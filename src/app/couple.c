@@ -127,6 +127,7 @@ typedef struct {
   double limp_cap_mps;  /* the maximum speed set while slowing down */
   int teleported;       /* SUMO teleported it in this step */
   double sumo_speed_mps, accel_mps2; /* SUMO's, over the last step */
+  double speed_first_mps;            /* SUMO's, when equipped */
   int teleports;
   long rejected;         /* SUMO values not used (checked_state) */
   double slope_deg;      /* SUMO's last good slope */
@@ -566,6 +567,8 @@ static aev_status write_vehicle_row(run_ctx *c, const fleet_entry *e,
   r.drive = &dm;
   r.teleports = e->teleports;
   r.sumo_values_rejected = e->rejected;
+  r.speed_first_mps = e->speed_first_mps;
+  r.speed_last_mps = e->sumo_speed_mps;
   c->sum->distance_km += e->st.distance_m / 1000.0;
   c->sum->energy_out_kwh += e->out_wh / 1000.0;
   c->sum->energy_in_kwh += e->in_wh / 1000.0;
@@ -667,7 +670,7 @@ static aev_status on_departed(run_ctx *c, const char *id, double t,
   e->depart_s = t;
   info.speed_mps = checked_speed(c, e, info.speed_mps, 0.0);
   info.slope_deg = e->slope_deg = checked_slope(c, e, info.slope_deg, 0.0);
-  e->st.speed_mps = e->sumo_speed_mps = info.speed_mps;
+  e->st.speed_mps = e->sumo_speed_mps = e->speed_first_mps = info.speed_mps;
   e->grade = tan(info.slope_deg * DEG_RAD);
   e->st.battery.soc = d->v.pt.battery.soc_initial;
   e->soc_start = e->soc_min = e->st.battery.soc;

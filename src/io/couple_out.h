@@ -73,6 +73,9 @@ typedef struct {
   const aev_drive_metrics *drive; /* NULL: those cells stay empty */
   int teleports;
   long sumo_values_rejected; /* speeds and slopes from SUMO not used */
+  /* SUMO's speed when the vehicle was equipped and in its last step: a trip
+   * from rest to rest has both near 0 (docs/coupling.md) */
+  double speed_first_mps, speed_last_mps;
 } aev_couple_vehicle_row;
 
 aev_status aev_couple_out_vehicle(aev_couple_out *o,
