@@ -3,7 +3,7 @@
 # of uninitialised values, no invalid free, and no definite or indirect leak, in
 #   - aevsim cycle (UDDS, the paper vehicle), with a --trace file
 #   - aevsim validate on the EPA training fixture, with its figure (PLplot/cairo)
-#   - aevsim sumo on scenarios/grid to t = 600 s (159 vehicles departed, 109
+#   - aevsim sumo on scenarios/grid to t = 600 s (157 vehicles departed, 108
 #     arrived), backend traci: SUMO runs in its own process, not under valgrind, so
 #     aevsim, the shim and the libtraci client are checked
 #   - the same with backend libsumo: SUMO in this process, our code sharing the heap
