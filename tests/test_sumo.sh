@@ -452,6 +452,7 @@ def valid(label, *dirs):
 
 def json_ok(label, *files):
     bad = []
+    moving = {}
     for p in files:
         try:
             with open(p) as f:
@@ -463,12 +464,30 @@ def json_ok(label, *files):
             bad.append("%s: completed = %r" % (os.path.basename(p), d.get("completed")))
         vd = p[:-len(".json")]
         if os.path.isdir(vd):
-            nrows = len(vehicles(vd))
+            vs = vehicles(vd)
+            nrows = len(vs)
             if d.get("vehicles_equipped") != nrows:
                 bad.append("%s: vehicles_equipped %r but vehicles.csv has %d rows"
                            % (os.path.basename(p), d.get("vehicles_equipped"), nrows))
+            # trip ends: above 5 m/s at the first sample / at the last step
+            # of an arrived vehicle, from vehicles.csv's speed columns
+            dep = sum(num(r["speed_first_mps"]) > 5.0 for r in vs)
+            arr = sum(r["completed"] == "1" and num(r["speed_last_mps"]) > 5.0 for r in vs)
+            if (d.get("departed_moving"), d.get("arrived_moving")) != (dep, arr):
+                bad.append("%s: departed_moving %r, arrived_moving %r; vehicles.csv says %d, %d"
+                           % (os.path.basename(p), d.get("departed_moving"),
+                              d.get("arrived_moving"), dep, arr))
+            moving[os.path.basename(vd)] = (dep, nrows)
+    # straight's and the grid's vehicles depart at rest, hilly's at speed
+    for name, want_all in (("straight", False), ("grid-libsumo", False), ("hilly", True)):
+        if name in moving:
+            dep, n = moving[name]
+            if dep != (n if want_all else 0):
+                bad.append("%s: %d of %d equipped departed above 5 m/s" % (name, dep, n))
     verdict("%s: --json is valid JSON with completed true, one vehicles.csv row per "
-            "equipped vehicle (%d runs)" % (label, len(files)), bad)
+            "equipped vehicle, departed_moving and arrived_moving as vehicles.csv's "
+            "speed_first_mps/speed_last_mps say (%d runs; straight and grid depart at "
+            "rest, hilly at speed)" % (label, len(files)), bad)
 
 # 6. SUMO's battery device -----------------------------------------------------
 

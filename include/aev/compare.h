@@ -67,7 +67,7 @@ typedef struct {
 
 /* A trip whose first or last sample is above this speed does not start or
  * end at rest (aev_compare_result.trips_start_moving). */
-#define AEV_CMP_MOVING_MPS 5.0
+#define AEV_CMP_MOVING_MPS AEV_COUPLE_MOVING_MPS
 
 /* The energy figures of one run or one population. */
 enum {

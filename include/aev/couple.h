@@ -130,8 +130,12 @@ typedef struct {
   long vehicles_seen; /* departed */
   long vehicles_equipped;
   long vehicles_arrived; /* equipped vehicles that arrived */
-  int strandings;        /* SoC-floor events (stranded, limp, ignored) */
-  int teleports;         /* of equipped vehicles, by SUMO */
+  /* Equipped vehicles that SUMO inserted above AEV_COUPLE_MOVING_MPS, and
+   * arrivals whose last step was above it: trips that do not start or end
+   * at rest, as a drive cycle does (docs/coupling.md, "A trip's ends"). */
+  long departed_moving, arrived_moving;
+  int strandings; /* SoC-floor events (stranded, limp, ignored) */
+  int teleports;  /* of equipped vehicles, by SUMO */
   /* Values from SUMO that no vehicle can have, replaced by the vehicle's
    * last good one and never fed to the powertrain (docs/errors.md):
    * speeds that are NaN, infinite, negative or above
@@ -147,6 +151,10 @@ typedef struct {
   int max_running, max_equipped;
   char backend[16];
 } aev_couple_summary;
+
+/* A trip whose first or last SUMO speed is above this does not start or
+ * end at rest. */
+#define AEV_COUPLE_MOVING_MPS 5.0
 
 /* Runs the scenario to its end (or o->end_s). With TraCI, a SUMO that dies
  * makes libtraci write to a closed socket: a caller that wants the error

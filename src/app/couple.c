@@ -671,6 +671,7 @@ static aev_status on_departed(run_ctx *c, const char *id, double t,
   info.speed_mps = checked_speed(c, e, info.speed_mps, 0.0);
   info.slope_deg = e->slope_deg = checked_slope(c, e, info.slope_deg, 0.0);
   e->st.speed_mps = e->sumo_speed_mps = e->speed_first_mps = info.speed_mps;
+  c->sum->departed_moving += info.speed_mps > AEV_COUPLE_MOVING_MPS;
   e->grade = tan(info.slope_deg * DEG_RAD);
   e->st.battery.soc = d->v.pt.battery.soc_initial;
   e->soc_start = e->soc_min = e->st.battery.soc;
@@ -880,6 +881,7 @@ static aev_status one_step(run_ctx *c, aev_error *err) {
     if (!e) continue;
     st = write_vehicle_row(c, e, t, err);
     c->sum->vehicles_arrived++;
+    c->sum->arrived_moving += e->sumo_speed_mps > AEV_COUPLE_MOVING_MPS;
     fleet_remove(&c->fleet, e);
   }
   if (!isfinite(c->next_sample_s)) c->next_sample_s = t; /* first step */

@@ -42,6 +42,11 @@ static void print_text(const cli_sumo_args *a, const aev_couple_summary *s) {
            "%ld departed, %ld equipped, %ld of them "
            "arrived",
            s->vehicles_seen, s->vehicles_equipped, s->vehicles_arrived);
+  cli_line(stdout, "trip ends",
+           "%ld of %ld equipped departed and %ld of %ld arrived above %g m/s "
+           "(a drive cycle starts and ends at rest)",
+           s->departed_moving, s->vehicles_equipped, s->arrived_moving,
+           s->vehicles_arrived, AEV_COUPLE_MOVING_MPS);
   cli_line(stdout, "most at once", "%d running, %d equipped", s->max_running,
            s->max_equipped);
   cli_line(stdout, "distance (equipped)", "%.2f km", s->distance_km);
@@ -78,6 +83,8 @@ static int print_json(const cli_sumo_args *a, const aev_couple_summary *s) {
   json_object_set_new(j, "vehicles_equipped",
                       json_integer(s->vehicles_equipped));
   json_object_set_new(j, "vehicles_arrived", json_integer(s->vehicles_arrived));
+  json_object_set_new(j, "departed_moving", json_integer(s->departed_moving));
+  json_object_set_new(j, "arrived_moving", json_integer(s->arrived_moving));
   json_object_set_new(j, "max_running", json_integer(s->max_running));
   json_object_set_new(j, "max_equipped", json_integer(s->max_equipped));
   json_object_set_new(j, "distance_km", cli_json_real(s->distance_km));
