@@ -65,10 +65,6 @@ typedef struct {
   double vehicle_mean;  /* unweighted mean of the per-vehicle values */
 } aev_compare_dist;
 
-/* A trip whose first or last sample is above this speed does not start or
- * end at rest (aev_compare_result.trips_start_moving). */
-#define AEV_CMP_MOVING_MPS AEV_COUPLE_MOVING_MPS
-
 /* The energy figures of one run or one population. */
 enum {
   AEV_CMP_WH_PER_KM,      /* battery terminal net energy per km */
@@ -115,7 +111,7 @@ typedef struct {
   aev_compare_dist energy[AEV_CMP_ENERGY_FIGURES];
   aev_compare_dist pattern[AEV_CMP_PATTERN_FIGURES];
   /* Counted trips that do not start or end at rest (first or last sample
-   * above AEV_CMP_MOVING_MPS): SUMO inserted them at speed (departSpeed
+   * above AEV_COUPLE_MOVING_MPS): SUMO inserted them at speed (departSpeed
    * "max", a flow entering the net) or they left the net moving. The
    * kinetic energy (inertial mass, incl. the rotating share) they carry in
    * at their first sample and out at their last, as shares of the counted

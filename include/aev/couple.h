@@ -67,6 +67,9 @@ typedef struct {
   int stranded;            /* reached the SoC floor and stopped */
   int teleports;           /* SUMO teleported it (its history has a jump) */
   aev_drive_metrics drive; /* of SUMO's realised speeds */
+  /* SUMO's speed when it was equipped and in its last step (a trip from
+   * rest to rest has both near 0; AEV_COUPLE_MOVING_MPS) */
+  double speed_first_mps, speed_last_mps;
   /* The per-step history from the departure on (n samples, dt_s apart):
    * kept only when the options ask for it, otherwise n = 0 and NULL. */
   size_t n;

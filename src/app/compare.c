@@ -326,8 +326,8 @@ static int on_vehicle(void *user, const aev_couple_vehicle *v) {
   e->soc_end = v->soc_end;
   e->window = v->soc_start - v->soc_floor;
   e->drive = v->drive;
-  e->speed_first_mps = v->n ? v->speed_mps[0] : 0.0;
-  e->speed_last_mps = v->n ? v->speed_mps[v->n - 1] : 0.0;
+  e->speed_first_mps = v->speed_first_mps;
+  e->speed_last_mps = v->speed_last_mps;
   energy_figures(v->distance_m, v->energy_out_wh, v->energy_in_wh,
                  v->soc_start - v->soc_end, e->window, e->energy);
   pattern_figures(&v->drive, e->pattern);
@@ -420,8 +420,8 @@ static void trip_ends(cmp_ctx *c) {
   for (size_t i = 0; i < c->n_veh; i++) {
     const cmp_vehicle *e = &c->veh[i];
     if (e->reason != CMP_COUNTED) continue;
-    r->trips_start_moving += e->speed_first_mps > AEV_CMP_MOVING_MPS;
-    r->trips_end_moving += e->speed_last_mps > AEV_CMP_MOVING_MPS;
+    r->trips_start_moving += e->speed_first_mps > AEV_COUPLE_MOVING_MPS;
+    r->trips_end_moving += e->speed_last_mps > AEV_COUPLE_MOVING_MPS;
     ke_in_j += half_m * e->speed_first_mps * e->speed_first_mps;
     ke_out_j += half_m * e->speed_last_mps * e->speed_last_mps;
     net_wh += e->out_wh - e->in_wh;

@@ -795,7 +795,7 @@ static void write_doc(doc *d, const cmp_ctx *c) {
          "%.1f %% of their net battery energy (a launch no powertrain paid "
          "for), and out at the end %.1f %% (never braked, so regen returns "
          "none of it).",
-         r->trips_start_moving, r->trips_end_moving, AEV_CMP_MOVING_MPS,
+         r->trips_start_moving, r->trips_end_moving, AEV_COUPLE_MOVING_MPS,
          100.0 * r->start_kinetic_share, 100.0 * r->end_kinetic_share);
   if (r->representative_id[0])
     para(d,

@@ -600,6 +600,8 @@ static aev_status write_vehicle_row(run_ctx *c, const fleet_entry *e,
     v.stranded = r.stranded;
     v.teleports = e->teleports;
     v.drive = dm;
+    v.speed_first_mps = r.speed_first_mps;
+    v.speed_last_mps = r.speed_last_mps;
     v.n = e->hist_n;
     v.dt_s = c->dt_s;
     v.speed_mps = e->hist_v;

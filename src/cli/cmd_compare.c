@@ -105,7 +105,7 @@ static void print_text(const compare_args *a, const aev_compare_result *r) {
     cli_line(stdout, "trip ends",
              "%ld start and %ld end above %g m/s; kinetic energy in %.1f %%, "
              "out %.1f %% of the traffic energy",
-             r->trips_start_moving, r->trips_end_moving, AEV_CMP_MOVING_MPS,
+             r->trips_start_moving, r->trips_end_moving, AEV_COUPLE_MOVING_MPS,
              100.0 * r->start_kinetic_share, 100.0 * r->end_kinetic_share);
   print_dist_line("traffic energy", 1.0, "Wh/km",
                   &r->energy[AEV_CMP_WH_PER_KM]);
@@ -190,7 +190,7 @@ static int print_json(const compare_args *a, const aev_compare_result *r) {
   json_object_set_new(t, "min_trip_km", cli_json_real(a->c.min_trip_m / 1e3));
   json_t *ends = json_object();
   json_object_set_new(ends, "moving_above_mps",
-                      cli_json_real(AEV_CMP_MOVING_MPS));
+                      cli_json_real(AEV_COUPLE_MOVING_MPS));
   json_object_set_new(ends, "start_moving",
                       json_integer(r->trips_start_moving));
   json_object_set_new(ends, "end_moving", json_integer(r->trips_end_moving));
@@ -229,7 +229,7 @@ static void warn_trip_ends(const cli_command *cmd,
               "energy they bring in, %.1f %% of the traffic energy, is a "
               "launch no powertrain paid for, so the traffic figures are low "
               "against a cycle that starts at rest (docs/compare.md)",
-              r->trips_start_moving, r->counted, AEV_CMP_MOVING_MPS,
+              r->trips_start_moving, r->counted, AEV_COUPLE_MOVING_MPS,
               100.0 * r->start_kinetic_share);
   if (r->end_kinetic_share > TRIP_ENDS_WARN_SHARE)
     cli_error(cmd,
@@ -237,7 +237,7 @@ static void warn_trip_ends(const cli_command *cmd,
               "the net moving; arrivalSpeed=\"0\" stops them): the kinetic "
               "energy they take out, %.1f %% of the traffic energy, is never "
               "braked, so no regen returns any of it (docs/compare.md)",
-              r->trips_end_moving, r->counted, AEV_CMP_MOVING_MPS,
+              r->trips_end_moving, r->counted, AEV_COUPLE_MOVING_MPS,
               100.0 * r->end_kinetic_share);
 }
 
