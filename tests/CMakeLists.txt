@@ -48,6 +48,14 @@ if(AEV_HAVE_SUMO)
   add_test(NAME test_compare COMMAND ${CMAKE_COMMAND} -E env AEVSIM=$<TARGET_FILE:aevsim> SUMO_HOME=/usr/share/sumo
            bash ${CMAKE_CURRENT_SOURCE_DIR}/test_compare.sh ${AEV_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/compare)
   set_tests_properties(test_compare PROPERTIES TIMEOUT 300)
+  # The examples of README.md and docs/reproduction.md are this build's
+  # output (numbers within one unit of their last printed digit).
+  add_test(NAME test_docs_examples
+           COMMAND ${CMAKE_COMMAND} -E env SUMO_HOME=/usr/share/sumo
+                   python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_docs_examples.py
+                   $<TARGET_FILE:aevsim> ${AEV_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/docs-examples)
+  set_tests_properties(test_docs_examples PROPERTIES TIMEOUT 600)
 endif()
 
 # A SUMO shim without SUMO that plays scripted values and failures, and the
@@ -80,7 +88,7 @@ endif()
 # every test whose runs may draw a figure.
 set(AEV_LSAN_TESTS test_plot test_plot_cli test_cli test_faults)
 if(AEV_HAVE_SUMO)
-  list(APPEND AEV_LSAN_TESTS test_sumo test_compare)
+  list(APPEND AEV_LSAN_TESTS test_sumo test_compare test_docs_examples)
 endif()
 set_property(TEST ${AEV_LSAN_TESTS} APPEND PROPERTY ENVIRONMENT
   "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
@@ -92,4 +100,7 @@ if(AEV_SANITIZE AND AEV_HAVE_SUMO)
   # the leak check those runs still lack.
   set_property(TEST test_sumo APPEND PROPERTY ENVIRONMENT
     "AEV_SANITIZED=1" "ASAN_OPTIONS=detect_leaks=0")
+  # The README's grid run goes to 2019 s: the same tracer crash.
+  set_property(TEST test_docs_examples APPEND PROPERTY ENVIRONMENT
+    "ASAN_OPTIONS=detect_leaks=0")
 endif()
