@@ -480,6 +480,16 @@ def cycle_file(cdir, vid):
                                + "-????????.csv"))
     return g[0] if len(g) == 1 else None
 
+def same_traffic(a_json, b_json):
+    """Two compare runs of the same traffic: every traffic figure equal."""
+    a, b = load_json(a_json)["traffic"], load_json(b_json)["traffic"]
+    keys = ("counted", "wh_per_km", "regen_share", "range_km", "pke_mps2",
+            "idle_share", "trip_ends", "representative_id")
+    bad = ["%s: %r against %r" % (k, a[k], b[k]) for k in keys if a[k] != b[k]]
+    verdict("rest-to-rest copy gives the shipped grid's traffic", bad,
+            "%.1f Wh/km, %d counted" % (a["wh_per_km"]["value"], a["counted"]))
+
+
 def trip_ends(label, outdir, jsonpath, mass_kg, want_start, want_end):
     """The trip-end figures from the exported cycles (first and last speed of
     each counted vehicle) and sumo/vehicles.csv's net_wh, by hand; want_*:
@@ -652,12 +662,56 @@ DS=$TMP/grid-speed
 if compare_run "grid inserted at speed" "$DS" --vehicle "$VEH" -c "$TMP/grid-at-speed/grid.sumocfg" --no-plots; then
   pycheck "grid at speed trip ends" trip_ends "grid at speed" "$DS" "$DS.json" 1549 any all
   if grep -qF 'counted trips start above 5 m/s (SUMO inserted them moving, e.g. departSpeed="max")' "$DS.err" &&
-    grep -qF 'counted trips end above 5 m/s (they left the net moving; arrivalSpeed="0" stops them)' "$DS.err"; then
-    ok "grid inserted at speed: both trip-end warnings"
+    grep -qF 'counted trips end above 5 m/s (they left the net moving; arrivalSpeed="0" stops them)' "$DS.err" &&
+    [ "$(grep -cF "scripts/rest-to-rest.py in aevsim's source writes a copy of the scenario whose trips start and end at rest" "$DS.err")" -eq 2 ]; then
+    ok "grid inserted at speed: both trip-end warnings, each naming scripts/rest-to-rest.py"
   else
     fail "grid inserted at speed: warnings" "$(excerpt "$DS.err")"
   fi
 fi
+
+# scripts/rest-to-rest.py turns that copy back into the shipped town: its
+# vehicles depart and arrive at rest (departSpeed="0" arrivalSpeed="0", as
+# nets/grid/build.sh writes them), so compare's traffic figures must be the
+# shipped grid's, and no trip-end warning is given. The source folder is not
+# written to.
+R2R=$SRC/scripts/rest-to-rest.py
+before=$(cd "$TMP/grid-at-speed" && ls | sort | tr '\n' ' ')
+if python3 "$R2R" "$TMP/grid-at-speed/grid.sumocfg" "$TMP/grid-rest" >"$TMP/r2r.out" 2>"$TMP/r2r.err" &&
+  grep -qF "grid.rou.xml: 470 vehicles, trips and flows set to depart and arrive at rest" "$TMP/r2r.out" &&
+  [ "$(cd "$TMP/grid-at-speed" && ls | sort | tr '\n' ' ')" = "$before" ]; then
+  ok "rest-to-rest.py: 470 vehicles converted, the source folder unchanged"
+  DR=$TMP/grid-rest-cmp
+  if compare_run "grid converted to rest-to-rest" "$DR" --vehicle "$VEH" -c "$TMP/grid-rest/grid.sumocfg" --no-plots; then
+    if grep -qF "counted trips start above" "$DR.err" || grep -qF "counted trips end above" "$DR.err"; then
+      fail "rest-to-rest grid: no trip-end warning" "$(excerpt "$DR.err")"
+    else
+      ok "rest-to-rest grid: no trip-end warning"
+    fi
+    [ -f "$D.json" ] && pycheck "rest-to-rest grid = shipped grid" same_traffic "$D.json" "$DR.json"
+  fi
+else
+  fail "rest-to-rest.py on the at-speed grid" "exit $?; $(cat "$TMP/r2r.err") $(head -3 "$TMP/r2r.out")"
+fi
+# Its errors: the scenario's own folder as OUTDIR, a missing file, a file
+# that is not XML, no arguments.
+r2r_expect() { # NAME STATUS TEXT -- ARGS
+  local name=$1 want=$2 text=$3
+  shift 4
+  python3 "$R2R" "$@" >"$TMP/r2r.out" 2>"$TMP/r2r.err"
+  local got=$?
+  if [ "$got" -eq "$want" ] && grep -qF -- "$text" "$TMP/r2r.err"; then
+    ok "rest-to-rest.py $name: exit $want, says '$text'"
+  else
+    fail "rest-to-rest.py $name" "exit $got (want $want); stderr: $(cat "$TMP/r2r.err")"
+  fi
+}
+r2r_expect "into its own folder" 1 "OUTDIR is the scenario's own folder" -- \
+  "$TMP/grid-at-speed/grid.sumocfg" "$TMP/grid-at-speed"
+r2r_expect "missing sumocfg" 1 "$TMP/nosuch.sumocfg: no such file" -- "$TMP/nosuch.sumocfg" "$TMP/r2r-x"
+printf '<configuration><input>\n<net-file value="x"\n' >"$TMP/broken.sumocfg"
+r2r_expect "not XML" 1 "$TMP/broken.sumocfg:2: not well-formed XML (unclosed token at column 0)" -- "$TMP/broken.sumocfg" "$TMP/r2r-y"
+r2r_expect "no arguments" 2 "usage: scripts/rest-to-rest.py SUMOCFG OUTDIR" --
 
 # The grid's longest trip is ~1.99 km: at 2 km every trip is short and
 # nothing is counted (a warning, exit 0); 1.5 km counts some of them, so that

@@ -228,7 +228,9 @@ static void warn_trip_ends(const cli_command *cmd,
               "inserted them moving, e.g. departSpeed=\"max\"): the kinetic "
               "energy they bring in, %.1f %% of the traffic energy, is a "
               "launch no powertrain paid for, so the traffic figures are low "
-              "against a cycle that starts at rest (docs/compare.md)",
+              "against a cycle that starts at rest (scripts/rest-to-rest.py "
+              "in aevsim's source writes a copy of the scenario whose trips "
+              "start and end at rest; docs/compare.md)",
               r->trips_start_moving, r->counted, AEV_COUPLE_MOVING_MPS,
               100.0 * r->start_kinetic_share);
   if (r->end_kinetic_share > TRIP_ENDS_WARN_SHARE)
@@ -236,7 +238,11 @@ static void warn_trip_ends(const cli_command *cmd,
               "warning: %ld of %ld counted trips end above %g m/s (they left "
               "the net moving; arrivalSpeed=\"0\" stops them): the kinetic "
               "energy they take out, %.1f %% of the traffic energy, is never "
-              "braked, so no regen returns any of it (docs/compare.md)",
+              "braked, so no regen returns any of it and the traffic figures "
+              "are high against a cycle that ends at rest "
+              "(scripts/rest-to-rest.py in aevsim's source writes a copy of "
+              "the scenario whose trips start and end at rest; "
+              "docs/compare.md)",
               r->trips_end_moving, r->counted, AEV_COUPLE_MOVING_MPS,
               100.0 * r->end_kinetic_share);
 }
@@ -331,7 +337,9 @@ const cli_command cli_cmd_compare = {
     "with their reason in vehicles-counted.csv. A cycle runs from rest to "
     "rest: how many counted trips start or end above 5 m/s, and the kinetic "
     "energy they carry in and out, are reported ('trip ends'), with a "
-    "warning above 1 % of the traffic energy. Writes report.md, "
+    "warning above 1 % of the traffic energy (scripts/rest-to-rest.py "
+    "SUMOCFG OUTDIR writes a copy of a scenario whose trips start and end "
+    "at rest). Writes report.md, "
     "report.html (self-contained), plots/*.png and *.svg, compare.csv, "
     "representative-cycle.csv (the vehicle closest to the median Wh/km), "
     "cycles/ (every vehicle's speed history) and sumo/ (the coupled run's "
