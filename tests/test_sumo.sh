@@ -354,6 +354,35 @@ def stays_stranded(outdir):
     verdict("tiny battery, stop: stranded vehicles stay where they stranded to the end "
             "(speed < 0.1 m/s, same lane and position, no arrival)", bad)
 
+def teleport_arrivals(outdir, jsonpath):
+    """Behind the stranded flat0, flat1 waits until SUMO teleports it; its
+    teleport would end beyond its arrival edge, so SUMO ends its trip there.
+    That trip was not driven to its end: vehicles.csv counts the teleport,
+    strandings.csv has its event without a place (it has left the net), and
+    the summary counts it."""
+    ev = [s for s in strandings(outdir) if s["event"] == "teleported"]
+    vs = {v["id"]: v for v in vehicles(outdir)}
+    bad = []
+    gone = [s for s in ev if s["edge"] == ""]
+    if not gone:
+        bad.append("no teleport with an empty edge (past the arrival edge): %s" % ev)
+    for s in gone:
+        v = vs.get(s["id"])
+        if s["pos_m"] != "":
+            bad.append("%s: pos_m %r, want empty" % (s["id"], s["pos_m"]))
+        if v is None or v["teleports"] != "1" or v["arrival_s"] == "":
+            bad.append("%s: vehicles.csv %s" % (s["id"], v and (v["teleports"], v["arrival_s"])))
+        elif abs(float(v["arrival_s"]) - float(s["time_s"])) > 1e-6:
+            bad.append("%s: arrived at %s s, event at %s s" % (s["id"], v["arrival_s"], s["time_s"]))
+    n = sum(int(v["teleports"]) for v in vs.values())
+    with open(jsonpath) as f:
+        js = json.load(f)["teleports"]
+    if not (n == len(ev) == js):
+        bad.append("teleports: vehicles.csv %d, events %d, --json %d" % (n, len(ev), js))
+    verdict("tiny battery, stop: a teleport past the arrival edge is counted as a teleport "
+            "(vehicles.csv, strandings.csv with no edge, --json)", bad,
+            ", ".join("%s at %s s" % (s["id"], s["time_s"]) for s in gone))
+
 def event(label, outdir, name):
     ev = [s for s in strandings(outdir) if s["event"] == name]
     verdict("%s: strandings.csv has a '%s' event" % (label, name),
@@ -682,6 +711,7 @@ if sumo_run "tiny battery, --on-empty stop" "$D" -c "$STRAIGHT" --vehicle "$TINY
   ok "tiny battery, stop: the run ends (exit 0, t = $(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["time_s"])' "$D.json") s)"
   pycheck "tiny stop" empty_stop "$D" 0.1
   pycheck "tiny stop stays" stays_stranded "$D"
+  pycheck "tiny stop teleport arrival" teleport_arrivals "$D" "$D.json"
 fi
 D=$TMP/tiny-ignore
 if sumo_run "tiny battery, --on-empty ignore" "$D" -c "$STRAIGHT" --vehicle "$TINY" --trace-period 0 --end 400 --on-empty ignore; then

@@ -864,6 +864,14 @@ static aev_status on_state(run_ctx *c, fleet_entry *e, double t,
   return st;
 }
 
+/* Is id among the vehicles SUMO teleported in this step? (The list is
+ * empty in almost every step.) */
+static int teleported_now(const run_ctx *c, const char *id) {
+  for (size_t i = 0; i < c->api->teleported_count(c->sim); i++)
+    if (strcmp(c->api->teleported(c->sim, i), id) == 0) return 1;
+  return 0;
+}
+
 static aev_status one_step(run_ctx *c, aev_error *err) {
   double t;
   aev_status st = aev_couple_out_mark(c->out, err);
@@ -881,7 +889,13 @@ static aev_status one_step(run_ctx *c, aev_error *err) {
   for (size_t i = 0; st == AEV_OK && i < c->api->arrived_count(c->sim); i++) {
     fleet_entry *e = fleet_find(&c->fleet, c->api->arrived(c->sim, i));
     if (!e) continue;
-    st = write_vehicle_row(c, e, t, err);
+    if (teleported_now(c, e->id)) {
+      /* A teleport past the arrival edge: the rest of the route was not
+       * driven. The vehicle has left the net, so the event has no place. */
+      e->teleports++;
+      st = record_event(c, e, t, "teleported", "", NAN, err);
+    }
+    if (st == AEV_OK) st = write_vehicle_row(c, e, t, err);
     c->sum->vehicles_arrived++;
     c->sum->arrived_moving += e->sumo_speed_mps > AEV_COUPLE_MOVING_MPS;
     fleet_remove(&c->fleet, e);

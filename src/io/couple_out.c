@@ -544,7 +544,9 @@ aev_status aev_couple_out_stranding(aev_couple_out *o,
   row_csv(o, s->event);
   row_puts(o, ",");
   row_csv(o, s->edge);
-  row_printf(o, ",%.3f,%.7f\n", s->pos_m, s->soc);
+  row_puts(o, ",");
+  row_csv_num(o, "%.3f", s->pos_m); /* none once the vehicle left the net */
+  row_printf(o, ",%.7f\n", s->soc);
   if (row_write(o, F_STRANDINGS) != AEV_OK) return report(o, err);
   return AEV_OK;
 }

@@ -4,6 +4,7 @@
 // libraries share their API under different namespaces, so only `api`
 // differs. Every entry point runs inside guard(), which turns every
 // exception into -1 and a message: nothing C++ leaves this file.
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <iostream>
@@ -123,6 +124,7 @@ const std::vector<int> kFlatMotionVars = {libsumo::VAR_SPEED};
 
 const std::vector<int> kSimVars = {libsumo::VAR_DEPARTED_VEHICLES_IDS,
                                    libsumo::VAR_ARRIVED_VEHICLES_IDS,
+                                   libsumo::VAR_TELEPORT_STARTING_VEHICLES_IDS,
                                    libsumo::VAR_TELEPORT_ENDING_VEHICLES_IDS,
                                    libsumo::VAR_MIN_EXPECTED_VEHICLES};
 
@@ -266,6 +268,14 @@ int shim_step(aev_sumo *s, double *time_s) {
     s->departed = as_list(sim, libsumo::VAR_DEPARTED_VEHICLES_IDS);
     s->arrived = as_list(sim, libsumo::VAR_ARRIVED_VEHICLES_IDS);
     s->teleported = as_list(sim, libsumo::VAR_TELEPORT_ENDING_VEHICLES_IDS);
+    // A teleport that would end beyond the arrival edge ends the trip in
+    // the step it starts: the vehicle is in the starting and the arrived
+    // lists, never in the ending one.
+    for (const std::string &id :
+         as_list(sim, libsumo::VAR_TELEPORT_STARTING_VEHICLES_IDS))
+      if (std::find(s->arrived.begin(), s->arrived.end(), id) !=
+          s->arrived.end())
+        s->teleported.push_back(id);
     s->min_expected =
         static_cast<int>(as_double(sim, libsumo::VAR_MIN_EXPECTED_VEHICLES));
     const libsumo::SubscriptionResults all =

@@ -20,7 +20,7 @@
 extern "C" {
 #endif
 
-#define AEV_SUMO_SHIM_ABI 7
+#define AEV_SUMO_SHIM_ABI 8
 
 /* subscribe() flags */
 #define AEV_SUMO_SUB_POSITION 1
@@ -83,7 +83,9 @@ typedef struct aev_sumo_api {
   const char *(*departed)(const aev_sumo *s, size_t i);
   size_t (*arrived_count)(const aev_sumo *s);
   const char *(*arrived)(const aev_sumo *s, size_t i);
-  /* Vehicles that SUMO teleported (jam, waited too long) in the step. */
+  /* Vehicles that SUMO teleported (jam, waited too long) in the step: those
+   * whose teleport ended, and those whose teleport ended their trip (they
+   * are in the arrived list of the same step too). */
   size_t (*teleported_count)(const aev_sumo *s);
   const char *(*teleported)(const aev_sumo *s, size_t i);
   /* Subscribed vehicles present after the step. */
