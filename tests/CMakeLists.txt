@@ -48,7 +48,7 @@ if(AEV_HAVE_SUMO)
   add_test(NAME test_compare COMMAND ${CMAKE_COMMAND} -E env AEVSIM=$<TARGET_FILE:aevsim> SUMO_HOME=/usr/share/sumo
            bash ${CMAKE_CURRENT_SOURCE_DIR}/test_compare.sh ${AEV_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/compare)
   set_tests_properties(test_compare PROPERTIES TIMEOUT 300)
-  # The examples of README.md and docs/reproduction.md are this build's
+  # The examples of README.md, docs/reproduction.md and docs/gaps.md are this build's
   # output (numbers within one unit of their last printed digit).
   add_test(NAME test_docs_examples
            COMMAND ${CMAKE_COMMAND} -E env SUMO_HOME=/usr/share/sumo
@@ -56,6 +56,13 @@ if(AEV_HAVE_SUMO)
                    $<TARGET_FILE:aevsim> ${AEV_SOURCE_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/docs-examples)
   set_tests_properties(test_docs_examples PROPERTIES TIMEOUT 600)
+  # docs/gaps.md's claims: SUMO's battery device alone against aevsim.
+  add_test(NAME test_gaps
+           COMMAND ${CMAKE_COMMAND} -E env SUMO_HOME=/usr/share/sumo
+                   python3 ${AEV_SOURCE_DIR}/scripts/show-gaps.py --check
+                   --aevsim $<TARGET_FILE:aevsim>
+                   --outdir ${CMAKE_CURRENT_BINARY_DIR}/gaps)
+  set_tests_properties(test_gaps PROPERTIES TIMEOUT 300)
 endif()
 
 # A SUMO shim without SUMO that plays scripted values and failures, and the

@@ -4,14 +4,15 @@ real output of this build.
 
 Usage: test_docs_examples.py AEVSIM SOURCE_DIR WORK_DIR [DOC.md ...]
 
-Every fenced code block of README.md and docs/reproduction.md (or the
-documents named) whose first line is a command, `$ build/aevsim ...` or
-`$ aevsim ...`, is run in document order in one scratch folder laid out like
-the source tree (vehicles/, scenarios/, nets/ and build/aevsim linked in,
-../shared/validation/ holding the training file from tests/fixtures/, so a
-clean clone needs nothing outside itself). Its output is compared with the lines the document shows under the command (stdout
-then stderr, or stderr then stdout: what a terminal interleaves, a pipe
-does not keep):
+Every fenced code block of README.md, docs/reproduction.md and docs/gaps.md
+(or the documents named) whose first line is a command, `$ build/aevsim ...`,
+`$ aevsim ...` or `$ scripts/NAME.py ...`, is run in document order in one
+scratch folder laid out like the source tree (vehicles/, scenarios/, nets/,
+scripts/ and build/aevsim linked in, ../shared/validation/ holding the
+training file from tests/fixtures/, so a clean clone needs nothing outside
+itself). Its output is compared with the lines the document shows under the
+command (stdout then stderr, or stderr then stdout: what a terminal
+interleaves, a pipe does not keep):
 
 - a block that shows the command's first line ("aevsim CMD: ...") is the
   whole output: every line, in order; a line "..." stands for any number of
@@ -140,7 +141,7 @@ def blocks(path):
             continue
         if not fence:
             continue
-        m = re.match(r"^\$ ((?:build/)?aevsim\b.*)$", line)
+        m = re.match(r"^\$ ((?:build/)?aevsim\b.*|scripts/[\w-]+\.py\b.*)$", line)
         if m:
             if cur:
                 out.append(cur)
@@ -156,7 +157,7 @@ def layout(src, work, aevsim):
         shutil.rmtree(work)
     wd = os.path.join(work, "tree")
     os.makedirs(os.path.join(wd, "build"))
-    for d in ("vehicles", "scenarios", "nets"):
+    for d in ("vehicles", "scenarios", "nets", "scripts"):
         os.symlink(os.path.join(src, d), os.path.join(wd, d))
     os.symlink(os.path.abspath(aevsim), os.path.join(wd, "build", "aevsim"))
     val = os.path.join(work, "shared", "validation")
@@ -170,14 +171,17 @@ def main():
     if len(sys.argv) < 4:
         sys.exit(__doc__)
     aevsim, src, work = sys.argv[1:4]
-    docs = sys.argv[4:] or ["README.md", "docs/reproduction.md"]
+    docs = sys.argv[4:] or ["README.md", "docs/reproduction.md", "docs/gaps.md"]
     wd = layout(os.path.abspath(src), os.path.abspath(work), aevsim)
     failed = examples = 0
     for doc in docs:
         for no, cmd, shown in blocks(os.path.join(src, doc)):
             examples += 1
             argv = shlex.split(cmd)
-            argv[0] = os.path.join(wd, "build", "aevsim")
+            if argv[0].startswith("scripts/"):
+                argv = [sys.executable, os.path.join(wd, argv[0])] + argv[1:]
+            else:
+                argv[0] = os.path.join(wd, "build", "aevsim")
             p = subprocess.run(argv, cwd=wd, capture_output=True, text=True,
                                stdin=subprocess.DEVNULL)
             # The two streams' order in one pipe depends on buffering, not
