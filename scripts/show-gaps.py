@@ -15,7 +15,7 @@ It is run four times:
      vehicles/paper-aev.xml;
   C  as A, but with 150 Wh left in the battery (actualBatteryCapacity);
   D  as B, but with a pack that holds 150 Wh between the car's SoC 0.9 and
-     its floor 0.1 (capacity_ah 150 / (0.8 x 360 V)).
+     its floor 0.1 (--set battery.capacity_ah=0.5208333: 150 / (0.8 x 360 V)).
 
 It prints, per car: the time to reach 25 m/s, the largest battery power
 drawn (SUMO: energyConsumed per 1 s step; aevsim: battery_power_w) and, for
@@ -94,11 +94,15 @@ def sumo_alone(work, name, routes):
     return cars
 
 
-def aevsim_run(aevsim, work, name, vehicle):
+def aevsim_run(aevsim, work, name, sets=()):
     d = os.path.join(work, name)
-    run([aevsim, "sumo", "-c",
-         os.path.join(HERE, "scenarios/straight/straight.sumocfg"),
-         "--vehicle", vehicle, "--outdir", d, "--quiet"], HERE)
+    cmd = [aevsim, "sumo", "-c",
+           os.path.join(HERE, "scenarios/straight/straight.sumocfg"),
+           "--vehicle", os.path.join(HERE, "vehicles/paper-aev.xml"),
+           "--outdir", d, "--quiet"]
+    for kv in sets:
+        cmd += ["--set", kv]
+    run(cmd, HERE)
     cars = {c: {"samples": [], "arrival_s": None, "stranded": None} for c in CARS}
     with open(os.path.join(d, "soc-trace.csv"), newline="") as f:
         for r in csv.DictReader(f):
@@ -169,15 +173,13 @@ def report(a, work):
     rewrite(routes, low_routes,
             r'(key="actualBatteryCapacity"\s+value=")[0-9.]+"',
             r'\g<1>%g"' % BUDGET_WH)
-    veh = os.path.join(HERE, "vehicles/paper-aev.xml")
-    low_veh = os.path.join(work, "paper-aev-150wh.xml")
-    rewrite(veh, low_veh, r'capacity_ah="[0-9.]+"',
-            'capacity_ah="%.7f"' % (BUDGET_WH / (0.8 * 360.0)))
+    # The paper car's window is SoC 0.9 to 0.1 of a 360 V pack.
+    low_pack = "battery.capacity_ah=%.7f" % (BUDGET_WH / (0.8 * 360.0))
 
     A = sumo_alone(work, "A-sumo", routes)
-    B = aevsim_run(a.aevsim, work, "B-aevsim", veh)
+    B = aevsim_run(a.aevsim, work, "B-aevsim")
     C = sumo_alone(work, "C-sumo-150wh", low_routes)
-    D = aevsim_run(a.aevsim, work, "D-aevsim-150wh", low_veh)
+    D = aevsim_run(a.aevsim, work, "D-aevsim-150wh", [low_pack])
 
     bad, claims = [], [0]
 

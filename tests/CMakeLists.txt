@@ -95,7 +95,7 @@ endif()
 # every test whose runs may draw a figure.
 set(AEV_LSAN_TESTS test_plot test_plot_cli test_cli test_faults)
 if(AEV_HAVE_SUMO)
-  list(APPEND AEV_LSAN_TESTS test_sumo test_compare test_docs_examples)
+  list(APPEND AEV_LSAN_TESTS test_sumo test_compare test_docs_examples test_gaps)
 endif()
 set_property(TEST ${AEV_LSAN_TESTS} APPEND PROPERTY ENVIRONMENT
   "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")

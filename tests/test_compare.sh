@@ -746,6 +746,24 @@ if [ "$rc" -eq 0 ] && grep -q '^"z0",0,trip shorter than the minimum (or of no d
 else
   fail "0 m trip / --bootstrap 0" "exit $rc: $(excerpt "$ERR") $(excerpt "$OUT")"
 fi
+# --set reaches the cycles' car too: its range run is aevsim range's with the
+# same override (half the paper car's pack: about half its range).
+run compare --quiet --json --outdir "$TMP/zero-trip-set" --vehicle "$VEH" -c "$ZT" --min-trip-km 0 \
+  --cycles udds --no-plots --set battery.capacity_ah=108
+cp "$OUT" "$TMP/zero-trip-set.json"
+run range --vehicle "$VEH" --set battery.capacity_ah=108 --json
+if python3 - "$TMP/zero-trip-set.json" "$OUT" <<'PYEOF'; then
+import json, sys
+c, r = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+ok = (c["sets"] == ["battery.capacity_ah=108"] and
+      abs(c["range_regen_km"] - r["range_km"]) <= 1e-6 * r["range_km"] and
+      150 < r["range_km"] < 200)
+sys.exit(0 if ok else 1)
+PYEOF
+  ok "compare --set: the cycles' car has the override too (range = aevsim range's)"
+else
+  fail "compare --set reaches the cycles" "$(cat "$TMP/zero-trip-set.json" | head -c 300)"
+fi
 # The cycles' PI driver above its stability limit: a warning.
 run compare --quiet --outdir "$TMP/zero-trip-dt" --vehicle "$VEH" -c "$ZT" --cycles udds --cycle-dt 0.5 --no-plots
 if [ "$rc" -eq 0 ] && grep -q "warning: dt 0.5 s is above the PI driver's stability limit" "$ERR"; then
@@ -857,19 +875,19 @@ if [ "$rc" -ne 0 ]; then
 else
   missing=""
   for o in cycles config vehicle equip-type equip-prob equip-ids seed backend gui connect \
-    client-order trace-period end on-empty limp-kmh color-by-soc sumo-arg quiet outdir \
+    client-order trace-period end on-empty limp-kmh color-by-soc set sumo-arg quiet outdir \
     cycle-dt min-trip-km soc-sample bootstrap no-plots json help; do
     grep -qE -- "(^|[ ,])--$o( |$)" "$OUT" || missing="$missing --$o"
   done
   if [ -z "$missing" ]; then
-    ok "compare --help lists every option (26)"
+    ok "compare --help lists every option (27)"
   else
     fail "compare --help lists every option" "missing:$missing"
   fi
 fi
 run sumo --help
-if [ "$rc" -eq 0 ] && grep -qE -- "--export-cycles DIR" "$OUT"; then
-  ok "sumo --help mentions --export-cycles DIR"
+if [ "$rc" -eq 0 ] && grep -qE -- "--export-cycles DIR" "$OUT" && grep -qE -- "--set KEY=VALUE" "$OUT"; then
+  ok "sumo --help mentions --export-cycles DIR and --set KEY=VALUE"
 else
   fail "sumo --help mentions --export-cycles" "exit $rc"
 fi

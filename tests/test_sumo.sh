@@ -383,6 +383,26 @@ def teleport_arrivals(outdir, jsonpath):
             "(vehicles.csv, strandings.csv with no edge, --json)", bad,
             ", ".join("%s at %s s" % (s["id"], s["time_s"]) for s in gone))
 
+def same_vehicles(a_dir, b_dir, b_json, override):
+    """Two runs whose vehicles.csv must agree in every column but the
+    vehicle file (a: an edited file, b: the paper car with --set)."""
+    a = {v["id"]: v for v in vehicles(a_dir)}
+    b = {v["id"]: v for v in vehicles(b_dir)}
+    bad = [] if sorted(a) == sorted(b) else ["ids %s against %s" % (sorted(a), sorted(b))]
+    for i in sorted(set(a) & set(b)):
+        for k in a[i]:
+            if k != "vehicle_file" and a[i][k] != b[i][k]:
+                bad.append("%s %s: %s against %s" % (i, k, a[i][k], b[i][k]))
+    for k in ("strandings.csv",):
+        if open(os.path.join(a_dir, k)).read() != open(os.path.join(b_dir, k)).read():
+            bad.append("%s differs" % k)
+    with open(b_json) as f:
+        sets = json.load(f)["sets"]
+    if sets != [override]:
+        bad.append("--json sets %r" % (sets,))
+    verdict("--set %s gives the edited file's run (vehicles.csv, strandings.csv; "
+            "--json sets)" % override, bad, "%d vehicles" % len(a))
+
 def event(label, outdir, name):
     ev = [s for s in strandings(outdir) if s["event"] == name]
     verdict("%s: strandings.csv has a '%s' event" % (label, name),
@@ -712,6 +732,13 @@ if sumo_run "tiny battery, --on-empty stop" "$D" -c "$STRAIGHT" --vehicle "$TINY
   pycheck "tiny stop" empty_stop "$D" 0.1
   pycheck "tiny stop stays" stays_stranded "$D"
   pycheck "tiny stop teleport arrival" teleport_arrivals "$D" "$D.json"
+  # --set: the paper car with the fixture's 0.3 Ah pack drives the same as
+  # the fixture file, and the override is in the summary.
+  DS=$TMP/tiny-by-set
+  if sumo_run "--set battery.capacity_ah=0.3" "$DS" -c "$STRAIGHT" --vehicle "$VEH" \
+    --set battery.capacity_ah=0.3 --trace-period 0 --end 400; then
+    pycheck "set = edited file" same_vehicles "$D" "$DS" "$DS.json" "battery.capacity_ah=0.3"
+  fi
 fi
 D=$TMP/tiny-ignore
 if sumo_run "tiny battery, --on-empty ignore" "$D" -c "$STRAIGHT" --vehicle "$TINY" --trace-period 0 --end 400 --on-empty ignore; then

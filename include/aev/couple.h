@@ -94,6 +94,11 @@ typedef struct {
   uint64_t seed;
   int seed_given;      /* pass --seed to SUMO too */
   const char *vehicle; /* --vehicle: every passenger car (may be NULL) */
+  /* "key=value" overrides applied in order to every vehicle file as it is
+   * loaded (aev_vehicle_set_list): a parameter study in traffic without
+   * editing the files. A file they do not fit fails with AEV_ERR_ARGUMENT. */
+  const char *const *sets;
+  int n_sets;
   const aev_equip_rule *rules;
   int n_rules;
   const char *const *sumo_args; /* extra arguments for SUMO */

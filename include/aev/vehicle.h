@@ -50,6 +50,13 @@ aev_status aev_vehicle_validate(const aev_vehicle *v, const char *name,
 aev_status aev_vehicle_set(aev_vehicle *v, const char *key, const char *value,
                            aev_error *err);
 
+/* Applies n overrides "key=value" in order with aev_vehicle_set. On failure
+ * *v holds the ones before the failed one and err's message starts with the
+ * override ("battery.capacity_ah=-1: ..."); an override without '=' or with
+ * a key longer than 127 characters is AEV_ERR_ARGUMENT. */
+aev_status aev_vehicle_set_list(aev_vehicle *v, const char *const *sets, int n,
+                                aev_error *err);
+
 #ifdef __cplusplus
 }
 #endif

@@ -49,6 +49,8 @@ typedef struct {
 typedef struct {
   vdef **items;
   size_t n, cap;
+  const char *const *sets; /* overrides for every file (options' sets) */
+  int n_sets;
 } vdef_list;
 
 static const vdef *vdef_get(vdef_list *l, const char *path, aev_error *err) {
@@ -70,7 +72,13 @@ static const vdef *vdef_get(vdef_list *l, const char *path, aev_error *err) {
     aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
     return NULL;
   }
-  if (aev_vehicle_load(path, &d->v, err) != AEV_OK) {
+  aev_error e = {AEV_OK, ""};
+  aev_status st = aev_vehicle_load(path, &d->v, err);
+  if (st == AEV_OK &&
+      aev_vehicle_set_list(&d->v, l->sets, l->n_sets, &e) != AEV_OK)
+    st = aev_error_set(err, AEV_ERR_ARGUMENT, "%s: override %s", path,
+                       e.message);
+  if (st != AEV_OK) {
     free(d->path);
     free(d);
     return NULL;
@@ -1066,6 +1074,8 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
   memset(&c, 0, sizeof c);
   memset(s, 0, sizeof *s);
   c.o = o;
+  c.defs.sets = o->sets;
+  c.defs.n_sets = o->n_sets;
   c.sum = s;
   s->soc_min = 1.0;
   c.wall0_s = wall_now_s();

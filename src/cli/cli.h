@@ -127,11 +127,13 @@ extern const cli_command cli_cmd_plot;
 
 #define CLI_MAX_RULES 64
 #define CLI_MAX_SUMO_ARGS 32
+#define CLI_MAX_SETS 32
 
 typedef struct {
   aev_couple_options o;
   aev_equip_rule rules[CLI_MAX_RULES];
   const char *sumo_args[CLI_MAX_SUMO_ARGS];
+  const char *sets[CLI_MAX_SETS]; /* --set, applied to every vehicle file */
   char host[256];
   int json, quiet;
   const cli_command *cmd;
@@ -153,6 +155,10 @@ void cli_sumo_draw_progress(void *user, const aev_couple_progress *p);
 void cli_sumo_report_failure(const cli_sumo_args *a, aev_status st,
                              const aev_error *err, long steps);
 int cli_sumo_exit_code(aev_status st);
+/* The --set overrides: an "overrides" line of the text summary (none
+ * without any), and a JSON array of them. */
+void cli_sumo_print_sets(FILE *fp, const aev_couple_options *o);
+json_t *cli_sumo_sets_json(const aev_couple_options *o);
 
 /* The option-list entries of the scenario options. */
 /* CLI_SUMO_OPTIONS_WITH(VEHICLE_HELP, VEHICLE_DEFAULT): --vehicle's text
@@ -204,6 +210,11 @@ int cli_sumo_exit_code(aev_status st);
        "colour equipped vehicles from red (empty) to green (full) for "        \
        "sumo-gui",                                                             \
        "off"},                                                                 \
+      {"set", CLI_OPT_SET, "KEY=VALUE",                                        \
+       "override a parameter of every vehicle file, e.g. "                     \
+       "battery.capacity_ah=100 (repeatable; keys as in "                      \
+       "docs/vehicle-format.md)",                                              \
+       "none"},                                                                \
       {"sumo-arg", CLI_OPT_SUMO_ARG, "ARG",                                    \
        "pass ARG on to SUMO (repeatable), e.g. --sumo-arg=--time-to-teleport " \
        "--sumo-arg=-1",                                                        \
@@ -299,8 +310,6 @@ int cli_parse_word(const cli_command *cmd, const cli_option *opt,
 #define CLI_OPTIONS_OUTPUT                                                     \
   CLI_OPTION_SET, CLI_OPTION_TRACE, CLI_OPTION_JSON, CLI_OPTION_END
 
-#define CLI_MAX_SETS 32
-
 /* The options common to the run commands, with their parsed values. */
 typedef struct {
   const char *vehicle; /* path */
@@ -311,6 +320,10 @@ typedef struct {
   int n_sets;
 } cli_common_args;
 
+/* Adds a --set KEY=VALUE to sets (at most CLI_MAX_SETS). 0 or an exit
+ * status. */
+int cli_add_set(const cli_command *cmd, const char **sets, int *n,
+                const char *arg);
 /* Handles CLI_OPT_VEHICLE, _DT, _SET, _TRACE and _JSON; *handled says whether
  * id was one of them. Returns 0 or an exit status. */
 int cli_common_option(cli_common_args *a, const cli_command *cmd,

@@ -262,6 +262,16 @@ int cli_parse_word(const cli_command *cmd, const cli_option *opt,
                          arg, valid);
 }
 
+int cli_add_set(const cli_command *cmd, const char **sets, int *n,
+                const char *arg) {
+  if (!strchr(arg, '=') || arg[0] == '=')
+    return cli_usage_error(cmd, "--set %s: expected KEY=VALUE", arg);
+  if (*n >= CLI_MAX_SETS)
+    return cli_usage_error(cmd, "--set: at most %d overrides", CLI_MAX_SETS);
+  sets[(*n)++] = arg;
+  return 0;
+}
+
 int cli_common_option(cli_common_args *a, const cli_command *cmd,
                       const cli_option *opt, const char *arg, int *handled) {
   *handled = 1;
@@ -279,12 +289,7 @@ int cli_common_option(cli_common_args *a, const cli_command *cmd,
     a->json = 1;
     return 0;
   case CLI_OPT_SET:
-    if (!strchr(arg, '=') || arg[0] == '=')
-      return cli_usage_error(cmd, "--set %s: expected KEY=VALUE", arg);
-    if (a->n_sets >= CLI_MAX_SETS)
-      return cli_usage_error(cmd, "--set: at most %d overrides", CLI_MAX_SETS);
-    a->sets[a->n_sets++] = arg;
-    return 0;
+    return cli_add_set(cmd, a->sets, &a->n_sets, arg);
   default:
     *handled = 0;
     return 0;
@@ -319,17 +324,8 @@ int cli_load_vehicle(const cli_command *cmd, const cli_common_args *a,
     cli_error(cmd, "%s", err.message);
     return st == AEV_ERR_NOMEM ? CLI_EXIT_INTERNAL : CLI_EXIT_INPUT;
   }
-  for (int i = 0; i < a->n_sets; i++) {
-    char key[128];
-    const char *eq = strchr(a->sets[i], '=');
-    size_t len = (size_t)(eq - a->sets[i]);
-    if (len >= sizeof key)
-      return cli_usage_error(cmd, "--set %s: key too long", a->sets[i]);
-    memcpy(key, a->sets[i], len);
-    key[len] = '\0';
-    if (aev_vehicle_set(v, key, eq + 1, &err) != AEV_OK)
-      return cli_usage_error(cmd, "--set %s: %s", a->sets[i], err.message);
-  }
+  if (aev_vehicle_set_list(v, a->sets, a->n_sets, &err) != AEV_OK)
+    return cli_usage_error(cmd, "--set %s", err.message);
   return 0;
 }
 

@@ -134,6 +134,8 @@ int cli_sumo_option(cli_sumo_args *a, const cli_command *cmd,
   case CLI_OPT_COLOR_BY_SOC:
     o->color_by_soc = 1;
     return 0;
+  case CLI_OPT_SET:
+    return cli_add_set(cmd, a->sets, &o->n_sets, arg);
   case CLI_OPT_SUMO_ARG:
     if (o->n_sumo_args >= CLI_MAX_SUMO_ARGS)
       return cli_usage_error(cmd, "at most %d --sumo-arg", CLI_MAX_SUMO_ARGS);
@@ -158,6 +160,7 @@ void cli_sumo_args_init(cli_sumo_args *a, const cli_command *cmd,
   aev_couple_options_init(&a->o);
   a->o.rules = a->rules;
   a->o.sumo_args = a->sumo_args;
+  a->o.sets = a->sets;
   a->o.outdir = outdir;
 }
 
@@ -249,4 +252,19 @@ void cli_sumo_report_failure(const cli_sumo_args *a, aev_status st,
               "the outputs in %s end at the last finished step; run.json "
               "says \"incomplete\"",
               a->o.outdir ? a->o.outdir : ".");
+}
+
+void cli_sumo_print_sets(FILE *fp, const aev_couple_options *o) {
+  if (o->n_sets == 0) return;
+  fprintf(fp, "  %-24s ", "overrides");
+  for (int i = 0; i < o->n_sets; i++)
+    fprintf(fp, "%s%s", i ? ", " : "", o->sets[i]);
+  fputs(" (every vehicle file)\n", fp);
+}
+
+json_t *cli_sumo_sets_json(const aev_couple_options *o) {
+  json_t *a = json_array();
+  for (int i = 0; i < o->n_sets; i++)
+    json_array_append_new(a, json_string(o->sets[i]));
+  return a;
 }

@@ -84,6 +84,7 @@ static void print_text(const compare_args *a, const aev_compare_result *r) {
   printf("aevsim compare: %s on %d cycle%s and in %s\n", a->c.vehicle,
          r->n_cycles, r->n_cycles == 1 ? "" : "s",
          a->s.o.sumocfg ? a->s.o.sumocfg : "a running SUMO");
+  cli_sumo_print_sets(stdout, &a->s.o);
   for (int j = 0; j < r->n_cycles; j++) {
     const aev_compare_cycle *cy = &r->cycles[j];
     char label[96];
@@ -155,6 +156,7 @@ static const char *const pattern_keys[AEV_CMP_PATTERN_FIGURES] = {
 static int print_json(const compare_args *a, const aev_compare_result *r) {
   json_t *j = json_object();
   json_object_set_new(j, "vehicle", json_string(a->c.vehicle));
+  json_object_set_new(j, "sets", cli_sumo_sets_json(&a->s.o));
   json_object_set_new(j, "outdir", json_string(a->c.outdir));
   json_object_set_new(j, "report", json_string(r->report_path));
   json_t *cycles = json_array();
@@ -267,8 +269,11 @@ static int compare_main(const cli_command *cmd, int argc, char **argv) {
   /* The cycles are driven by the PI driver at --cycle-dt: above its
    * stability limit their figures are wrong (the traffic's are not). */
   aev_vehicle v;
-  if (aev_vehicle_load(a.s.o.vehicle, &v, &err) == AEV_OK)
+  if (aev_vehicle_load(a.s.o.vehicle, &v, &err) == AEV_OK) {
+    if (aev_vehicle_set_list(&v, a.s.sets, a.s.o.n_sets, &err) != AEV_OK)
+      return cli_usage_error(cmd, "--set %s", err.message);
     cli_warn_pi_dt(cmd, &v, a.c.cycle_dt_s);
+  }
   a.c.vehicle = a.s.o.vehicle;
   a.c.cycles = a.cycles;
   a.c.sumo = a.s.o;

@@ -38,6 +38,7 @@ static void print_text(const cli_sumo_args *a, const aev_couple_summary *s) {
          o->connect_host ? "a running SUMO" : o->sumocfg,
          s->backend[0] ? s->backend : "-", o->gui ? " (sumo-gui)" : "",
          s->time_s, s->wall_s, rate, s->completed ? "" : " - INCOMPLETE");
+  cli_sumo_print_sets(stdout, o);
   cli_line(stdout, "vehicles",
            "%ld departed, %ld equipped, %ld of them "
            "arrived",
@@ -76,6 +77,7 @@ static int print_json(const cli_sumo_args *a, const aev_couple_summary *s) {
   json_t *j = json_pack("{s:s?, s:s, s:b, s:b, s:s}", "sumocfg", o->sumocfg,
                         "backend", s->backend, "gui", o->gui, "completed",
                         s->completed, "outdir", o->outdir);
+  json_object_set_new(j, "sets", cli_sumo_sets_json(o));
   json_object_set_new(j, "time_s", cli_json_real(s->time_s));
   json_object_set_new(j, "wall_s", cli_json_real(s->wall_s));
   json_object_set_new(j, "steps", json_integer(s->steps));

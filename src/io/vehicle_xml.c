@@ -1721,3 +1721,26 @@ aev_status aev_vehicle_set(aev_vehicle *v, const char *key, const char *value,
   if (st == AEV_OK) *v = copy;
   return st;
 }
+
+aev_status aev_vehicle_set_list(aev_vehicle *v, const char *const *sets, int n,
+                                aev_error *err) {
+  for (int i = 0; i < n; i++) {
+    char key[128];
+    aev_error e = {AEV_OK, ""};
+    const char *eq = sets[i] ? strchr(sets[i], '=') : NULL;
+    if (!eq)
+      return aev_error_set(err, AEV_ERR_ARGUMENT,
+                           "%s: expected KEY=VALUE, e.g. "
+                           "transmission.gear_ratio=7.5",
+                           sets[i] ? sets[i] : "(null)");
+    size_t len = (size_t)(eq - sets[i]);
+    if (len >= sizeof key)
+      return aev_error_set(err, AEV_ERR_ARGUMENT, "%s: key too long", sets[i]);
+    memcpy(key, sets[i], len);
+    key[len] = '\0';
+    aev_status st = aev_vehicle_set(v, key, eq + 1, &e);
+    if (st != AEV_OK)
+      return aev_error_set(err, st, "%s: %s", sets[i], e.message);
+  }
+  return AEV_OK;
+}
