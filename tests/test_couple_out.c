@@ -604,6 +604,45 @@ static void test_incomplete_run_is_marked(void **state) {
   remove_outputs(dir);
 }
 
+/* run.json says how the run was made: scenario, backend, vehicle files and
+ * overrides, from "running" on and still after the end; text is escaped, and
+ * a run with a connected SUMO has no sumocfg. */
+static void test_run_json_describes_the_run(void **state) {
+  (void)state;
+  char dir[512];
+  tmp_dir(dir, sizeof dir, "runinfo");
+  aev_couple_out *o = open_ok(dir);
+  aev_error err = {0};
+  const char *files[] = {"vehicles/paper-aev.xml", "odd \"name\".xml"};
+  const char *sets[] = {"battery.capacity_ah=100", "body.mass_kg=1800"};
+  aev_couple_run_info info = {"s/grid.sumocfg", "libsumo", files, 2, sets, 2};
+  ok(aev_couple_out_describe(o, &info, &err), &err);
+  const char *want =
+      "\"run\": {\"sumocfg\": \"s/grid.sumocfg\", \"backend\": \"libsumo\", "
+      "\"vehicle_files\": [\"vehicles/paper-aev.xml\", \"odd "
+      "\\\"name\\\".xml\"], "
+      "\"sets\": [\"battery.capacity_ah=100\", \"body.mass_kg=1800\"]},";
+  char *run = slurp(dir, "run.json");
+  assert_non_null(strstr(run, "\"status\": \"running\""));
+  assert_non_null(strstr(run, want));
+  free(run);
+  close_ok(&o);
+  run = slurp(dir, "run.json");
+  assert_non_null(strstr(run, "\"status\": \"complete\""));
+  assert_non_null(strstr(run, want));
+  free(run);
+  o = open_ok(dir);
+  aev_couple_run_info remote = {NULL, "traci", files, 1, NULL, 0};
+  ok(aev_couple_out_describe(o, &remote, &err), &err);
+  close_ok(&o);
+  run = slurp(dir, "run.json");
+  assert_non_null(strstr(run, "\"run\": {\"sumocfg\": null, \"backend\": "
+                              "\"traci\", \"vehicle_files\": "
+                              "[\"vehicles/paper-aev.xml\"], \"sets\": []},"));
+  free(run);
+  remove_outputs(dir);
+}
+
 /* Closing without saying how the run ended marks it incomplete; a run
  * that ended says "complete". */
 static void test_run_json_complete(void **state) {
@@ -828,6 +867,7 @@ int main(void) {
       cmocka_unit_test(test_close_null),
       cmocka_unit_test(test_incomplete_run_is_marked),
       cmocka_unit_test(test_run_json_complete),
+      cmocka_unit_test(test_run_json_describes_the_run),
   };
   int failed = cmocka_run_group_tests(tests, NULL, NULL);
   xmlCleanupParser();

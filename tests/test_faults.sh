@@ -232,15 +232,16 @@ fi
 for sig in INT TERM; do
   for backend in libsumo traci; do
     name=sig$sig-$backend
-    # With libsumo, LeakSanitizer's own tracer can crash (signal 11 in its
-    # stop-the-world step) at the exit of an interrupted run, as at the end
-    # of test_sumo's libsumo runs (tests/CMakeLists.txt); seen once in a
-    # sanitized CI run, which turned exit 130 into 1. The leak check stays
-    # on for TraCI; without the sanitizers ASAN_OPTIONS does nothing.
-    # test_valgrind's sumo-sigint run checks the interrupted libsumo exit
-    # for leaks instead.
-    leaks=""
-    [ "$backend" = libsumo ] && leaks=detect_leaks=0
+    # LeakSanitizer's own tracer can crash (signal 11 in its stop-the-world
+    # step) at the exit of an interrupted run, as at the end of test_sumo's
+    # libsumo runs (tests/CMakeLists.txt), and the crash turns exit 130/143
+    # into 1: seen with libsumo in a sanitized CI run, and on 2026-12-21
+    # with traci (SIGTERM, 2 of 7 runs of a sanitized build; 0 of 7 for the
+    # commit before, within chance). So no leak check here for either
+    # backend; without the sanitizers ASAN_OPTIONS does nothing.
+    # test_valgrind's sumo-sigint and sumo-sigint-traci runs check the
+    # interrupted exit of both backends for leaks instead.
+    leaks=detect_leaks=0
     ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}$leaks" \
       "$AEVSIM" sumo -c "$TMP/kill/grid.sumocfg" --vehicle "$VEH" \
         --backend "$backend" --sumo-arg --step-length --sumo-arg 0.1 \

@@ -400,8 +400,14 @@ def same_vehicles(a_dir, b_dir, b_json, override):
         sets = json.load(f)["sets"]
     if sets != [override]:
         bad.append("--json sets %r" % (sets,))
+    with open(os.path.join(b_dir, "run.json")) as f:
+        run = json.load(f)["run"]
+    files = sorted({v["vehicle_file"] for v in b.values()})
+    if run["sets"] != [override] or run["vehicle_files"] != files or not run["sumocfg"]:
+        bad.append("run.json run %r (vehicles.csv files %r)" % (run, files))
     verdict("--set %s gives the edited file's run (vehicles.csv, strandings.csv; "
-            "--json sets)" % override, bad, "%d vehicles" % len(a))
+            "--json sets; run.json names the files and the override)" % override, bad,
+            "%d vehicles" % len(a))
 
 def event(label, outdir, name):
     ev = [s for s in strandings(outdir) if s["event"] == name]

@@ -13,10 +13,11 @@
 #     --on-empty limp, --trace-period 10, --export-cycles: the slope subscription,
 #     positions read only for samples, the limp / stranded / teleport events and the
 #     per-vehicle speed histories
-#   - libsumo on scenarios/grid interrupted by SIGINT once soc-trace.csv has 200
-#     rows: the interrupted exit (status 130) must leak nothing of ours either; the
-#     sanitized build cannot check it (LeakSanitizer's tracer crashes at the exit of
-#     an interrupted libsumo run, tests/test_faults.sh), so this is its leak check
+#   - libsumo and traci on scenarios/grid interrupted by SIGINT once soc-trace.csv
+#     has 200 rows: the interrupted exit (status 130) must leak nothing of ours
+#     either; the sanitized build cannot check it (LeakSanitizer's tracer crashes
+#     at the exit of an interrupted run of either backend, tests/test_faults.sh),
+#     so this is its leak check
 #   - aevsim compare, small: UDDS only, scenarios/grid to t = 240 s (libsumo), trips
 #     of 0.5 km and more counted (~20 vehicles), 100 bootstrap resamples, its report
 #     and figures
@@ -32,7 +33,8 @@
 # AddressSanitizer build. Skips the SUMO runs, with a note, when the build has no
 # SUMO shim or sumo is missing. Each valgrind log is kept in SCRATCH_DIR/run/NAME.vg.
 # VALGRIND_RUNS=LIST (comma-separated names: cycle, validate, sumo-traci,
-# sumo-libsumo, sumo-events, sumo-sigint, compare) runs only those. Takes ~1.7 min on
+# sumo-libsumo, sumo-events, sumo-sigint, sumo-sigint-traci, compare) runs only
+# those. Takes ~1.7 min on
 # the 2-core machine (cycle 2 s, validate 13 s, sumo-traci 13 s, sumo-libsumo 19 s,
 # sumo-events 6 s, sumo-sigint 12 s, compare 26 s).
 set -u
@@ -193,6 +195,8 @@ if [ "$have_sumo" -eq 1 ]; then
     --trace-period 10 --export-cycles "$TMP/sumo-events-cycles" \
     --outdir "$TMP/sumo-events" --quiet --json
   vg_sigint sumo-sigint 200 sumo -c "$GRID" --vehicle "$VEH" --end 600 --quiet
+  vg_sigint sumo-sigint-traci 200 sumo -c "$GRID" --vehicle "$VEH" --end 600 \
+    --backend traci --quiet
   vg compare compare --vehicle "$VEH" -c "$GRID" --cycles udds --end 240 \
     --min-trip-km 0.5 --bootstrap 100 --outdir "$TMP/compare" --quiet
   # the two backends under valgrind must still write the same rows

@@ -1043,6 +1043,25 @@ static aev_status preload(run_ctx *c, aev_error *err) {
   return AEV_OK;
 }
 
+/* run.json names the scenario, the backend, every vehicle file loaded
+ * (preload loaded them all) and the overrides. */
+static aev_status describe_run(run_ctx *c, const char *backend,
+                               aev_error *err) {
+  const char **files = calloc(c->defs.n ? c->defs.n : 1, sizeof *files);
+  if (!files) return aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
+  for (size_t i = 0; i < c->defs.n; i++)
+    files[i] = c->defs.items[i]->path;
+  aev_couple_run_info info = {c->o->connect_host ? NULL : c->o->sumocfg,
+                              backend,
+                              files,
+                              (int)c->defs.n,
+                              c->o->sets,
+                              c->o->n_sets};
+  aev_status st = aev_couple_out_describe(c->out, &info, err);
+  free(files);
+  return st;
+}
+
 /* The net file must be there before SUMO is asked to load it: an input
  * error (exit 3), not a SUMO failure. */
 static aev_status check_net(const aev_sumocfg *cfg, aev_error *err) {
@@ -1100,6 +1119,7 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
   }
   if (st == AEV_OK) st = aev_equip_check(c.rules, c.types, type_known, &c, err);
   if (st == AEV_OK) st = aev_couple_out_open(o->outdir, &c.out, err);
+  if (st == AEV_OK) st = describe_run(&c, s->backend, err);
   if (st == AEV_OK && o->export_cycles_dir)
     st = aev__make_dirs(o->export_cycles_dir, err);
   if (st == AEV_OK) {

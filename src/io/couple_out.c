@@ -68,6 +68,7 @@ struct aev_couple_out {
   char *path[F_COUNT];
   int file_failed[F_COUNT];
   char *run_path; /* run.json */
+  char *run_info; /* the "run" object of run.json, or NULL */
   /* how the run ended, for battery.xml's closing comment and run.json */
   int end_set, end_completed, end_step_unfinished;
   double end_time_s;
@@ -317,6 +318,7 @@ static aev_status write_run_json(aev_couple_out *o, const char *status) {
     return fail(o, e.status, "%s", e.message);
   FILE *fp = f.fp;
   fprintf(fp, "{\n  \"status\": \"%s\",\n", status);
+  if (o->run_info) fprintf(fp, "  \"run\": %s,\n", o->run_info);
   if (o->end_set) {
     fprintf(fp, "  \"last_step_s\": %.3f,\n  \"steps\": %ld,\n",
             isfinite(o->end_time_s) ? o->end_time_s : 0.0, o->end_steps);
@@ -333,6 +335,48 @@ static aev_status write_run_json(aev_couple_out *o, const char *status) {
   return AEV_OK;
 }
 
+static void json_string_list(FILE *fp, const char *const *items, int n) {
+  fputc('[', fp);
+  for (int i = 0; i < n; i++) {
+    if (i) fputs(", ", fp);
+    json_string(fp, items[i] ? items[i] : "");
+  }
+  fputc(']', fp);
+}
+
+aev_status aev_couple_out_describe(aev_couple_out *o,
+                                   const aev_couple_run_info *info,
+                                   aev_error *err) {
+  if (!o || !info)
+    return aev_error_set(err, AEV_ERR_ARGUMENT,
+                         "aev_couple_out_describe: no %s",
+                         !o ? "output handle" : "run info");
+  char *text = NULL;
+  size_t len = 0;
+  FILE *fp = open_memstream(&text, &len);
+  if (!fp) return aev_error_set(err, AEV_ERR_NOMEM, "run.json: out of memory");
+  fputs("{\"sumocfg\": ", fp);
+  if (info->sumocfg)
+    json_string(fp, info->sumocfg);
+  else
+    fputs("null", fp);
+  fputs(", \"backend\": ", fp);
+  json_string(fp, info->backend ? info->backend : "");
+  fputs(", \"vehicle_files\": ", fp);
+  json_string_list(fp, info->vehicle_files, info->n_vehicle_files);
+  fputs(", \"sets\": ", fp);
+  json_string_list(fp, info->sets, info->n_sets);
+  fputc('}', fp);
+  if (fclose(fp) != 0 || !text) {
+    free(text);
+    return aev_error_set(err, AEV_ERR_NOMEM, "run.json: out of memory");
+  }
+  free(o->run_info);
+  o->run_info = text;
+  aev_status st = write_run_json(o, "running");
+  return st == AEV_OK ? AEV_OK : report(o, err);
+}
+
 /* ---- public ---- */
 
 static void destroy(aev_couple_out *o) {
@@ -341,6 +385,7 @@ static void destroy(aev_couple_out *o) {
     free(o->path[f]);
   }
   free(o->run_path);
+  free(o->run_info);
   free(o->row);
   free(o);
 }

@@ -25,6 +25,22 @@ typedef struct aev_couple_out aev_couple_out;
 aev_status aev_couple_out_open(const char *outdir, aev_couple_out **out,
                                aev_error *err);
 
+/* What the run was, for run.json (so that its outputs say how they were
+ * made): the scenario (NULL: a running SUMO), the backend, the vehicle
+ * files and the --set overrides applied to each. Copied; call after open,
+ * before the first step. */
+typedef struct {
+  const char *sumocfg;
+  const char *backend;
+  const char *const *vehicle_files;
+  int n_vehicle_files;
+  const char *const *sets;
+  int n_sets;
+} aev_couple_run_info;
+aev_status aev_couple_out_describe(aev_couple_out *o,
+                                   const aev_couple_run_info *info,
+                                   aev_error *err);
+
 typedef struct {
   double time_s;
   const char *id;
