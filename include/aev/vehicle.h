@@ -57,6 +57,13 @@ aev_status aev_vehicle_set(aev_vehicle *v, const char *key, const char *value,
 aev_status aev_vehicle_set_list(aev_vehicle *v, const char *const *sets, int n,
                                 aev_error *err);
 
+/* aev_vehicle_load, then aev_vehicle_set_list: the file as the run uses it.
+ * An override the file does not accept is AEV_ERR_ARGUMENT, its message
+ * "PATH: override KEY=VALUE: ...". */
+aev_status aev_vehicle_load_overridden(const char *path,
+                                       const char *const *sets, int n,
+                                       aev_vehicle *v, aev_error *err);
+
 #ifdef __cplusplus
 }
 #endif

@@ -621,13 +621,9 @@ aev_status aev_compare_run(const aev_compare_options *o, aev_compare_result *r,
   if (!c) return aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
   c->o = o;
   c->r = r;
-  st = aev_vehicle_load(o->vehicle, &c->vehicle, err);
   /* The cycles' car is the traffic's: the same overrides. */
-  aev_error set_err = {AEV_OK, ""};
-  if (st == AEV_OK && aev_vehicle_set_list(&c->vehicle, o->sumo.sets,
-                                           o->sumo.n_sets, &set_err) != AEV_OK)
-    st = aev_error_set(err, AEV_ERR_ARGUMENT, "%s: override %s", o->vehicle,
-                       set_err.message);
+  st = aev_vehicle_load_overridden(o->vehicle, o->sumo.sets, o->sumo.n_sets,
+                                   &c->vehicle, err);
   if (st == AEV_OK && !realpath(o->vehicle, c->vehicle_real))
     snprintf(c->vehicle_real, sizeof c->vehicle_real, "%s", o->vehicle);
   if (st == AEV_OK) st = aev__make_dirs(o->outdir, err);

@@ -72,13 +72,8 @@ static const vdef *vdef_get(vdef_list *l, const char *path, aev_error *err) {
     aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
     return NULL;
   }
-  aev_error e = {AEV_OK, ""};
-  aev_status st = aev_vehicle_load(path, &d->v, err);
-  if (st == AEV_OK &&
-      aev_vehicle_set_list(&d->v, l->sets, l->n_sets, &e) != AEV_OK)
-    st = aev_error_set(err, AEV_ERR_ARGUMENT, "%s: override %s", path,
-                       e.message);
-  if (st != AEV_OK) {
+  if (aev_vehicle_load_overridden(path, l->sets, l->n_sets, &d->v, err) !=
+      AEV_OK) {
     free(d->path);
     free(d);
     return NULL;

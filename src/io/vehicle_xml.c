@@ -1744,3 +1744,14 @@ aev_status aev_vehicle_set_list(aev_vehicle *v, const char *const *sets, int n,
   }
   return AEV_OK;
 }
+
+aev_status aev_vehicle_load_overridden(const char *path,
+                                       const char *const *sets, int n,
+                                       aev_vehicle *v, aev_error *err) {
+  aev_error e = {AEV_OK, ""};
+  aev_status st = aev_vehicle_load(path, v, err);
+  if (st == AEV_OK && aev_vehicle_set_list(v, sets, n, &e) != AEV_OK)
+    st = aev_error_set(err, AEV_ERR_ARGUMENT, "%s: override %s", path,
+                       e.message);
+  return st;
+}
