@@ -576,6 +576,50 @@ assert d["abs_error"]["udds"]["rows"] == 8 and math.isfinite(d["abs_error"]["udd
   else
     fail "validate MPGe-only rows" "exit $rc: $(excerpt "$OUT") $(excerpt "$ERR")"
   fi
+  # A list of cars never tested: no test id, no config, no result column.
+  # Every row is predicted as in the full file (the results do not enter a
+  # prediction), none compared; the rated power check still flags the Kona
+  # and Niro rows. A header with the Wh/mi columns left out measures every
+  # row by 33,705 / MPGe: the same 43 clean rows.
+  python3 - "$EPA" "$TMP" <<'PY'
+import csv, sys
+rows = list(csv.reader(open(sys.argv[1], newline="")))
+def write(name, drop):
+    keep = [i for i, c in enumerate(rows[0]) if c not in drop]
+    with open(sys.argv[2] + "/" + name, "w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        for r in rows:
+            w.writerow([r[i] for i in keep])
+write("epa-untested.csv", {"test_vehicle_id", "config", "udds_mpge_unadj",
+      "hwfet_mpge_unadj", "udds_wh_per_mi_ac", "hwfet_wh_per_mi_ac"})
+write("epa-no-wh.csv", {"udds_wh_per_mi_ac", "hwfet_wh_per_mi_ac"})
+PY
+  run validate --epa "$TMP/epa-untested.csv" --json
+  cp "$OUT" "$TMP/untested.json"
+  run validate --epa "$TMP/epa-no-wh.csv" --json
+  if [ "$rc" -eq 0 ] && python3 - "$TMP/val1.json" "$TMP/untested.json" "$OUT" <<'PY'; then
+import json, sys
+full, un, nowh = (json.load(open(p)) for p in sys.argv[1:4])
+assert un["rows"] == 56 and un["clean"] == 0, (un["rows"], un["clean"])
+flagged = [x["line"] for x in un["vehicles"] if x["data_error"]]
+assert flagged == [37, 46], flagged  # Kona, Niro: rated_hp
+assert un["without_result"] == 54, un["without_result"]
+assert un["abs_error"]["udds"]["rows"] == 0, un["abs_error"]
+f = {x["line"]: x for x in full["vehicles"]}
+for x in un["vehicles"]:
+    for c in ("udds", "hwfet"):
+        assert x[c + "_measured"] is None and x[c + "_error_pct"] is None, x
+        assert x[c + "_predicted"] == f[x["line"]][c + "_predicted"], x
+assert nowh["clean"] == 43 and nowh["abs_error"]["udds"]["rows"] == 43
+for x in nowh["vehicles"]:
+    if not x["data_error"]:
+        m = f[x["line"]]["udds_measured"]
+        assert abs(x["udds_measured"] - m) < 0.1, (x["udds_measured"], m)
+PY
+    ok "validate: untested cars (no id, config or results) are predicted as in the full file, not compared; MPGe alone measures by 33,705 / MPGe"
+  else
+    fail "validate untested cars" "exit $rc: $(excerpt "$OUT") $(excerpt "$ERR")"
+  fi
   # The drive texts of EPA lists and their abbreviations: one car (the i4
   # eDrive40 of line 22) under each; one drive unit for the 2WD ones (the
   # same prediction whatever the axle: the regen cap does not bind on these

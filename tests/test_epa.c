@@ -396,9 +396,45 @@ static void test_error_missing_column(void **state) {
            "136.9,214.1,246.2\n");
   expect_error("missing_column", text, AEV_ERR_MISSING, 1, "etw_lb",
                "missing required column");
-  /* several missing: the first is named, the others counted */
+  /* several missing: the first is named, the others counted (the optional
+   * columns are not among them) */
   expect_error("missing_columns", "make,model,etw_lb\nA,B,5000\n",
-               AEV_ERR_MISSING, 1, "test_vehicle_id", "and 10 others");
+               AEV_ERR_MISSING, 1, "drive", "and 4 others");
+}
+
+/* The test's identity and the results may be left out: a list of cars never
+ * tested is predicted, not compared. */
+static void test_optional_columns(void **state) {
+  (void)state;
+  size_t n = 0;
+  aev_epa_row *rows = load_ok(
+      "untested",
+      "make,model,drive,rated_hp,etw_lb,target_a_lbf,target_b_lbf_per_mph,"
+      "target_c_lbf_per_mph2\n"
+      "Ford,Mach-E RWD,RWD,266,4500,31.43,0.1279,0.02152\n",
+      &n);
+  assert_int_equal(n, 1);
+  assert_string_equal(rows[0].test_id, "");
+  assert_int_equal(rows[0].config, 0);
+  assert_float_equal(rows[0].etw_lb, 4500.0, 0.0);
+  assert_true(isnan(rows[0].udds_mpge) && isnan(rows[0].hwfet_mpge));
+  assert_true(isnan(rows[0].udds_wh_per_mi) && isnan(rows[0].hwfet_wh_per_mi));
+  aev_epa_free(&rows);
+  /* MPGe alone: the Wh/mi read as empty cells */
+  rows = load_ok("mpge_only",
+                 "make,model,test_vehicle_id,config,drive,rated_hp,etw_lb,"
+                 "target_a_lbf,target_b_lbf_per_mph,target_c_lbf_per_mph2,"
+                 "udds_mpge_unadj,hwfet_mpge_unadj\n"
+                 "Ford,Mach-E RWD,MMA30159,2,RWD,266,4500,31.43,0.1279,"
+                 "0.02152,157.4,136.9\n",
+                 &n);
+  assert_int_equal(n, 1);
+  assert_string_equal(rows[0].test_id, "MMA30159");
+  assert_int_equal(rows[0].config, 2);
+  assert_float_equal(rows[0].udds_mpge, 157.4, 0.0);
+  assert_float_equal(rows[0].hwfet_mpge, 136.9, 0.0);
+  assert_true(isnan(rows[0].udds_wh_per_mi) && isnan(rows[0].hwfet_wh_per_mi));
+  aev_epa_free(&rows);
 }
 
 static void test_error_duplicate_column(void **state) {
@@ -845,6 +881,7 @@ int main(void) {
       cmocka_unit_test(test_error_empty),
       cmocka_unit_test(test_error_not_csv),
       cmocka_unit_test(test_error_missing_column),
+      cmocka_unit_test(test_optional_columns),
       cmocka_unit_test(test_error_duplicate_column),
       cmocka_unit_test(test_error_not_a_number),
       cmocka_unit_test(test_error_empty_value),

@@ -45,10 +45,12 @@ typedef struct {
 } aev_epa_row;
 
 /* Loads an EPA BEV results CSV. The header names the columns (any order, any
- * case, extra columns ignored); required: make, model, test_vehicle_id,
- * config, drive, rated_hp, etw_lb, target_a_lbf, target_b_lbf_per_mph,
- * target_c_lbf_per_mph2, udds_mpge_unadj, hwfet_mpge_unadj,
- * udds_wh_per_mi_ac, hwfet_wh_per_mi_ac. Fields are separated by ',' (or by
+ * case, extra columns ignored); required: make, model, drive, rated_hp,
+ * etw_lb, target_a_lbf, target_b_lbf_per_mph, target_c_lbf_per_mph2;
+ * optional: test_vehicle_id and config (a column left out reads as "" and 0)
+ * and the results udds_mpge_unadj, hwfet_mpge_unadj, udds_wh_per_mi_ac,
+ * hwfet_wh_per_mi_ac (a column left out reads as an empty cell in every row,
+ * NAN: a file of cars never tested has none of them). Fields are separated by ',' (or by
  * ';' or a tab when the header has no comma) and may be double-quoted, with
  * "" for a quote inside; a quoted field does not span lines. Lines have no
  * length limit; blank lines and lines starting with '#' are skipped; "\r\n"

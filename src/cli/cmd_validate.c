@@ -316,8 +316,12 @@ static int validate_main(const cli_command *cmd, int argc, char **argv) {
 
 static const cli_option validate_options[] = {
     {"epa", CLI_OPT_EPA, "FILE",
-     "EPA test car list CSV (make, model, ..., etw_lb, target_a_lbf, ..., "
-     "udds_wh_per_mi_ac, hwfet_wh_per_mi_ac)",
+     "EPA test car list CSV, columns by name in any order: make, model, "
+     "drive, rated_hp, etw_lb, target_a_lbf, target_b_lbf_per_mph, "
+     "target_c_lbf_per_mph2; optional test_vehicle_id, config and the "
+     "results udds_mpge_unadj, hwfet_mpge_unadj, udds_wh_per_mi_ac, "
+     "hwfet_wh_per_mi_ac (Wh/mi = 33,705 / MPGe where only one is given; a "
+     "row without both cycles' results is predicted, not compared)",
      "required"},
     {"assumptions", CLI_OPT_ASSUMPTIONS, "FILE",
      "the generic vehicle file every row is built on", AEV_DEFAULT_ASSUMPTIONS},

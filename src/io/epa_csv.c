@@ -101,6 +101,13 @@ enum {
   COL_COUNT
 };
 
+/* The columns a file may leave out: the identity of the test (a car that was
+ * never tested has none) and the four results (a missing one reads as empty
+ * cells in every row: predicted, not compared). */
+static int col_optional(int k) {
+  return k == COL_TEST_ID || k == COL_CONFIG || k >= COL_UDDS_MPGE;
+}
+
 static const char *const col_names[COL_COUNT] = {"make",
                                                  "model",
                                                  "test_vehicle_id",
@@ -349,10 +356,10 @@ static aev_status read_header(epa_reader *r, aev_error *err) {
                          "hwfet_wh_per_mi_ac), got '%.60s'",
                          r->path, r->line, r->buf);
   for (int k = 0; k < COL_COUNT; k++) {
-    if (r->name[k] != NULL) continue;
+    if (r->name[k] != NULL || col_optional(k)) continue;
     int others = 0;
     for (int j = k + 1; j < COL_COUNT; j++)
-      others += r->name[j] == NULL;
+      others += r->name[j] == NULL && !col_optional(j);
     char more[64] = "";
     if (others > 0)
       snprintf(more, sizeof more, " (and %d other%s)", others,
@@ -366,8 +373,10 @@ static aev_status read_header(epa_reader *r, aev_error *err) {
 
 /* ---- one row ---- */
 
+/* Column k's text in the current row; "" for an optional column the header
+ * does not have. */
 static const char *cell(const epa_reader *r, int k) {
-  return r->fields[r->index[k]];
+  return r->name[k] != NULL ? r->fields[r->index[k]] : "";
 }
 
 static aev_status get_text(const epa_reader *r, int k, char *dst, size_t size,
@@ -500,7 +509,8 @@ static aev_status parse_row(const epa_reader *r, aev_epa_row *row,
       (st = get_text(r, COL_MODEL, row->model, sizeof row->model, err)) ||
       (st = get_text(r, COL_TEST_ID, row->test_id, sizeof row->test_id, err)) ||
       (st = get_text(r, COL_DRIVE, row->drive, sizeof row->drive, err)) ||
-      (st = get_int(r, COL_CONFIG, &row->config, err)) ||
+      (r->name[COL_CONFIG] != NULL &&
+       (st = get_int(r, COL_CONFIG, &row->config, err)) != AEV_OK) ||
       (st = get_number(r, COL_RATED_HP, 0, &row->rated_hp, err)) ||
       (st = get_number(r, COL_ETW, 0, &row->etw_lb, err)) ||
       (st = get_number(r, COL_A, 0, &row->a_lbf, err)) ||
