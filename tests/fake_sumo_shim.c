@@ -143,6 +143,7 @@ static int fake_step(aev_sumo *s, double *time_s) {
     aev_sumo_vehicle_state *st = &s->state[s->n_state++];
     memset(st, 0, sizeof *st);
     st->id = s->ids[i];
+    st->waiting_s = NAN;
     st->speed_mps = s->v[i];
     if (s->speed.set && s->speed.car == i && s->speed.step == s->step)
       st->speed_mps = s->speed.value;
@@ -210,6 +211,24 @@ static int fake_subscribe(aev_sumo *s, const char *id, int flags) {
   (void)s;
   (void)id;
   (void)flags;
+  return 0;
+}
+
+/* No collisions, and every option at SUMO's default for the coupling: not
+ * mesoscopic, teleported vehicles are not removed. */
+static size_t fake_collided_count(const aev_sumo *s) {
+  (void)s;
+  return 0;
+}
+static const char *fake_collided(const aev_sumo *s, size_t i) {
+  (void)s;
+  (void)i;
+  return "";
+}
+static int fake_option(aev_sumo *s, const char *name, const char **value) {
+  (void)s;
+  (void)name;
+  *value = "false";
   return 0;
 }
 
@@ -295,11 +314,14 @@ static const aev_sumo_api fake_api = {
     .arrived = fake_arrived,
     .teleported_count = fake_teleported_count,
     .teleported = fake_teleported,
+    .collided_count = fake_collided_count,
+    .collided = fake_collided,
     .state_count = fake_state_count,
     .state = fake_state,
     .vtype_exists = fake_vtype_exists,
     .vehicle_info = fake_vehicle_info,
     .subscribe = fake_subscribe,
+    .option = fake_option,
     .position = fake_position,
     .set_accel = fake_set_accel,
     .set_decel = fake_set_accel,

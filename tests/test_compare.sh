@@ -249,11 +249,13 @@ ENERGY = ("wh_per_km", "regen_share", "soc_drop_per_100km", "range_km")
 PATTERN = ("mean_speed_mps", "max_speed_mps", "idle_share", "stops_per_km",
            "pke_mps2", "rpa_mps2", "limited_share")
 EXCLUDED = ("short_trip", "running_at_end", "teleported", "stranded",
-            "other_vehicle_file")
+            "removed", "other_vehicle_file")
 REASONS = {"trip shorter than the minimum (or of no distance)": "short_trip",
            "still driving at the end of the run": "running_at_end",
            "teleported by SUMO": "teleported",
            "stranded at the SoC floor": "stranded",
+           "removed by SUMO before its destination (a collision, or "
+           "time-to-teleport.remove)": "removed",
            "equipped with another vehicle file": "other_vehicle_file"}
 
 def counted_rows(outdir):
@@ -791,6 +793,35 @@ if [ -f "$D/representative-cycle.csv" ]; then
     ok "a run into a used outdir removes the old run's outputs ($n_old exported cycles -> $n_new), keeps other files"
   else
     fail "reused outdir" "exit $rc, left:$left, cycles $n_old -> $n_new: $(excerpt "$ERR")"
+  fi
+fi
+
+# A battery too small for one cycle (the paper car with a 0.3 Ah pack on the
+# straight road): the cycle run reaches the SoC floor and says that its
+# figures are not the cycle's; in traffic, a car stranded at the floor is
+# excluded as stranded, also when SUMO keeps it on the road to the end (it
+# never arrives), and the excluded counts add up.
+DT=$TMP/tiny
+if compare_run "tiny battery" "$DT" --vehicle "$VEH" -c "$SRC/scenarios/straight/straight.sumocfg" \
+  --set battery.capacity_ah=0.3 --cycles udds --end 400 --no-plots --bootstrap 0; then
+  if grep -q "warning: the udds run reached the SoC floor" "$DT.err" && python3 - "$DT" <<'PY'; then
+import csv, json, sys
+d = sys.argv[1]
+js = json.load(open(d + ".json"))
+veh = {r["id"]: r for r in csv.DictReader(open(d + "/sumo/vehicles.csv"))}
+why = {r["id"]: r["reason"] for r in csv.DictReader(open(d + "/vehicles-counted.csv"))}
+stranded = {i for i, r in veh.items() if r["stranded"] == "1"}
+assert stranded, "no stranded car"
+assert any(veh[i]["arrival_s"] == "" for i in stranded), "every stranded car arrived"
+bad = {i: why[i] for i in stranded if why[i] != "stranded at the SoC floor"}
+assert not bad, bad
+ex = js["traffic"]["excluded"]
+assert ex["stranded"] == len(stranded), (ex, len(stranded))
+assert js["traffic"]["counted"] + sum(ex.values()) == len(veh), (js["traffic"], len(veh))
+PY
+    ok "tiny battery: the cycle run warns that it reached the SoC floor; stranded cars (also those never arriving) are excluded as stranded"
+  else
+    fail "tiny battery compare" "$(excerpt "$DT.err")"
   fi
 fi
 

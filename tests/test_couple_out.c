@@ -345,6 +345,14 @@ static void test_run_files(void **state) {
   r2.stranded = 1;
   ok(aev_couple_out_vehicle(o, &r2, &err), &err);
 
+  /* removed by SUMO at 7 s: that time, but not completed */
+  aev_couple_vehicle_row r3 = r2;
+  r3.id = "gone";
+  r3.arrival_s = 7.0;
+  r3.stranded = 0;
+  r3.removed = 1;
+  ok(aev_couple_out_vehicle(o, &r3, &err), &err);
+
   ok(aev_couple_out_timestep(o, 3.0, &err), &err); /* no samples */
   close_ok(&o);
 
@@ -369,14 +377,17 @@ static void test_run_files(void **state) {
               "soc_start,soc_end,soc_min,time_equipped_s,time_limited_s,"
               "stranded,completed,mean_speed_mps,max_speed_mps,idle_share,"
               "stops_per_km,pke_mps2,rpa_mps2,teleports,sumo_values_rejected,"
-              "speed_first_mps,speed_last_mps\n"
+              "speed_first_mps,speed_last_mps,removed\n"
               "\"ev,1\",\"veh \"\"x\"\".xml\",evType,0.500,120.250,1500.000,"
               "300.000,60.000,240.000,160.000,0.2000,0.8000000,0.7000000,"
               "0.6900000,119.750,5.000,0,1,12.5000,20.2500,0.12500,1.5000,"
-              "0.37500,0.18750,2,0,13.8900,0.0000\n"
+              "0.37500,0.18750,2,0,13.8900,0.0000,0\n"
               "\"a&\"\"b'<>\",v.xml,,3.000,,0.500,0.250,0.000,0.250,,,"
               "0.5000000,0.4900000,0.4900000,10.000,0.000,1,0,,,,,,,0,0,0.0000,"
-              "0.0000\n");
+              "0.0000,0\n"
+              "gone,v.xml,,3.000,7.000,0.500,0.250,0.000,0.250,,,"
+              "0.5000000,0.4900000,0.4900000,10.000,0.000,0,0,,,,,,,0,0,0.0000,"
+              "0.0000,1\n");
   free(veh);
 
   char *strand = slurp(dir, "strandings.csv");

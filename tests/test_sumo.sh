@@ -629,6 +629,74 @@ def tripinfo(outdir):
     verdict("vehicles.csv depart_s/arrival_s are SUMO's (tripinfo of the same run, %d vehicles)"
             % len(vs), bad)
 
+def removals(label, outdir, jsonpath, cause, want_min):
+    """SUMO removed vehicles before their destination (cause: "collision" or
+    "teleport", SUMO's tripinfo vaporized attribute): exactly those are
+    removed=1 and completed=0 in vehicles.csv, with SUMO's removal time as
+    arrival_s, and have a "removed" row without a place in strandings.csv
+    (a collision a "collision" row too, at the same time); the summary
+    counts them."""
+    ti = {}
+    for el in ET.parse(os.path.join(outdir, "tripinfo.xml")).getroot().iter("tripinfo"):
+        ti[el.get("id")] = (el.get("vaporized") or "", float(el.get("arrival")))
+    gone = {i for i, (why, _) in ti.items() if why == cause}
+    vs = {v["id"]: v for v in vehicles(outdir)}
+    ev = strandings(outdir)
+    removed = {s["id"]: s for s in ev if s["event"] == "removed"}
+    bad = []
+    if len(gone) < int(want_min):
+        bad.append("SUMO removed %d vehicles (%s), want at least %s" % (len(gone), cause, want_min))
+    marked = {i for i, v in vs.items() if v["removed"] == "1"}
+    if marked != gone:
+        bad.append("removed=1 for %s, SUMO vaporized (%s) %s" % (sorted(marked), cause, sorted(gone)))
+    if set(removed) != gone:
+        bad.append("'removed' rows for %s" % sorted(removed))
+    for i in sorted(gone & set(vs)):
+        v, s = vs[i], removed.get(i)
+        if v["completed"] != "0" or abs(num(v["arrival_s"]) - ti[i][1]) > 1e-6:
+            bad.append("%s: completed %s arrival_s %s, SUMO's %g" % (i, v["completed"], v["arrival_s"], ti[i][1]))
+        if s and (s["edge"] != "" or s["pos_m"] != "" or abs(num(s["time_s"]) - ti[i][1]) > 1e-6):
+            bad.append("%s: removed row %s" % (i, s))
+        if cause == "collision" and not any(e["id"] == i and e["event"] == "collision"
+                                            and e["time_s"] == s["time_s"] for e in ev):
+            bad.append("%s: no collision row at %s" % (i, s and s["time_s"]))
+    # the others arrived, or (stranded) stayed on the road to the end
+    others = [i for i, v in vs.items() if i not in gone and v["completed"] != "1"
+              and not (v["stranded"] == "1" and v["arrival_s"] == "")]
+    if others:
+        bad.append("not removed but completed 0: %s" % others[:5])
+    arrived = sum(v["completed"] == "1" for v in vs.values())
+    with open(jsonpath) as f:
+        js = json.load(f)
+    if js["removed"] != len(gone) or js["vehicles_arrived"] != arrived:
+        bad.append("--json removed %s arrived %s, want %d and %d"
+                   % (js["removed"], js["vehicles_arrived"], len(gone), arrived))
+    if cause == "teleport" and any(e["event"] == "teleported" for e in ev):
+        bad.append("'teleported' rows for vehicles SUMO removed")
+    verdict("%s: the vehicles SUMO removed (vaporized=\"%s\" in its tripinfo) are removed, "
+            "not arrived, in vehicles.csv, strandings.csv and --json" % (label, cause), bad,
+            ", ".join("%s at %s s" % (i, removed[i]["time_s"]) for i in sorted(removed)))
+
+def collisions_kept(label, outdir, jsonpath):
+    """--collision.action warn: SUMO keeps the cars; each collision of an
+    equipped car is a row with its place, nobody is removed."""
+    ev = [s for s in strandings(outdir) if s["event"] == "collision"]
+    vs = vehicles(outdir)
+    bad = []
+    if not ev:
+        bad.append("no collision row")
+    for s in ev:
+        if s["edge"] == "" or not math.isfinite(num(s["pos_m"])):
+            bad.append("collision row without a place: %s" % s)
+    if any(v["removed"] != "0" or v["completed"] != "1" for v in vs):
+        bad.append("a vehicle removed or not completed")
+    with open(jsonpath) as f:
+        js = json.load(f)
+    if js["collisions"] != len(ev) or js["removed"] != 0:
+        bad.append("--json collisions %s removed %s, rows %d" % (js["collisions"], js["removed"], len(ev)))
+    verdict("%s: %d collision rows, each with its edge and position; nobody removed"
+            % (label, len(ev)), bad)
+
 # 8. equip rules ---------------------------------------------------------------
 
 def equip_mix(outdir, rou):
@@ -745,6 +813,34 @@ if sumo_run "tiny battery, --on-empty stop" "$D" -c "$STRAIGHT" --vehicle "$TINY
     --set battery.capacity_ah=0.3 --trace-period 0 --end 400; then
     pycheck "set = edited file" same_vehicles "$D" "$DS" "$DS.json" "battery.capacity_ah=0.3"
   fi
+fi
+# SUMO's own removals: cars that wait too long behind the stranded one with
+# --time-to-teleport.remove, and collisions with --collision.action remove
+# (tests/fixtures/collisions: cars that ignore their foes at junctions) are
+# not arrivals; with --collision.action warn the collisions are recorded and
+# the cars drive on.
+D=$TMP/tiny-remove
+mkdir -p "$D"
+if sumo_run "tiny battery, time-to-teleport.remove" "$D" -c "$STRAIGHT" --vehicle "$TINY" \
+  --trace-period 0 --end 400 --sumo-arg=--time-to-teleport --sumo-arg=60 \
+  --sumo-arg=--time-to-teleport.remove --sumo-arg=true \
+  --sumo-arg=--tripinfo-output --sumo-arg="$D/tripinfo.xml"; then
+  pycheck "removed after waiting" removals "time-to-teleport.remove" "$D" "$D.json" teleport 1
+fi
+COLL=$SRC/tests/fixtures/collisions/collisions.sumocfg
+D=$TMP/coll-remove
+mkdir -p "$D"
+if sumo_run "collisions, action remove" "$D" -c "$COLL" --vehicle "$VEH" \
+  --sumo-arg=--collision.check-junctions --sumo-arg=true \
+  --sumo-arg=--collision.action --sumo-arg=remove \
+  --sumo-arg=--tripinfo-output --sumo-arg="$D/tripinfo.xml"; then
+  pycheck "removed by collisions" removals "collision.action remove" "$D" "$D.json" collision 2
+fi
+D=$TMP/coll-warn
+if sumo_run "collisions, action warn" "$D" -c "$COLL" --vehicle "$VEH" \
+  --sumo-arg=--collision.check-junctions --sumo-arg=true \
+  --sumo-arg=--collision.action --sumo-arg=warn; then
+  pycheck "collisions kept" collisions_kept "collision.action warn" "$D" "$D.json"
 fi
 D=$TMP/tiny-ignore
 if sumo_run "tiny battery, --on-empty ignore" "$D" -c "$STRAIGHT" --vehicle "$TINY" --trace-period 0 --end 400 --on-empty ignore; then
@@ -906,6 +1002,28 @@ if expect "vehicle file failing validation: exit 3, names file, element, attribu
   fi
 fi
 no_partial "vehicle file failing validation" "$TMP/e-negmass"
+
+# A SUMO that the traci backend starts and that exits at once (here on an
+# option it does not know) is reported when it exits, not after libtraci's
+# 60 one-second connection retries.
+T_START=$(date +%s)
+if expect "traci: SUMO exiting at start-up is reported at once, exit 1" 1 \
+  "sumo exited with status 1 before it accepted the connection" \
+  -- sumo --quiet -c "$STRAIGHT" --vehicle "$VEH" --backend traci --outdir "$TMP/e-bogus" \
+  --sumo-arg=--bogus-opt; then
+  took=$(($(date +%s) - T_START))
+  if [ "$took" -lt 20 ]; then
+    ok "traci: SUMO exiting at start-up is reported in ${took} s (< 20 s)"
+  else
+    fail "traci: SUMO exiting at start-up is reported at once" "took ${took} s"
+  fi
+fi
+no_partial "traci, SUMO exiting at start-up" "$TMP/e-bogus"
+
+expect "mesoscopic SUMO: exit 3, says why the coupling needs the microscopic model" 3 \
+  "$STRAIGHT" "mesoscopic" "setAccel" \
+  -- sumo --quiet -c "$STRAIGHT" --vehicle "$VEH" --outdir "$TMP/e-meso" --sumo-arg=--mesosim
+no_partial "mesoscopic SUMO" "$TMP/e-meso"
 
 expect "unknown vType in --equip-type: exit 2, names the id" 2 "nosuchtype" \
   -- sumo --quiet -c "$GRID" --equip-type "nosuchtype=$VEH" --outdir "$TMP/e-type"

@@ -92,6 +92,10 @@ typedef struct {
   double energy[AEV_CMP_ENERGY_FIGURES];
   double pattern[AEV_CMP_PATTERN_FIGURES];
   double max_speed_error_pct; /* tracking: of the cycle's peak speed */
+  /* The run reached the SoC floor: from there on the car had no traction
+   * and did not drive the schedule, so the figures are not the cycle's
+   * (a battery window too small for one cycle). */
+  int reached_floor;
   /* ratio traffic / cycle of each energy figure: mean = ratio of the
    * aggregates, p10..p90 = per-vehicle values over the cycle's, ci = the
    * bootstrap interval of the aggregate's ratio */
@@ -108,6 +112,7 @@ typedef struct {
   long equipped, counted;
   long excluded_short, excluded_running, excluded_teleported, excluded_stranded,
       excluded_other_vehicle;
+  long excluded_removed; /* SUMO removed them (collision, waited too long) */
   aev_compare_dist energy[AEV_CMP_ENERGY_FIGURES];
   aev_compare_dist pattern[AEV_CMP_PATTERN_FIGURES];
   /* Counted trips that do not start or end at rest (first or last sample

@@ -62,10 +62,14 @@ typedef struct {
   double energy_out_wh;       /* battery terminal, discharging */
   double energy_in_wh;        /* battery terminal, charging (regen) */
   double soc_start, soc_end, soc_min;
-  double soc_floor;        /* the vehicle file's soc_min */
-  double time_s;           /* time equipped */
-  int stranded;            /* reached the SoC floor and stopped */
-  int teleports;           /* SUMO teleported it (its history has a jump) */
+  double soc_floor; /* the vehicle file's soc_min */
+  double time_s;    /* time equipped */
+  int stranded;     /* reached the SoC floor and stopped */
+  int teleports;    /* SUMO teleported it (its history has a jump) */
+  /* SUMO removed it before its destination (a collision with
+   * --collision.action remove, or --time-to-teleport.remove); arrival_s is
+   * when */
+  int removed;
   aev_drive_metrics drive; /* of SUMO's realised speeds */
   /* SUMO's speed when it was equipped and in its last step (a trip from
    * rest to rest has both near 0; AEV_COUPLE_MOVING_MPS) */
@@ -131,8 +135,9 @@ void aev_couple_options_init(aev_couple_options *o);
 #define AEV_SUMO_MAX_SLOPE_DEG 45.0
 
 typedef struct {
-  int completed; /* 1: ran to its end; 0: stopped by an error */
-  double time_s; /* simulated time reached */
+  int completed;  /* 1: ran to its end; 0: stopped by an error */
+  double time_s;  /* simulated time reached (that of the last step) */
+  double begin_s; /* that of the first step (NAN: no step) */
   double wall_s;
   long steps;
   long vehicles_seen; /* departed */
@@ -144,6 +149,10 @@ typedef struct {
   long departed_moving, arrived_moving;
   int strandings; /* SoC-floor events (stranded, limp, ignored) */
   int teleports;  /* of equipped vehicles, by SUMO */
+  int collisions; /* equipped vehicles in a collision (one per vehicle and
+                     step) */
+  int removed;    /* equipped vehicles SUMO removed before their
+                     destination (collision, time-to-teleport.remove) */
   /* Values from SUMO that no vehicle can have, replaced by the vehicle's
    * last good one and never fed to the powertrain (docs/errors.md):
    * speeds that are NaN, infinite, negative or above

@@ -71,6 +71,9 @@ const char *cmp_reason_text(int reason) {
     return "still driving at the end of the run";
   case CMP_TELEPORTED:
     return "teleported by SUMO";
+  case CMP_REMOVED:
+    return "removed by SUMO before its destination (a collision, or "
+           "time-to-teleport.remove)";
   case CMP_STRANDED:
     return "stranded at the SoC floor";
   case CMP_SHORT:
@@ -235,6 +238,7 @@ static aev_status run_cycle(cmp_ctx *c, int index, aev_error *err) {
     aev_drive_metrics m;
     aev_drive_stats_metrics(&ob.stats, &m);
     pattern_figures(&m, cy->pattern);
+    cy->reached_floor = sum.soc_min <= b->soc_min + 1e-9;
     cy->max_speed_error_pct =
         sum.cycle_max_speed_mps > 0.0
             ? 100.0 * sum.max_error_mps / sum.cycle_max_speed_mps
@@ -336,14 +340,18 @@ static int on_vehicle(void *user, const aev_couple_vehicle *v) {
       return c->nomem = 1;
     strcpy(e->cycle_path, v->cycle_path);
   }
+  /* The first reason that applies, most telling first: a stranded vehicle
+   * that SUMO keeps until the end is stranded, not still driving. */
   if (!same_file(c, v->vehicle_file))
     e->reason = CMP_OTHER_VEHICLE;
-  else if (isnan(v->arrival_s))
-    e->reason = CMP_RUNNING;
-  else if (v->teleports > 0)
-    e->reason = CMP_TELEPORTED;
   else if (v->stranded)
     e->reason = CMP_STRANDED;
+  else if (v->removed)
+    e->reason = CMP_REMOVED;
+  else if (v->teleports > 0)
+    e->reason = CMP_TELEPORTED;
+  else if (isnan(v->arrival_s))
+    e->reason = CMP_RUNNING;
   else if (v->distance_m < c->o->min_trip_m || !(v->distance_m > 0.0))
     e->reason = CMP_SHORT; /* a trip of no distance has no Wh/km */
   else
@@ -447,6 +455,9 @@ static aev_status statistics(cmp_ctx *c, aev_error *err) {
       break;
     case CMP_TELEPORTED:
       r->excluded_teleported++;
+      break;
+    case CMP_REMOVED:
+      r->excluded_removed++;
       break;
     case CMP_STRANDED:
       r->excluded_stranded++;

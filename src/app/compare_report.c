@@ -782,11 +782,12 @@ static void write_doc(doc *d, const cmp_ctx *c) {
        "%ld of %ld equipped vehicles counted. Not counted: %ld trips shorter "
        "than %.2f km (per-km figures of short trips are dominated by their "
        "start and stop), %ld still driving at the end, %ld teleported by "
-       "SUMO, %ld stranded at the SoC floor, %ld equipped with another "
-       "vehicle file. Every vehicle and its reason: vehicles-counted.csv.",
+       "SUMO, %ld removed by SUMO before their destination, %ld stranded at "
+       "the SoC floor, %ld equipped with another vehicle file. Every vehicle "
+       "and its reason: vehicles-counted.csv.",
        r->counted, r->equipped, r->excluded_short, o->min_trip_m / 1000.0,
-       r->excluded_running, r->excluded_teleported, r->excluded_stranded,
-       r->excluded_other_vehicle);
+       r->excluded_running, r->excluded_teleported, r->excluded_removed,
+       r->excluded_stranded, r->excluded_other_vehicle);
   if (r->counted > 0)
     para(d,
          "Trip ends: a cycle runs from rest to rest. Of the counted trips, "

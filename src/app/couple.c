@@ -129,6 +129,10 @@ typedef struct {
   int limp_cap_pending; /* slowing down into limp mode */
   double limp_cap_mps;  /* the maximum speed set while slowing down */
   int teleported;       /* SUMO teleported it in this step */
+  int collided;         /* in a collision in this step */
+  int removed;          /* SUMO removed it before its destination */
+  double removed_s;     /* when */
+  double waiting_s;     /* SUMO's waiting time (AEV_SUMO_SUB_WAITING) */
   double sumo_speed_mps, accel_mps2; /* SUMO's, over the last step */
   double speed_first_mps;            /* SUMO's, when equipped */
   int teleports;
@@ -326,8 +330,13 @@ typedef struct {
   /* Every lane of the net at one height: the slope is 0 and not
    * subscribed (one variable less per vehicle and step). */
   int flat_net;
-  int step_started;   /* SUMO made a step whose processing is not done */
-  double last_done_s; /* the last step whose processing is done */
+  /* SUMO removes (instead of teleporting) a vehicle that waited longer
+   * than this (--time-to-teleport with --time-to-teleport.remove); 0: it
+   * does not remove any. */
+  double remove_waiting_s;
+  int collision_removes; /* --collision.action remove */
+  int step_started;      /* SUMO made a step whose processing is not done */
+  double last_done_s;    /* the last step whose processing is done */
 } run_ctx;
 
 static double wall_now_s(void) {
@@ -572,6 +581,7 @@ static aev_status write_vehicle_row(run_ctx *c, const fleet_entry *e,
   r.sumo_values_rejected = e->rejected;
   r.speed_first_mps = e->speed_first_mps;
   r.speed_last_mps = e->sumo_speed_mps;
+  r.removed = e->removed;
   c->sum->distance_km += e->st.distance_m / 1000.0;
   c->sum->energy_out_kwh += e->out_wh / 1000.0;
   c->sum->energy_in_kwh += e->in_wh / 1000.0;
@@ -602,6 +612,7 @@ static aev_status write_vehicle_row(run_ctx *c, const fleet_entry *e,
     v.time_s = e->time_s;
     v.stranded = r.stranded;
     v.teleports = e->teleports;
+    v.removed = e->removed;
     v.drive = dm;
     v.speed_first_mps = r.speed_first_mps;
     v.speed_last_mps = r.speed_last_mps;
@@ -625,6 +636,10 @@ static aev_status record_event(run_ctx *c, fleet_entry *e, double t,
   aev_couple_stranding s = {t, e->id, event, edge, pos, e->st.battery.soc};
   if (strcmp(event, "teleported") == 0)
     c->sum->teleports++;
+  else if (strcmp(event, "collision") == 0)
+    c->sum->collisions++;
+  else if (strcmp(event, "removed") == 0)
+    c->sum->removed++;
   else if (strcmp(event, "park-refused") != 0)
     c->sum->strandings++;
   return aev_couple_out_stranding(c->out, &s, err);
@@ -680,6 +695,7 @@ static aev_status on_departed(run_ctx *c, const char *id, double t,
   e->grade = tan(info.slope_deg * DEG_RAD);
   e->st.battery.soc = d->v.pt.battery.soc_initial;
   e->soc_start = e->soc_min = e->st.battery.soc;
+  if (e->soc_start < c->sum->soc_min) c->sum->soc_min = e->soc_start;
   e->vtype_accel = info.accel_mps2;
   e->vtype_decel = info.decel_mps2;
   e->has_battery = info.has_battery;
@@ -689,9 +705,12 @@ static aev_status on_departed(run_ctx *c, const char *id, double t,
   aev_drive_stats_init(&e->drive, info.speed_mps);
   c->sum->vehicles_equipped++;
   if (hist_push(c, e, info.speed_mps, err) != AEV_OK) return err->status;
-  if (c->api->subscribe(c->sim, id,
-                        (c->positions_every_step ? AEV_SUMO_SUB_POSITION : 0) |
-                            (c->flat_net ? AEV_SUMO_SUB_NO_SLOPE : 0)) != 0)
+  e->waiting_s = NAN;
+  if (c->api->subscribe(
+          c->sim, id,
+          (c->positions_every_step ? AEV_SUMO_SUB_POSITION : 0) |
+              (c->flat_net ? AEV_SUMO_SUB_NO_SLOPE : 0) |
+              (c->remove_waiting_s > 0.0 ? AEV_SUMO_SUB_WAITING : 0)) != 0)
     return sumo_fail(c, "subscribing to ", id, err);
   /* Cap the speed at the powertrain's top speed. */
   if (d->top_speed_mps < info.max_speed_mps &&
@@ -809,6 +828,7 @@ static aev_status on_state(run_ctx *c, fleet_entry *e, double t,
   here.speed_mps = checked_speed(c, e, here.speed_mps, e->sumo_speed_mps);
   here.slope_deg = e->slope_deg =
       checked_slope(c, e, here.slope_deg, e->slope_deg);
+  e->waiting_s = sub->waiting_s;
   if (e->teleported) {
     if (fetch && c->api->position(c->sim, e->id, &here) != 0)
       return sumo_fail(c, "reading the position of ", e->id, err);
@@ -875,6 +895,57 @@ static int teleported_now(const run_ctx *c, const char *id) {
   return 0;
 }
 
+/* Is id among the vehicles in a collision in this step? */
+static int collided_now(const run_ctx *c, const char *id) {
+  for (size_t i = 0; i < c->api->collided_count(c->sim); i++)
+    if (strcmp(c->api->collided(c->sim, i), id) == 0) return 1;
+  return 0;
+}
+
+/* Did SUMO remove e before its destination in this step, instead of letting
+ * it arrive? With --collision.action remove a vehicle in a collision is
+ * removed; with --time-to-teleport.remove, one that waited longer than
+ * --time-to-teleport (SUMO's waiting time is checked after it grows by the
+ * step, so the last one known is above the limit minus a step). */
+static int removed_now(const run_ctx *c, const fleet_entry *e, int collided) {
+  return (collided && c->collision_removes) ||
+         (c->remove_waiting_s > 0.0 && isfinite(e->waiting_s) &&
+          e->waiting_s > c->remove_waiting_s - c->dt_s - 1e-6);
+}
+
+/* Records the collisions of equipped vehicles in this step, where they are.
+ * With --collision.action remove SUMO takes them off the net in this step
+ * (they are in the arrived list of the next one): they are removed now. */
+static aev_status record_collisions(run_ctx *c, double t, aev_error *err) {
+  aev_status st = AEV_OK;
+  size_t n = c->api->state_count(c->sim);
+  for (size_t i = 0; st == AEV_OK && i < c->api->collided_count(c->sim); i++) {
+    const char *id = c->api->collided(c->sim, i);
+    fleet_entry *e = fleet_find(&c->fleet, id);
+    if (!e || e->removed) continue;
+    if (c->collision_removes) {
+      e->removed = 1;
+      e->removed_s = t;
+      st = record_event(c, e, t, "collision", "", NAN, err);
+      if (st == AEV_OK) st = record_event(c, e, t, "removed", "", NAN, err);
+      continue;
+    }
+    aev_sumo_vehicle_state here = {0};
+    here.road_id = "";
+    here.lane_pos_m = NAN;
+    for (size_t k = 0; k < n; k++) {
+      const aev_sumo_vehicle_state *vs = c->api->state(c->sim, k);
+      if (strcmp(vs->id, id) != 0) continue;
+      here = *vs;
+      if (!c->positions_every_step && c->api->position(c->sim, id, &here) != 0)
+        return sumo_fail(c, "reading the position of ", id, err);
+      break;
+    }
+    st = record_event(c, e, t, "collision", here.road_id, here.lane_pos_m, err);
+  }
+  return st;
+}
+
 static aev_status one_step(run_ctx *c, aev_error *err) {
   double t;
   aev_status st = aev_couple_out_mark(c->out, err);
@@ -885,6 +956,7 @@ static aev_status one_step(run_ctx *c, aev_error *err) {
         c->api->name, c->sum->time_s, c->api->last_error(c->sim));
   c->step_started = 1;
   c->sum->time_s = t;
+  if (c->sum->steps == 0) c->sum->begin_s = t;
   c->sum->steps++;
   c->running += (long)c->api->departed_count(c->sim) -
                 (long)c->api->arrived_count(c->sim);
@@ -892,17 +964,32 @@ static aev_status one_step(run_ctx *c, aev_error *err) {
   for (size_t i = 0; st == AEV_OK && i < c->api->arrived_count(c->sim); i++) {
     fleet_entry *e = fleet_find(&c->fleet, c->api->arrived(c->sim, i));
     if (!e) continue;
-    if (teleported_now(c, e->id)) {
+    int collided = !e->removed && collided_now(c, e->id);
+    double arrival_s = e->removed ? e->removed_s : t;
+    if (e->removed) {
+      /* removed in an earlier step (record_collisions) */
+    } else if (teleported_now(c, e->id)) {
       /* A teleport past the arrival edge: the rest of the route was not
        * driven. The vehicle has left the net, so the event has no place. */
       e->teleports++;
       st = record_event(c, e, t, "teleported", "", NAN, err);
+    } else if (removed_now(c, e, collided)) {
+      /* Gone from the net as well: no place either. */
+      e->removed = 1;
+      if (collided) st = record_event(c, e, t, "collision", "", NAN, err);
+      if (st == AEV_OK) st = record_event(c, e, t, "removed", "", NAN, err);
+    } else if (collided) {
+      st = record_event(c, e, t, "collision", "", NAN, err);
     }
-    if (st == AEV_OK) st = write_vehicle_row(c, e, t, err);
-    c->sum->vehicles_arrived++;
-    c->sum->arrived_moving += e->sumo_speed_mps > AEV_COUPLE_MOVING_MPS;
+    if (st == AEV_OK) st = write_vehicle_row(c, e, arrival_s, err);
+    if (!e->removed) {
+      c->sum->vehicles_arrived++;
+      c->sum->arrived_moving += e->sumo_speed_mps > AEV_COUPLE_MOVING_MPS;
+    }
     fleet_remove(&c->fleet, e);
   }
+  if (st == AEV_OK && c->api->collided_count(c->sim) > 0)
+    st = record_collisions(c, t, err);
   if (!isfinite(c->next_sample_s)) c->next_sample_s = t; /* first step */
   for (size_t i = 0; i < c->api->teleported_count(c->sim); i++) {
     fleet_entry *e = fleet_find(&c->fleet, c->api->teleported(c->sim, i));
@@ -920,7 +1007,10 @@ static aev_status one_step(run_ctx *c, aev_error *err) {
   for (size_t i = 0; st == AEV_OK && i < n; i++) {
     const aev_sumo_vehicle_state *vs = c->api->state(c->sim, i);
     fleet_entry *e = fleet_find(&c->fleet, vs->id);
-    if (e && e->depart_s < t) st = on_state(c, e, t, vs, sample, err);
+    /* A vehicle SUMO removed is still reported in that step, off the net
+     * (no lane, an invalid position): it has no state to drive. */
+    if (e && e->depart_s < t && !e->removed)
+      st = on_state(c, e, t, vs, sample, err);
   }
   for (size_t i = 0; st == AEV_OK && i < c->api->departed_count(c->sim); i++)
     st = on_departed(c, c->api->departed(c->sim, i), t, err);
@@ -987,6 +1077,52 @@ static aev_status start_sumo(run_ctx *c, aev_error *err) {
   if (c->api->start(argv, argc, &c->sim, msg, sizeof msg) != 0)
     return aev_error_set(err, AEV_ERR_SUMO, "SUMO (%s) could not load %s: %s",
                          c->api->name, o->sumocfg, msg);
+  return AEV_OK;
+}
+
+static aev_status make_export_dir(const char *dir, aev_error *err) {
+  aev_error inner;
+  if (aev__make_dirs(dir, &inner) == AEV_OK) return AEV_OK;
+  return aev_error_set(err, inner.status, "--export-cycles %s: %s", dir,
+                       inner.message);
+}
+
+static int option_true(const char *v) {
+  return strcmp(v, "true") == 0 || strcmp(v, "1") == 0;
+}
+
+/* What SUMO's options (from the sumocfg, --sumo-arg or SUMO's defaults)
+ * mean for the coupling, read back from SUMO once it has started. */
+static aev_status read_sumo_options(run_ctx *c, aev_error *err) {
+  const char *v;
+  const char *src =
+      c->o->connect_host ? "the SUMO connected to" : c->o->sumocfg;
+  if (c->api->option(c->sim, "mesosim", &v) != 0)
+    return sumo_fail(c, "reading the option ", "mesosim", err);
+  if (option_true(v))
+    return aev_error_set(
+        err, AEV_ERR_RANGE,
+        "%s: SUMO runs its mesoscopic model (option mesosim), which ignores "
+        "the limits aevsim sets on each vehicle (setAccel, setDecel, "
+        "setSpeed): the coupling needs the microscopic model; remove "
+        "--mesosim or <mesosim value=\"true\"/>",
+        src);
+  if (c->api->option(c->sim, "collision.action", &v) != 0)
+    return sumo_fail(c, "reading the option ", "collision.action", err);
+  c->collision_removes = strcmp(v, "remove") == 0;
+  if (c->api->option(c->sim, "time-to-teleport.remove", &v) != 0)
+    return sumo_fail(c, "reading the option ", "time-to-teleport.remove", err);
+  if (!option_true(v)) return AEV_OK;
+  /* The shortest wait after which SUMO removes a vehicle (the highway rule
+   * has its own limit). */
+  const char *limits[] = {"time-to-teleport", "time-to-teleport.highways"};
+  for (size_t i = 0; i < sizeof limits / sizeof *limits; i++) {
+    if (c->api->option(c->sim, limits[i], &v) != 0)
+      return sumo_fail(c, "reading the option ", limits[i], err);
+    double w = strtod(v, NULL);
+    if (w > 0.0 && (c->remove_waiting_s <= 0.0 || w < c->remove_waiting_s))
+      c->remove_waiting_s = w;
+  }
   return AEV_OK;
 }
 
@@ -1092,6 +1228,7 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
   c.defs.n_sets = o->n_sets;
   c.sum = s;
   s->soc_min = 1.0;
+  s->begin_s = NAN;
   c.wall0_s = wall_now_s();
   aev_status st = AEV_OK;
 
@@ -1103,6 +1240,12 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
     if (st == AEV_OK) st = check_net(&c.cfg, err);
     if (st == AEV_OK) st = aev_vtype_index_build(&c.cfg, &c.types, err);
     if (st == AEV_OK) c.flat_net = aev_net_is_flat(c.cfg.net_file);
+    if (st == AEV_OK && o->end_s >= 0.0 && isfinite(c.cfg.begin_s) &&
+        o->end_s < c.cfg.begin_s)
+      st = aev_error_set(err, AEV_ERR_ARGUMENT,
+                         "--end %g s is before the scenario's begin time, "
+                         "%g s (%s)",
+                         o->end_s, c.cfg.begin_s, o->sumocfg);
   }
   if (st == AEV_OK) st = build_rules(&c, err);
   if (st == AEV_OK) st = preload(&c, err);
@@ -1112,11 +1255,13 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
     snprintf(s->backend, sizeof s->backend, "%s", c.api->name);
     st = start_sumo(&c, err);
   }
+  if (st == AEV_OK) st = read_sumo_options(&c, err);
   if (st == AEV_OK) st = aev_equip_check(c.rules, c.types, type_known, &c, err);
+  /* Before the outputs: a folder that cannot be made leaves nothing. */
+  if (st == AEV_OK && o->export_cycles_dir)
+    st = make_export_dir(o->export_cycles_dir, err);
   if (st == AEV_OK) st = aev_couple_out_open(o->outdir, &c.out, err);
   if (st == AEV_OK) st = describe_run(&c, s->backend, err);
-  if (st == AEV_OK && o->export_cycles_dir)
-    st = aev__make_dirs(o->export_cycles_dir, err);
   if (st == AEV_OK) {
     c.dt_s = c.api->delta_t_s(c.sim);
     c.positions_every_step = o->trace_period_s <= c.dt_s + 1e-9;

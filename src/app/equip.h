@@ -46,8 +46,8 @@ void aev_sumocfg_free(aev_sumocfg *c);
 /* SUMO's command line wins over its configuration: a --net-file (-n),
  * --route-files (-r) or --additional-files (-a) among args (the words
  * passed to SUMO) replaces the file's, with its paths as given (relative to
- * the working directory, as SUMO reads them), and an --end (-e) replaces its
- * end time (an error when it is not a time). */
+ * the working directory, as SUMO reads them), and a --begin (-b) or --end
+ * (-e) replaces its begin or end time (an error when it is not a time). */
 aev_status aev_sumocfg_apply_args(aev_sumocfg *c, const char *const *args,
                                   int n, aev_error *err);
 

@@ -102,6 +102,9 @@ static void print_text(const compare_args *a, const aev_compare_result *r) {
            r->counted, r->equipped, r->excluded_short, r->excluded_running,
            r->excluded_teleported, r->excluded_stranded,
            r->excluded_other_vehicle);
+  if (r->excluded_removed > 0)
+    cli_line(stdout, "", "and %ld removed by SUMO before their destination",
+             r->excluded_removed);
   if (r->counted > 0)
     cli_line(stdout, "trip ends",
              "%ld start and %ld end above %g m/s; kinetic energy in %.1f %%, "
@@ -186,6 +189,7 @@ static int print_json(const compare_args *a, const aev_compare_result *r) {
   json_object_set_new(ex, "running_at_end", json_integer(r->excluded_running));
   json_object_set_new(ex, "teleported", json_integer(r->excluded_teleported));
   json_object_set_new(ex, "stranded", json_integer(r->excluded_stranded));
+  json_object_set_new(ex, "removed", json_integer(r->excluded_removed));
   json_object_set_new(ex, "other_vehicle_file",
                       json_integer(r->excluded_other_vehicle));
   json_object_set_new(t, "excluded", ex);
@@ -249,6 +253,23 @@ static void warn_trip_ends(const cli_command *cmd,
               100.0 * r->end_kinetic_share);
 }
 
+/* A cycle the car could not finish: its figures are not the cycle's. */
+static void warn_cycle_floor(const cli_command *cmd,
+                             const aev_compare_result *r) {
+  for (int j = 0; j < r->n_cycles; j++) {
+    const aev_compare_cycle *cy = &r->cycles[j];
+    if (cy->reached_floor)
+      cli_error(cmd,
+                "warning: the %s run reached the SoC floor, and from there "
+                "the car had no traction: it covered %.2f km in %.0f s and "
+                "missed the schedule by up to %.0f %% of its peak speed, so "
+                "its figures are not those of the cycle (the battery window "
+                "is too small for one cycle)",
+                cy->name, cy->distance_m / 1000.0, cy->duration_s,
+                cy->max_speed_error_pct);
+  }
+}
+
 static int compare_main(const cli_command *cmd, int argc, char **argv) {
   static compare_args a; /* large; one per process */
   aev_compare_result *r = NULL;
@@ -297,6 +318,7 @@ static int compare_main(const cli_command *cmd, int argc, char **argv) {
     cli_error(cmd, "warning: no SUMO vehicle was counted (see "
                    "vehicles-counted.csv for the reasons)");
   warn_trip_ends(cmd, r);
+  warn_cycle_floor(cmd, r);
   free(r);
   return rc;
 }
@@ -304,7 +326,8 @@ static int compare_main(const cli_command *cmd, int argc, char **argv) {
 static const cli_option compare_options[] = {
     {"cycles", CLI_OPT_CYCLES, "LIST",
      "comma-separated built-in cycles (udds, hwfet, us06, wltc3b, nedc, ...) "
-     "or CSV files (time_s,speed_mps[,grade])",
+     "or CSV files (time_s and a speed column, m/s unless its name says "
+     "speed_kmh/kmh or speed_mph/mph; optional grade)",
      "udds,hwfet"},
     CLI_SUMO_OPTIONS_WITH("the vehicle compared: driven over the cycles, and "
                           "equipping every passenger-class SUMO vehicle that "

@@ -37,7 +37,8 @@ static void print_text(const cli_sumo_args *a, const aev_couple_summary *s) {
          "steps/s)%s\n",
          o->connect_host ? "a running SUMO" : o->sumocfg,
          s->backend[0] ? s->backend : "-", o->gui ? " (sumo-gui)" : "",
-         s->time_s, s->wall_s, rate, s->completed ? "" : " - INCOMPLETE");
+         isfinite(s->begin_s) ? s->time_s - s->begin_s : 0.0, s->wall_s, rate,
+         s->completed ? "" : " - INCOMPLETE");
   cli_sumo_print_sets(stdout, o);
   cli_line(stdout, "vehicles",
            "%ld departed, %ld equipped, %ld of them "
@@ -59,6 +60,12 @@ static void print_text(const cli_sumo_args *a, const aev_couple_summary *s) {
   if (isfinite(s->soc_min)) cli_line(stdout, "lowest SoC", "%.4f", s->soc_min);
   cli_line(stdout, "SoC-floor events", "%d", s->strandings);
   cli_line(stdout, "teleported by SUMO", "%d", s->teleports);
+  if (s->collisions > 0)
+    cli_line(stdout, "collisions", "%d (equipped vehicles in one)",
+             s->collisions);
+  if (s->removed > 0)
+    cli_line(stdout, "removed by SUMO", "%d before their destination",
+             s->removed);
   cli_line(stdout, "SUMO values rejected",
            "%ld speeds, %ld slopes (not physical: the last good value used)",
            s->sumo_speeds_rejected, s->sumo_slopes_rejected);
@@ -78,6 +85,7 @@ static int print_json(const cli_sumo_args *a, const aev_couple_summary *s) {
                         "backend", s->backend, "gui", o->gui, "completed",
                         s->completed, "outdir", o->outdir);
   json_object_set_new(j, "sets", cli_sumo_sets_json(o));
+  json_object_set_new(j, "begin_s", cli_json_real(s->begin_s));
   json_object_set_new(j, "time_s", cli_json_real(s->time_s));
   json_object_set_new(j, "wall_s", cli_json_real(s->wall_s));
   json_object_set_new(j, "steps", json_integer(s->steps));
@@ -95,6 +103,8 @@ static int print_json(const cli_sumo_args *a, const aev_couple_summary *s) {
   json_object_set_new(j, "soc_min", cli_json_real(s->soc_min));
   json_object_set_new(j, "soc_floor_events", json_integer(s->strandings));
   json_object_set_new(j, "teleports", json_integer(s->teleports));
+  json_object_set_new(j, "collisions", json_integer(s->collisions));
+  json_object_set_new(j, "removed", json_integer(s->removed));
   json_object_set_new(j, "sumo_speeds_rejected",
                       json_integer(s->sumo_speeds_rejected));
   json_object_set_new(j, "sumo_slopes_rejected",
@@ -125,7 +135,11 @@ static int sumo_main(const cli_command *cmd, int argc, char **argv) {
       print_text(&a, &s);
   }
   if (st == AEV_OK && s.vehicles_equipped == 0)
-    cli_error(cmd, "warning: no vehicle was equipped");
+    cli_error(cmd, "warning: no vehicle was equipped%s",
+              a.o.vehicle && a.o.n_rules == 0
+                  ? " (--vehicle alone equips vClass passenger only: "
+                    "--equip-type, --equip-prob or --equip-ids equip others)"
+                  : "");
   return st != AEV_OK ? cli_sumo_exit_code(st) : out_rc;
 }
 

@@ -57,7 +57,7 @@ static const char *const file_headers[F_COUNT] = {
     "energy_in_wh,net_wh,wh_per_km,regen_share,soc_start,soc_end,soc_min,"
     "time_equipped_s,time_limited_s,stranded,completed,mean_speed_mps,"
     "max_speed_mps,idle_share,stops_per_km,pke_mps2,rpa_mps2,teleports,"
-    "sumo_values_rejected,speed_first_mps,speed_last_mps\n",
+    "sumo_values_rejected,speed_first_mps,speed_last_mps,removed\n",
 
     "time_s,id,event,edge,pos_m,soc\n"};
 
@@ -539,7 +539,7 @@ aev_status aev_couple_out_vehicle(aev_couple_out *o,
                               : "vehicle id");
   if (o->status != AEV_OK) return report(o, err);
 
-  int completed = !isnan(r->arrival_s);
+  int completed = !isnan(r->arrival_s) && !r->removed;
   double net_wh = r->energy_out_wh - r->energy_in_wh;
   row_start(o);
   row_csv(o, r->id);
@@ -548,7 +548,7 @@ aev_status aev_couple_out_vehicle(aev_couple_out *o,
   row_puts(o, ",");
   row_csv(o, r->type_id);
   row_printf(o, ",%.3f,", r->depart_s);
-  if (completed) row_csv_num(o, "%.3f", r->arrival_s);
+  if (!isnan(r->arrival_s)) row_csv_num(o, "%.3f", r->arrival_s);
   row_printf(o, ",%.3f,%.3f,%.3f,%.3f,", r->distance_m, r->energy_out_wh,
              r->energy_in_wh, net_wh);
   if (r->distance_m >= 1.0)
@@ -564,9 +564,9 @@ aev_status aev_couple_out_vehicle(aev_couple_out *o,
                r->drive->stops_per_km, r->drive->pke_mps2, r->drive->rpa_mps2);
   else
     row_puts(o, ",,,,,");
-  row_printf(o, ",%d,%ld,%.4f,%.4f\n", r->teleports, r->sumo_values_rejected,
+  row_printf(o, ",%d,%ld,%.4f,%.4f,%d\n", r->teleports, r->sumo_values_rejected,
              aev__shown(r->speed_first_mps, 4),
-             aev__shown(r->speed_last_mps, 4));
+             aev__shown(r->speed_last_mps, 4), r->removed ? 1 : 0);
   if (row_write(o, F_VEHICLES) != AEV_OK) return report(o, err);
   return AEV_OK;
 }

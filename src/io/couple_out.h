@@ -92,6 +92,10 @@ typedef struct {
   /* SUMO's speed when the vehicle was equipped and in its last step: a trip
    * from rest to rest has both near 0 (docs/coupling.md) */
   double speed_first_mps, speed_last_mps;
+  /* SUMO removed it before its destination (a collision with
+   * --collision.action remove, or --time-to-teleport.remove): arrival_s is
+   * when, and completed is 0 */
+  int removed;
 } aev_couple_vehicle_row;
 
 aev_status aev_couple_out_vehicle(aev_couple_out *o,

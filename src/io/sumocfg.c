@@ -461,6 +461,16 @@ aev_status aev_sumocfg_apply_args(aev_sumocfg *c, const char *const *args,
   const char *routes = arg_value(args, n, "--route-files", "-r");
   const char *adds = arg_value(args, n, "--additional-files", "-a");
   const char *end = arg_value(args, n, "--end", "-e");
+  const char *begin = arg_value(args, n, "--begin", "-b");
+  if (begin) {
+    double t;
+    if (!parse_time(begin, &t))
+      return aev_error_set(err, AEV_ERR_ARGUMENT,
+                           "--sumo-arg --begin: '%.60s' is not a time in "
+                           "seconds",
+                           begin);
+    c->begin_s = t;
+  }
   if (end) {
     double t;
     if (!parse_time(end, &t))

@@ -5,12 +5,18 @@
 // differs. Every entry point runs inside guard(), which turns every
 // exception into -1 and a message: nothing C++ leaves this file.
 #include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <iostream>
 #include <memory>
+#include <netinet/in.h>
 #include <stdexcept>
 #include <string>
+#include <sys/socket.h>
+#include <sys/wait.h>
 #include <unistd.h>
 #include <vector>
 
@@ -40,15 +46,17 @@ public:
 
 struct aev_sumo {
   std::string error;
-  std::vector<std::string> departed, arrived, teleported;
+  std::vector<std::string> departed, arrived, teleported, collided;
   std::vector<std::string> ids;          // of the states below
   std::vector<std::string> lanes, roads; // of the states below
   std::vector<aev_sumo_vehicle_state> states;
   std::string info_type, info_vclass, info_param; // of the last vehicle_info
   std::string pos_lane, pos_road;                 // of the last position
+  std::string option;                             // of the last option()
   int min_expected = 0;
   double dt = 1.0;
   bool open = false;
+  pid_t child = -1; // traci: the SUMO this shim started
 };
 
 namespace {
@@ -126,6 +134,7 @@ const std::vector<int> kSimVars = {libsumo::VAR_DEPARTED_VEHICLES_IDS,
                                    libsumo::VAR_ARRIVED_VEHICLES_IDS,
                                    libsumo::VAR_TELEPORT_STARTING_VEHICLES_IDS,
                                    libsumo::VAR_TELEPORT_ENDING_VEHICLES_IDS,
+                                   libsumo::VAR_COLLIDING_VEHICLES_IDS,
                                    libsumo::VAR_MIN_EXPECTED_VEHICLES};
 
 // The casts go through the raw pointer: a dynamic_pointer_cast would copy
@@ -187,6 +196,95 @@ private:
   int saved_;
 };
 
+#if AEV_SHIM_TRACI
+// A TCP port free now (the kernel's choice), for SUMO's --remote-port.
+int free_port() {
+  int fd = socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) throw std::runtime_error("cannot open a socket");
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof a;
+  int port = -1;
+  if (bind(fd, reinterpret_cast<sockaddr *>(&a), sizeof a) == 0 &&
+      getsockname(fd, reinterpret_cast<sockaddr *>(&a), &len) == 0)
+    port = ntohs(a.sin_port);
+  close(fd);
+  if (port < 0) throw std::runtime_error("cannot find a free TCP port");
+  return port;
+}
+
+// How a child ended, for a message.
+std::string exit_text(int status) {
+  if (WIFEXITED(status))
+    return "exited with status " + std::to_string(WEXITSTATUS(status));
+  if (WIFSIGNALED(status))
+    return "was killed by signal " + std::to_string(WTERMSIG(status));
+  return "stopped";
+}
+
+// Starts SUMO (argv[0] found on PATH) as a child listening on a free port
+// and connects to it. libtraci's own start retries the connection for 60 s
+// whatever happened to SUMO; here a SUMO that exits at start-up (a bad
+// option, sumo-gui without a display) is reported as soon as it has.
+void start_child(const std::vector<std::string> &cmd, aev_sumo *s) {
+  const int port = free_port();
+  std::vector<std::string> words = cmd;
+  words.push_back("--remote-port");
+  words.push_back(std::to_string(port));
+  std::vector<char *> args;
+  for (std::string &w : words)
+    args.push_back(&w[0]);
+  args.push_back(nullptr);
+  std::cout.flush();
+  std::fflush(nullptr);
+  pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("cannot start " + cmd[0]);
+  if (pid == 0) {
+    execvp(args[0], args.data());
+    std::fprintf(stderr, "cannot run %s: %s\n", args[0], std::strerror(errno));
+    _exit(127);
+  }
+  s->child = pid;
+  // SUMO loads its net before it listens: a large one takes seconds.
+  for (int attempt = 0;; attempt++) {
+    int status;
+    if (waitpid(pid, &status, WNOHANG) == pid) {
+      s->child = -1;
+      throw std::runtime_error(cmd[0] + " " + exit_text(status) +
+                               " before it accepted the connection (its own "
+                               "message, if any, is printed above)");
+    }
+    try {
+      api::Simulation::init(port, 0, "localhost");
+      return;
+    } catch (const tcpip::SocketException &) {
+      if (attempt >= 1200) { // 120 s
+        kill(pid, SIGKILL);
+        throw;
+      }
+      usleep(100000);
+    }
+  }
+}
+
+// Waits for the SUMO this shim started, which exits once the connection is
+// closed; one that does not within 10 s is killed.
+void reap_child(aev_sumo *s) {
+  if (s->child <= 0) return;
+  for (int i = 0; i < 100; i++) {
+    if (waitpid(s->child, nullptr, WNOHANG) != 0) {
+      s->child = -1;
+      return;
+    }
+    usleep(100000);
+  }
+  kill(s->child, SIGKILL);
+  waitpid(s->child, nullptr, 0);
+  s->child = -1;
+}
+#endif
+
 int shim_start(const char *const *argv, int argc, aev_sumo **out, char *msg,
                size_t size) {
   *out = nullptr;
@@ -198,13 +296,21 @@ int shim_start(const char *const *argv, int argc, aev_sumo **out, char *msg,
   int rc = guard(msg, size, [&] {
     std::vector<std::string> cmd(argv, argv + argc);
     StdoutToStderr redirect;
+#if AEV_SHIM_TRACI
+    start_child(cmd, s.get());
+#else
     api::Simulation::start(cmd);
+#endif
     s->open = true;
     subscribe_simulation();
     s->dt = api::Simulation::getDeltaT();
   });
   if (rc != 0) {
     if (s->open) guard(nullptr, 0, [] { api::Simulation::close(); });
+#if AEV_SHIM_TRACI
+    if (s->child > 0) kill(s->child, SIGTERM);
+    reap_child(s.get());
+#endif
     return -1;
   }
   *out = s.release();
@@ -247,6 +353,9 @@ int shim_connect(const char *host, int port, int order, aev_sumo **out,
 void shim_close(aev_sumo *s) {
   if (!s) return;
   if (s->open) guard(nullptr, 0, [] { api::Simulation::close(); });
+#if AEV_SHIM_TRACI
+  reap_child(s);
+#endif
   delete s;
 }
 
@@ -276,6 +385,7 @@ int shim_step(aev_sumo *s, double *time_s) {
       if (std::find(s->arrived.begin(), s->arrived.end(), id) !=
           s->arrived.end())
         s->teleported.push_back(id);
+    s->collided = as_list(sim, libsumo::VAR_COLLIDING_VEHICLES_IDS);
     s->min_expected =
         static_cast<int>(as_double(sim, libsumo::VAR_MIN_EXPECTED_VEHICLES));
     const libsumo::SubscriptionResults all =
@@ -298,6 +408,9 @@ int shim_step(aev_sumo *s, double *time_s) {
       st.speed_mps = as_double(r, libsumo::VAR_SPEED);
       st.slope_deg = as_double(r, libsumo::VAR_SLOPE);
       st.lane_pos_m = as_double(r, libsumo::VAR_LANEPOSITION);
+      auto w = r.find(libsumo::VAR_WAITING_TIME);
+      st.waiting_s =
+          w != r.end() ? as_double(r, libsumo::VAR_WAITING_TIME) : std::nan("");
       st.x_m = st.y_m = 0.0;
       auto p = r.find(libsumo::VAR_POSITION);
       if (p != r.end()) {
@@ -330,6 +443,12 @@ size_t shim_arrived_count(const aev_sumo *s) {
 }
 const char *shim_arrived(const aev_sumo *s, size_t i) {
   return s->arrived[i].c_str();
+}
+size_t shim_collided_count(const aev_sumo *s) {
+  return s->collided.size();
+}
+const char *shim_collided(const aev_sumo *s, size_t i) {
+  return s->collided[i].c_str();
 }
 size_t shim_teleported_count(const aev_sumo *s) {
   return s->teleported.size();
@@ -390,8 +509,23 @@ int shim_subscribe(aev_sumo *s, const char *id, int flags) {
   return sguard(s, [&] {
     bool pos = flags & AEV_SUMO_SUB_POSITION;
     bool flat = flags & AEV_SUMO_SUB_NO_SLOPE;
-    api::Vehicle::subscribe(id, pos ? (flat ? kFlatVehicleVars : kVehicleVars)
-                                    : (flat ? kFlatMotionVars : kMotionVars));
+    const std::vector<int> &vars =
+        pos ? (flat ? kFlatVehicleVars : kVehicleVars)
+            : (flat ? kFlatMotionVars : kMotionVars);
+    if (!(flags & AEV_SUMO_SUB_WAITING)) {
+      api::Vehicle::subscribe(id, vars);
+      return;
+    }
+    std::vector<int> more = vars;
+    more.push_back(libsumo::VAR_WAITING_TIME);
+    api::Vehicle::subscribe(id, more);
+  });
+}
+
+int shim_option(aev_sumo *s, const char *name, const char **value) {
+  return sguard(s, [&] {
+    s->option = api::Simulation::getOption(name);
+    *value = s->option.c_str();
   });
 }
 
@@ -442,20 +576,36 @@ int shim_set_color(aev_sumo *s, const char *id, int r, int g, int b, int a) {
 // wrong slot.
 // clang-format off
 extern "C" const aev_sumo_api AEV_SHIM_TABLE = {
-    AEV_SUMO_SHIM_ABI,  AEV_SHIM_NAME,
-    shim_start,         shim_connect,
-    shim_close,         shim_last_error,
-    shim_delta_t,       shim_step,
-    shim_min_expected,  shim_departed_count,
-    shim_departed,      shim_arrived_count,
-    shim_arrived,       shim_teleported_count,
-    shim_teleported,    shim_state_count,
-    shim_state,         shim_vtype_exists,
-    shim_vehicle_info,  shim_subscribe,     shim_position,
-    shim_set_accel,     shim_set_decel,
-    shim_set_max_speed, shim_set_speed,
+    AEV_SUMO_SHIM_ABI,
+    AEV_SHIM_NAME,
+    shim_start,
+    shim_connect,
+    shim_close,
+    shim_last_error,
+    shim_delta_t,
+    shim_step,
+    shim_min_expected,
+    shim_departed_count,
+    shim_departed,
+    shim_arrived_count,
+    shim_arrived,
+    shim_teleported_count,
+    shim_teleported,
+    shim_collided_count,
+    shim_collided,
+    shim_state_count,
+    shim_state,
+    shim_vtype_exists,
+    shim_vehicle_info,
+    shim_subscribe,
+    shim_option,
+    shim_position,
+    shim_set_accel,
+    shim_set_decel,
+    shim_set_max_speed,
+    shim_set_speed,
     shim_set_stop,
     shim_set_param,
-    shim_set_color, // clang-format: keep one per line
+    shim_set_color,
 };
 // clang-format on

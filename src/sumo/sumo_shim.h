@@ -20,11 +20,12 @@
 extern "C" {
 #endif
 
-#define AEV_SUMO_SHIM_ABI 8
+#define AEV_SUMO_SHIM_ABI 9
 
 /* subscribe() flags */
 #define AEV_SUMO_SUB_POSITION 1
 #define AEV_SUMO_SUB_NO_SLOPE 2
+#define AEV_SUMO_SUB_WAITING 4 /* SUMO's waiting time too (waiting_s) */
 #define AEV_SUMO_MSG_SIZE 512
 
 typedef struct aev_sumo aev_sumo;
@@ -56,6 +57,7 @@ typedef struct {
   double lane_pos_m;
   const char *lane_id;
   const char *road_id; /* the lane's edge */
+  double waiting_s; /* SUMO's waiting time; NAN unless AEV_SUMO_SUB_WAITING */
 } aev_sumo_vehicle_state;
 
 typedef struct aev_sumo_api {
@@ -88,6 +90,10 @@ typedef struct aev_sumo_api {
    * are in the arrived list of the same step too). */
   size_t (*teleported_count)(const aev_sumo *s);
   const char *(*teleported)(const aev_sumo *s, size_t i);
+  /* Vehicles in a collision in the step (whatever --collision.action does
+   * with them: with "remove" they are in the arrived list too). */
+  size_t (*collided_count)(const aev_sumo *s);
+  const char *(*collided)(const aev_sumo *s, size_t i);
   /* Subscribed vehicles present after the step. */
   size_t (*state_count)(const aev_sumo *s);
   const aev_sumo_vehicle_state *(*state)(const aev_sumo *s, size_t i);
@@ -99,6 +105,9 @@ typedef struct aev_sumo_api {
    * its slope, and with AEV_SUMO_SUB_POSITION also to its position, lane
    * position and lane, every step. An unsubscribed slope reads 0. */
   int (*subscribe)(aev_sumo *s, const char *id, int flags);
+  /* SUMO's value of one of its options (Simulation::getOption), as text;
+   * *value stays valid until the next call. */
+  int (*option)(aev_sumo *s, const char *name, const char **value);
   /* Fills st's position, lane position, lane and road for one vehicle
    * (getters: for the occasional sample of a vehicle subscribed without
    * positions). The strings stay valid until the next call or step. */
