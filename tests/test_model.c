@@ -1353,11 +1353,13 @@ static void test_accel_limits(void **state) {
   ASSERT_REL(amax, (f - road) / m, 1e-9);
   assert_true(amax < (f_torque_n(&v) - road) / m);
   ASSERT_REL(amax, (pw / v150 - road) / m, 1e-3); /* ~ P / v */
-  /* maximum deceleration, regen off: friction plus road load */
+  /* maximum deceleration, regen off: friction plus road load, the least
+   * over the stop: at its end (1 m/s), where the drag has gone */
   v.pt.brakes.regen_enabled = 0;
   state_at(&v, 50.0 * KMH, &s);
   aev_powertrain_accel_limits(&v.pt, &s, 0.0, dt, 0, &amax, &dmax);
-  ASSERT_REL(dmax, (800.0 + road_n(&v, 50.0 * KMH)) / m, ROUNDING);
+  ASSERT_REL(dmax, (800.0 + road_n(&v, 1.0)) / m, ROUNDING);
+  assert_true(dmax < (800.0 + road_n(&v, 50.0 * KMH)) / m);
   /* traction cut: no drive force, so the best it can do is coast: the
    * road load alone decelerates it (the limit is signed). */
   aev_powertrain_accel_limits(&v.pt, &s, 0.0, dt, 1, &amax, &dmax);
@@ -1367,6 +1369,38 @@ static void test_accel_limits(void **state) {
   state_at(&v, 10.0 * KMH, &s);
   aev_powertrain_accel_limits(&v.pt, &s, 0.30, dt, 0, &amax, &dmax);
   assert_true(amax < 0.0);
+}
+
+/* SUMO plans a stop at one deceleration down to standstill: the limit it is
+ * given must not tighten while the car slows, or SUMO has to brake harder
+ * than the car can. With regen, from 40 m/s (power-limited regen above the
+ * motor's base speed) down to 1 m/s in 0.25 m/s steps. */
+static void test_decel_limit_holds_over_a_stop(void **state) {
+  (void)state;
+  aev_vehicle v;
+  aev_powertrain_state s;
+  paper_vehicle(&v);
+  const double dt = 1.0;
+  double amax, prev = 0.0, at_1 = 0.0;
+  state_at(&v, 1.0, &s);
+  aev_powertrain_accel_limits(&v.pt, &s, 0.0, dt, 0, &amax, &at_1);
+  for (double v0 = 40.0; v0 >= 1.0 - 1e-9; v0 -= 0.25) {
+    double d;
+    state_at(&v, v0, &s);
+    aev_powertrain_accel_limits(&v.pt, &s, 0.0, dt, 0, &amax, &d);
+    if (v0 < 40.0) assert_true(d >= prev - 1e-12);
+    assert_true(d <= at_1 + 1e-12);
+    prev = d;
+  }
+  /* below the base speed (326 rad/s, 20.6 m/s) regen is torque-limited and
+   * the least is at 1 m/s; above it, power-limited regen is lower at speed */
+  state_at(&v, 14.0, &s);
+  double d14, d30;
+  aev_powertrain_accel_limits(&v.pt, &s, 0.0, dt, 0, &amax, &d14);
+  ASSERT_REL(d14, at_1, ROUNDING);
+  state_at(&v, 30.0, &s);
+  aev_powertrain_accel_limits(&v.pt, &s, 0.0, dt, 0, &amax, &d30);
+  assert_true(d30 < at_1 - 0.01);
 }
 
 /* ==== 14. top speed ====================================================== */
@@ -1400,6 +1434,15 @@ static void test_top_speed(void **state) {
   ASSERT_REL(r.analytic_top_speed_mps, vt, 0.0);
   assert_true(r.time_to_target_s < 0.0); /* 200 km/h is out of reach */
   assert_true(r.time_to_top_s > 0.0);
+  /* A target within reach: the PI driver closes in from below and stays a
+   * hair under 100 km/h for tens of seconds (within 0.01 km/h only after
+   * 50 s); within 0.5 km/h it is reached, at 16.2 s (full power takes it
+   * to 100 km/h in 9.5 s, the driver then eases off). */
+  st = aev_run_topspeed(&v, 100.0 * KMH, 0.1, 60.0, NULL, NULL, &r, &err);
+  assert_int_equal(st, AEV_OK);
+  assert_true(r.top_speed_mps < 100.0 * KMH);
+  assert_true(r.top_speed_mps > 99.5 * KMH);
+  assert_true(r.time_to_target_s > 10.0 && r.time_to_target_s < 20.0);
 }
 
 /* ==== 15. limit names ==================================================== */
@@ -1719,6 +1762,7 @@ int main(void) {
       cmocka_unit_test(test_udds_tiny_battery),
       cmocka_unit_test(test_traction_cut),
       cmocka_unit_test(test_accel_limits),
+      cmocka_unit_test(test_decel_limit_holds_over_a_stop),
       cmocka_unit_test(test_battery_limits_loss_model),
       cmocka_unit_test(test_battery_limit_stopping_step),
       cmocka_unit_test(test_regen_limit_not_tracking),

@@ -124,9 +124,11 @@ aev_status aev_run_accel(const aev_vehicle *v, double to_speed_mps, double dt_s,
                          aev_accel_result *out, aev_error *err);
 
 typedef struct {
-  double top_speed_mps;    /* highest speed reached */
-  double time_to_top_s;    /* first time within 1 % of the highest speed */
-  double time_to_target_s; /* < 0 if the target was never reached */
+  double top_speed_mps; /* highest speed reached */
+  double time_to_top_s; /* first time within 1 % of the highest speed */
+  /* first time within 0.5 km/h of the target (the PI driver closes in
+   * from below); < 0 if never */
+  double time_to_target_s;
   double analytic_top_speed_mps; /* aev_powertrain_top_speed_mps */
   uint32_t flags_seen;
 } aev_topspeed_result;

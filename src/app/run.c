@@ -251,6 +251,12 @@ aev_status aev_run_accel(const aev_vehicle *v, double to_speed_mps, double dt_s,
   return AEV_OK;
 }
 
+/* The PI driver closes in on a target from below and may never cross it
+ * exactly (the paper car asked for 100 km/h is at 99.5 km/h after 16.2 s,
+ * 99.9 after 27.7 s, 99.99 after 50.3 s): within this of it, it is
+ * reached, a quarter of the EPA's 2 mph trace tolerance. */
+#define TARGET_REACHED_MPS (0.5 / 3.6)
+
 /* One top-speed pass: the PI driver asked for target from standstill.
  * With threshold > 0 it records the first time speed >= threshold. */
 static aev_status topspeed_pass(const aev_vehicle *v, double target_mps,
@@ -271,7 +277,8 @@ static aev_status topspeed_pass(const aev_vehicle *v, double target_mps,
     aev_powertrain_step(&v->pt, &s, &in, dt_s, &out);
     r->flags_seen |= out.flags;
     if (s.speed_mps > r->top_speed_mps) r->top_speed_mps = s.speed_mps;
-    if (r->time_to_target_s < 0.0 && s.speed_mps >= target_mps)
+    if (r->time_to_target_s < 0.0 &&
+        s.speed_mps >= target_mps - TARGET_REACHED_MPS)
       r->time_to_target_s = s.time_s;
     if (threshold_mps > 0.0 && *t_threshold < 0.0 &&
         s.speed_mps >= threshold_mps)

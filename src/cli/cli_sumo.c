@@ -175,6 +175,14 @@ int cli_sumo_prepare(cli_sumo_args *a) {
     return cli_usage_error(a->cmd, "--client-order needs --connect");
   if (a->o.gui && a->o.backend != AEV_BACKEND_TRACI)
     return cli_usage_error(a->cmd, "--gui needs the traci backend");
+  for (int i = 0; a->o.end_s >= 0.0 && i < a->o.n_sumo_args; i++) {
+    const char *w = a->o.sumo_args[i];
+    if (!strcmp(w, "--end") || !strcmp(w, "-e") || !strncmp(w, "--end=", 6))
+      return cli_usage_error(a->cmd,
+                             "the end is given twice, as --end and "
+                             "as --sumo-arg %s: give one of them",
+                             w);
+  }
   if (!a->o.vehicle && a->o.n_rules == 0)
     cli_error(a->cmd,
               "warning: no --vehicle and no --equip-* rule: only vTypes "

@@ -183,7 +183,9 @@ static int topspeed_main(const cli_command *cmd, int argc, char **argv) {
 static const cli_option topspeed_options[] = {
     CLI_OPTION_VEHICLE,
     {"target-kmh", CLI_OPT_TARGET_KMH, "V",
-     "speed the driver asks for, km/h, > 0", "200"},
+     "speed the driver asks for, km/h, > 0 (reached within 0.5 km/h: the "
+     "PI driver closes in from below)",
+     "200"},
     CLI_OPTION_DT,
     {"time", CLI_OPT_TIME, "S", "length of the run in seconds", "300"},
     CLI_OPTIONS_OUTPUT};

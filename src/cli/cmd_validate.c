@@ -17,6 +17,7 @@
 typedef struct {
   aev_validate_options o;
   int json;
+  const char *bootstrap_opt; /* --bootstrap or --seed, when given */
 } validate_args;
 
 static const char *const baseline_words[] = {"constant-efficiency", NULL};
@@ -54,8 +55,10 @@ static int on_option(void *ctx, const cli_command *cmd, const cli_option *opt,
     a->o.plots = 0;
     return 0;
   case CLI_OPT_BOOTSTRAP:
+    a->bootstrap_opt = "--bootstrap";
     return cli_parse_int(cmd, opt, arg, 0, 1000000, &a->o.bootstrap);
   case CLI_OPT_SEED: {
+    a->bootstrap_opt = "--seed";
     int seed = 1;
     int rc = cli_parse_int(cmd, opt, arg, 1, INT_MAX, &seed);
     a->o.seed = (uint64_t)seed;
@@ -301,6 +304,11 @@ static int validate_main(const cli_command *cmd, int argc, char **argv) {
   if (rc != 0) return rc < 0 ? 0 : rc;
   if (!a.o.epa_path)
     return cli_usage_error(cmd, "missing required option --epa FILE");
+  if (a.bootstrap_opt && !a.o.cross_validate)
+    return cli_usage_error(cmd,
+                           "%s is for the make bootstrap of "
+                           "--cross-validate: add --cross-validate",
+                           a.bootstrap_opt);
   aev_validate_result r;
   aev_error err = {AEV_OK, ""};
   aev_status st = aev_validate_run(&a.o, &r, &err);

@@ -461,6 +461,27 @@ void aev_powertrain_step(const aev_powertrain_params *p,
     out->flags |= AEV_LIMIT_TRACKING;
 }
 
+/* The deceleration the brakes and the road load give: regen rated at speed v
+ * + friction limit + road load at speed v_road, over m_eff. */
+static double brake_capability(const aev_powertrain_params *p,
+                               const step_ctx *c, double v, double v_road,
+                               double grade) {
+  aev_road_load road = aev_body_road_load(&p->body, v_road, grade);
+  double regen = 0.0;
+  if (p->brakes.regen_enabled && regen_fade(&p->brakes, v) > 0.0) {
+    step_ctx moving = *c;
+    moving.v0 = v;
+    moving.w0 = v * p->transmission.gear_ratio / p->body.wheel_radius_m;
+    /* As in a step: the faded share is what the motor takes while the
+     * friction brake has room; beyond it the motor takes all it can
+     * wherever the fade is not 0. */
+    regen = regen_limit(p, &moving, v);
+  }
+  return (regen + p->brakes.max_friction_force_n + road.rolling_n +
+          road.aero_n + road.grade_n) /
+         c->m_eff;
+}
+
 void aev_powertrain_accel_limits(const aev_powertrain_params *p,
                                  const aev_powertrain_state *s, double grade,
                                  double dt_s, int traction_cut,
@@ -478,21 +499,20 @@ void aev_powertrain_accel_limits(const aev_powertrain_params *p,
    * rate it at the speed it is about to move at, not at 0 where regen has
    * nothing to brake. Otherwise a stopped car would report only its
    * friction brake and SUMO would plan every start as if it could hardly
-   * stop. */
-  double regen = 0.0;
-  if (p->brakes.regen_enabled) {
-    step_ctx moving = c;
-    double v_rate = c.v0 > BRAKE_RATING_MPS ? c.v0 : BRAKE_RATING_MPS;
-    moving.v0 = v_rate;
-    moving.w0 = v_rate * p->transmission.gear_ratio / p->body.wheel_radius_m;
-    /* As in a step: the faded share is what the motor takes while the
-     * friction brake has room; beyond it the motor takes all it can
-     * wherever the fade is not 0. */
-    regen = regen_fade(&p->brakes, v_rate) > 0.0
-                ? regen_limit(p, &moving, v_rate)
-                : 0.0;
+   * stop. And a car-following model plans a stop at one deceleration all
+   * the way down, so the limit is the least the brakes give over that
+   * stop: at the present speed or at the rating speed at its end (the
+   * drag that helps falls away, and so may regen below its fade; with the
+   * regen force flat up to the motor's base speed and falling as power /
+   * speed beyond it, no speed in between is lower than both until drag
+   * grows faster than regen falls: above 160 km/h for the paper car). */
+  double v_rate = c.v0 > BRAKE_RATING_MPS ? c.v0 : BRAKE_RATING_MPS;
+  double d = brake_capability(p, &c, v_rate, c.v0, grade);
+  if (v_rate > BRAKE_RATING_MPS) {
+    double low =
+        brake_capability(p, &c, BRAKE_RATING_MPS, BRAKE_RATING_MPS, grade);
+    if (low < d) d = low;
   }
-  double d = (regen + p->brakes.max_friction_force_n + f_res) / c.m_eff;
   *max_decel_mps2 = d > 0.0 ? d : 0.0;
 }
 
