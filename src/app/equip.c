@@ -336,8 +336,10 @@ static aev_status index_file(aev_vtype_index *idx, const char *path,
       xmlChar *key = xmlTextReaderGetAttribute(reader, BAD_CAST "key");
       if (key && xmlStrEqual(key, BAD_CAST "aev.vehicle")) {
         xmlChar *value = xmlTextReaderGetAttribute(reader, BAD_CAST "value");
+        /* The element's own line: the parser's is ahead of it by what it
+         * has read into its buffer. */
         nomem = add_param(idx, vtype_id, value ? (const char *)value : "", path,
-                          (long)xmlTextReaderGetParserLineNumber(reader));
+                          xmlGetLineNo(xmlTextReaderCurrentNode(reader)));
         xmlFree(value);
       }
       xmlFree(key);

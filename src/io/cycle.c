@@ -491,6 +491,7 @@ typedef struct {
   int present[3];
   char name[3][64];
   int speed_unit; /* the aev_speed_unit the speed column's name states, or -1 */
+  int has_id;     /* an "id" column: a trace of several vehicles */
 } csv_columns;
 
 /* The unit a speed column's name states, or -1. */
@@ -545,6 +546,8 @@ static void csv_find_columns(const csv_reader *r, int header,
   }
   if (header && cols->index[1] < r->nfields)
     cols->speed_unit = named_unit(r->fields[cols->index[1]]);
+  for (size_t i = 0; header && i < r->nfields; i++)
+    cols->has_id = cols->has_id || strcmp(r->fields[i], "id") == 0;
 }
 
 /* Growable sample arrays. */
@@ -656,6 +659,16 @@ static aev_status csv_read_samples(csv_reader *r, aev_speed_unit *unit,
     snprintf(where, sizeof where, "%s:%zu", r->path, r->line);
     st = check_sample(where, col_names, t, s->n > 0 ? &s->t[s->n - 1] : NULL, v,
                       g, err);
+    if (st != AEV_OK && cols.has_id && s->n > 0 && !(t > s->t[s->n - 1])) {
+      /* aevsim sumo's soc-trace.csv, say: one row per vehicle and time. */
+      char msg[AEV_ERROR_MESSAGE_SIZE];
+      snprintf(msg, sizeof msg, "%s", err ? err->message : "");
+      return aev_error_set(err, st,
+                           "%s (the file has an 'id' column: a trace of "
+                           "several vehicles; a cycle is one vehicle's rows, "
+                           "as aevsim sumo --export-cycles writes them)",
+                           msg);
+    }
     if (st != AEV_OK) return st;
     if (!samples_push(s, t, v, g))
       return aev_error_set(err, AEV_ERR_NOMEM, "%s:%zu: out of memory", r->path,
