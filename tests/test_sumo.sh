@@ -1124,6 +1124,21 @@ fi
 IDS=car0,car7,mix2,delivery1
 if sumo_run "grid --equip-ids" "$TMP/eq-ids" -c "$GRID" --end 900 --equip-ids "$IDS=$VEH"; then
   pycheck "equip ids" equip_ids "$TMP/eq-ids" "$IDS"
+  if grep -q "warning: --equip-ids" "$TMP/eq-ids.err"; then
+    fail "--equip-ids of declared vehicles: no warning" "$(excerpt "$TMP/eq-ids.err")"
+  else
+    ok "--equip-ids of declared vehicles: no warning"
+  fi
+fi
+# An id no file declares (a typo) equips nothing: the run says so.
+if sumo_run "grid --equip-ids with a typo" "$TMP/eq-typo" -c "$GRID" --end 60 \
+  --equip-ids "car0,nosuch=$VEH"; then
+  if grep -qF "warning: --equip-ids: 1 id is no vehicle, trip or flow member of the scenario's files, e.g. 'nosuch'" \
+    "$TMP/eq-typo.err" && python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); sys.exit(d["undeclared_ids"] != 1)' "$TMP/eq-typo.json"; then
+    ok "--equip-ids with an id no file declares: a warning naming it, undeclared_ids 1 in --json"
+  else
+    fail "--equip-ids with a typo" "$(excerpt "$TMP/eq-typo.err")"
+  fi
 fi
 if sumo_run "grid --equip-prob (1)" "$TMP/eq-p1" -c "$GRID" --end 900 --equip-prob "0.5=$VEH" --seed 7 &&
   sumo_run "grid --equip-prob (2)" "$TMP/eq-p2" -c "$GRID" --end 900 --equip-prob "0.5=$VEH" --seed 7; then

@@ -153,6 +153,10 @@ typedef struct {
                      step) */
   int removed;    /* equipped vehicles SUMO removed before their
                      destination (collision, time-to-teleport.remove) */
+  /* --equip-ids ids that no file of the scenario declares (a typo equips
+   * nothing), and one of them */
+  long undeclared_ids;
+  char undeclared_id[64];
   /* Values from SUMO that no vehicle can have, replaced by the vehicle's
    * last good one and never fed to the powertrain (docs/errors.md):
    * speeds that are NaN, infinite, negative or above

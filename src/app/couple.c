@@ -1257,6 +1257,12 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
   }
   if (st == AEV_OK) st = read_sumo_options(&c, err);
   if (st == AEV_OK) st = aev_equip_check(c.rules, c.types, type_known, &c, err);
+  if (st == AEV_OK) {
+    const char *first;
+    s->undeclared_ids =
+        (long)aev_equip_undeclared_ids(c.rules, c.types, &first);
+    if (first) snprintf(s->undeclared_id, sizeof s->undeclared_id, "%s", first);
+  }
   /* Before the outputs: a folder that cannot be made leaves nothing. */
   if (st == AEV_OK && o->export_cycles_dir)
     st = make_export_dir(o->export_cycles_dir, err);

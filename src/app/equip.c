@@ -689,6 +689,25 @@ int aev_equip_has_rules(const aev_equip_rules *r) {
   return r && (r->n > 0 || r->default_file);
 }
 
+size_t aev_equip_undeclared_ids(const aev_equip_rules *r,
+                                const aev_vtype_index *idx,
+                                const char **first) {
+  size_t n = 0;
+  if (first) *first = NULL;
+  if (!r || !idx || !idx->n_files) return 0;
+  for (size_t i = 0; i < r->n; i++) {
+    const rule *ru = &r->rules[i];
+    if (ru->kind != RULE_IDS) continue;
+    for (size_t k = 0; k < ru->ids.cap; k++) {
+      const char *id = ru->ids.slots[k].key;
+      if (!id || declaration(idx, id)) continue;
+      if (first && !*first) *first = id;
+      n++;
+    }
+  }
+  return n;
+}
+
 aev_status aev_equip_check(const aev_equip_rules *r, const aev_vtype_index *idx,
                            int (*type_known)(void *ctx, const char *type_id),
                            void *ctx, aev_error *err) {

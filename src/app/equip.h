@@ -122,6 +122,13 @@ aev_status aev_equip_check(const aev_equip_rules *r, const aev_vtype_index *idx,
                            int (*type_known)(void *ctx, const char *type_id),
                            void *ctx, aev_error *err);
 
+/* How many ids of the --equip-ids rules are no vehicle, trip or flow member
+ * ("FLOW.N") declared in idx's files (0 without files), and *first (may be
+ * NULL) one of them: a typo equips nothing, silently, unless a TraCI client
+ * adds a vehicle of that id at run time. */
+size_t aev_equip_undeclared_ids(const aev_equip_rules *r,
+                                const aev_vtype_index *idx, const char **first);
+
 /* The vehicle file for a departing vehicle, or NULL when it is not
  * equipped. aev_param is the vType's "aev.vehicle" value ("" if none); a
  * returned path from it is resolved against cfg_dir into buf. The returned

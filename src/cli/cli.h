@@ -158,6 +158,9 @@ int cli_sumo_exit_code(aev_status st);
 /* The --set overrides: an "overrides" line of the text summary (none
  * without any), and a JSON array of them. */
 void cli_sumo_print_sets(FILE *fp, const aev_couple_options *o);
+/* A warning on stderr when --equip-ids named ids no scenario file has. */
+void cli_sumo_warn_undeclared(const cli_command *cmd,
+                              const aev_couple_summary *s);
 json_t *cli_sumo_sets_json(const aev_couple_options *o);
 
 /* The option-list entries of the scenario options. */

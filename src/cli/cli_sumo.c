@@ -262,6 +262,19 @@ void cli_sumo_report_failure(const cli_sumo_args *a, aev_status st,
               a->o.outdir ? a->o.outdir : ".");
 }
 
+void cli_sumo_warn_undeclared(const cli_command *cmd,
+                              const aev_couple_summary *s) {
+  if (s->undeclared_ids > 0)
+    cli_error(cmd,
+              "warning: --equip-ids: %ld id%s no vehicle, trip or flow "
+              "member of the scenario's files, e.g. '%s': %s nothing unless "
+              "another TraCI client adds %s",
+              s->undeclared_ids, s->undeclared_ids == 1 ? " is" : "s are",
+              s->undeclared_id,
+              s->undeclared_ids == 1 ? "it equips" : "they equip",
+              s->undeclared_ids == 1 ? "it" : "them");
+}
+
 void cli_sumo_print_sets(FILE *fp, const aev_couple_options *o) {
   if (o->n_sets == 0) return;
   fprintf(fp, "  %-24s ", "overrides");

@@ -105,6 +105,7 @@ static int print_json(const cli_sumo_args *a, const aev_couple_summary *s) {
   json_object_set_new(j, "teleports", json_integer(s->teleports));
   json_object_set_new(j, "collisions", json_integer(s->collisions));
   json_object_set_new(j, "removed", json_integer(s->removed));
+  json_object_set_new(j, "undeclared_ids", json_integer(s->undeclared_ids));
   json_object_set_new(j, "sumo_speeds_rejected",
                       json_integer(s->sumo_speeds_rejected));
   json_object_set_new(j, "sumo_slopes_rejected",
@@ -134,6 +135,7 @@ static int sumo_main(const cli_command *cmd, int argc, char **argv) {
     else
       print_text(&a, &s);
   }
+  cli_sumo_warn_undeclared(cmd, &s);
   if (st == AEV_OK && s.vehicles_equipped == 0)
     cli_error(cmd, "warning: no vehicle was equipped%s",
               a.o.vehicle && a.o.n_rules == 0
