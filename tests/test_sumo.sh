@@ -842,6 +842,38 @@ if sumo_run "collisions, action warn" "$D" -c "$COLL" --vehicle "$VEH" \
   --sumo-arg=--collision.action --sumo-arg=warn; then
   pycheck "collisions kept" collisions_kept "collision.action warn" "$D" "$D.json"
 fi
+# A stop on the way for every car (the collision fixture's trips, without the
+# foe-ignoring vType, each with a 20 s <stop> on its middle edge): SUMO plans
+# each stop at one deceleration, so the limit must not tighten while the car
+# slows. Rated at the present speed alone it did (the drag that helps falls
+# away): 9 "emergency" warnings here; rated at the least over the stop, none,
+# and SUMO never brakes harder than the limit in force.
+mkdir -p "$TMP/stops-sc"
+python3 - "$SRC/tests/fixtures/collisions" "$TMP/stops-sc" <<'PY'
+import re, sys
+src, out = sys.argv[1:3]
+rou = open(src + "/collisions.rou.xml").read()
+rou = re.sub(r'\s*<vType id="DEFAULT_VEHTYPE"[^>]*/>', "", rou)
+def stop(m):
+    edges = m.group(1).split()
+    return m.group(0) + '\n        <stop edge="%s" duration="20"/>' % edges[len(edges) // 2]
+open(out + "/stops.rou.xml", "w").write(re.sub(r'<route edges="([^"]*)"/>', stop, rou))
+open(out + "/stops.sumocfg", "w").write(
+    '<configuration><input><net-file value="%s/grid4.net.xml"/>'
+    '<route-files value="stops.rou.xml"/></input><time><begin value="0"/>'
+    '<end value="1000"/></time><random_number><seed value="42"/></random_number>'
+    '</configuration>\n' % src)
+PY
+D=$TMP/stops
+if sumo_run "a stop for every car" "$D" -c "$TMP/stops-sc/stops.sumocfg" --vehicle "$VEH" --trace-period 0; then
+  n=$(grep -ci "emergency" "$D.err")
+  if [ "$n" -eq 0 ]; then
+    ok "a stop for every car (300 cars): no SUMO emergency braking"
+  else
+    fail "a stop for every car: SUMO emergency braking" "$n warnings: $(grep -i -m 2 emergency "$D.err")"
+  fi
+  pycheck "stops decel" decel_limits "a stop for every car" "$D"
+fi
 D=$TMP/tiny-ignore
 if sumo_run "tiny battery, --on-empty ignore" "$D" -c "$STRAIGHT" --vehicle "$TINY" --trace-period 0 --end 400 --on-empty ignore; then
   pycheck "tiny ignore event" event "tiny battery, ignore" "$D" floor-ignored
