@@ -835,6 +835,22 @@ if sumo_run "collisions, action remove" "$D" -c "$COLL" --vehicle "$VEH" \
   --sumo-arg=--collision.action --sumo-arg=remove \
   --sumo-arg=--tripinfo-output --sumo-arg="$D/tripinfo.xml"; then
   pycheck "removed by collisions" removals "collision.action remove" "$D" "$D.json" collision 2
+  # The run ends in the step of a removal (the first at 67 s): the vehicle is
+  # not in any arrived list yet, and its row is still a removal at 67 s.
+  DE=$TMP/coll-remove-end
+  if sumo_run "collisions, action remove, --end 68" "$DE" -c "$COLL" --vehicle "$VEH" --end 68 \
+    --sumo-arg=--collision.check-junctions --sumo-arg=true \
+    --sumo-arg=--collision.action --sumo-arg=remove; then
+    if python3 - "$DE" <<'PY'; then
+import csv, sys
+rows = [r for r in csv.DictReader(open(sys.argv[1] + "/vehicles.csv")) if r["removed"] == "1"]
+assert rows and all(r["arrival_s"] == "67.000" and r["completed"] == "0" for r in rows), rows
+PY
+      ok "collisions: a vehicle removed in the last step of the run is a removal at that time"
+    else
+      fail "collisions: removal in the last step" "$(grep ',1$' "$DE/vehicles.csv" | head -3)"
+    fi
+  fi
 fi
 D=$TMP/coll-warn
 if sumo_run "collisions, action warn" "$D" -c "$COLL" --vehicle "$VEH" \

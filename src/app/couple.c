@@ -1312,7 +1312,9 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
   for (size_t i = 0; c.out && i < c.fleet.cap; i++) {
     fleet_entry *e = &c.fleet.slots[i];
     if (e->id && e->id != TOMBSTONE) {
-      aev_status w = write_vehicle_row(&c, e, NAN, &close_err);
+      /* (one SUMO removed in the last step is not in an arrived list yet) */
+      aev_status w =
+          write_vehicle_row(&c, e, e->removed ? e->removed_s : NAN, &close_err);
       if (st == AEV_OK && w != AEV_OK) st = w, *err = close_err;
     }
   }
