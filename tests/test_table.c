@@ -523,9 +523,26 @@ static void test_unnamed_column(void **state) {
   assert_contains(err.message, ":1: column 2 has no name");
 }
 
+/* An XML file (battery.xml beside soc-trace.csv, say) is not read as a CSV
+ * whose one column is named '<?xml ...'. */
+static void test_xml_is_not_csv(void **state) {
+  (void)state;
+  char path[512];
+  aev_table *t = NULL;
+  aev_error err = {AEV_OK, ""};
+  assert_int_equal(open_text("xml",
+                             "<?xml version=\"1.0\"?>\n<battery-export>\n"
+                             "</battery-export>\n",
+                             &t, &err, path, sizeof path),
+                   AEV_ERR_PARSE);
+  assert_null(t);
+  assert_contains(err.message, ":1: not a CSV file: it starts with '<?xml");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_header_and_rows),
+      cmocka_unit_test(test_xml_is_not_csv),
       cmocka_unit_test(test_request_out_of_range),
       cmocka_unit_test(test_name_unit_resolution),
       cmocka_unit_test(test_exact_name_wins),

@@ -200,8 +200,16 @@ aev_status aev_table_open(const char *path, aev_table **out, aev_error *err) {
     chomp(t->header);
     char *names = t->header;
     if (strncmp(names, "\xEF\xBB\xBF", 3) == 0) names += 3; /* UTF-8 BOM */
-    t->n_cols = split_fields(names, &t->names, &fcap);
-    if (t->n_cols == 0)
+    /* battery.xml, say: no CSV header starts with a tag. */
+    const char *lead = names + strspn(names, " \t");
+    if (*lead == '<')
+      st = aev_error_set(err, AEV_ERR_PARSE,
+                         "%s:1: not a CSV file: it starts with '%.20s' (XML?); "
+                         "expected a header line of column names",
+                         path, lead);
+    else
+      t->n_cols = split_fields(names, &t->names, &fcap);
+    if (st == AEV_OK && t->n_cols == 0)
       st = aev_error_set(err, AEV_ERR_NOMEM, "%s: out of memory", path);
     for (size_t i = 0; i < t->n_cols && st == AEV_OK; i++)
       if (t->names[i][0] == '\0')
