@@ -129,7 +129,6 @@ typedef struct {
   int limp_cap_pending; /* slowing down into limp mode */
   double limp_cap_mps;  /* the maximum speed set while slowing down */
   int teleported;       /* SUMO teleported it in this step */
-  int collided;         /* in a collision in this step */
   int removed;          /* SUMO removed it before its destination */
   double removed_s;     /* when */
   double waiting_s;     /* SUMO's waiting time (AEV_SUMO_SUB_WAITING) */
@@ -887,18 +886,13 @@ static aev_status on_state(run_ctx *c, fleet_entry *e, double t,
   return st;
 }
 
-/* Is id among the vehicles SUMO teleported in this step? (The list is
- * empty in almost every step.) */
-static int teleported_now(const run_ctx *c, const char *id) {
-  for (size_t i = 0; i < c->api->teleported_count(c->sim); i++)
-    if (strcmp(c->api->teleported(c->sim, i), id) == 0) return 1;
-  return 0;
-}
-
-/* Is id among the vehicles in a collision in this step? */
-static int collided_now(const run_ctx *c, const char *id) {
-  for (size_t i = 0; i < c->api->collided_count(c->sim); i++)
-    if (strcmp(c->api->collided(c->sim, i), id) == 0) return 1;
+/* Is id in one of the step's vehicle lists (count, at: the shim's
+ * teleported or collided)? Such lists are empty in almost every step. */
+static int listed_now(const run_ctx *c, size_t (*count)(const aev_sumo *),
+                      const char *(*at)(const aev_sumo *, size_t),
+                      const char *id) {
+  for (size_t i = 0; i < count(c->sim); i++)
+    if (strcmp(at(c->sim, i), id) == 0) return 1;
   return 0;
 }
 
@@ -964,11 +958,13 @@ static aev_status one_step(run_ctx *c, aev_error *err) {
   for (size_t i = 0; st == AEV_OK && i < c->api->arrived_count(c->sim); i++) {
     fleet_entry *e = fleet_find(&c->fleet, c->api->arrived(c->sim, i));
     if (!e) continue;
-    int collided = !e->removed && collided_now(c, e->id);
+    int collided = !e->removed && listed_now(c, c->api->collided_count,
+                                             c->api->collided, e->id);
     double arrival_s = e->removed ? e->removed_s : t;
     if (e->removed) {
       /* removed in an earlier step (record_collisions) */
-    } else if (teleported_now(c, e->id)) {
+    } else if (listed_now(c, c->api->teleported_count, c->api->teleported,
+                          e->id)) {
       /* A teleport past the arrival edge: the rest of the route was not
        * driven. The vehicle has left the net, so the event has no place. */
       e->teleports++;
@@ -1091,14 +1087,22 @@ static int option_true(const char *v) {
   return strcmp(v, "true") == 0 || strcmp(v, "1") == 0;
 }
 
+/* SUMO's value of option name into *v. */
+static aev_status sumo_option(run_ctx *c, const char *name, const char **v,
+                              aev_error *err) {
+  if (c->api->option(c->sim, name, v) != 0)
+    return sumo_fail(c, "reading the option ", name, err);
+  return AEV_OK;
+}
+
 /* What SUMO's options (from the sumocfg, --sumo-arg or SUMO's defaults)
  * mean for the coupling, read back from SUMO once it has started. */
 static aev_status read_sumo_options(run_ctx *c, aev_error *err) {
   const char *v;
   const char *src =
       c->o->connect_host ? "the SUMO connected to" : c->o->sumocfg;
-  if (c->api->option(c->sim, "mesosim", &v) != 0)
-    return sumo_fail(c, "reading the option ", "mesosim", err);
+  aev_status st;
+  if ((st = sumo_option(c, "mesosim", &v, err)) != AEV_OK) return st;
   if (option_true(v))
     return aev_error_set(
         err, AEV_ERR_RANGE,
@@ -1107,18 +1111,16 @@ static aev_status read_sumo_options(run_ctx *c, aev_error *err) {
         "setSpeed): the coupling needs the microscopic model; remove "
         "--mesosim or <mesosim value=\"true\"/>",
         src);
-  if (c->api->option(c->sim, "collision.action", &v) != 0)
-    return sumo_fail(c, "reading the option ", "collision.action", err);
+  if ((st = sumo_option(c, "collision.action", &v, err)) != AEV_OK) return st;
   c->collision_removes = strcmp(v, "remove") == 0;
-  if (c->api->option(c->sim, "time-to-teleport.remove", &v) != 0)
-    return sumo_fail(c, "reading the option ", "time-to-teleport.remove", err);
+  if ((st = sumo_option(c, "time-to-teleport.remove", &v, err)) != AEV_OK)
+    return st;
   if (!option_true(v)) return AEV_OK;
   /* The shortest wait after which SUMO removes a vehicle (the highway rule
    * has its own limit). */
   const char *limits[] = {"time-to-teleport", "time-to-teleport.highways"};
   for (size_t i = 0; i < sizeof limits / sizeof *limits; i++) {
-    if (c->api->option(c->sim, limits[i], &v) != 0)
-      return sumo_fail(c, "reading the option ", limits[i], err);
+    if ((st = sumo_option(c, limits[i], &v, err)) != AEV_OK) return st;
     double w = strtod(v, NULL);
     if (w > 0.0 && (c->remove_waiting_s <= 0.0 || w < c->remove_waiting_s))
       c->remove_waiting_s = w;

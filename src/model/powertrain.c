@@ -461,12 +461,10 @@ void aev_powertrain_step(const aev_powertrain_params *p,
     out->flags |= AEV_LIMIT_TRACKING;
 }
 
-/* The deceleration the brakes and the road load give: regen rated at speed v
- * + friction limit + road load at speed v_road, over m_eff. */
+/* The deceleration the brakes and a road load of f_road_n give: regen rated
+ * at speed v + friction limit + f_road_n, over m_eff. */
 static double brake_capability(const aev_powertrain_params *p,
-                               const step_ctx *c, double v, double v_road,
-                               double grade) {
-  aev_road_load road = aev_body_road_load(&p->body, v_road, grade);
+                               const step_ctx *c, double v, double f_road_n) {
   double regen = 0.0;
   if (p->brakes.regen_enabled && regen_fade(&p->brakes, v) > 0.0) {
     step_ctx moving = *c;
@@ -477,9 +475,7 @@ static double brake_capability(const aev_powertrain_params *p,
      * wherever the fade is not 0. */
     regen = regen_limit(p, &moving, v);
   }
-  return (regen + p->brakes.max_friction_force_n + road.rolling_n +
-          road.aero_n + road.grade_n) /
-         c->m_eff;
+  return (regen + p->brakes.max_friction_force_n + f_road_n) / c->m_eff;
 }
 
 void aev_powertrain_accel_limits(const aev_powertrain_params *p,
@@ -507,10 +503,11 @@ void aev_powertrain_accel_limits(const aev_powertrain_params *p,
    * speed beyond it, no speed in between is lower than both until drag
    * grows faster than regen falls: above 160 km/h for the paper car). */
   double v_rate = c.v0 > BRAKE_RATING_MPS ? c.v0 : BRAKE_RATING_MPS;
-  double d = brake_capability(p, &c, v_rate, c.v0, grade);
+  double d = brake_capability(p, &c, v_rate, f_res);
   if (v_rate > BRAKE_RATING_MPS) {
-    double low =
-        brake_capability(p, &c, BRAKE_RATING_MPS, BRAKE_RATING_MPS, grade);
+    aev_road_load end = aev_body_road_load(&p->body, BRAKE_RATING_MPS, grade);
+    double low = brake_capability(p, &c, BRAKE_RATING_MPS,
+                                  end.rolling_n + end.aero_n + end.grade_n);
     if (low < d) d = low;
   }
   *max_decel_mps2 = d > 0.0 ? d : 0.0;

@@ -139,9 +139,10 @@ const std::vector<int> kSimVars = {libsumo::VAR_DEPARTED_VEHICLES_IDS,
 
 // The casts go through the raw pointer: a dynamic_pointer_cast would copy
 // the shared_ptr (two atomic operations) for every value of every vehicle.
-double as_double(const libsumo::TraCIResults &r, int var) {
+double as_double(const libsumo::TraCIResults &r, int var,
+                 double missing = 0.0) {
   auto it = r.find(var);
-  if (it == r.end()) return 0.0;
+  if (it == r.end()) return missing;
   const libsumo::TraCIResult *v = it->second.get();
   if (auto d = dynamic_cast<const libsumo::TraCIDouble *>(v)) return d->value;
   auto i = dynamic_cast<const libsumo::TraCIInt *>(v);
@@ -408,9 +409,8 @@ int shim_step(aev_sumo *s, double *time_s) {
       st.speed_mps = as_double(r, libsumo::VAR_SPEED);
       st.slope_deg = as_double(r, libsumo::VAR_SLOPE);
       st.lane_pos_m = as_double(r, libsumo::VAR_LANEPOSITION);
-      auto w = r.find(libsumo::VAR_WAITING_TIME);
-      st.waiting_s =
-          w != r.end() ? as_double(r, libsumo::VAR_WAITING_TIME) : std::nan("");
+      // not subscribed (AEV_SUMO_SUB_WAITING): NAN
+      st.waiting_s = as_double(r, libsumo::VAR_WAITING_TIME, std::nan(""));
       st.x_m = st.y_m = 0.0;
       auto p = r.find(libsumo::VAR_POSITION);
       if (p != r.end()) {
