@@ -123,6 +123,19 @@ if [ "$events" = "car0,stranded car0,park-refused " ] &&
   ok "parking stop refused: strandings.csv has stranded then park-refused, at one time"
 else fail "parking stop refused" "events: $events ($(excerpt "$TMP/parkrefused/strandings.csv"))"; fi
 
+# A stranded car that SUMO teleports anyway (its stop was refused, as on a
+# junction lane) is parked again where it lands: a second parking attempt
+# (refused here too) follows the teleport, at its time. (--end: the run
+# would otherwise end when only stranded cars are left.)
+FAKE_VEH=$SRC/tests/fixtures/tiny-battery-aev.xml fake strandtele \
+  "vehicles=1,steps=300,refuse_stop=1,teleport=0@100" --end 200
+status "stranded car teleported" 0
+events=$(cut -d, -f1,3 "$TMP/strandtele/strandings.csv" | tail -n +2 | tr '\n' ' ')
+if [ "$events" = "59.000,stranded 59.000,park-refused 100.000,teleported 100.000,park-refused " ]; then
+  ok "stranded car teleported: parked again where it lands"
+else fail "stranded car teleported" "events: $events"; fi
+pycheck strandtele column "$TMP/strandtele" car0 stranded 1
+
 # ---- failures inside a run (fake shim) --------------------------------------
 
 fake throw "fail=30"

@@ -794,7 +794,8 @@ static aev_status check_empty(run_ctx *c, fleet_entry *e, double t,
 
 /* SUMO teleported the vehicle: it did not drive there. Its powertrain
  * takes up SUMO's speed without spending energy on the jump, and the event
- * is recorded. */
+ * is recorded. A stranded vehicle (one SUMO teleported for waiting, where
+ * no stop held it) is parked again where it lands. */
 static aev_status on_teleport(run_ctx *c, fleet_entry *e, double t,
                               const aev_sumo_vehicle_state *vs, int sample,
                               aev_error *err) {
@@ -808,6 +809,10 @@ static aev_status on_teleport(run_ctx *c, fleet_entry *e, double t,
     st = record_event(c, e, t, "teleported", vs->road_id, vs->lane_pos_m, err);
   if (st == AEV_OK && sample) st = write_sample(c, e, t, vs, NULL, err);
   if (st == AEV_OK) st = send_limits(c, e, vs->speed_mps, err);
+  if (st == AEV_OK && e->empty == EMPTY_STRANDED) {
+    st = park(c, e, t, vs, err);
+    c->stranded_now++;
+  }
   return st;
 }
 
