@@ -964,6 +964,17 @@ fi
 if sumo_run "grid, trace period 1" "$TMP/grid-tp1" -c "$GRID" --vehicle "$VEH" --end 600 --trace-period 1 &&
   sumo_run "grid, trace period 10" "$TMP/grid-tp10" -c "$GRID" --vehicle "$VEH" --end 600 --trace-period 10; then
   pycheck "sparse samples" sparse_samples "$TMP/grid-tp1" "$TMP/grid-tp10"
+  # A period that is not a whole number of steps is rounded to one (9.6 s
+  # on the grid's 1 s steps: 10 s), with a warning: the same samples as 10.
+  if ! grep -q 'warning' "$TMP/grid-tp10.err" &&
+    sumo_run "grid, trace period 9.6" "$TMP/grid-tp96" -c "$GRID" --vehicle "$VEH" --end 600 --trace-period 9.6 &&
+    grep -qF -- "--trace-period 9.6 s is not a whole number of SUMO steps (1 s): samples were taken every 10 s" "$TMP/grid-tp96.err" &&
+    grep -q '"trace_period_s": 10' "$TMP/grid-tp96.json" &&
+    cmp -s "$TMP/grid-tp10/soc-trace.csv" "$TMP/grid-tp96/soc-trace.csv"; then
+    ok "--trace-period 9.6 on 1 s steps: rounded to 10 s with a warning, soc-trace.csv as with 10"
+  else
+    fail "--trace-period 9.6" "stderr: $(excerpt "$TMP/grid-tp96.err"); $(grep -o '"trace_period_s": [0-9.]*' "$TMP/grid-tp96.json")"
+  fi
 fi
 
 # --end as plain SUMO's: the last step is the one before the end (0..99 for

@@ -164,6 +164,10 @@ typedef struct {
    * AEV_SUMO_MAX_SLOPE_DEG. */
   long sumo_speeds_rejected;
   long sumo_slopes_rejected;
+  /* The sampling period used: --trace-period rounded to a whole number of
+   * SUMO steps (at least one) when it is not one; 0: every step. */
+  double trace_period_s;
+  double step_s;      /* SUMO's step length (NAN: SUMO did not start) */
   double distance_km; /* equipped vehicles */
   double energy_out_kwh, energy_in_kwh;
   double soc_min;       /* lowest SoC of any equipped vehicle */

@@ -315,6 +315,7 @@ typedef struct {
   fleet fleet;
   aev_couple_summary *sum;
   double dt_s, end_s, next_sample_s, limited_s, equipped_s;
+  double trace_period_s; /* --trace-period as a whole number of steps */
   double wall0_s, last_progress_s;
   int stranded_now;
   int cfg_loaded;
@@ -996,10 +997,10 @@ static aev_status one_step(run_ctx *c, aev_error *err) {
     fleet_entry *e = fleet_find(&c->fleet, c->api->teleported(c->sim, i));
     if (e) e->teleported = 1;
   }
-  int sample = c->o->trace_period_s <= 0.0 || t + 1e-9 >= c->next_sample_s;
-  if (sample && c->o->trace_period_s > 0.0) {
+  int sample = c->trace_period_s <= 0.0 || t + 1e-9 >= c->next_sample_s;
+  if (sample && c->trace_period_s > 0.0) {
     while (c->next_sample_s <= t + 1e-9)
-      c->next_sample_s += c->o->trace_period_s;
+      c->next_sample_s += c->trace_period_s;
   }
   if (st == AEV_OK) st = aev_couple_out_timestep(c->out, t, err);
   /* Vehicles that were already there moved over the step just done. */
@@ -1212,6 +1213,16 @@ static aev_status check_net(const aev_sumocfg *cfg, aev_error *err) {
   return AEV_OK;
 }
 
+/* The sampling period in whole steps: samples a step apart or a multiple
+ * of it are even, so --trace-period is rounded to the nearest multiple of
+ * the step (at least one; 0 stays every step). */
+static double sample_period(double period_s, double dt_s) {
+  if (period_s <= 0.0 || !(dt_s > 0.0)) return period_s;
+  double n = floor(period_s / dt_s + 0.5);
+  if (fabs(n * dt_s - period_s) <= 1e-9 * period_s) return period_s;
+  return (n < 1.0 ? 1.0 : n) * dt_s;
+}
+
 void aev_couple_options_init(aev_couple_options *o) {
   memset(o, 0, sizeof *o);
   o->backend = AEV_BACKEND_LIBSUMO;
@@ -1235,7 +1246,8 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
   c.defs.n_sets = o->n_sets;
   c.sum = s;
   s->soc_min = 1.0;
-  s->begin_s = NAN;
+  s->begin_s = s->step_s = NAN;
+  s->trace_period_s = o->trace_period_s;
   c.wall0_s = wall_now_s();
   aev_status st = AEV_OK;
 
@@ -1276,8 +1288,10 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
   if (st == AEV_OK) st = aev_couple_out_open(o->outdir, &c.out, err);
   if (st == AEV_OK) st = describe_run(&c, s->backend, err);
   if (st == AEV_OK) {
-    c.dt_s = c.api->delta_t_s(c.sim);
-    c.positions_every_step = o->trace_period_s <= c.dt_s + 1e-9;
+    c.dt_s = s->step_s = c.api->delta_t_s(c.sim);
+    c.trace_period_s = s->trace_period_s =
+        sample_period(o->trace_period_s, c.dt_s);
+    c.positions_every_step = c.trace_period_s <= c.dt_s + 1e-9;
     c.keep_history = o->keep_history || o->export_cycles_dir != NULL;
     c.end_s =
         o->end_s >= 0.0

@@ -158,9 +158,11 @@ int cli_sumo_exit_code(aev_status st);
 /* The --set overrides: an "overrides" line of the text summary (none
  * without any), and a JSON array of them. */
 void cli_sumo_print_sets(FILE *fp, const aev_couple_options *o);
-/* A warning on stderr when --equip-ids named ids no scenario file has. */
-void cli_sumo_warn_undeclared(const cli_command *cmd,
-                              const aev_couple_summary *s);
+/* Warnings on stderr about the options of a run that did not do quite
+ * what they said: --equip-ids named ids no scenario file has;
+ * --trace-period was not a whole number of SUMO steps (rounded). */
+void cli_sumo_warn_options(const cli_command *cmd, const aev_couple_options *o,
+                           const aev_couple_summary *s);
 json_t *cli_sumo_sets_json(const aev_couple_options *o);
 
 /* The option-list entries of the scenario options. */
@@ -198,7 +200,9 @@ json_t *cli_sumo_sets_json(const aev_couple_options *o);
        "TraCI client order for multi-client set-ups (with --connect)",         \
        "unset"},                                                               \
       {"trace-period", CLI_OPT_TRACE_PERIOD, "S",                              \
-       "sample period of soc-trace.csv and battery.xml; 0 = every step", "1"}, \
+       "sample period of soc-trace.csv and battery.xml, a whole number of "    \
+       "SUMO steps (else rounded to one, with a warning); 0 = every step",     \
+       "1"},                                                                   \
       {"end", CLI_OPT_END, "S",                                                \
        "stop at this simulated time, as SUMO's --end",                         \
        "the scenario's end, or when all vehicles have arrived"},               \

@@ -262,8 +262,13 @@ void cli_sumo_report_failure(const cli_sumo_args *a, aev_status st,
               a->o.outdir ? a->o.outdir : ".");
 }
 
-void cli_sumo_warn_undeclared(const cli_command *cmd,
-                              const aev_couple_summary *s) {
+void cli_sumo_warn_options(const cli_command *cmd, const aev_couple_options *o,
+                           const aev_couple_summary *s) {
+  if (s->steps > 0 && s->trace_period_s != o->trace_period_s)
+    cli_error(cmd,
+              "warning: --trace-period %g s is not a whole number of SUMO "
+              "steps (%g s): samples were taken every %g s",
+              o->trace_period_s, s->step_s, s->trace_period_s);
   if (s->undeclared_ids > 0)
     cli_error(cmd,
               "warning: --equip-ids: %ld id%s no vehicle, trip or flow "

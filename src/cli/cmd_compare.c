@@ -318,7 +318,7 @@ static int compare_main(const cli_command *cmd, int argc, char **argv) {
     cli_error(cmd, "warning: no SUMO vehicle was counted (see "
                    "vehicles-counted.csv for the reasons)");
   warn_trip_ends(cmd, r);
-  cli_sumo_warn_undeclared(cmd, &r->sumo);
+  cli_sumo_warn_options(cmd, &a.s.o, &r->sumo);
   warn_cycle_floor(cmd, r);
   free(r);
   return rc;

@@ -89,6 +89,8 @@ static int print_json(const cli_sumo_args *a, const aev_couple_summary *s) {
   json_object_set_new(j, "time_s", cli_json_real(s->time_s));
   json_object_set_new(j, "wall_s", cli_json_real(s->wall_s));
   json_object_set_new(j, "steps", json_integer(s->steps));
+  json_object_set_new(j, "step_s", cli_json_real(s->step_s));
+  json_object_set_new(j, "trace_period_s", cli_json_real(s->trace_period_s));
   json_object_set_new(j, "vehicles_departed", json_integer(s->vehicles_seen));
   json_object_set_new(j, "vehicles_equipped",
                       json_integer(s->vehicles_equipped));
@@ -135,7 +137,7 @@ static int sumo_main(const cli_command *cmd, int argc, char **argv) {
     else
       print_text(&a, &s);
   }
-  cli_sumo_warn_undeclared(cmd, &s);
+  cli_sumo_warn_options(cmd, &a.o, &s);
   if (st == AEV_OK && s.vehicles_equipped == 0)
     cli_error(cmd, "warning: no vehicle was equipped%s",
               a.o.vehicle && a.o.n_rules == 0
