@@ -409,6 +409,16 @@ if [ "$rc" -eq 0 ] && ! grep -qF "stability limit" "$ERR"; then
 else
   fail "exact driver warning" "exit $rc; stderr: $(excerpt "$ERR")"
 fi
+# Every shipped vehicle's PI driver is stable at the default step (the
+# generic EPA car's kp 3 was not, and read +19 % on UDDS).
+for v in "$SRC"/vehicles/*.xml; do
+  run cycle --vehicle "$v" --cycle udds
+  if [ "$rc" -eq 0 ] && ! grep -qF "stability limit" "$ERR"; then
+    ok "$(basename "$v"): PI driver stable at the default dt"
+  else
+    fail "$(basename "$v") PI stability" "exit $rc; stderr: $(excerpt "$ERR")"
+  fi
+done
 
 expect "paper with a bad vehicle" 3 "neg-mass.xml" \
   -- paper --vehicle "$TMP/neg-mass.xml" --dt 0.5

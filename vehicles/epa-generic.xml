@@ -81,5 +81,10 @@
        fitted. -->
   <charger efficiency="0.9"/>
 
-  <driver kp_per_mps="3.0" ki_per_m="0.3"/>
+  <!-- Not used by validate, which imposes the schedule (driver exact, the
+       dynamometer driver's job). For 'aevsim cycle' with the PI driver:
+       kp 2 per m/s keeps it stable at the default 0.1 s (limit 2 / (kp x
+       7.8 m/s^2) = 0.13 s, docs/model.md section 1); kp 3 oscillated there
+       and read +19 % on UDDS. -->
+  <driver kp_per_mps="2.0" ki_per_m="0.2"/>
 </aev-vehicle>

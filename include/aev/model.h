@@ -77,7 +77,8 @@ typedef struct {
  * with torque T and speed w, loss = fixed + copper T^2 + iron |w|^k while
  * the motor carries torque (none at T = 0: a coasting motor's drag is part
  * of the body's road load). Motoring draws P_mech + loss; generating
- * returns |P_mech| - loss, and nothing when the loss is larger. */
+ * returns |P_mech| - loss, and draws the difference from the bus when the
+ * loss is larger. */
 typedef struct {
   int enabled;
   double fixed_w;          /* inverter switching and control */
@@ -235,8 +236,9 @@ typedef struct {
   double voltage_v; /* terminal, eq. (3) */
   double ocv_v;
   double power_w;          /* terminal power V*I, eq. (4) integrand */
-  double chemical_power_w; /* OCV*I: what leaves the store */
-  double loss_w;           /* R*I^2 */
+  double chemical_power_w; /* OCV*I (OCV*eta_c*I when charging): what
+                              leaves the store */
+  double loss_w;           /* R*I^2, plus the coulombic loss on charge */
   uint32_t flags;          /* AEV_LIMIT_BATTERY_POWER | CURRENT | SOC */
 } aev_battery_output;
 
