@@ -321,6 +321,47 @@ fi
 
 expect "accel not reached" 1 "not reached" \
   -- accel --vehicle "$VEH" --to-kmh 100 --max-time 2
+# --max-time bounds the run: 100 km/h comes at 16.15 s, so not within 16.1.
+expect "accel --max-time 16.1" 1 "100 km/h not reached within 16.1 s" \
+  -- accel --vehicle "$VEH" --max-time 16.1
+# Time, distance and energy are all at the crossing within the step: at
+# dt 1 s they stay within 1 % of dt 0.01 (the distance had been the step
+# end's, 10 % high).
+run accel --vehicle "$VEH" --dt 0.01 --json
+fine=$(json_get "$OUT" '(d["time_s"], d["distance_m"], d["energy_kwh"])')
+run accel --vehicle "$VEH" --dt 1 --json
+coarse=$(json_get "$OUT" '(d["time_s"], d["distance_m"], d["energy_kwh"])')
+if python3 -c 'import sys; f = eval(sys.argv[1]); c = eval(sys.argv[2]); sys.exit(not all(abs(a / b - 1) < 0.01 for a, b in zip(c, f)))' "$fine" "$coarse"; then
+  ok "accel at dt 1 s: time, distance and energy within 1 % of dt 0.01 s ($coarse vs $fine)"
+else
+  fail "accel crossing" "dt 1: $coarse; dt 0.01: $fine"
+fi
+
+# range gives up at once when the floor is out of reach (it ran the whole
+# repeat count, hours for a long cycle): a cycle that does not drain, one
+# that charges, a car too heavy to move.
+printf 'time_s,speed_mps\n0,0\n100000,0\n' >"$TMP/idle.csv"
+printf 'time_s,speed_mps,grade\n0,10,-0.05\n100,10,-0.05\n' >"$TMP/downhill.csv"
+expect "range, a cycle that does not drain" 1 \
+  "the SoC floor 0.1000 is out of reach: cycle 1 did not change the SoC" \
+  -- range --vehicle "$VEH" --cycle "$TMP/idle.csv" --dt 1 --driver exact
+expect "range, a cycle that charges" 1 \
+  "out of reach: cycle 1 raised the SoC by" "(the cycle charges the battery)" \
+  -- range --vehicle "$VEH" --cycle "$TMP/downhill.csv"
+run range --vehicle "$VEH" --set body.mass_kg=1e9 --json
+if [ "$rc" -eq 1 ] && json_ok "$OUT" &&
+  [ "$(json_get "$OUT" '(d["reached_floor"], d["floor_out_of_reach"], d["cycles"])')" = "(False, True, 1.0)" ]; then
+  ok "range, a car that cannot move: stops after one cycle, JSON says floor_out_of_reach"
+else
+  fail "range, immovable car" "exit $rc: $(excerpt "$OUT") $(excerpt "$ERR")"
+fi
+# A tiny SoC drop that still reaches the floor well within the cap runs on.
+run range --vehicle "$VEH" --cycle "$TMP/idle.csv" --dt 1 --driver exact --set auxiliary.power_w=2000 --json
+if [ "$rc" -eq 0 ] && [ "$(json_get "$OUT" 'd["reached_floor"]')" = True ]; then
+  ok "range, 2 kW idle: the floor is reached after $(json_get "$OUT" 'round(d["cycles"], 2)') cycles"
+else
+  fail "range, 2 kW idle" "exit $rc: $(excerpt "$OUT") $(excerpt "$ERR")"
+fi
 
 run accel --vehicle "$VEH" --to-kmh 50 --dt 0.5 --trace "$TMP/accel.csv" --json
 if [ "$rc" -eq 0 ] && json_ok "$OUT" && head -n 1 "$TMP/accel.csv" | grep -q '^time_s,'; then

@@ -95,7 +95,12 @@ typedef struct {
   double limited_time_s;               /* time with any AEV_LIMIT_ANY flag */
   double limit_time_s[AEV_LIMIT_BITS]; /* time per flag bit */
   int stopped_by_soc;                  /* 1 if the run ended at stop_soc */
-  int completed;                       /* 1 if every requested step ran */
+  /* 1 if a run to stop_soc gave up early: at the last whole cycle's SoC
+   * drop (soc_drop_per_cycle, <= 0 when it did not drain) the floor is more
+   * than twice the repetitions left away. */
+  int floor_out_of_reach;
+  double soc_drop_per_cycle;
+  int completed; /* 1 if every requested step ran */
   aev_energy energy;
 } aev_run_summary;
 

@@ -141,6 +141,7 @@ aev_status aev_run_cycle(const aev_vehicle *v, const aev_cycle *c,
   r->cycle_max_speed_mps = aev_cycle_max_speed_mps(c);
   r->completed = 1;
   for (int rep = 0; rep < o->repeat && !stop; rep++) {
+    double soc_rep = s.battery.soc;
     for (size_t k = 0; k + 1 < n && !stop; k++) {
       aev_powertrain_input in = {0};
       double v_next = target[k + 1];
@@ -190,6 +191,18 @@ aev_status aev_run_cycle(const aev_vehicle *v, const aev_cycle *c,
         stop = 1;
       }
     }
+    /* A run to the floor that cannot get there (a cycle that does not
+     * drain the battery, or barely) stops now rather than after the whole
+     * repeat count. */
+    if (!stop && o->stop_soc >= 0.0 && rep + 1 < o->repeat) {
+      double drop = soc_rep - s.battery.soc;
+      r->soc_drop_per_cycle = drop;
+      if (!(drop > 0.0) ||
+          (s.battery.soc - o->stop_soc) / drop > 2.0 * (o->repeat - rep - 1)) {
+        r->floor_out_of_reach = 1;
+        stop = 1;
+      }
+    }
   }
   free(band_lo);
   free(band_hi);
@@ -228,8 +241,10 @@ aev_status aev_run_accel(const aev_vehicle *v, double to_speed_mps, double dt_s,
   init_state(v, -1.0, &s);
   in.mode = AEV_DEMAND_PEDAL;
   in.pedal = 1.0;
-  while (s.time_s < max_time_s) {
-    double t0 = s.time_s, v0 = s.speed_mps;
+  /* Steps that end within max_time_s (to rounding of the summed time). */
+  while (s.time_s < max_time_s - 0.5 * dt_s) {
+    double t0 = s.time_s, v0 = s.speed_mps, x0 = s.distance_m;
+    double e0 = r->energy_j;
     aev_powertrain_step(&v->pt, &s, &in, dt_s, &out);
     r->flags_seen |= out.flags;
     r->energy_j += out.battery.power_w * dt_s;
@@ -241,13 +256,19 @@ aev_status aev_run_accel(const aev_vehicle *v, double to_speed_mps, double dt_s,
                              s.time_s);
     }
     if (s.speed_mps >= to_speed_mps) {
+      /* The crossing within the step, whose acceleration and power are
+       * constant: time, distance and energy all at that instant. */
+      double f = (to_speed_mps - v0) / (s.speed_mps - v0);
+      double a = (s.speed_mps - v0) / dt_s, tf = f * dt_s;
       r->reached = 1;
-      r->time_s = t0 + dt_s * (to_speed_mps - v0) / (s.speed_mps - v0);
-      break;
+      r->time_s = t0 + tf;
+      r->distance_m = x0 + v0 * tf + 0.5 * a * tf * tf;
+      r->energy_j = e0 + f * (r->energy_j - e0);
+      return AEV_OK;
     }
   }
   r->distance_m = s.distance_m;
-  if (!r->reached) r->time_s = s.time_s;
+  r->time_s = s.time_s;
   return AEV_OK;
 }
 

@@ -268,7 +268,27 @@ static int range_report(const cli_command *cmd, const cycle_args *a,
   double floor_soc = r->options.stop_soc;
   double whole = floor(s->cycles + 1e-9);
   int reached = s->stopped_by_soc;
-  if (rc == 0 && !reached) {
+  if (rc == 0 && !reached && s->floor_out_of_reach) {
+    if (s->soc_drop_per_cycle > 0.0)
+      cli_error(cmd,
+                "the SoC floor %.4f is out of reach: cycle %.0f lowered the "
+                "SoC by only %.3g, so the floor is about %.3g cycles away "
+                "(the limit is %d); stopped there",
+                floor_soc, floor(s->cycles + 1e-9), s->soc_drop_per_cycle,
+                (s->soc_end - floor_soc) / s->soc_drop_per_cycle, RANGE_REPEAT);
+    else if (s->soc_drop_per_cycle < 0.0)
+      cli_error(cmd,
+                "the SoC floor %.4f is out of reach: cycle %.0f raised the "
+                "SoC by %.3g (the cycle charges the battery); stopped there",
+                floor_soc, floor(s->cycles + 1e-9), -s->soc_drop_per_cycle);
+    else
+      cli_error(cmd,
+                "the SoC floor %.4f is out of reach: cycle %.0f did not "
+                "change the SoC (the cycle does not drain the battery); "
+                "stopped there",
+                floor_soc, floor(s->cycles + 1e-9));
+    rc = CLI_EXIT_RUN;
+  } else if (rc == 0 && !reached) {
     cli_error(cmd, "the SoC floor %.4f was not reached in %d cycles", floor_soc,
               RANGE_REPEAT);
     rc = CLI_EXIT_RUN;
@@ -277,6 +297,8 @@ static int range_report(const cli_command *cmd, const cycle_args *a,
     json_t *head = run_json(r, a->common.dt_s);
     json_object_set_new(head, "soc_floor", cli_json_real(floor_soc));
     json_object_set_new(head, "reached_floor", json_boolean(reached));
+    json_object_set_new(head, "floor_out_of_reach",
+                        json_boolean(s->floor_out_of_reach));
     json_object_set_new(head, "range_km", cli_json_real(s->distance_m / 1e3));
     json_object_set_new(head, "whole_cycles", json_integer((json_int_t)whole));
     int rc_out = cli_json_print(cmd, head, cli_summary_json(s));
@@ -323,7 +345,10 @@ const cli_command cli_cmd_range = {
     "--vehicle FILE [options]",
     "Repeats a drive cycle from the start SoC until the battery reaches the "
     "SoC floor and prints the range, the number of cycles driven, the energy "
-    "and the consumption.",
+    "and the consumption. It gives up (exit 1, 'out of reach') after a whole "
+    "cycle that did not lower the SoC, or lowered it so little that reaching "
+    "the floor would take more than twice the cycles left of the 100000 "
+    "allowed.",
     range_options,
     "  aevsim range --vehicle vehicles/paper-aev.xml\n"
     "  aevsim range --vehicle vehicles/paper-aev.xml --cycle hwfet --soc-start "
