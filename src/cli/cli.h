@@ -366,6 +366,20 @@ int cli_load_cycle(const cli_command *cmd, const char *name,
 /* Opens path (NULL: *t = NULL, nothing to do). Returns CLI_EXIT_RUN with a
  * message naming the path on failure. */
 int cli_trace_open(const cli_command *cmd, const char *path, aev_trace **t);
+
+/* An output must not replace an input: 1 when a and b name one existing
+ * file (the same device and inode, so links and other spellings count). */
+int cli_same_file(const char *a, const char *b);
+/* 1 when path's folder is the existing folder dir. */
+int cli_file_in_dir(const char *path, const char *dir);
+/* A usage error (exit 2) when the output out (given as out_opt) is the
+ * input in (given as in_opt); 0 otherwise or when either is NULL. */
+int cli_refuse_clobber(const cli_command *cmd, const char *out_opt,
+                       const char *out, const char *in_opt, const char *in);
+/* The same for the files NAMES (NULL-terminated) inside the folder outdir. */
+int cli_refuse_clobber_in(const cli_command *cmd, const char *outdir,
+                          const char *const *names, const char *in_opt,
+                          const char *in);
 /* Closes *t (if any) and reports a failure; returns 0 or CLI_EXIT_RUN. */
 int cli_trace_close(const cli_command *cmd, aev_trace **t);
 

@@ -11,6 +11,7 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "cli.h"
 
@@ -402,6 +403,53 @@ int cli_trace_open(const cli_command *cmd, const char *path, aev_trace **t) {
   if (aev_trace_open(path, t, &err) == AEV_OK) return 0;
   cli_error(cmd, "%s", err.message);
   return CLI_EXIT_RUN;
+}
+
+int cli_same_file(const char *a, const char *b) {
+  struct stat sa, sb;
+  if (!a || !b || stat(a, &sa) != 0 || stat(b, &sb) != 0) return 0;
+  return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+int cli_file_in_dir(const char *path, const char *dir) {
+  char parent[4096];
+  const char *slash = strrchr(path, '/');
+  if (!slash)
+    snprintf(parent, sizeof parent, ".");
+  else if (slash == path)
+    snprintf(parent, sizeof parent, "/");
+  else if (snprintf(parent, sizeof parent, "%.*s", (int)(slash - path), path) >=
+           (int)sizeof parent)
+    return 0;
+  return cli_same_file(parent, dir);
+}
+
+int cli_refuse_clobber(const cli_command *cmd, const char *out_opt,
+                       const char *out, const char *in_opt, const char *in) {
+  if (!out || !in || strcmp(out, "-") == 0 || !cli_same_file(out, in)) return 0;
+  return cli_usage_error(cmd,
+                         "%s %s is the %s file %s: the output would replace "
+                         "the input; write it elsewhere",
+                         out_opt, out, in_opt, in);
+}
+
+int cli_refuse_clobber_in(const cli_command *cmd, const char *outdir,
+                          const char *const *names, const char *in_opt,
+                          const char *in) {
+  char path[4096];
+  if (!outdir || !in) return 0;
+  for (size_t i = 0; names[i]; i++) {
+    if (snprintf(path, sizeof path, "%s/%s", outdir, names[i]) >=
+        (int)sizeof path)
+      continue;
+    if (cli_same_file(path, in))
+      return cli_usage_error(cmd,
+                             "--outdir %s: its %s is the %s file %s: the "
+                             "run would replace the input; choose another "
+                             "--outdir or move the input",
+                             outdir, names[i], in_opt, in);
+  }
+  return 0;
 }
 
 int cli_trace_close(const cli_command *cmd, aev_trace **t) {

@@ -270,6 +270,46 @@ static void warn_cycle_floor(const cli_command *cmd,
   }
 }
 
+/* compare first removes its earlier outputs from --outdir: none of them
+ * may be an input (a representative-cycle.csv or cycles/ID.csv of an
+ * earlier run given to --cycles, say). */
+static int refuse_clobber(const cli_command *cmd, const compare_args *a) {
+  static const char *const outputs[] = {"report.md",
+                                        "report.html",
+                                        "compare.csv",
+                                        "vehicles-counted.csv",
+                                        "representative-cycle.csv",
+                                        "sumo/run.json",
+                                        "sumo/soc-trace.csv",
+                                        "sumo/battery.xml",
+                                        "sumo/vehicles.csv",
+                                        "sumo/strandings.csv",
+                                        NULL};
+  char dir[4096];
+  int rc;
+  if ((rc = cli_refuse_clobber_in(cmd, a->c.outdir, outputs, "--vehicle",
+                                  a->s.o.vehicle)) != 0 ||
+      (rc = cli_refuse_clobber_in(cmd, a->c.outdir, outputs, "-c",
+                                  a->s.o.sumocfg)) != 0)
+    return rc;
+  snprintf(dir, sizeof dir, "%s/cycles", a->c.outdir);
+  for (int i = 0; i < a->c.n_cycles; i++) {
+    const char *p = a->cycles[i];
+    size_t n = strlen(p);
+    if ((rc = cli_refuse_clobber_in(cmd, a->c.outdir, outputs, "--cycles",
+                                    p)) != 0)
+      return rc;
+    if (n > 4 && strcmp(p + n - 4, ".csv") == 0 && cli_file_in_dir(p, dir))
+      return cli_usage_error(cmd,
+                             "--cycles %s is in %s, where compare writes "
+                             "the vehicles' cycles (an earlier run's are "
+                             "removed first): copy it elsewhere or choose "
+                             "another --outdir",
+                             p, dir);
+  }
+  return 0;
+}
+
 static int compare_main(const cli_command *cmd, int argc, char **argv) {
   static compare_args a; /* large; one per process */
   aev_compare_result *r = NULL;
@@ -287,6 +327,7 @@ static int compare_main(const cli_command *cmd, int argc, char **argv) {
   if (!a.c.outdir)
     return cli_usage_error(cmd, "missing required option --outdir DIR");
   if ((rc = cli_sumo_prepare(&a.s)) != 0) return rc;
+  if ((rc = refuse_clobber(cmd, &a)) != 0) return rc;
   /* The cycles are driven by the PI driver at --cycle-dt: above its
    * stability limit their figures are wrong (the traffic's are not). */
   aev_vehicle v;

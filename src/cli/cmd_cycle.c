@@ -110,6 +110,11 @@ static int setup(const cli_command *cmd, int argc, char **argv, int range,
   }
   rc = cli_load_cycle(cmd, a->cycle, a->unit, a->common.dt_s, &r->cycle);
   if (rc != 0) return rc;
+  if ((rc = cli_refuse_clobber(cmd, "--trace", a->common.trace, "--vehicle",
+                               a->common.vehicle)) != 0 ||
+      (rc = cli_refuse_clobber(cmd, "--trace", a->common.trace, "--cycle",
+                               a->cycle)) != 0)
+    return rc;
   return cli_trace_open(cmd, a->common.trace, &r->trace);
 }
 

@@ -44,6 +44,9 @@ static int setup(const cli_command *cmd, int argc, char **argv, perf_args *a,
   if (rc != 0) return rc;
   if ((rc = cli_common_check(&a->common, cmd)) != 0) return rc;
   if ((rc = cli_load_vehicle(cmd, &a->common, &r->vehicle)) != 0) return rc;
+  if ((rc = cli_refuse_clobber(cmd, "--trace", a->common.trace, "--vehicle",
+                               a->common.vehicle)) != 0)
+    return rc;
   return cli_trace_open(cmd, a->common.trace, &r->trace);
 }
 

@@ -405,6 +405,8 @@ static int plot_main(const cli_command *cmd, int argc, char **argv) {
   a.trace = pos[0];
   if (!a.y) return cli_usage_error(cmd, "missing required option --y COL");
   if (!a.out) return cli_usage_error(cmd, "missing required option --out FILE");
+  if ((rc = cli_refuse_clobber(cmd, "--out", a.out, "input", a.trace)) != 0)
+    return rc;
   ylist = malloc(strlen(a.y) + 1);
   idlist = a.ids ? malloc(strlen(a.ids) + 1) : NULL;
   if (!ylist || (a.ids && !idlist)) {

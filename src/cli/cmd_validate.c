@@ -309,6 +309,15 @@ static int validate_main(const cli_command *cmd, int argc, char **argv) {
                            "%s is for the make bootstrap of "
                            "--cross-validate: add --cross-validate",
                            a.bootstrap_opt);
+  static const char *const outputs[] = {
+      "validation.csv", "reread.csv", "validation.png", "validation.svg", NULL};
+  if ((rc = cli_refuse_clobber_in(cmd, a.o.outdir, outputs, "--epa",
+                                  a.o.epa_path)) != 0 ||
+      (rc = cli_refuse_clobber_in(cmd, a.o.outdir, outputs, "--train",
+                                  a.o.train_path)) != 0 ||
+      (rc = cli_refuse_clobber_in(cmd, a.o.outdir, outputs, "--assumptions",
+                                  a.o.assumptions_path)) != 0)
+    return rc;
   aev_validate_result r;
   aev_error err = {AEV_OK, ""};
   aev_status st = aev_validate_run(&a.o, &r, &err);

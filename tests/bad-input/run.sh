@@ -21,7 +21,8 @@
 #             input in the case's scratch folder (huge or unreadable files)
 #   outputs   "-", or " | "-separated checks of outputs: absent:PATH (must
 #             not exist) or whole:PATH (every file in it ends with a
-#             newline and XML files are closed); no *.tmp file may be left
+#             newline and XML files are closed) or same:A=B (file A is
+#             still byte for byte B, an input left intact); no *.tmp file may be left
 #             anywhere in the scratch folder in any case
 #   command   aevsim's arguments, split at spaces; @NOARGS@ for none
 # In keywords, outputs and command, @F@ is tests/bad-input/files, @SRC@ the
@@ -115,6 +116,14 @@ setup_unreadable() {
   cp "$F/cyc-ok.csv" "$T/locked.csv" && chmod 000 "$T/locked.csv"
   cp "$F/epa-ok.csv" "$T/locked-epa.csv" && chmod 000 "$T/locked-epa.csv"
   cp "$F/sumo/ok.sumocfg" "$T/locked.sumocfg" && chmod 000 "$T/locked.sumocfg"
+}
+
+# Inputs where an output would go (each case checks the input is intact).
+setup_inputs_in_outputs() {
+  cp "$F/veh-ok.xml" "$T/veh.xml" && cp "$F/cyc-ok.csv" "$T/cyc.csv" &&
+    cp "$F/cyc-ok.csv" "$T/trace.svg" && mkdir -p "$T/val" "$T/cmp" &&
+    cp "$F/epa-ok.csv" "$T/val/validation.csv" &&
+    cp "$F/cyc-ok.csv" "$T/cmp/representative-cycle.csv"
 }
 
 # A file where a folder is expected.
@@ -283,6 +292,13 @@ run_case() {
       whole:*)
         if ! problem=$(check_whole "$path"); then
           why=$problem
+          break
+        fi
+        ;;
+      same:*)
+        # same:A=B: file A is byte for byte B (an input left intact)
+        if ! cmp -s "${path%%=*}" "${path#*=}"; then
+          why="${path%%=*} is no longer its original ${path#*=}"
           break
         fi
         ;;
