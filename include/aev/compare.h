@@ -134,6 +134,11 @@ typedef struct {
 
 /* Runs everything and writes the outputs. On failure *r holds what was
  * done, and the files written so far are whole. */
+/* The files (paths inside the outdir, NULL-terminated) that a run removes
+ * from its outdir before it starts and then writes; besides them it
+ * manages plots/ and the saved cycles in cycles/. */
+const char *const *aev_compare_output_files(void);
+
 aev_status aev_compare_run(const aev_compare_options *o, aev_compare_result *r,
                            aev_error *err);
 

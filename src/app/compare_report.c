@@ -440,7 +440,7 @@ static int is_saved_cycle(const char *path) {
   return n == sizeof header - 1 && memcmp(buf, header, n) == 0;
 }
 
-void cmp_clear_outputs(const char *outdir) {
+const char *const *aev_compare_output_files(void) {
   static const char *const files[] = {"report.md",
                                       "report.html",
                                       "compare.csv",
@@ -450,9 +450,15 @@ void cmp_clear_outputs(const char *outdir) {
                                       "sumo/soc-trace.csv",
                                       "sumo/battery.xml",
                                       "sumo/vehicles.csv",
-                                      "sumo/strandings.csv"};
+                                      "sumo/strandings.csv",
+                                      NULL};
+  return files;
+}
+
+void cmp_clear_outputs(const char *outdir) {
+  const char *const *files = aev_compare_output_files();
   char path[4096];
-  for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
+  for (size_t i = 0; files[i]; i++) {
     snprintf(path, sizeof path, "%s/%s", outdir, files[i]);
     remove(path);
   }

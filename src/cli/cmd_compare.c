@@ -274,17 +274,7 @@ static void warn_cycle_floor(const cli_command *cmd,
  * may be an input (a representative-cycle.csv or cycles/ID.csv of an
  * earlier run given to --cycles, say). */
 static int refuse_clobber(const cli_command *cmd, const compare_args *a) {
-  static const char *const outputs[] = {"report.md",
-                                        "report.html",
-                                        "compare.csv",
-                                        "vehicles-counted.csv",
-                                        "representative-cycle.csv",
-                                        "sumo/run.json",
-                                        "sumo/soc-trace.csv",
-                                        "sumo/battery.xml",
-                                        "sumo/vehicles.csv",
-                                        "sumo/strandings.csv",
-                                        NULL};
+  const char *const *outputs = aev_compare_output_files();
   char dir[4096];
   int rc;
   if ((rc = cli_refuse_clobber_in(cmd, a->c.outdir, outputs, "--vehicle",
