@@ -187,6 +187,51 @@ static int compared(const aev_validate_row *w) {
   return !w->data_error && !w->no_result && !w->input_error;
 }
 
+/* The fits (--fit, the baseline) need a clean training row with both
+ * results, and leaving one make out needs two makes: otherwise they have
+ * nothing to fit on, and the run says so instead of printing NaN or
+ * keeping the file's scalars unasked. */
+static aev_status check_training_rows(const aev_validate_options *o,
+                                      const aev_validate_row *rows,
+                                      const int *use, size_t n, int separate,
+                                      aev_error *err) {
+  const char *path = separate ? o->train_path : o->epa_path;
+  const char *what = o->fit        ? "--fit"
+                     : o->baseline ? "--baseline"
+                                   : "--cross-validate";
+  size_t clean = 0, errors = 0, no_result = 0;
+  const char *first_make = NULL;
+  int makes = 0;
+  for (size_t i = 0; i < n; i++) {
+    if (rows[i].input_error || rows[i].data_error)
+      errors++;
+    else if (rows[i].no_result)
+      no_result++;
+    if (!use[i]) continue;
+    clean++;
+    if (!first_make) {
+      first_make = rows[i].make_key;
+      makes = 1;
+    } else if (makes == 1 && strcmp(rows[i].make_key, first_make) != 0) {
+      makes = 2;
+    }
+  }
+  if (clean == 0)
+    return aev_error_set(
+        err, AEV_ERR_MISSING,
+        "%s: %s has no clean row with a measured result on both cycles to "
+        "fit on (%zu rows: %zu refused or data errors, %zu without both "
+        "results); without %s the rows are predicted only",
+        what, path, n, errors, no_result, what);
+  if (o->cross_validate && makes < 2)
+    return aev_error_set(
+        err, AEV_ERR_MISSING,
+        "--cross-validate: the %zu clean rows of %s are all of one make "
+        "('%s'): leaving one make out needs two makes or more",
+        clean, path, first_make);
+  return AEV_OK;
+}
+
 /* Marks w refused, with the reason fmt formats (a message naming the file
  * and line; cut to the reason's size). */
 static void refuse(aev_validate_row *w, const char *fmt, ...)
@@ -741,6 +786,8 @@ aev_status aev_validate_run(const aev_validate_options *o,
                   *fitted_regen(&tpl.pt.brakes), tdc[i], err);
     use[i] = compared(&trows[i]);
   }
+  if (st == AEV_OK && (o->fit || o->baseline || o->cross_validate))
+    st = check_training_rows(o, trows, use, nt, separate, err);
   /* The DC energies of the clean training rows at the lattice points the
    * fits visit. */
   fit_table tab = {&tpl, cycles, trows, dc, have, use, nt, scratch};
