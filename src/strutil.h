@@ -36,7 +36,10 @@ static inline double aev__shown(double x, int digits) {
  * strtod reads ("0x10" as 16) but no file aevsim reads writes: such a cell
  * is a mistake, not a number. */
 static inline int aev__hex_like(const char *s) {
-  return strpbrk(s, "xX") != NULL;
+  while (*s == ' ' || *s == '\t')
+    s++;
+  if (*s == '+' || *s == '-') s++;
+  return s[0] == '0' && (s[1] == 'x' || s[1] == 'X');
 }
 
 /* ASCII lower case (locale-independent). */

@@ -214,12 +214,21 @@ int cli_parse_args(const cli_command *cmd, int argc, char **argv,
   return 0;
 }
 
+/* C's hexadecimal floats ("0x10"), which strtod reads but nobody means. */
+static int hex_like(const char *s) {
+  if (*s == '+' || *s == '-') s++;
+  return s[0] == '0' && (s[1] == 'x' || s[1] == 'X');
+}
+
 int cli_parse_double(const cli_command *cmd, const cli_option *opt,
                      const char *arg, double lo, int lo_open, double hi,
                      double *out) {
   char *end = NULL;
   errno = 0;
   double x = strtod(arg, &end);
+  if (hex_like(arg))
+    return cli_usage_error(cmd, "--%s: '%s' is not a decimal number", opt->name,
+                           arg);
   if (arg[0] == '\0' || isspace((unsigned char)arg[0]) || end == arg ||
       *end != '\0' || errno == ERANGE || !isfinite(x))
     return cli_usage_error(cmd, "--%s: '%s' is not a number", opt->name, arg);

@@ -12,6 +12,7 @@
  * the command line is held to the rules of the file.
  * The format is documented in docs/vehicle-format.md. */
 #include "aev/vehicle.h"
+#include "strutil.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -323,6 +324,9 @@ static aev_status parse_entry(const report *r, long line, const char *el,
     memcpy(buf, entry, (size_t)len);
     buf[len] = '\0';
   }
+  if (len < (int)sizeof buf && aev__hex_like(buf))
+    return fail_attr(r, line, AEV_ERR_PARSE, el, attr,
+                     " entry %d: '%s' is not a decimal number", index, buf);
   if (len >= (int)sizeof buf || !parse_number(buf, out))
     return fail_attr(r, line, AEV_ERR_PARSE, el, attr,
                      " entry %d: expected a number, got '%.*s'", index,
@@ -400,6 +404,9 @@ static aev_status parse_value(const report *r, long line, const char *el,
                               range_rule rule, double *out) {
   int len;
   const char *shown = trimmed(text, &len);
+  if (aev__hex_like(text))
+    return fail_attr(r, line, AEV_ERR_PARSE, el, attr,
+                     ": '%.*s' is not a decimal number", len, shown);
   if (!parse_number(text, out))
     return fail_attr(r, line, AEV_ERR_PARSE, el, attr,
                      ": expected a number, got '%.*s'", len, shown);
