@@ -363,6 +363,16 @@ else
   fail "range, 2 kW idle" "exit $rc: $(excerpt "$OUT") $(excerpt "$ERR")"
 fi
 
+# A step below 1 ms gets the decimals its times need (3 had printed 10
+# rows per time at dt 0.0001, and the trace could not be read back).
+run accel --vehicle "$VEH" --dt 0.0001 --max-time 0.1 --trace "$TMP/fine.csv"
+if [ "$(tail -n +2 "$TMP/fine.csv" | cut -d, -f1 | sort -u | wc -l)" = 1000 ] &&
+  [ "$(sed -n 2p "$TMP/fine.csv" | cut -d, -f1)" = 0.0001 ]; then
+  ok "trace at dt 0.0001: 1000 rows, 1000 distinct times, 4 decimals"
+else
+  fail "trace at dt 0.0001" "$(cut -d, -f1 "$TMP/fine.csv" | head -4 | tr '\n' ' ')"
+fi
+
 run accel --vehicle "$VEH" --to-kmh 50 --dt 0.5 --trace "$TMP/accel.csv" --json
 if [ "$rc" -eq 0 ] && json_ok "$OUT" && head -n 1 "$TMP/accel.csv" | grep -q '^time_s,'; then
   ok "accel --json --trace"

@@ -16,6 +16,10 @@ typedef struct aev_trace aev_trace;
 
 /* Opens path for writing ("-" = stdout) and writes the header row. */
 aev_status aev_trace_open(const char *path, aev_trace **out, aev_error *err);
+/* The run's time step: time_s is printed with enough decimals that rows
+ * dt_s apart never print the same (3, the default, down to dt 1 ms; more
+ * below it). */
+void aev_trace_set_time_step(aev_trace *t, double dt_s);
 /* Writes one row; returns AEV_ERR_IO (with the path in err) on failure. */
 aev_status aev_trace_write(aev_trace *t, const aev_step_record *rec,
                            aev_error *err);

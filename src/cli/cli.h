@@ -363,9 +363,10 @@ int cli_check_vehicle(const cli_command *cmd, const aev_vehicle *v,
 int cli_load_cycle(const cli_command *cmd, const char *name,
                    aev_speed_unit unit, double dt_s, aev_cycle **out);
 
-/* Opens path (NULL: *t = NULL, nothing to do). Returns CLI_EXIT_RUN with a
- * message naming the path on failure. */
-int cli_trace_open(const cli_command *cmd, const char *path, aev_trace **t);
+/* Opens path (NULL: *t = NULL, nothing to do) for a run at step dt_s.
+ * Returns CLI_EXIT_RUN with a message naming the path on failure. */
+int cli_trace_open(const cli_command *cmd, const char *path, double dt_s,
+                   aev_trace **t);
 
 /* An output must not replace an input: 1 when a and b name one existing
  * file (the same device and inode, so links and other spellings count). */

@@ -405,11 +405,15 @@ int cli_load_cycle(const cli_command *cmd, const char *name,
   return st == AEV_ERR_NOMEM ? CLI_EXIT_INTERNAL : CLI_EXIT_INPUT;
 }
 
-int cli_trace_open(const cli_command *cmd, const char *path, aev_trace **t) {
+int cli_trace_open(const cli_command *cmd, const char *path, double dt_s,
+                   aev_trace **t) {
   aev_error err = {AEV_OK, ""};
   *t = NULL;
   if (!path) return 0;
-  if (aev_trace_open(path, t, &err) == AEV_OK) return 0;
+  if (aev_trace_open(path, t, &err) == AEV_OK) {
+    aev_trace_set_time_step(*t, dt_s);
+    return 0;
+  }
   cli_error(cmd, "%s", err.message);
   return CLI_EXIT_RUN;
 }

@@ -115,7 +115,7 @@ static int setup(const cli_command *cmd, int argc, char **argv, int range,
       (rc = cli_refuse_clobber(cmd, "--trace", a->common.trace, "--cycle",
                                a->cycle)) != 0)
     return rc;
-  return cli_trace_open(cmd, a->common.trace, &r->trace);
+  return cli_trace_open(cmd, a->common.trace, a->common.dt_s, &r->trace);
 }
 
 /* Runs, closes the trace and returns the exit status of the run itself. */

@@ -47,7 +47,7 @@ static int setup(const cli_command *cmd, int argc, char **argv, perf_args *a,
   if ((rc = cli_refuse_clobber(cmd, "--trace", a->common.trace, "--vehicle",
                                a->common.vehicle)) != 0)
     return rc;
-  return cli_trace_open(cmd, a->common.trace, &r->trace);
+  return cli_trace_open(cmd, a->common.trace, a->common.dt_s, &r->trace);
 }
 
 /* The exit status of a run and of closing its trace. */

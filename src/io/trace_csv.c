@@ -6,6 +6,7 @@
  * .tmp. */
 #define _POSIX_C_SOURCE 200809L /* stat */
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -19,6 +20,7 @@ struct aev_trace {
   FILE *fp;
   int owns_fp;
   int failed;
+  int time_digits; /* decimals of time_s */
   char path[256];
   aev__out_file file; /* when owns_fp */
 };
@@ -60,8 +62,21 @@ aev_status aev_trace_open(const char *path, aev_trace **out, aev_error *err) {
     t->owns_fp = 1;
   }
   if (fputs(header, t->fp) < 0) t->failed = 1;
+  t->time_digits = 3;
   *out = t;
   return AEV_OK;
+}
+
+void aev_trace_set_time_step(aev_trace *t, double dt_s) {
+  if (!t || !(dt_s > 0.0) || !isfinite(dt_s)) return;
+  /* The fewest decimals (3 to 9) that print dt exactly, else enough for a
+   * hundredth of it. */
+  int d = 3;
+  while (d < 9 && fabs(dt_s * pow(10.0, d) - round(dt_s * pow(10.0, d))) >
+                      1e-6 * dt_s * pow(10.0, d))
+    d++;
+  if (d == 9) d = (int)ceil(-log10(dt_s)) + 2;
+  t->time_digits = d < 3 ? 3 : d > 9 ? 9 : d;
 }
 
 aev_status aev_trace_write(aev_trace *t, const aev_step_record *rec,
@@ -71,9 +86,9 @@ aev_status aev_trace_write(aev_trace *t, const aev_step_record *rec,
   aev_limit_format(o->flags, flags, sizeof flags);
   int n = snprintf(
       row, sizeof row,
-      "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.1f,%.1f,%.3f,%.3f,%.3f,%.1f,"
+      "%.*f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.1f,%.1f,%.3f,%.3f,%.3f,%.1f,"
       "%.7f,%.1f,%.2f,%.2f,%.3f,%s\n",
-      rec->time_s, aev__shown(rec->target_speed_mps, 4),
+      t->time_digits, rec->time_s, aev__shown(rec->target_speed_mps, 4),
       aev__shown(o->speed_mps, 4), aev__shown(o->accel_mps2, 4),
       aev__shown(rec->pedal, 4), aev__shown(rec->grade, 4),
       aev__shown(o->motor_torque_nm, 3), aev__shown(o->motor_speed_radps, 3),
