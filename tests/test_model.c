@@ -1405,6 +1405,78 @@ static void test_decel_limit_holds_over_a_stop(void **state) {
 
 /* ==== 14. top speed ====================================================== */
 
+/* A long downhill cannot spin the motor past its maximum speed: the brakes
+ * (regen, then friction) hold the vehicle just below the speed it allows,
+ * whether the demand is an acceleration (the exact driver, SUMO) or the
+ * pedal, and the limit is reported. With a 9:1 gear the paper car's 8000
+ * rpm are 26.44 m/s; a -10 % grade pulls with ~1500 N against ~650 N of
+ * road load there, which regen (up to 230 N m) can hold. */
+/* A full battery accepts no regen: the step says why (soc beside regen,
+ * docs/model.md section 5), and the friction brake meeting the demand is
+ * not a tracking miss. */
+static void test_regen_full_battery_flags(void **state) {
+  (void)state;
+  aev_vehicle v;
+  paper_vehicle(&v);
+  aev_powertrain_state s = {0};
+  s.speed_mps = 15.0;
+  s.battery.soc = v.pt.battery.soc_max;
+  aev_powertrain_input in = {0};
+  in.mode = AEV_DEMAND_ACCEL;
+  in.accel_mps2 = -0.3; /* within the 800 N friction brake */
+  aev_powertrain_output o;
+  aev_powertrain_step(&v.pt, &s, &in, 0.1, &o);
+  assert_true(o.flags & AEV_LIMIT_REGEN);
+  assert_true(o.flags & AEV_LIMIT_SOC);
+  assert_false(o.flags & AEV_LIMIT_TRACKING);
+  ASSERT_NEAR(o.regen_power_w, 0.0, 1e-9);
+  ASSERT_REL(o.accel_mps2, -0.3, 1e-9);
+  /* half full: regen takes its share, no limit */
+  s.speed_mps = 15.0;
+  s.battery.soc = 0.5;
+  aev_powertrain_step(&v.pt, &s, &in, 0.1, &o);
+  assert_false(o.flags & (AEV_LIMIT_REGEN | AEV_LIMIT_SOC));
+}
+
+static void test_motor_overspeed_downhill(void **state) {
+  (void)state;
+  aev_vehicle v;
+  paper_vehicle(&v);
+  v.pt.transmission.gear_ratio = 9.0;
+  double w_max = v.pt.motor.max_speed_radps;
+  double v_max = w_max * v.pt.body.wheel_radius_m / 9.0;
+  ASSERT_NEAR(v_max, 26.44, 0.01);
+  for (int mode = 0; mode < 2; mode++) {
+    aev_powertrain_state s = {0};
+    s.speed_mps = 20.0;
+    s.battery.soc = 0.5;
+    aev_powertrain_input in = {0};
+    in.grade = -0.10;
+    if (mode == 0) {
+      in.mode = AEV_DEMAND_ACCEL;
+      in.accel_mps2 = 0.5;
+    } else {
+      in.mode = AEV_DEMAND_PEDAL;
+      in.pedal = 0.3;
+    }
+    aev_powertrain_output o;
+    double e_batt = 0.0, e_kin0 = 0.0;
+    for (int k = 0; k < 1000; k++) {
+      aev_powertrain_step(&v.pt, &s, &in, 0.1, &o);
+      assert_true(o.motor_speed_radps <= w_max * (1.0 + 1e-9));
+      assert_true(s.speed_mps <= v_max * (1.0 + 1e-9));
+      if (k == 899) e_kin0 = s.speed_mps;
+      if (k >= 900) e_batt += o.battery.power_w * 0.1;
+    }
+    /* held there, with regen (the battery is charged), reported */
+    ASSERT_REL(s.speed_mps, v_max, 1e-6);
+    ASSERT_REL(e_kin0, v_max, 1e-6);
+    assert_true(o.flags & AEV_LIMIT_MOTOR_SPEED);
+    assert_true(o.motor_torque_nm < 0.0);
+    assert_true(e_batt < 0.0);
+  }
+}
+
 static void test_top_speed(void **state) {
   (void)state;
   aev_vehicle v;
@@ -1767,6 +1839,8 @@ int main(void) {
       cmocka_unit_test(test_battery_limit_stopping_step),
       cmocka_unit_test(test_regen_limit_not_tracking),
       cmocka_unit_test(test_decel_limit_in_fade),
+      cmocka_unit_test(test_regen_full_battery_flags),
+      cmocka_unit_test(test_motor_overspeed_downhill),
       cmocka_unit_test(test_top_speed),
       cmocka_unit_test(test_limit_format),
       cmocka_unit_test(test_standstill),

@@ -28,6 +28,7 @@ typedef struct {
   double wheel_per_motor_torque; /* G eta_t / r, motoring */
   double max_discharge_w, max_charge_w;
   uint32_t discharge_flag; /* which battery limit sets max_discharge_w */
+  uint32_t charge_flag;    /* and max_charge_w */
 } step_ctx;
 
 /* Step-average speed for a net force: (v0 + v1) / 2, or v0 / 2 when the
@@ -135,6 +136,15 @@ static double traction_within(const aev_powertrain_params *p, const step_ctx *c,
   return lo;
 }
 
+/* The highest speed the vehicle is let reach: the motor's maximum speed
+ * through the gear, a hair below it (at the maximum itself neither the
+ * torque nor the regen envelope has anything left, so a vehicle held
+ * exactly there could no longer brake with its motor). */
+static double hold_speed_mps(const aev_powertrain_params *p) {
+  return (1.0 - 1e-9) * p->motor.max_speed_radps * p->body.wheel_radius_m /
+         p->transmission.gear_ratio;
+}
+
 /* Traction force limit at the wheels and the flag of the binding limit. */
 static double traction_limit(const aev_powertrain_params *p, const step_ctx *c,
                              aev_road_load road, double demand_n,
@@ -151,9 +161,7 @@ static double traction_limit(const aev_powertrain_params *p, const step_ctx *c,
     return 0.0;
   }
   /* Do not cross the maximum motor speed within the step. */
-  double v_max =
-      m->max_speed_radps * p->body.wheel_radius_m / p->transmission.gear_ratio;
-  double f_speed = f_res + c->m_eff * (v_max - c->v0) / dt_s;
+  double f_speed = f_res + c->m_eff * (hold_speed_mps(p) - c->v0) / dt_s;
   if (f_speed < f) {
     f = f_speed;
     *flag = AEV_LIMIT_MOTOR_SPEED;
@@ -199,9 +207,11 @@ static double traction_limit(const aev_powertrain_params *p, const step_ctx *c,
 }
 
 /* Regenerative force limit (magnitude at the wheels) at step-average speed
- * v_avg; when it binds, the flag is AEV_LIMIT_REGEN. */
+ * v_avg; when it binds, the flag is AEV_LIMIT_REGEN, and *battery (may be
+ * NULL) says whether what the battery accepts set it (else the motor's
+ * regen envelope). */
 static double regen_limit(const aev_powertrain_params *p, const step_ctx *c,
-                          double v_avg) {
+                          double v_avg, int *battery) {
   const aev_motor_params *m = &p->motor;
   double eta_t = p->transmission.efficiency;
   double gr = p->transmission.gear_ratio / p->body.wheel_radius_m;
@@ -211,6 +221,7 @@ static double regen_limit(const aev_powertrain_params *p, const step_ctx *c,
   double f_torque = m->regen_max_torque_nm * gr / eta_t;
   double f_power = m->regen_max_power_w / (eta_t * v_avg);
   double f = f_torque < f_power ? f_torque : f_power;
+  if (battery) *battery = 0;
   /* Bus acceptance: the battery's charge limit plus what the auxiliaries
    * draw directly. */
   double accept_w = c->max_charge_w + p->auxiliary_power_w;
@@ -218,7 +229,10 @@ static double regen_limit(const aev_powertrain_params *p, const step_ctx *c,
   /* No charge reaches the bus when the losses take it all: no limit. */
   if (eta_m > 0.0) {
     double f_batt = accept_w / (eta_t * eta_m * v_avg);
-    if (f_batt < f) f = f_batt;
+    if (f_batt < f) {
+      f = f_batt;
+      if (battery) *battery = 1;
+    }
   }
   if (f < 0.0) f = 0.0;
   /* With a loss model or a map, eta_m at the torque limit is not eta_m at
@@ -233,6 +247,7 @@ static double regen_limit(const aev_powertrain_params *p, const step_ctx *c,
         hi = mid;
     }
     f = lo;
+    if (battery) *battery = 1;
   }
   return f;
 }
@@ -305,7 +320,8 @@ static void init_ctx(const aev_powertrain_params *p,
                               p->transmission.efficiency /
                               p->body.wheel_radius_m;
   aev_battery_power_limits(&p->battery, &s->battery, dt_s, &c->max_discharge_w,
-                           &c->max_charge_w, &c->discharge_flag, NULL);
+                           &c->max_charge_w, &c->discharge_flag,
+                           &c->charge_flag);
 }
 
 /* Splits a braking demand (magnitude at the wheels) between regen and
@@ -332,7 +348,7 @@ static void split_braking(const aev_powertrain_params *p, const step_ctx *c,
   double f_res = road.rolling_n + road.aero_n + road.grade_n;
   double f_max = b->max_friction_force_n;
   double r = 0.0, f = 0.0;
-  int regen_limited = 0;
+  int regen_limited = 0, by_battery = 0;
   double gr = p->transmission.gear_ratio / p->body.wheel_radius_m;
   double eta_t = p->transmission.efficiency;
   if (c->v0 <= 0.0) {
@@ -361,7 +377,7 @@ static void split_braking(const aev_powertrain_params *p, const step_ctx *c,
       share = (share > 1.0 ? 1.0 : share) * fade;
       double want = share * brake_n;
       if (brake_n - want > f_max) want = brake_n - f_max;
-      double lim = regen_limit(p, c, v_avg);
+      double lim = regen_limit(p, c, v_avg, &by_battery);
       regen_limited = want > lim;
       r = regen_limited ? lim : want;
     }
@@ -396,9 +412,12 @@ static void split_braking(const aev_powertrain_params *p, const step_ctx *c,
     r = lo;
     f = brake_n - r;
     if (f > f_max) f = f_max;
-    regen_limited = 1;
+    regen_limited = by_battery = 1;
   }
-  if (regen_limited) *flags |= AEV_LIMIT_REGEN;
+  /* Regen held back by what the battery accepts also names that limit
+   * (soc at a full battery, current, battery_power). */
+  if (regen_limited)
+    *flags |= AEV_LIMIT_REGEN | (by_battery ? c->charge_flag : 0u);
   if (r + f < brake_n * (1.0 - 1e-9)) *flags |= AEV_LIMIT_FRICTION;
   *regen_n = r;
   *friction_n = f;
@@ -436,6 +455,17 @@ void aev_powertrain_step(const aev_powertrain_params *p,
     demand = c.m_eff * in->accel_mps2 + f_res;
   }
 
+  /* The motor never runs above its maximum speed: where the road (a long
+   * downhill) or the demand would carry the vehicle past the speed it
+   * allows, the brakes hold it there as a drive unit's overspeed
+   * protection does (what the brakes cannot hold they flag). Traction
+   * below that speed is capped in traction_limit. */
+  double f_cap = f_res + c.m_eff * (hold_speed_mps(p) - c.v0) / dt_s;
+  if (f_cap <= 0.0 && demand > f_cap) {
+    demand = f_cap;
+    flags |= AEV_LIMIT_MOTOR_SPEED;
+  }
+
   if (demand > 0.0) {
     uint32_t flag = 0;
     if (in->traction_cut) {
@@ -454,10 +484,11 @@ void aev_powertrain_step(const aev_powertrain_params *p,
   out->flags = flags;
   out->demand_force_n = demand;
   finish_step(p, s, &c, drive, friction, road, dt_s, out);
-  /* Regen that hit its limit while the friction brake made up the rest met
-   * the motion; any other limit did not. */
-  if (in->mode == AEV_DEMAND_ACCEL &&
-      (flags & AEV_LIMIT_ANY & ~(uint32_t)AEV_LIMIT_REGEN))
+  /* Regen that hit its limit (its own or the battery's) while the friction
+   * brake made up the rest met the motion; any other limit did not. */
+  uint32_t met = AEV_LIMIT_REGEN;
+  if (demand < 0.0 && (flags & AEV_LIMIT_REGEN)) met |= c.charge_flag;
+  if (in->mode == AEV_DEMAND_ACCEL && (flags & AEV_LIMIT_ANY & ~met))
     out->flags |= AEV_LIMIT_TRACKING;
 }
 
@@ -473,7 +504,7 @@ static double brake_capability(const aev_powertrain_params *p,
     /* As in a step: the faded share is what the motor takes while the
      * friction brake has room; beyond it the motor takes all it can
      * wherever the fade is not 0. */
-    regen = regen_limit(p, &moving, v);
+    regen = regen_limit(p, &moving, v, NULL);
   }
   return (regen + p->brakes.max_friction_force_n + f_road_n) / c->m_eff;
 }
