@@ -466,6 +466,23 @@ static void test_csv_unit_from_header(void **state) {
       10.0, 1e-15);
   assert_rel(second_speed("auto_headerless", "0,0\n1,10\n", AEV_UNIT_AUTO),
              10.0, 1e-15);
+  /* a unit inside a longer name, and a quoted name with the separator in
+   * it (EPA's "Target Speed, mph"; had been read as m/s) */
+  assert_rel(second_speed("in_name_kmh", "time_s,Speed (km/h)\n0,0\n1,36\n",
+                          AEV_UNIT_AUTO),
+             10.0, 1e-15);
+  assert_rel(
+      second_speed("in_name_kph", "t,speed_kph\n0,0\n1,36\n", AEV_UNIT_AUTO),
+      10.0, 1e-15);
+  assert_rel(second_speed("quoted_mph",
+                          "\"Test Time, secs\",\"Target Speed, mph\"\n0,0\n"
+                          "1,10\n",
+                          AEV_UNIT_AUTO),
+             4.4704, 1e-15);
+  assert_rel(second_speed("tab_mph",
+                          "Test Time, secs\tTarget Speed, mph\n0\t0\n1\t10\n",
+                          AEV_UNIT_AUTO),
+             4.4704, 1e-15);
   assert_rel(
       second_speed("mps_named", "time,speed_mps\n0,0\n1,10\n", AEV_UNIT_MPS),
       10.0, 1e-15);

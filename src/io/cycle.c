@@ -40,6 +40,7 @@
 #include "aev/cycle.h"
 #include "strutil.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -443,11 +444,54 @@ static char *trim(char *s) {
 }
 
 /* Splits r->buf in place at sep into trimmed fields. */
+/* A field in double quotes ("Target Speed, mph", as spreadsheets write
+ * a name with the separator in it): unquoted in place ("" is one quote).
+ * Returns the separator after it (or NULL at the line's end), or sets
+ * *bad when text follows the closing quote or the quote is not closed. */
+static char *unquote(char *s, char sep, int *bad) {
+  char *in = s + 1, *out = s;
+  for (;;) {
+    if (*in == '\0') {
+      *bad = 1;
+      return NULL;
+    }
+    if (*in == '"' && in[1] == '"') {
+      *out++ = '"';
+      in += 2;
+    } else if (*in == '"') {
+      in++;
+      break;
+    } else {
+      *out++ = *in++;
+    }
+  }
+  *out = '\0';
+  while (*in == ' ' || *in == '\t')
+    if (*in++ == sep) return in - 1;
+  if (*in == '\0') return NULL;
+  if (*in == sep) return in;
+  *bad = 1;
+  return NULL;
+}
+
 static aev_status csv_split(csv_reader *r, char sep, aev_error *err) {
   r->nfields = 0;
   char *s = r->buf;
   for (;;) {
-    char *end = strchr(s, sep);
+    while (*s == ' ' || (*s == '\t' && sep != '\t'))
+      s++;
+    char *end;
+    if (*s == '"') {
+      int bad = 0;
+      end = unquote(s, sep, &bad);
+      if (bad)
+        return aev_error_set(err, AEV_ERR_PARSE,
+                             "%s:%zu: field %zu: a quote that is not closed, "
+                             "or text after the closing quote",
+                             r->path, r->line, r->nfields + 1);
+    } else {
+      end = strchr(s, sep);
+    }
     if (end != NULL) *end = '\0';
     if (r->nfields == r->fields_cap) {
       size_t cap = r->fields_cap != 0 ? 2 * r->fields_cap : 8;
@@ -502,6 +546,23 @@ static int named_unit(const char *name) {
   if (name_in(name, kmh)) return AEV_UNIT_KMH;
   if (name_in(name, mph)) return AEV_UNIT_MPH;
   if (name_in(name, mps)) return AEV_UNIT_MPS;
+  /* A unit written into a longer name ("Speed (km/h)", "speed_kph",
+   * EPA's "Target Speed, mph"), case-insensitively; km before mph, which
+   * "kmph" also holds. */
+  char low[64];
+  size_t n = 0;
+  for (; name[n] && n + 1 < sizeof low; n++)
+    low[n] = (char)tolower((unsigned char)name[n]);
+  low[n] = '\0';
+  static const char *const in_kmh[] = {"km/h", "kmh",  "kph",
+                                       "km_h", "kmph", NULL};
+  static const char *const in_mph[] = {"mph", "mi/h", "mi_h", NULL};
+  static const char *const in_mps[] = {"m/s", "mps", "m_s", NULL};
+  const char *const *const lists[3] = {in_kmh, in_mph, in_mps};
+  static const int units[3] = {AEV_UNIT_KMH, AEV_UNIT_MPH, AEV_UNIT_MPS};
+  for (int u = 0; u < 3; u++)
+    for (const char *const *w = lists[u]; *w; w++)
+      if (strstr(low, *w)) return units[u];
   return -1;
 }
 
