@@ -387,6 +387,22 @@ else
   fail "topspeed --time 60" "exit $rc: $(excerpt "$OUT") $(excerpt "$ERR")"
 fi
 
+# A run too short to find the top speed says so (it had printed the speed
+# reached after 5 s, 34 km/h, as the top speed, "first within 1 %").
+run topspeed --vehicle "$VEH" --time 5 --json
+if [ "$rc" -eq 0 ] && [ "$(json_get "$OUT" 'd["settled"]')" = False ] &&
+  tr '\n' ' ' <"$ERR" | grep -qF "is where it got to, not the top speed"; then
+  ok "topspeed --time 5: not settled, with a warning"
+else
+  fail "topspeed --time 5" "exit $rc: $(excerpt "$OUT") $(excerpt "$ERR")"
+fi
+run topspeed --vehicle "$VEH" --time 300 --json
+if [ "$rc" -eq 0 ] && [ "$(json_get "$OUT" 'd["settled"]')" = True ] && ! grep -q warning "$ERR"; then
+  ok "topspeed --time 300: settled, no warning"
+else
+  fail "topspeed --time 300" "exit $rc: $(excerpt "$OUT") $(excerpt "$ERR")"
+fi
+
 run paper --json --dt 0.5
 if [ "$rc" -ne 0 ]; then
   fail "paper --json" "exit $rc; stderr: $(excerpt "$ERR")"

@@ -135,6 +135,10 @@ typedef struct {
    * from below); < 0 if never */
   double time_to_target_s;
   double analytic_top_speed_mps; /* aev_powertrain_top_speed_mps */
+  /* How much the speed still rose over the run's last second (m/s): above
+   * 0.1 % of the top speed the run was too short to find it. */
+  double last_second_gain_mps;
+  int settled; /* last_second_gain_mps within that 0.1 % */
   uint32_t flags_seen;
 } aev_topspeed_result;
 

@@ -292,7 +292,9 @@ static aev_status topspeed_pass(const aev_vehicle *v, double target_mps,
   init_state(v, -1.0, &s);
   in.mode = AEV_DEMAND_PEDAL;
   *t_threshold = -1.0;
+  double v_last_second = 0.0;
   while (s.time_s < max_time_s - 0.5 * dt_s) {
+    if (s.time_s <= max_time_s - 1.0 + 0.5 * dt_s) v_last_second = s.speed_mps;
     in.pedal = aev_driver_step(&v->driver, &ds, target_mps, s.speed_mps, 0.0,
                                dt_s, NULL);
     aev_powertrain_step(&v->pt, &s, &in, dt_s, &out);
@@ -312,6 +314,7 @@ static aev_status topspeed_pass(const aev_vehicle *v, double target_mps,
                              s.time_s);
     }
   }
+  r->last_second_gain_mps = s.speed_mps - v_last_second;
   return AEV_OK;
 }
 
@@ -339,5 +342,6 @@ aev_status aev_run_topspeed(const aev_vehicle *v, double target_mps,
   r->top_speed_mps = top;
   r->time_to_top_s = t_top;
   r->analytic_top_speed_mps = aev_powertrain_top_speed_mps(&v->pt);
+  r->settled = r->last_second_gain_mps <= 1e-3 * top;
   return st;
 }

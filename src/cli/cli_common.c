@@ -676,6 +676,8 @@ json_t *cli_topspeed_json(const aev_topspeed_result *r, double target_mps) {
                               : json_null());
   set_real(o, "analytic_top_speed_kmh",
            r->analytic_top_speed_mps * KMH_PER_MPS);
+  json_object_set_new(o, "settled", json_boolean(r->settled));
+  set_real(o, "last_second_gain_kmh", r->last_second_gain_mps * KMH_PER_MPS);
   json_object_set_new(o, "limits_seen", cli_flags_json(r->flags_seen));
   return o;
 }

@@ -157,6 +157,13 @@ static int topspeed_body(const cli_command *cmd, const perf_args *a,
       aev_run_topspeed(&r->vehicle, target_mps, a->common.dt_s, a->time_s,
                        cli_trace_fn(r->trace), r->trace, &res, &err);
   int rc = finish(cmd, r, st, &err);
+  if (!res.settled && st == AEV_OK)
+    cli_error(cmd,
+              "warning: the speed still rose by %.2f km/h in the last second "
+              "of the %g s run: %.2f km/h is where it got to, not the top "
+              "speed (give a longer --time)",
+              res.last_second_gain_mps * KMH_PER_MPS, a->time_s,
+              res.top_speed_mps * KMH_PER_MPS);
   if (a->common.json)
     return print_json(cmd, r, a, "time_s", cli_topspeed_json(&res, target_mps),
                       rc);
@@ -165,9 +172,10 @@ static int topspeed_body(const cli_command *cmd, const perf_args *a,
           "aevsim topspeed: %s, PI driver asked for %g km/h for %g s at dt "
           "%g s\n",
           r->vehicle.id, a->speed_kmh, a->time_s, a->common.dt_s);
-  cli_line(out, "top speed", "%.2f km/h (analytic %.2f km/h)",
+  cli_line(out, "top speed", "%.2f km/h (analytic %.2f km/h)%s",
            res.top_speed_mps * KMH_PER_MPS,
-           res.analytic_top_speed_mps * KMH_PER_MPS);
+           res.analytic_top_speed_mps * KMH_PER_MPS,
+           res.settled ? "" : ", NOT SETTLED");
   if (res.time_to_top_s >= 0.0)
     cli_line(out, "time to top speed", "%.2f s (first within 1 %%)",
              res.time_to_top_s);
