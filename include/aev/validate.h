@@ -102,6 +102,9 @@ typedef struct {
    * be predicted like any other; n_reread 0: none, no file. */
   size_t n_reread;
   char reread_path[4096];
+  /* 1: everything was computed, but writing an output file failed (the
+   * error says which): the figures above are whole. */
+  int write_failed;
 } aev_validate_result;
 
 aev_status aev_validate_run(const aev_validate_options *o,

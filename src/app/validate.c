@@ -890,9 +890,12 @@ aev_status aev_validate_run(const aev_validate_options *o,
   for (int k = 0; st == AEV_OK && o->cross_validate && k < AEV_VAL_CYCLES; k++)
     st = make_spread(trows, nt, k, o, &r->cv_spread[k], err);
   if (st == AEV_OK && o->outdir) st = aev__make_dirs(o->outdir, err);
-  if (st == AEV_OK && o->outdir) st = write_csv(o, r, err);
-  if (st == AEV_OK && o->outdir) st = write_reread(o, r, err);
-  if (st == AEV_OK && o->outdir && o->plots) st = write_plot(o, r, err);
+  if (st == AEV_OK && o->outdir) {
+    st = write_csv(o, r, err);
+    if (st == AEV_OK) st = write_reread(o, r, err);
+    if (st == AEV_OK && o->plots) st = write_plot(o, r, err);
+    r->write_failed = st != AEV_OK;
+  }
   if (separate) free(trows);
   free(rows);
   free(dc);

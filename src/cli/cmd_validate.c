@@ -193,7 +193,7 @@ static void print_text(const validate_args *a, const aev_validate_result *r) {
                b->p05, b->p50, b->p95, b->draws, (unsigned long long)a->o.seed);
     }
   }
-  if (a->o.outdir) {
+  if (a->o.outdir && !r->write_failed) {
     cli_line(stdout, "table", "%s", r->csv_path);
     if (a->o.plots) cli_line(stdout, "plot", "%s (and .svg)", r->plot_path);
     if (r->n_reread)
@@ -287,7 +287,7 @@ static int print_json(const cli_command *cmd, const validate_args *a,
     json_array_append_new(rows, x);
   }
   json_object_set_new(j, "vehicles", rows);
-  if (r->n_reread) {
+  if (r->n_reread && !r->write_failed) {
     json_object_set_new(j, "reread", json_string(r->reread_path));
     json_object_set_new(j, "reread_rows",
                         json_integer((json_int_t)r->n_reread));
@@ -321,11 +321,18 @@ static int validate_main(const cli_command *cmd, int argc, char **argv) {
   aev_validate_result r;
   aev_error err = {AEV_OK, ""};
   aev_status st = aev_validate_run(&a.o, &r, &err);
-  if (st != AEV_OK) {
+  if (st != AEV_OK && !r.write_failed) {
     cli_error(cmd, "%s", err.message);
     return st == AEV_ERR_NOMEM ? CLI_EXIT_INTERNAL : CLI_EXIT_INPUT;
   }
+  /* An output that could not be written: the figures are still printed,
+   * then the error (exit 1, as for a trace). */
   rc = a.json ? print_json(cmd, &a, &r) : (print_text(&a, &r), 0);
+  if (st != AEV_OK) {
+    cli_error(cmd, "%s", err.message);
+    aev_validate_result_free(&r);
+    return CLI_EXIT_RUN;
+  }
   int refused = report_refused(cmd, &r);
   aev_validate_result_free(&r);
   return rc != 0 ? rc : refused;

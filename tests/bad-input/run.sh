@@ -126,6 +126,11 @@ setup_inputs_in_outputs() {
     cp "$F/cyc-ok.csv" "$T/cmp/representative-cycle.csv"
 }
 
+# A folder where validate's table goes: the write fails after the run.
+setup_table_is_folder() {
+  mkdir -p "$T/val/validation.csv"
+}
+
 # A file where a folder is expected.
 setup_file_not_folder() {
   echo "not a folder" >"$T/outfile"
