@@ -337,6 +337,16 @@ else
   fail "accel crossing" "dt 1: $coarse; dt 0.01: $fine"
 fi
 
+# A cycle whose battery reaches its floor says its figures are not the
+# cycle's (it had exited 0 with 0.63 of 11.99 km driven, and no word).
+run cycle --vehicle "$SRC/tests/fixtures/tiny-battery-aev.xml" --cycle udds --json
+if [ "$rc" -eq 0 ] && [ "$(json_get "$OUT" 'd["reached_soc_floor"]')" = True ] &&
+  tr '\n' ' ' <"$ERR" | grep -qF "so these are not the cycle's figures"; then
+  ok "cycle to the SoC floor: warned, reached_soc_floor in --json"
+else
+  fail "cycle to the SoC floor" "exit $rc: $(excerpt "$ERR")"
+fi
+
 # range gives up at once when the floor is out of reach (it ran the whole
 # repeat count, hours for a long cycle): a cycle that does not drain, one
 # that charges, a car too heavy to move.

@@ -180,9 +180,20 @@ static int cycle_report(const cli_command *cmd, const cycle_args *a,
                         const cycle_run *r, int rc) {
   const aev_run_summary *s = &r->summary;
   double cycle_km = aev_cycle_distance_m(r->cycle) / 1000.0;
+  double floor_soc = r->vehicle.pt.battery.soc_min;
+  int at_floor = s->soc_min <= floor_soc + 1e-9;
+  if (at_floor)
+    cli_error(cmd,
+              "warning: the battery reached its SoC floor %.4f during the "
+              "run: from then on the vehicle had no traction (%.2f of %.2f "
+              "km driven), so these are not the cycle's figures (a larger "
+              "battery, --soc-start, or 'aevsim range' for the distance "
+              "to the floor)",
+              floor_soc, s->distance_m / 1000.0, cycle_km * a->repeat);
   if (a->common.json) {
     json_t *head = run_json(r, a->common.dt_s);
     json_object_set_new(head, "repeat", json_integer(a->repeat));
+    json_object_set_new(head, "reached_soc_floor", json_boolean(at_floor));
     json_object_set_new(head, "cycle_distance_km", cli_json_real(cycle_km));
     int rc_out = cli_json_print(cmd, head, cli_summary_json(s));
     return rc != 0 ? rc : rc_out;
