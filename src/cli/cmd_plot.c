@@ -360,7 +360,10 @@ static int draw(const cli_command *cmd, const plot_args *a, plot_data *d) {
                        a->width, height};
   aev_error err = {AEV_OK, ""};
   aev_status st = aev_plot_write(&f, a->out, &err);
-  if (st != AEV_OK) {
+  if (st == AEV_ERR_RANGE) { /* the data: values no axis can show */
+    cli_error(cmd, "%s: %s", a->trace, err.message);
+    rc = CLI_EXIT_INPUT;
+  } else if (st != AEV_OK) {
     cli_error(cmd, "%s", err.message);
     rc = st == AEV_ERR_ARGUMENT ? CLI_EXIT_USAGE : CLI_EXIT_RUN;
   } else {

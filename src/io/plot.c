@@ -228,6 +228,28 @@ static aev_status check_panel(const aev_plot_panel *p, int i, aev_error *err) {
       return aev_error_set(err, AEV_ERR_ARGUMENT,
                            "plot: panel %d (%s): no finite data points", i + 1,
                            title);
+    /* Values whose span overflows a double (1e308 and -1e308) leave no
+     * axis to draw on. */
+    double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+    for (int k = 0; k < p->n_series; k++)
+      for (size_t j = 0; j < p->series[k].n; j++) {
+        double v[2] = {p->series[k].x[j], p->series[k].y[j]};
+        if (!fin(v[0]) || !fin(v[1])) continue;
+        for (int a = 0; a < 2; a++) {
+          if (v[a] < lo[a]) lo[a] = v[a];
+          if (v[a] > hi[a]) hi[a] = v[a];
+        }
+      }
+    for (int a = 0; a < 2; a++)
+      if (!isfinite(hi[a] - lo[a]))
+        return aev_error_set(
+            err, AEV_ERR_RANGE,
+            "plot: panel %d (%s): the %s values (%s) span more than an axis "
+            "can (%g to %g)",
+            i + 1, title, a ? "y" : "x",
+            has_text(a ? p->ylabel : p->xlabel) ? (a ? p->ylabel : p->xlabel)
+                                                : "unnamed",
+            lo[a], hi[a]);
     return AEV_OK;
   }
   case AEV_PANEL_HIST:

@@ -215,6 +215,14 @@ aev_status aev_table_open(const char *path, aev_table **out, aev_error *err) {
       if (t->names[i][0] == '\0')
         st = aev_error_set(err, AEV_ERR_PARSE, "%s:1: column %zu has no name",
                            path, i + 1);
+    /* A name given twice: which of the two is meant cannot be known. */
+    for (size_t i = 0; i < t->n_cols && st == AEV_OK; i++)
+      for (size_t j = i + 1; j < t->n_cols && st == AEV_OK; j++)
+        if (strcmp(t->names[i], t->names[j]) == 0)
+          st = aev_error_set(err, AEV_ERR_PARSE,
+                             "%s:1: column '%s' appears twice in the header "
+                             "(fields %zu and %zu)",
+                             path, t->names[i], i + 1, j + 1);
   }
   if (st != AEV_OK) {
     aev_table_free(&t);
