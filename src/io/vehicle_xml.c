@@ -1716,6 +1716,14 @@ aev_status aev_vehicle_set(aev_vehicle *v, const char *key, const char *value,
                        "parameter '%s': not used by this vehicle, whose "
                        "brakes have regen_share",
                        key);
+  /* and the other way round: a file gives one of the two (docs/model.md
+   * section 6), so --set does not switch the braking rule either */
+  if (st == AEV_OK && !strcmp(key, "brakes.regen_share") &&
+      !(o->pt.brakes.regen_share > 0.0))
+    st = aev_error_set(err, AEV_ERR_ARGUMENT,
+                       "parameter '%s': not used by this vehicle, whose "
+                       "brakes have regen_efficiency",
+                       key);
   /* The generic loss model follows a new envelope. */
   aev_motor_losses *l = &copy.pt.motor.losses;
   if (st == AEV_OK && l->generic_scale > 0.0 && !strcmp(s->name, "motor") &&
