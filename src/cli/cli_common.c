@@ -181,6 +181,10 @@ int cli_parse_args(const cli_command *cmd, int argc, char **argv,
 
   opterr = 0; /* the messages below replace getopt's */
   optind = 1;
+  /* A value given twice to an option that takes one (a second --vehicle)
+   * would silently replace the first: only those whose help says
+   * "repeatable" may come again. */
+  const char *first[CLI_MAX_OPTIONS] = {NULL};
   for (;;) {
     int c = getopt_long(argc, argv, shortopts, longopts, NULL);
     if (c == -1) break;
@@ -201,6 +205,15 @@ int cli_parse_args(const cli_command *cmd, int argc, char **argv,
       return unknown_option(cmd, given);
     }
     if (!o) return cli_usage_error(cmd, "unexpected option '%s'", given);
+    size_t at = (size_t)(o - cmd->options);
+    if (o->arg && at < CLI_MAX_OPTIONS && !strstr(o->help, "repeatable")) {
+      if (first[at])
+        return cli_usage_error(cmd,
+                               "--%s given twice ('%s', then '%s'): it takes "
+                               "one value",
+                               o->name, first[at], optarg);
+      first[at] = optarg;
+    }
     int rc = fn(ctx, cmd, o, optarg);
     if (rc != 0) return rc;
   }
