@@ -359,7 +359,8 @@ static const cli_option compare_options[] = {
     {"cycles", CLI_OPT_CYCLES, "LIST",
      "comma-separated built-in cycles (udds, hwfet, us06, wltc3b, nedc, ...) "
      "or CSV files (time_s and a speed column, m/s unless its name says "
-     "speed_kmh/kmh or speed_mph/mph; optional grade)",
+     "km/h or mph: speed_kmh, kph, 'Speed (km/h)', mph, ...; optional "
+     "grade)",
      "udds,hwfet"},
     CLI_SUMO_OPTIONS_WITH("the vehicle compared: driven over the cycles, and "
                           "equipping every passenger-class SUMO vehicle that "

@@ -238,7 +238,8 @@ static int cycle_main(const cli_command *cmd, int argc, char **argv) {
     "unit", CLI_OPT_UNIT, "mps|kmh|mph",                                       \
         "speed unit of a CSV cycle file; one its speed column's name "         \
         "contradicts is an error",                                             \
-        "the column's (speed_kmh/kmh, speed_mph/mph), else mps"                \
+        "the one the column's name states (speed_kmh, kph, km/h, mph, "        \
+        "m/s, ...), else mps"                                                  \
   }
 #define OPTION_SOC_START                                                       \
   {                                                                            \
