@@ -56,4 +56,34 @@ static inline int aev__str_ieq(const char *a, const char *b) {
   return *a == *b;
 }
 
+/* How a quoted CSV field ended (aev__csv_unquote). */
+enum { AEV__QUOTE_OK, AEV__QUOTE_OPEN, AEV__QUOTE_TRAILING };
+
+/* Unquotes in place the CSV field that starts with '"' at s ("" inside is
+ * one quote) and skips the blanks after the closing quote (spaces, and
+ * tabs unless sep is a tab). *next is then the separator that ends the
+ * field or the line's end ('\0'): AEV__QUOTE_OK; or the text after the
+ * closing quote: AEV__QUOTE_TRAILING. AEV__QUOTE_OPEN: the quote is not
+ * closed on the line. */
+static inline int aev__csv_unquote(char *s, char sep, char **next) {
+  char *out = s, *in = s + 1;
+  for (;;) {
+    if (*in == '\0') return AEV__QUOTE_OPEN;
+    if (*in == '"' && in[1] == '"') {
+      *out++ = '"';
+      in += 2;
+    } else if (*in == '"') {
+      in++;
+      break;
+    } else {
+      *out++ = *in++;
+    }
+  }
+  *out = '\0'; /* out < in: the closing quote was read */
+  while ((*in == ' ' || *in == '\t') && *in != sep)
+    in++;
+  *next = in;
+  return *in == '\0' || *in == sep ? AEV__QUOTE_OK : AEV__QUOTE_TRAILING;
+}
+
 #endif

@@ -444,36 +444,6 @@ static char *trim(char *s) {
 }
 
 /* Splits r->buf in place at sep into trimmed fields. */
-/* A field in double quotes ("Target Speed, mph", as spreadsheets write
- * a name with the separator in it): unquoted in place ("" is one quote).
- * Returns the separator after it (or NULL at the line's end), or sets
- * *bad when text follows the closing quote or the quote is not closed. */
-static char *unquote(char *s, char sep, int *bad) {
-  char *in = s + 1, *out = s;
-  for (;;) {
-    if (*in == '\0') {
-      *bad = 1;
-      return NULL;
-    }
-    if (*in == '"' && in[1] == '"') {
-      *out++ = '"';
-      in += 2;
-    } else if (*in == '"') {
-      in++;
-      break;
-    } else {
-      *out++ = *in++;
-    }
-  }
-  *out = '\0';
-  while (*in == ' ' || *in == '\t')
-    if (*in++ == sep) return in - 1;
-  if (*in == '\0') return NULL;
-  if (*in == sep) return in;
-  *bad = 1;
-  return NULL;
-}
-
 static aev_status csv_split(csv_reader *r, char sep, aev_error *err) {
   r->nfields = 0;
   char *s = r->buf;
@@ -482,13 +452,14 @@ static aev_status csv_split(csv_reader *r, char sep, aev_error *err) {
       s++;
     char *end;
     if (*s == '"') {
-      int bad = 0;
-      end = unquote(s, sep, &bad);
-      if (bad)
+      /* a name with the separator in it, as spreadsheets quote it
+       * ("Target Speed, mph") */
+      if (aev__csv_unquote(s, sep, &end) != AEV__QUOTE_OK)
         return aev_error_set(err, AEV_ERR_PARSE,
                              "%s:%zu: field %zu: a quote that is not closed, "
                              "or text after the closing quote",
                              r->path, r->line, r->nfields + 1);
+      if (*end == '\0') end = NULL;
     } else {
       end = strchr(s, sep);
     }

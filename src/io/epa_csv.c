@@ -238,35 +238,18 @@ static aev_status split(epa_reader *r, aev_error *err) {
     char *field = p;
     aev_status st;
     if (*p == '"') {
-      char *out = p;
-      const char *in = p + 1;
-      for (;;) {
-        if (*in == '\0') {
-          const char *name = field_name(r, r->nfields);
-          char col[160] = "";
-          if (name != NULL) snprintf(col, sizeof col, " (column '%s')", name);
+      char *in;
+      int how = aev__csv_unquote(p, r->sep, &in);
+      if (how != AEV__QUOTE_OK) {
+        const char *name = field_name(r, r->nfields);
+        char col[160] = "";
+        if (name != NULL) snprintf(col, sizeof col, " (column '%s')", name);
+        if (how == AEV__QUOTE_OPEN)
           return aev_error_set(err, AEV_ERR_PARSE,
                                "%s:%zu: field %zu%s: unterminated quote: a "
                                "field that starts with '\"' must end with "
                                "'\"' on the same line",
                                r->path, r->line, r->nfields + 1, col);
-        }
-        if (*in == '"' && in[1] == '"') {
-          *out++ = '"';
-          in += 2;
-        } else if (*in == '"') {
-          in++;
-          break;
-        } else {
-          *out++ = *in++;
-        }
-      }
-      while (is_blank(*in, r->sep))
-        in++;
-      if (*in != '\0' && *in != r->sep) {
-        const char *name = field_name(r, r->nfields);
-        char col[160] = "";
-        if (name != NULL) snprintf(col, sizeof col, " (column '%s')", name);
         return aev_error_set(err, AEV_ERR_PARSE,
                              "%s:%zu: field %zu%s: unexpected '%c' after the "
                              "closing quote (write a quote inside a quoted "
@@ -274,10 +257,9 @@ static aev_status split(epa_reader *r, aev_error *err) {
                              r->path, r->line, r->nfields + 1, col, *in);
       }
       const int more = *in == r->sep;
-      *out = '\0'; /* out < in: the closing quote was read */
       if ((st = push_field(r, field, err)) != AEV_OK) return st;
       if (!more) return AEV_OK;
-      p = (char *)in + 1;
+      p = in + 1;
     } else {
       char *end = p;
       while (*end != '\0' && *end != r->sep)
