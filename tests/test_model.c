@@ -1588,6 +1588,67 @@ static void test_standstill(void **state) {
   assert_int_equal(o.flags, 0);
 }
 
+/* Standing on a downhill steeper than the friction brake holds (the paper
+ * car's 800 N, about 7.5 %): the motor holds the rest at zero speed, so the
+ * vehicle stays, with no flag, for the demand of the exact driver and of a
+ * full brake pedal. The held torque returns nothing and costs the motor's
+ * losses at stall (none with a constant efficiency). Beyond the friction
+ * brake and the motor's peak torque together, the vehicle rolls, flagged. */
+static void test_standstill_downhill_hold(void **state) {
+  (void)state;
+  aev_vehicle v;
+  aev_powertrain_state s;
+  aev_powertrain_output o;
+  paper_vehicle(&v);
+  const double grade = -0.10;
+  aev_road_load rl = aev_body_road_load(&v.pt.body, 0.0, grade);
+  double pull = -(rl.rolling_n + rl.aero_n + rl.grade_n);
+  ASSERT_NEAR(pull, 1194.1, 0.1); /* 1549 g (sin - 0.021 cos) of 5.71 deg */
+  double hold = pull - 800.0;
+  aev_powertrain_input ins[2] = {accel_input(0.0), pedal_input(-1.0)};
+  for (int i = 0; i < 2; i++) {
+    ins[i].grade = grade;
+    state_at(&v, 0.0, &s);
+    for (int k = 0; k < 5; k++) {
+      aev_powertrain_step(&v.pt, &s, &ins[i], 1.0, &o);
+      assert_true(s.speed_mps == 0.0);
+      assert_true(s.distance_m == 0.0);
+      ASSERT_NEAR(o.friction_force_n, 800.0, 1e-9);
+      ASSERT_REL(o.wheel_force_n, -hold, ROUNDING);
+      /* motor torque through the gear, generating direction: F r eta / G */
+      ASSERT_REL(o.motor_torque_nm, -hold * 0.284 * 0.9 / 4.5, ROUNDING);
+      assert_true(o.battery.power_w == 0.0);
+      assert_true(o.regen_power_w == 0.0);
+      assert_int_equal(o.flags, 0);
+    }
+  }
+  /* with a loss model the hold costs fixed + copper losses (no iron at
+   * zero speed): 100 W + 0.1 W/(N m)^2 T^2 */
+  v.pt.motor.losses.enabled = 1;
+  v.pt.motor.losses.fixed_w = 100.0;
+  v.pt.motor.losses.copper_w_per_nm2 = 0.1;
+  v.pt.motor.losses.iron_w_per_radps_k = 0.05;
+  v.pt.motor.losses.iron_exponent = 1.5;
+  state_at(&v, 0.0, &s);
+  aev_powertrain_step(&v.pt, &s, &ins[0], 1.0, &o);
+  double t = hold * 0.284 * 0.9 / 4.5;
+  assert_true(s.speed_mps == 0.0);
+  ASSERT_REL(o.battery.power_w, 100.0 + 0.1 * t * t, 1e-9);
+  assert_true(s.battery.soc < 0.9);
+  assert_int_equal(o.flags, 0);
+  /* 40 %: the pull, 1549 g (0.371 - 0.021 * 0.928) = 5343 N, exceeds
+   * 800 N + 230 N m * 4.5 / (0.9 * 0.284 m) = 4849 N: it rolls */
+  paper_vehicle(&v);
+  aev_powertrain_input steep = accel_input(0.0);
+  steep.grade = -0.40;
+  state_at(&v, 0.0, &s);
+  aev_powertrain_step(&v.pt, &s, &steep, 1.0, &o);
+  assert_true(s.speed_mps > 0.0);
+  ASSERT_NEAR(o.friction_force_n, 800.0, 1e-9);
+  ASSERT_REL(o.wheel_force_n, -(4849.3 - 800.0), 1e-4);
+  ASSERT_FLAGS_SET(o.flags, AEV_LIMIT_FRICTION);
+}
+
 /* Two drive units: below one unit's peak torque the cheaper of one unit
  * alone and both at half the torque, by hand. */
 static void test_loss_model_two_units(void **state) {
@@ -1844,6 +1905,7 @@ int main(void) {
       cmocka_unit_test(test_top_speed),
       cmocka_unit_test(test_limit_format),
       cmocka_unit_test(test_standstill),
+      cmocka_unit_test(test_standstill_downhill_hold),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -352,11 +352,25 @@ static void split_braking(const aev_powertrain_params *p, const step_ctx *c,
   double gr = p->transmission.gear_ratio / p->body.wheel_radius_m;
   double eta_t = p->transmission.efficiency;
   if (c->v0 <= 0.0) {
-    /* Standing: the brakes only hold the vehicle. That fails only where
-     * the slope pulls harder than the friction brake can hold. */
-    *regen_n = 0.0;
-    *friction_n = brake_n < f_max ? brake_n : f_max;
-    if (-f_res > f_max) *flags |= AEV_LIMIT_FRICTION;
+    /* Standing: the brakes only hold the vehicle. Where the slope pulls
+     * harder than the friction brake holds, the motor holds the rest, as a
+     * drive unit's hill hold does: torque at zero speed, which costs its
+     * losses at stall and returns nothing. Only a pull beyond both moves
+     * the vehicle, flagged. */
+    double pull = -f_res;
+    double want = brake_n < pull ? brake_n : pull;
+    f = brake_n < f_max ? brake_n : f_max;
+    double hold = 0.0;
+    if (pull > f_max) {
+      double cap =
+          -aev_transmission_wheel_torque_nm(
+              &p->transmission, -aev_motor_max_torque_nm(&p->motor, 0.0)) /
+          p->body.wheel_radius_m;
+      if (want > f_max) hold = want - f_max < cap ? want - f_max : cap;
+      if (pull > f_max + cap) *flags |= AEV_LIMIT_FRICTION;
+    }
+    *regen_n = hold;
+    *friction_n = f;
     return;
   }
   double fade = b->regen_enabled ? regen_fade(b, c->v0) : 0.0;
