@@ -887,9 +887,44 @@ if [ "$rc" -ne 0 ] && grep -qF "$E/missing.sumocfg" "$ERR"; then
 else
   fail "missing sumocfg: non-zero exit, names the file" "exit $rc; stderr: $(excerpt "$ERR")"
 fi
+printf 'time_s,speed_kmh\n0,0\n10,0\n' >"$E/standstill.csv"
+expect "a cycle that drives no distance: exit 3, says so" 3 \
+  "$E/standstill.csv: the cycle drives no distance" \
+  -- compare --quiet --vehicle "$VEH" -c "$GRID" --outdir "$E/standstill" --cycles "udds,$E/standstill.csv"
+if grep -qi "nan" "$OUT"; then
+  fail "a cycle that drives no distance: no NaN printed" "$(excerpt "$OUT")"
+else
+  ok "a cycle that drives no distance: no NaN printed"
+fi
+# SUMO rejects the scenario after the cycles ran: what was computed (the
+# cycles) is printed, marked INCOMPLETE, text and JSON; exit 1.
+printf '<routes>\n<vType id="car" vClass="passenger"/>\n<route id="r" edges="flat"/>\n<vehicle id="x" type="car" route="r" depart="0"/>\n<vehicle id="broken" type="car" depart="30"><route edges="flat nosuch"/></vehicle>\n</routes>\n' >"$E/broken.rou.xml"
+sed "s#../../nets/straight/straight.net.xml#$SRC/nets/straight/straight.net.xml#; s#\"straight.rou.xml\"#\"broken.rou.xml\"#" \
+  "$SRC/scenarios/straight/straight.sumocfg" >"$E/broken.sumocfg"
+if expect "SUMO rejects the scenario: exit 1, SUMO's message" 1 "nosuch" \
+  -- compare --quiet --vehicle "$VEH" -c "$E/broken.sumocfg" --outdir "$E/broken" --cycles udds --no-plots; then
+  if grep -qF "INCOMPLETE" "$OUT" && grep -qE "^  udds +177\.[0-9] Wh/km" "$OUT"; then
+    ok "SUMO rejects the scenario: the cycle's figures printed, marked INCOMPLETE"
+  else
+    fail "SUMO rejects the scenario: the cycle's figures printed, marked INCOMPLETE" "$(excerpt "$OUT")"
+  fi
+fi
+run compare --quiet --vehicle "$VEH" -c "$E/broken.sumocfg" --outdir "$E/broken" --cycles udds --no-plots --json
+if [ "$rc" -eq 1 ] && python3 -c '
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["completed"] is False, j
+assert [c["name"] for c in j["cycles"]] == ["udds"], j
+assert 170 < j["cycles"][0]["wh_per_km"] < 185, j
+assert j["sumo"]["steps"] == 0 and j["sumo"]["last_step_s"] is None, j
+' "$OUT" 2>"$E/broken.py.err"; then
+  ok "SUMO rejects the scenario, --json: completed false, the cycle's figures, no SUMO step"
+else
+  fail "SUMO rejects the scenario, --json" "exit $rc; $(excerpt "$E/broken.py.err") $(excerpt "$OUT")"
+fi
 # A failed run writes no report.
 bad=""
-for d in nosuch badcsv negmass missing; do
+for d in nosuch badcsv negmass missing standstill broken; do
   [ -e "$E/$d/report.md" ] || [ -e "$E/$d/compare.csv" ] && bad="$bad $d"
 done
 if [ -z "$bad" ]; then

@@ -230,6 +230,32 @@ static void test_sumocfg_apply_args(void **state) {
   assert_string_equal(cfg.route_files[0], "t.xml");
   assert_int_equal(cfg.n_additional_files, 1);
   assert_string_equal(cfg.additional_files[0], "z.add.xml");
+  /* SUMO's synonyms (--net, --routes, --additional) count as the option, and
+   * the last one given of any of its names wins; a longer word that only
+   * starts with a name does not */
+  const char *syn[] = {"--net-file",
+                       "a.net.xml",
+                       "--net=b.net.xml",
+                       "--routes",
+                       "u.xml,v.xml",
+                       "--additional",
+                       "w.add.xml",
+                       "--netstate-dump",
+                       "d.xml",
+                       "--route-files-x",
+                       "y.xml"};
+  assert_int_equal(aev_sumocfg_apply_args(&cfg, syn, 11, &err), AEV_OK);
+  assert_string_equal(cfg.net_file, "b.net.xml");
+  assert_int_equal(cfg.n_route_files, 2);
+  assert_string_equal(cfg.route_files[0], "u.xml");
+  assert_string_equal(cfg.route_files[1], "v.xml");
+  assert_int_equal(cfg.n_additional_files, 1);
+  assert_string_equal(cfg.additional_files[0], "w.add.xml");
+  const char *syn2[] = {"--net", "c.net.xml", "--routes=t.xml"};
+  assert_int_equal(aev_sumocfg_apply_args(&cfg, syn2, 3, &err), AEV_OK);
+  assert_string_equal(cfg.net_file, "c.net.xml");
+  assert_int_equal(cfg.n_route_files, 1);
+  assert_string_equal(cfg.route_files[0], "t.xml");
   /* --end (-e) replaces the end time, in SUMO's time forms; -1 is no end */
   const char *end[] = {"--end", "600"};
   assert_int_equal(aev_sumocfg_apply_args(&cfg, end, 2, &err), AEV_OK);

@@ -279,4 +279,33 @@ for sig in INT TERM; do
   done
 done
 
+# A TraCI SUMO that never answers (it waits for a second client that never
+# comes): aevsim is stuck in a socket read, and one SIGTERM must still end
+# it, after the 10 s it gives the run to finish its step; the SUMO it
+# started then quits on the closed connection.
+"$AEVSIM" sumo -c "$TMP/kill/grid.sumocfg" --vehicle "$VEH" --backend traci \
+  --sumo-arg --num-clients --sumo-arg 2 --outdir "$TMP/hang" --quiet \
+  >"$OUT" 2>"$ERR" &
+pid=$!
+sleep 2
+t0=$(date +%s)
+kill -TERM "$pid"
+wait "$pid"
+rc=$?
+t1=$(date +%s)
+status "SIGTERM to a run whose SUMO never answers" 143
+if [ $((t1 - t0)) -ge 8 ] && [ $((t1 - t0)) -le 25 ]; then
+  ok "SIGTERM to a run whose SUMO never answers: ended $((t1 - t0)) s after the signal (grace 10 s)"
+else
+  fail "SIGTERM to a run whose SUMO never answers" "ended $((t1 - t0)) s after the signal, want about 10"
+fi
+for ((i = 0; i < 100; i++)); do
+  pgrep -f -- "-c $TMP/kill/grid.sumocfg" >/dev/null || break
+  sleep 0.1
+done
+if pgrep -f -- "-c $TMP/kill/grid.sumocfg" >/dev/null; then
+  fail "SIGTERM to a run whose SUMO never answers" "its SUMO outlived aevsim by 10 s"
+  pkill -f -- "-c $TMP/kill/grid.sumocfg"
+else ok "SIGTERM to a run whose SUMO never answers: no SUMO process left"; fi
+
 finish

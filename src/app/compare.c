@@ -206,6 +206,15 @@ static aev_status run_cycle(cmp_ctx *c, int index, aev_error *err) {
   aev_cycle *cycle = NULL;
   aev_status st = load_cycle(o->cycles[index], o->cycle_dt_s, &cycle, err);
   if (st != AEV_OK) return st;
+  /* A cycle that stands still has no Wh/km to compare traffic with. */
+  if (!(aev_cycle_distance_m(cycle) > 0.0)) {
+    st = aev_error_set(err, AEV_ERR_RANGE,
+                       "%s: the cycle drives no distance (its speeds are all "
+                       "0): there is no Wh/km to compare traffic with",
+                       o->cycles[index]);
+    aev_cycle_free(&cycle);
+    return st;
+  }
   snprintf(cy->name, sizeof cy->name, "%s", aev_cycle_name(cycle));
   const double *sched = aev_cycle_speed_mps(cycle);
   cycle_obs ob;

@@ -677,8 +677,15 @@ static aev_status on_departed(run_ctx *c, const char *id, double t,
       aev_equip_match(c->rules, c->types, c->cfg.dir, id, info.type_id,
                       info.vclass, info.aev_vehicle, buf, sizeof buf);
   if (!file) return AEV_OK;
-  const vdef *d = vdef_get(&c->defs, file, err);
-  if (!d) return err ? err->status : AEV_ERR_PARSE;
+  aev_error inner;
+  const vdef *d = vdef_get(&c->defs, file, &inner);
+  /* Only a file not loaded before SUMO started gets here (an aev.vehicle
+   * parameter of a SUMO connected to, whose files aevsim did not read):
+   * say whose it is. */
+  if (!d)
+    return aev_error_set(err, inner.status,
+                         "vehicle '%s' (vType '%s', t = %.2f s): %s", id,
+                         info.type_id, t, inner.message);
   fleet_entry *e = fleet_add(&c->fleet, id);
   if (!e) return aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
   e->def = d;
@@ -1182,6 +1189,72 @@ static aev_status preload(run_ctx *c, aev_error *err) {
   return AEV_OK;
 }
 
+/* --outdir may hold an input under the name of an output (a vehicle file
+ * called battery.xml, a sumocfg called run.json): the run would replace it,
+ * so it is refused before SUMO starts, naming both. */
+static aev_status refuse_one(const char *outdir, const char *what,
+                             const char *in, aev_error *err) {
+  const char *const *names = aev_couple_out_file_names();
+  char path[4096];
+  if (!in) return AEV_OK;
+  for (size_t i = 0; names[i]; i++) {
+    if (snprintf(path, sizeof path, "%s/%s", outdir, names[i]) >=
+        (int)sizeof path)
+      continue;
+    if (aev__same_file(path, in))
+      return aev_error_set(err, AEV_ERR_ARGUMENT,
+                           "--outdir %s: its %s is the %s %s: the run would "
+                           "replace the input; choose another --outdir or "
+                           "move the input",
+                           outdir, names[i], what, in);
+  }
+  return AEV_OK;
+}
+
+/* A path with trailing slashes and leading "./" taken off, for comparing
+ * two folders that may not exist yet. */
+static const char *bare_dir(const char *d, char *buf, size_t n) {
+  while (d[0] == '.' && d[1] == '/') {
+    d += 2;
+    while (*d == '/')
+      d++;
+  }
+  size_t len = strlen(d);
+  while (len > 1 && d[len - 1] == '/')
+    len--;
+  snprintf(buf, n, "%.*s", (int)len, d);
+  return buf;
+}
+
+static aev_status refuse_clobber(const run_ctx *c, aev_error *err) {
+  const aev_couple_options *o = c->o;
+  const char *out = o->outdir;
+  aev_status st = AEV_OK;
+  if (o->export_cycles_dir) {
+    char a[4096], b[4096];
+    if (aev__same_file(o->export_cycles_dir, out) ||
+        strcmp(bare_dir(o->export_cycles_dir, a, sizeof a),
+               bare_dir(out, b, sizeof b)) == 0)
+      return aev_error_set(err, AEV_ERR_ARGUMENT,
+                           "--export-cycles %s is the --outdir: a vehicle's "
+                           "cycle (ID.csv) could replace the run's own "
+                           "vehicles.csv, soc-trace.csv or strandings.csv; "
+                           "give another folder (e.g. %s/cycles)",
+                           o->export_cycles_dir, out);
+  }
+  if (!o->connect_host) {
+    st = refuse_one(out, "-c file", o->sumocfg, err);
+    if (st == AEV_OK) st = refuse_one(out, "net file", c->cfg.net_file, err);
+    for (size_t i = 0; st == AEV_OK && i < c->cfg.n_route_files; i++)
+      st = refuse_one(out, "route file", c->cfg.route_files[i], err);
+    for (size_t i = 0; st == AEV_OK && i < c->cfg.n_additional_files; i++)
+      st = refuse_one(out, "additional file", c->cfg.additional_files[i], err);
+  }
+  for (size_t i = 0; st == AEV_OK && i < c->defs.n; i++)
+    st = refuse_one(out, "vehicle file", c->defs.items[i]->path, err);
+  return st;
+}
+
 /* run.json names the scenario, the backend, every vehicle file loaded
  * (preload loaded them all) and the overrides. */
 static aev_status describe_run(run_ctx *c, const char *backend,
@@ -1268,6 +1341,7 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
   }
   if (st == AEV_OK) st = build_rules(&c, err);
   if (st == AEV_OK) st = preload(&c, err);
+  if (st == AEV_OK) st = refuse_clobber(&c, err);
   if (st == AEV_OK)
     st = load_shim(o->shim_path, o->backend, &shim, &c.api, err);
   if (st == AEV_OK) {
@@ -1309,9 +1383,11 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
       /* A signal that also reached a TraCI SUMO (Ctrl-C goes to the whole
        * process group) ends its connection: that is the interruption. */
       if (st != AEV_OK && o->should_stop && o->should_stop(o->stop_user)) {
+        /* The step it cut short is dropped (the outputs end before it). */
         st = aev_error_set(err, AEV_ERR_INTERRUPTED,
                            "interrupted at t = %.2f s (after %ld steps)",
-                           s->time_s, s->steps);
+                           c.step_started ? c.last_done_s : s->time_s,
+                           c.step_started ? s->steps - 1 : s->steps);
         break;
       }
       if (st != AEV_OK) break;
@@ -1346,6 +1422,12 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
         c.step_started ? s->steps - 1 : s->steps, c.step_started);
     aev_status w = aev_couple_out_close(&c.out, &close_err);
     if (st == AEV_OK && w != AEV_OK) st = w, *err = close_err;
+  }
+  /* A step that failed half-way is not in the outputs: nor in the summary's
+   * time and step count. */
+  if (c.step_started) {
+    s->time_s = c.last_done_s;
+    s->steps--;
   }
   if (c.sim) c.api->close(c.sim);
   s->completed = st == AEV_OK;

@@ -155,6 +155,9 @@ void cli_sumo_draw_progress(void *user, const aev_couple_progress *p);
 void cli_sumo_report_failure(const cli_sumo_args *a, aev_status st,
                              const aev_error *err, long steps);
 int cli_sumo_exit_code(aev_status st);
+/* Call once the coupled run has returned: a stop signal's grace time (the
+ * run must end within it or the process is ended) no longer applies. */
+void cli_sumo_run_returned(void);
 /* The --set overrides: an "overrides" line of the text summary (none
  * without any), and a JSON array of them. */
 void cli_sumo_print_sets(FILE *fp, const aev_couple_options *o);

@@ -16,9 +16,15 @@
  * the handler alone and read between steps. */
 static volatile sig_atomic_t stop_signal;
 
+/* Seconds the run has, after the first signal, to end its step and close
+ * its outputs. A SUMO that does not answer (a TraCI server waiting for a
+ * client that never comes, or one stopped) would otherwise hold aevsim in
+ * a socket read for ever, deaf to the signal. */
+#define STOP_GRACE_S 10
+
 /* First SIGINT/SIGTERM: finish the step, close the outputs (marked
- * incomplete), exit 128 + signal. A second one ends the process at once,
- * as the default action would. */
+ * incomplete), exit 128 + signal. A second one, or the end of the grace
+ * time, ends the process at once, as the default action would. */
 static void on_stop_signal(int sig) {
   if (stop_signal) {
     signal(sig, SIG_DFL);
@@ -26,6 +32,18 @@ static void on_stop_signal(int sig) {
     return;
   }
   stop_signal = sig;
+  alarm(STOP_GRACE_S);
+}
+
+static void on_grace_over(int sig) {
+  (void)sig;
+  int s = stop_signal ? (int)stop_signal : SIGTERM;
+  signal(s, SIG_DFL);
+  raise(s);
+}
+
+void cli_sumo_run_returned(void) {
+  alarm(0);
 }
 
 static int stop_requested(void *user) {
@@ -41,6 +59,8 @@ static void catch_stop_signals(aev_couple_options *o) {
   sa.sa_flags = 0; /* no SA_RESTART: a TraCI read returns at once */
   sigaction(SIGINT, &sa, NULL);
   sigaction(SIGTERM, &sa, NULL);
+  sa.sa_handler = on_grace_over;
+  sigaction(SIGALRM, &sa, NULL);
   o->should_stop = stop_requested;
   o->stop_user = NULL;
 }
@@ -181,6 +201,15 @@ int cli_sumo_prepare(cli_sumo_args *a) {
       return cli_usage_error(a->cmd,
                              "the end is given twice, as --end and "
                              "as --sumo-arg %s: give one of them",
+                             w);
+  }
+  for (int i = 0; a->o.seed_given && i < a->o.n_sumo_args; i++) {
+    const char *w = a->o.sumo_args[i];
+    if (!strcmp(w, "--seed") || !strncmp(w, "--seed=", 7))
+      return cli_usage_error(a->cmd,
+                             "SUMO's seed is given twice, as --seed (which "
+                             "aevsim passes to SUMO) and as --sumo-arg %s: "
+                             "give one of them",
                              w);
   }
   if (!a->o.vehicle && a->o.n_rules == 0)

@@ -80,11 +80,7 @@ static void print_dist_line(const char *label, double scale, const char *unit,
            d->p90 * scale);
 }
 
-static void print_text(const compare_args *a, const aev_compare_result *r) {
-  printf("aevsim compare: %s on %d cycle%s and in %s\n", a->c.vehicle,
-         r->n_cycles, r->n_cycles == 1 ? "" : "s",
-         a->s.o.sumocfg ? a->s.o.sumocfg : "a running SUMO");
-  cli_sumo_print_sets(stdout, &a->s.o);
+static void print_cycle_lines(const aev_compare_result *r) {
   for (int j = 0; j < r->n_cycles; j++) {
     const aev_compare_cycle *cy = &r->cycles[j];
     char label[96];
@@ -96,6 +92,14 @@ static void print_text(const compare_args *a, const aev_compare_result *r) {
         cy->energy[AEV_CMP_WH_PER_KM], 100.0 * cy->energy[AEV_CMP_REGEN_SHARE],
         cy->energy[AEV_CMP_RANGE_KM], 3.6 * cy->pattern[AEV_CMP_MEAN_SPEED]);
   }
+}
+
+static void print_text(const compare_args *a, const aev_compare_result *r) {
+  printf("aevsim compare: %s on %d cycle%s and in %s\n", a->c.vehicle,
+         r->n_cycles, r->n_cycles == 1 ? "" : "s",
+         a->s.o.sumocfg ? a->s.o.sumocfg : "a running SUMO");
+  cli_sumo_print_sets(stdout, &a->s.o);
+  print_cycle_lines(r);
   cli_line(stdout, "traffic vehicles",
            "%ld counted of %ld equipped (%ld short, %ld running at the end, "
            "%ld teleported, %ld stranded, %ld other vehicle file)",
@@ -156,12 +160,8 @@ static const char *const pattern_keys[AEV_CMP_PATTERN_FIGURES] = {
     "mean_speed_mps", "max_speed_mps", "idle_share",   "stops_per_km",
     "pke_mps2",       "rpa_mps2",      "limited_share"};
 
-static int print_json(const compare_args *a, const aev_compare_result *r) {
-  json_t *j = json_object();
-  json_object_set_new(j, "vehicle", json_string(a->c.vehicle));
-  json_object_set_new(j, "sets", cli_sumo_sets_json(&a->s.o));
-  json_object_set_new(j, "outdir", json_string(a->c.outdir));
-  json_object_set_new(j, "report", json_string(r->report_path));
+/* The cycles' figures; with_traffic: and their traffic/cycle ratios. */
+static json_t *cycles_json(const aev_compare_result *r, int with_traffic) {
   json_t *cycles = json_array();
   for (int k = 0; k < r->n_cycles; k++) {
     const aev_compare_cycle *cy = &r->cycles[k];
@@ -177,10 +177,61 @@ static int print_json(const compare_args *a, const aev_compare_result *r) {
     }
     for (int f = 0; f < AEV_CMP_PATTERN_FIGURES; f++)
       json_object_set_new(c, pattern_keys[f], cli_json_real(cy->pattern[f]));
-    json_object_set_new(c, "traffic_over_cycle", ratio);
+    if (with_traffic)
+      json_object_set_new(c, "traffic_over_cycle", ratio);
+    else
+      json_decref(ratio);
     json_array_append_new(cycles, c);
   }
-  json_object_set_new(j, "cycles", cycles);
+  return cycles;
+}
+
+/* A run whose SUMO part failed or was interrupted: what was computed (the
+ * cycles) and how far SUMO got; no traffic figures, report or plots. */
+static int print_incomplete(const compare_args *a,
+                            const aev_compare_result *r) {
+  char sumo_dir[4096];
+  snprintf(sumo_dir, sizeof sumo_dir, "%s/sumo", a->c.outdir);
+  if (a->s.json) {
+    json_t *j = json_object();
+    json_object_set_new(j, "completed", json_false());
+    json_object_set_new(j, "vehicle", json_string(a->c.vehicle));
+    json_object_set_new(j, "sets", cli_sumo_sets_json(&a->s.o));
+    json_object_set_new(j, "outdir", json_string(a->c.outdir));
+    json_object_set_new(j, "cycles", cycles_json(r, 0));
+    json_t *t = json_object();
+    json_object_set_new(t, "steps", json_integer(r->sumo.steps));
+    json_object_set_new(t, "last_step_s",
+                        r->sumo.steps > 0 ? cli_json_real(r->sumo.time_s)
+                                          : json_null());
+    json_object_set_new(t, "outdir", json_string(sumo_dir));
+    json_object_set_new(j, "sumo", t);
+    return cli_json_print(a->s.cmd, j, NULL);
+  }
+  printf("aevsim compare: %s on %d cycle%s and in %s - INCOMPLETE\n",
+         a->c.vehicle, r->n_cycles, r->n_cycles == 1 ? "" : "s",
+         a->s.o.sumocfg ? a->s.o.sumocfg : "a running SUMO");
+  cli_sumo_print_sets(stdout, &a->s.o);
+  print_cycle_lines(r);
+  if (r->sumo.steps > 0)
+    cli_line(stdout, "status",
+             "INCOMPLETE: the SUMO run stopped after %ld steps (t = %.2f s); "
+             "no traffic statistics, report or plots",
+             r->sumo.steps, r->sumo.time_s);
+  else
+    cli_line(stdout, "status",
+             "INCOMPLETE: the SUMO run did not start; no traffic statistics, "
+             "report or plots");
+  return 0;
+}
+
+static int print_json(const compare_args *a, const aev_compare_result *r) {
+  json_t *j = json_object();
+  json_object_set_new(j, "vehicle", json_string(a->c.vehicle));
+  json_object_set_new(j, "sets", cli_sumo_sets_json(&a->s.o));
+  json_object_set_new(j, "outdir", json_string(a->c.outdir));
+  json_object_set_new(j, "report", json_string(r->report_path));
+  json_object_set_new(j, "cycles", cycles_json(r, 1));
   json_t *t = json_object();
   json_object_set_new(t, "equipped", json_integer(r->equipped));
   json_object_set_new(t, "counted", json_integer(r->counted));
@@ -335,9 +386,24 @@ static int compare_main(const cli_command *cmd, int argc, char **argv) {
     return CLI_EXIT_INTERNAL;
   }
   aev_status st = aev_compare_run(&a.c, r, &err);
+  cli_sumo_run_returned();
   if (a.s.o.on_progress) fprintf(stderr, "\r%*s\r", 100, "");
   if (st != AEV_OK) {
-    if (st == AEV_ERR_ARGUMENT) /* an option's value: a usage error */
+    /* Every cycle ran, and then the SUMO part failed or was stopped. */
+    int sumo_failed = r->n_cycles == a.c.n_cycles && !r->sumo.completed &&
+                      st != AEV_ERR_ARGUMENT && st != AEV_ERR_PARSE &&
+                      st != AEV_ERR_MISSING && st != AEV_ERR_RANGE &&
+                      st != AEV_ERR_UNKNOWN_CYCLE && st != AEV_ERR_NOMEM;
+    if (sumo_failed) {
+      /* What was computed is still printed; the failure says where the
+       * outputs of the SUMO run end. */
+      print_incomplete(&a, r);
+      cli_sumo_args sa = a.s;
+      char sumo_dir[4096];
+      snprintf(sumo_dir, sizeof sumo_dir, "%s/sumo", a.c.outdir);
+      sa.o.outdir = sumo_dir;
+      cli_sumo_report_failure(&sa, st, &err, r->sumo.steps);
+    } else if (st == AEV_ERR_ARGUMENT) /* an option's value: a usage error */
       cli_usage_error(cmd, "%s", err.message);
     else
       cli_error(cmd, "%s", err.message);

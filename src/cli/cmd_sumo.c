@@ -127,6 +127,7 @@ static int sumo_main(const cli_command *cmd, int argc, char **argv) {
   if ((rc = cli_sumo_prepare(&a)) != 0) return rc;
 
   aev_status st = aev_couple_run(&a.o, &s, &err);
+  cli_sumo_run_returned();
   if (a.o.on_progress) fprintf(stderr, "\r%*s\r", 100, "");
   if (st != AEV_OK) cli_sumo_report_failure(&a, st, &err, s.steps);
   int out_rc = 0;
@@ -140,7 +141,8 @@ static int sumo_main(const cli_command *cmd, int argc, char **argv) {
   cli_sumo_warn_options(cmd, &a.o, &s);
   if (st == AEV_OK && s.vehicles_equipped == 0)
     cli_error(cmd, "warning: no vehicle was equipped%s",
-              a.o.vehicle && a.o.n_rules == 0
+              s.vehicles_seen == 0 ? " (no vehicle departed before the end)"
+              : a.o.vehicle && a.o.n_rules == 0
                   ? " (--vehicle alone equips vClass passenger only: "
                     "--equip-type, --equip-prob or --equip-ids equip others)"
                   : "");

@@ -39,6 +39,13 @@ enum { F_TRACE, F_XML, F_VEHICLES, F_STRANDINGS, F_COUNT };
 static const char *const file_names[F_COUNT] = {
     "soc-trace.csv", "battery.xml", "vehicles.csv", "strandings.csv"};
 
+const char *const *aev_couple_out_file_names(void) {
+  static const char *const names[] = {"soc-trace.csv", "battery.xml",
+                                      "vehicles.csv",  "strandings.csv",
+                                      "run.json",      NULL};
+  return names;
+}
+
 static const char *const file_headers[F_COUNT] = {
     "time_s,id,speed_mps,accel_mps2,grade,motor_torque_nm,motor_speed_radps,"
     "battery_current_a,battery_voltage_v,battery_power_w,soc,"

@@ -20,6 +20,10 @@
 
 typedef struct aev_couple_out aev_couple_out;
 
+/* The names of the files aev_couple_out_open writes in its folder,
+ * NULL-terminated (so that a caller can refuse an input among them). */
+const char *const *aev_couple_out_file_names(void);
+
 /* Creates outdir (and parents) if needed and opens the four files, writing
  * their headers. Errors name the path. */
 aev_status aev_couple_out_open(const char *outdir, aev_couple_out **out,

@@ -88,6 +88,12 @@ aev_status aev__out_close(aev__out_file *f, int failed, aev_error *err) {
   return out_error(f, f->path, e, err);
 }
 
+int aev__same_file(const char *a, const char *b) {
+  struct stat sa, sb;
+  if (!a || !b || stat(a, &sa) != 0 || stat(b, &sb) != 0) return 0;
+  return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
 void aev__csv_quoted(FILE *fp, const char *s) {
   fputc('"', fp);
   for (; *s; s++) {

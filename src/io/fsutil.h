@@ -33,6 +33,9 @@ aev_status aev__out_open(aev__out_file *f, const char *path, const char *what,
  * and gives AEV_ERR_IO naming PATH. */
 aev_status aev__out_close(aev__out_file *f, int failed, aev_error *err);
 
+/* Whether a and b name one existing file (the same device and inode). */
+int aev__same_file(const char *a, const char *b);
+
 /* s as one CSV field in double quotes, inner quotes doubled. */
 void aev__csv_quoted(FILE *fp, const char *s);
 

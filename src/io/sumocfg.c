@@ -406,18 +406,33 @@ static void free_list(char **list, size_t n) {
   free(list);
 }
 
-/* The value of SUMO option name (or its short form) among args: "--name
- * VALUE", "--name=VALUE" or "-s VALUE"; the last one given, or NULL. */
-static const char *arg_value(const char *const *args, int n, const char *name,
-                             const char *shrt) {
+/* The value of option id among SUMO command-line args, under any of the
+ * names SUMO accepts for it ("--net-file", "--net", "-n"): "--name VALUE",
+ * "--name=VALUE" or "-s VALUE"; the last one given, or NULL. */
+static const char *arg_value(const char *const *args, int n, option_id id) {
+  size_t o = 0;
+  while (OPTIONS[o].id != id)
+    o++;
+  const char *const *names = OPTIONS[o].names;
   const char *v = NULL;
-  size_t len = strlen(name);
   for (int i = 0; i < n; i++) {
     const char *a = args[i];
-    if ((strcmp(a, name) == 0 || strcmp(a, shrt) == 0) && i + 1 < n)
-      v = args[++i];
-    else if (strncmp(a, name, len) == 0 && a[len] == '=')
-      v = a + len + 1;
+    for (int k = 0; k < 4 && names[k]; k++) {
+      size_t len = strlen(names[k]);
+      int dashes = len == 1 ? 1 : 2;
+      if (strncmp(a, "--", (size_t)dashes) != 0 ||
+          strncmp(a + dashes, names[k], len) != 0)
+        continue;
+      const char *rest = a + dashes + len;
+      if (*rest == '\0' && i + 1 < n) {
+        v = args[++i];
+        break;
+      }
+      if (*rest == '=' && dashes == 2) {
+        v = rest + 1;
+        break;
+      }
+    }
   }
   return v;
 }
@@ -457,11 +472,11 @@ static aev_status set_list(const char *value, char ***list, size_t *n,
 
 aev_status aev_sumocfg_apply_args(aev_sumocfg *c, const char *const *args,
                                   int n, aev_error *err) {
-  const char *net = arg_value(args, n, "--net-file", "-n");
-  const char *routes = arg_value(args, n, "--route-files", "-r");
-  const char *adds = arg_value(args, n, "--additional-files", "-a");
-  const char *end = arg_value(args, n, "--end", "-e");
-  const char *begin = arg_value(args, n, "--begin", "-b");
+  const char *net = arg_value(args, n, OPT_NET);
+  const char *routes = arg_value(args, n, OPT_ROUTES);
+  const char *adds = arg_value(args, n, OPT_ADDITIONAL);
+  const char *end = arg_value(args, n, OPT_END);
+  const char *begin = arg_value(args, n, OPT_BEGIN);
   if (begin) {
     double t;
     if (!parse_time(begin, &t))

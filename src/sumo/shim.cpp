@@ -330,7 +330,15 @@ int shim_connect(const char *host, int port, int order, aev_sumo **out,
   int rc = guard(msg, size, [&] {
     // Few retries: a port nobody listens on should fail in seconds.
     StdoutToStderr redirect;
-    api::Simulation::init(port, 2, host);
+    try {
+      api::Simulation::init(port, 2, host);
+    } catch (const std::exception &e) {
+      // Nothing was connected, so nothing "broke": say what to check.
+      throw std::runtime_error(
+          "no SUMO accepted the connection (is one running there with "
+          "--remote-port " +
+          std::to_string(port) + "?): " + e.what());
+    }
     s->open = true;
     if (order > 0) api::Simulation::setOrder(order);
     subscribe_simulation();

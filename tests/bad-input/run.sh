@@ -126,6 +126,14 @@ setup_inputs_in_outputs() {
     cp "$F/cyc-ok.csv" "$T/cmp/representative-cycle.csv"
 }
 
+# Inputs of aevsim sumo inside its --outdir under an output's name: the
+# vehicle file as battery.xml, a sumocfg (its files named absolutely) as
+# run.json.
+setup_sumo_inputs_in_outdir() {
+  mkdir -p "$T/so" && cp "$F/veh-ok.xml" "$T/so/battery.xml" &&
+    sed "s#\.\./\.\./\.\./\.\./#$F/../../../#" "$F/sumo/ok.sumocfg" >"$T/so/run.json"
+}
+
 # A folder where validate's table goes: the write fails after the run.
 setup_table_is_folder() {
   mkdir -p "$T/val/validation.csv"
