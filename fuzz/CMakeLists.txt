@@ -12,7 +12,7 @@
 #   cmake --build build-fuzz -j2 --target aev_fuzz_all
 # scripts/fuzz.sh does this and runs each target for a bounded time.
 
-set(AEV_FUZZ_TARGETS vehicle_xml cycle_csv epa_csv table_csv)
+set(AEV_FUZZ_TARGETS vehicle_xml cycle_csv epa_csv table_csv sumo_xml)
 set(AEV_FUZZ_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
 if(AEV_FUZZ)
@@ -37,6 +37,8 @@ if(AEV_FUZZ)
   foreach(t ${AEV_FUZZ_TARGETS})
     add_executable(fuzz_${t} fuzz_${t}.c)
     target_link_libraries(fuzz_${t} PRIVATE aev m)
+    # sumo_xml reaches private loaders (src/app/equip.h), as the tests do.
+    target_include_directories(fuzz_${t} PRIVATE ${PROJECT_SOURCE_DIR}/src)
     target_compile_options(fuzz_${t} PRIVATE -fsanitize=fuzzer ${AEV_FUZZ_SAN})
     target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer ${AEV_FUZZ_SAN})
     set_target_properties(fuzz_${t} PROPERTIES
@@ -49,6 +51,7 @@ if(AEV_BUILD_TESTS)
   foreach(t ${AEV_FUZZ_TARGETS})
     add_executable(replay_${t} fuzz_${t}.c replay_main.c)
     target_link_libraries(replay_${t} PRIVATE aev m)
+    target_include_directories(replay_${t} PRIVATE ${PROJECT_SOURCE_DIR}/src)
     if(AEV_FUZZ)
       target_compile_options(replay_${t} PRIVATE ${AEV_FUZZ_SAN})
       set_target_properties(replay_${t} PROPERTIES

@@ -25,7 +25,7 @@ build=${AEV_FUZZ_BUILD_DIR:-build-fuzz}
 case "$build" in /*) ;; *) build=$here/$build ;; esac
 seconds=${AEV_FUZZ_SECONDS:-60}
 jobs=${AEV_FUZZ_JOBS:-2}
-read -r -a targets <<<"${AEV_FUZZ_TARGETS:-vehicle_xml cycle_csv epa_csv table_csv}"
+read -r -a targets <<<"${AEV_FUZZ_TARGETS:-vehicle_xml cycle_csv epa_csv table_csv sumo_xml}"
 
 case "$seconds" in
   '' | *[!0-9]*) echo "fuzz: AEV_FUZZ_SECONDS must be a whole number" >&2; exit 2 ;;

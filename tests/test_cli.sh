@@ -147,6 +147,20 @@ else
   fi
 fi
 
+# A --trace that is a symbolic link: the file it names gets the trace, and
+# the link stays a link (the whole-file rename goes to the target).
+mkdir -p "$TMP/linkdir"
+echo old >"$TMP/linkdir/target.csv"
+ln -sf linkdir/target.csv "$TMP/link.csv"
+run cycle --vehicle "$VEH" --cycle udds --dt 1 --trace "$TMP/link.csv"
+if [ "$rc" -eq 0 ] && [ -L "$TMP/link.csv" ] &&
+  [ "$(wc -l <"$TMP/linkdir/target.csv")" -eq 1370 ] &&
+  [ ! -e "$TMP/linkdir/target.csv.tmp" ] && [ ! -e "$TMP/link.csv.tmp" ]; then
+  ok "cycle --trace through a symbolic link writes the file it names, the link stays"
+else
+  fail "cycle --trace through a symbolic link" "exit $rc; $(ls -l "$TMP/link.csv" "$TMP/linkdir" 2>&1 | tr '\n' ' ')"
+fi
+
 run cycle --vehicle "$VEH" --cycle udds --dt 0.5 --unit kmh
 if [ "$rc" -eq 0 ] && grep -qF "warning: --unit applies to CSV cycle files; the built-in cycle 'udds' is used as it is" "$ERR"; then
   ok "cycle --cycle udds --unit kmh: warns that --unit is for CSV files"

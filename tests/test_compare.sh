@@ -272,6 +272,8 @@ def json_figures(label, outdir, jsonpath, min_km, want="some"):
         fail("%s: --json parses" % label, str(e))
         return
     ok("%s: --json parses" % label)
+    if d.get("completed") is not True:
+        fail("%s: --json completed" % label, repr(d.get("completed")))
     t = d["traffic"]
     vc = rows(os.path.join(outdir, "vehicles-counted.csv"))
     sv = rows(os.path.join(outdir, "sumo", "vehicles.csv"))

@@ -256,6 +256,20 @@ static void test_sumocfg_apply_args(void **state) {
   assert_string_equal(cfg.net_file, "c.net.xml");
   assert_int_equal(cfg.n_route_files, 1);
   assert_string_equal(cfg.route_files[0], "t.xml");
+  /* SUMO's short forms with the value after '=' or attached */
+  const char *shrt[] = {"-n=d.net.xml", "-ru.xml,w.xml", "-a=x.add.xml", "-e50",
+                        "-b=5"};
+  assert_int_equal(aev_sumocfg_apply_args(&cfg, shrt, 5, &err), AEV_OK);
+  assert_string_equal(cfg.net_file, "d.net.xml");
+  assert_int_equal(cfg.n_route_files, 2);
+  assert_string_equal(cfg.route_files[1], "w.xml");
+  assert_int_equal(cfg.n_additional_files, 1);
+  assert_string_equal(cfg.additional_files[0], "x.add.xml");
+  assert_true(cfg.end_s == 50.0);
+  assert_true(cfg.begin_s == 5.0);
+  const char *shrt2[] = {"-ne.net.xml"};
+  assert_int_equal(aev_sumocfg_apply_args(&cfg, shrt2, 1, &err), AEV_OK);
+  assert_string_equal(cfg.net_file, "e.net.xml");
   /* --end (-e) replaces the end time, in SUMO's time forms; -1 is no end */
   const char *end[] = {"--end", "600"};
   assert_int_equal(aev_sumocfg_apply_args(&cfg, end, 2, &err), AEV_OK);

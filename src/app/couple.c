@@ -1211,30 +1211,16 @@ static aev_status refuse_one(const char *outdir, const char *what,
   return AEV_OK;
 }
 
-/* A path with trailing slashes and leading "./" taken off, for comparing
- * two folders that may not exist yet. */
-static const char *bare_dir(const char *d, char *buf, size_t n) {
-  while (d[0] == '.' && d[1] == '/') {
-    d += 2;
-    while (*d == '/')
-      d++;
-  }
-  size_t len = strlen(d);
-  while (len > 1 && d[len - 1] == '/')
-    len--;
-  snprintf(buf, n, "%.*s", (int)len, d);
-  return buf;
-}
-
 static aev_status refuse_clobber(const run_ctx *c, aev_error *err) {
   const aev_couple_options *o = c->o;
   const char *out = o->outdir;
   aev_status st = AEV_OK;
   if (o->export_cycles_dir) {
+    /* Either folder may not exist yet: compare where they would be. */
     char a[4096], b[4096];
     if (aev__same_file(o->export_cycles_dir, out) ||
-        strcmp(bare_dir(o->export_cycles_dir, a, sizeof a),
-               bare_dir(out, b, sizeof b)) == 0)
+        (aev__canonical_path(o->export_cycles_dir, a, sizeof a) == 0 &&
+         aev__canonical_path(out, b, sizeof b) == 0 && strcmp(a, b) == 0))
       return aev_error_set(err, AEV_ERR_ARGUMENT,
                            "--export-cycles %s is the --outdir: a vehicle's "
                            "cycle (ID.csv) could replace the run's own "

@@ -197,7 +197,9 @@ int cli_sumo_prepare(cli_sumo_args *a) {
     return cli_usage_error(a->cmd, "--gui needs the traci backend");
   for (int i = 0; a->o.end_s >= 0.0 && i < a->o.n_sumo_args; i++) {
     const char *w = a->o.sumo_args[i];
-    if (!strcmp(w, "--end") || !strcmp(w, "-e") || !strncmp(w, "--end=", 6))
+    /* SUMO's forms: --end V, --end=V, -e V, -e=V, -eV */
+    if (!strcmp(w, "--end") || !strncmp(w, "--end=", 6) ||
+        (w[0] == '-' && w[1] == 'e'))
       return cli_usage_error(a->cmd,
                              "the end is given twice, as --end and "
                              "as --sumo-arg %s: give one of them",

@@ -227,6 +227,8 @@ static int print_incomplete(const compare_args *a,
 
 static int print_json(const compare_args *a, const aev_compare_result *r) {
   json_t *j = json_object();
+  /* false only in print_incomplete's object */
+  json_object_set_new(j, "completed", json_true());
   json_object_set_new(j, "vehicle", json_string(a->c.vehicle));
   json_object_set_new(j, "sets", cli_sumo_sets_json(&a->s.o));
   json_object_set_new(j, "outdir", json_string(a->c.outdir));

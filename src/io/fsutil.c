@@ -1,11 +1,13 @@
 /* fsutil.c - file-system and file-output helpers of the I/O and app
  * layers. */
-#define _POSIX_C_SOURCE 200809L
+#define _XOPEN_SOURCE 700 /* realpath, lstat */
 #include <errno.h>
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "io/fsutil.h"
 
@@ -70,7 +72,17 @@ aev_status aev__out_open(aev__out_file *f, const char *path, const char *what,
    * written in place: renaming over it would replace it. */
   struct stat sb;
   f->direct = stat(path, &sb) == 0 && !S_ISREG(sb.st_mode);
-  snprintf(f->tmp, sizeof f->tmp, "%s%s", path, f->direct ? "" : ".tmp");
+  /* Renaming over a link would replace the link by a file: the file it
+   * names is the one replaced. */
+  char real[PATH_MAX];
+  const char *dest = path;
+  if (!f->direct && lstat(path, &sb) == 0 && S_ISLNK(sb.st_mode) &&
+      realpath(path, real) && strlen(real) < sizeof f->dest)
+    dest = real;
+  snprintf(f->dest, sizeof f->dest, "%s", dest);
+  if (snprintf(f->tmp, sizeof f->tmp, "%s%s", dest, f->direct ? "" : ".tmp") >=
+      (int)sizeof f->tmp)
+    return aev_error_set(err, AEV_ERR_ARGUMENT, "%s: path too long", path);
   f->fp = fopen(f->tmp, "w");
   if (!f->fp) return out_error(f, f->tmp, errno, err);
   return AEV_OK;
@@ -82,7 +94,7 @@ aev_status aev__out_close(aev__out_file *f, int failed, aev_error *err) {
   if (bad && !e) e = errno ? errno : EIO;
   if (fclose(f->fp) != 0 && !bad) bad = 1, e = errno;
   f->fp = NULL;
-  if (!bad && !f->direct && rename(f->tmp, f->path) != 0) bad = 1, e = errno;
+  if (!bad && !f->direct && rename(f->tmp, f->dest) != 0) bad = 1, e = errno;
   if (!bad) return AEV_OK;
   if (!f->direct) remove(f->tmp);
   return out_error(f, f->path, e, err);
@@ -92,6 +104,56 @@ int aev__same_file(const char *a, const char *b) {
   struct stat sa, sb;
   if (!a || !b || stat(a, &sa) != 0 || stat(b, &sb) != 0) return 0;
   return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+int aev__canonical_path(const char *path, char *out, size_t n) {
+  char abs[PATH_MAX], real[PATH_MAX];
+  if (path[0] == '/') {
+    if (snprintf(abs, sizeof abs, "%s", path) >= (int)sizeof abs) return -1;
+  } else {
+    char cwd[PATH_MAX];
+    if (!getcwd(cwd, sizeof cwd) ||
+        snprintf(abs, sizeof abs, "%s/%s", cwd, path) >= (int)sizeof abs)
+      return -1;
+  }
+  /* The longest existing prefix, resolved; cut is where the rest starts. */
+  size_t len = strlen(abs), cut = len;
+  for (;;) {
+    char save = abs[cut];
+    abs[cut] = '\0';
+    int ok = realpath(cut ? abs : "/", real) != NULL;
+    abs[cut] = save;
+    if (ok) break;
+    while (cut > 0 && abs[cut - 1] == '/')
+      cut--;
+    while (cut > 0 && abs[cut - 1] != '/')
+      cut--;
+  }
+  size_t m = strlen(real);
+  if (m >= n) return -1;
+  memcpy(out, real, m + 1);
+  /* The rest, component by component: "." stays, ".." goes up. */
+  for (const char *p = abs + cut; *p;) {
+    while (*p == '/')
+      p++;
+    const char *e = strchr(p, '/');
+    size_t k = e ? (size_t)(e - p) : strlen(p);
+    if (k == 0 || (k == 1 && p[0] == '.')) {
+    } else if (k == 2 && p[0] == '.' && p[1] == '.') {
+      char *slash = strrchr(out, '/');
+      if (slash) slash[slash == out ? 1 : 0] = '\0';
+      m = strlen(out);
+    } else {
+      int root = m == 1 && out[0] == '/';
+      if (m + (root ? 0 : 1) + k >= n) return -1;
+      if (!root) out[m++] = '/';
+      memcpy(out + m, p, k);
+      m += k;
+      out[m] = '\0';
+    }
+    p += k;
+  }
+  return 0;
 }
 
 void aev__csv_quoted(FILE *fp, const char *s) {

@@ -14,14 +14,18 @@ aev_status aev__make_dirs(const char *dir, aev_error *err);
 
 /* A file written under PATH.tmp and renamed to PATH once whole, so that a
  * file under PATH is never half-written (a PATH that exists and is not a
- * regular file, such as /dev/null, is written in place). what names it in
+ * regular file, such as /dev/null, is written in place; a PATH that is a
+ * symbolic link to a file replaces that file, beside it, and the link
+ * stays). what names it in
  * messages
  * ("PATH: cannot write WHAT: reason"; NULL: "PATH: cannot write: reason"). */
 typedef struct {
   FILE *fp;
   const char *what;
-  int direct; /* PATH is a device or FIFO: written in place, no rename */
-  char path[4096], tmp[4104];
+  int direct;      /* PATH is a device or FIFO: written in place, no rename */
+  char path[4096]; /* as given, for messages */
+  char dest[4096]; /* what is replaced: PATH, or the file a link names */
+  char tmp[4104];
 } aev__out_file;
 
 /* Opens PATH.tmp for writing: AEV_ERR_ARGUMENT for a path too long,
@@ -35,6 +39,13 @@ aev_status aev__out_close(aev__out_file *f, int failed, aev_error *err);
 
 /* Whether a and b name one existing file (the same device and inode). */
 int aev__same_file(const char *a, const char *b);
+
+/* path as an absolute path without ".", ".." or repeated slashes, with the
+ * links of its longest existing part resolved (realpath) and the rest, which
+ * does not exist yet, taken as written: two ways of naming one place that
+ * may not exist give the same text. 0, or -1 when it does not fit in n
+ * bytes or the working directory cannot be read. */
+int aev__canonical_path(const char *path, char *out, size_t n);
 
 /* s as one CSV field in double quotes, inner quotes doubled. */
 void aev__csv_quoted(FILE *fp, const char *s);

@@ -408,7 +408,8 @@ static void free_list(char **list, size_t n) {
 
 /* The value of option id among SUMO command-line args, under any of the
  * names SUMO accepts for it ("--net-file", "--net", "-n"): "--name VALUE",
- * "--name=VALUE" or "-s VALUE"; the last one given, or NULL. */
+ * "--name=VALUE", "-s VALUE", "-s=VALUE" or "-sVALUE" (SUMO 1.15 takes
+ * all five); the last one given, or NULL. */
 static const char *arg_value(const char *const *args, int n, option_id id) {
   size_t o = 0;
   while (OPTIONS[o].id != id)
@@ -419,17 +420,21 @@ static const char *arg_value(const char *const *args, int n, option_id id) {
     const char *a = args[i];
     for (int k = 0; k < 4 && names[k]; k++) {
       size_t len = strlen(names[k]);
-      int dashes = len == 1 ? 1 : 2;
-      if (strncmp(a, "--", (size_t)dashes) != 0 ||
-          strncmp(a + dashes, names[k], len) != 0)
+      int shrt = len == 1;
+      if (strncmp(a, "--", shrt ? 1 : 2) != 0 ||
+          strncmp(a + (shrt ? 1 : 2), names[k], len) != 0)
         continue;
-      const char *rest = a + dashes + len;
-      if (*rest == '\0' && i + 1 < n) {
-        v = args[++i];
+      const char *rest = a + (shrt ? 1 : 2) + len;
+      if (*rest == '\0') {
+        if (i + 1 < n) v = args[++i];
         break;
       }
-      if (*rest == '=' && dashes == 2) {
+      if (*rest == '=') {
         v = rest + 1;
+        break;
+      }
+      if (shrt && a[1] != '-') { /* "-nFILE": the value attached */
+        v = rest;
         break;
       }
     }
