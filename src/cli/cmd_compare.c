@@ -188,10 +188,8 @@ static json_t *cycles_json(const aev_compare_result *r, int with_traffic) {
 
 /* A run whose SUMO part failed or was interrupted: what was computed (the
  * cycles) and how far SUMO got; no traffic figures, report or plots. */
-static int print_incomplete(const compare_args *a,
-                            const aev_compare_result *r) {
-  char sumo_dir[4096];
-  snprintf(sumo_dir, sizeof sumo_dir, "%s/sumo", a->c.outdir);
+static int print_incomplete(const compare_args *a, const aev_compare_result *r,
+                            const char *sumo_dir) {
   if (a->s.json) {
     json_t *j = json_object();
     json_object_set_new(j, "completed", json_false());
@@ -399,10 +397,10 @@ static int compare_main(const cli_command *cmd, int argc, char **argv) {
     if (sumo_failed) {
       /* What was computed is still printed; the failure says where the
        * outputs of the SUMO run end. */
-      print_incomplete(&a, r);
-      cli_sumo_args sa = a.s;
       char sumo_dir[4096];
       snprintf(sumo_dir, sizeof sumo_dir, "%s/sumo", a.c.outdir);
+      print_incomplete(&a, r, sumo_dir);
+      cli_sumo_args sa = a.s;
       sa.o.outdir = sumo_dir;
       cli_sumo_report_failure(&sa, st, &err, r->sumo.steps);
     } else if (st == AEV_ERR_ARGUMENT) /* an option's value: a usage error */

@@ -36,14 +36,14 @@
 
 enum { F_TRACE, F_XML, F_VEHICLES, F_STRANDINGS, F_COUNT };
 
-static const char *const file_names[F_COUNT] = {
-    "soc-trace.csv", "battery.xml", "vehicles.csv", "strandings.csv"};
+/* The F_COUNT files written as the run goes, then run.json (F_RUN). */
+enum { F_RUN = F_COUNT };
+static const char *const file_names[F_COUNT + 2] = {
+    "soc-trace.csv",  "battery.xml", "vehicles.csv",
+    "strandings.csv", "run.json",    NULL};
 
 const char *const *aev_couple_out_file_names(void) {
-  static const char *const names[] = {"soc-trace.csv", "battery.xml",
-                                      "vehicles.csv",  "strandings.csv",
-                                      "run.json",      NULL};
-  return names;
+  return file_names;
 }
 
 static const char *const file_headers[F_COUNT] = {
@@ -430,13 +430,13 @@ aev_status aev_couple_out_open(const char *outdir, aev_couple_out **out,
       return st;
     }
   }
-  size_t rsize = dlen + sizeof "/run.json";
+  size_t rsize = dlen + 1 + strlen(file_names[F_RUN]) + 1;
   o->run_path = malloc(rsize);
   if (!o->run_path) {
     destroy(o);
     return aev_error_set(err, AEV_ERR_NOMEM, "%s: out of memory", outdir);
   }
-  snprintf(o->run_path, rsize, "%s%srun.json", outdir, sep);
+  snprintf(o->run_path, rsize, "%s%s%s", outdir, sep, file_names[F_RUN]);
   st = write_run_json(o, "running");
   if (st != AEV_OK) {
     st = report(o, err);
