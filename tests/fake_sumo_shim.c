@@ -14,9 +14,12 @@
  *   fail_call=T       at time T, the first command (setAccel...) fails
  *   refuse_stop=1     every setStop fails, as SUMO's does for a stop it
  *                     cannot make
+ *   term_on_close=1   closing the simulation sends this process SIGTERM: a
+ *                     signal that comes just after the SUMO run has ended
  * A car told setSpeed(0) brakes at 2 m/s^2 to a halt and stays there.
  * One of each key. Time is the step number (dt = 1 s). */
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -33,6 +36,7 @@ typedef struct {
 
 struct aev_sumo {
   int cars, steps, step, fail_step, fail_call, calls_failed, refuse_stop;
+  int term_on_close;
   int halted[MAX_CARS];
   fake_event speed, slope, teleport;
   double v[MAX_CARS];
@@ -78,6 +82,7 @@ static aev_sumo *fake_new(void) {
     if (strcmp(tok, "fail") == 0) s->fail_step = atoi(val);
     if (strcmp(tok, "fail_call") == 0) s->fail_call = atoi(val);
     if (strcmp(tok, "refuse_stop") == 0) s->refuse_stop = atoi(val);
+    if (strcmp(tok, "term_on_close") == 0) s->term_on_close = atoi(val);
     if (strcmp(tok, "speed") == 0) event(val, &s->speed);
     if (strcmp(tok, "slope") == 0) event(val, &s->slope);
     if (strcmp(tok, "teleport") == 0) event(val, &s->teleport);
@@ -106,7 +111,9 @@ static int fake_connect(const char *host, int port, int order, aev_sumo **out,
 }
 
 static void fake_close(aev_sumo *s) {
+  int term = s->term_on_close;
   free(s);
+  if (term) raise(SIGTERM);
 }
 static const char *fake_last_error(const aev_sumo *s) {
   return s->error;

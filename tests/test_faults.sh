@@ -170,6 +170,20 @@ else
   fail "SIGTERM (fake)" "the run ended or stalled before 2000 trace rows"
 fi
 
+# A SIGTERM that comes just after compare's SUMO part has ended (the fake
+# shim sends it as the simulation closes): compare stops there, exit 143,
+# the SUMO outputs complete and no report; it had been ignored (exit 0).
+AEV_FAKE_SUMO="term_on_close=1" AEVSIM_SUMO_SHIM=$FAKE_SHIM run compare \
+  --connect localhost:1 --vehicle "$VEH" --outdir "$TMP/cterm" --quiet --json
+status "SIGTERM after compare's SUMO part" 143
+says "SIGTERM after compare's SUMO part" "SIGTERM: stopped after the SUMO run had ended" \
+  "the report were not written" "$TMP/cterm/sumo are complete"
+pycheck cterm outputs "$TMP/cterm/sumo" complete
+pycheck cterm json "$OUT" completed False
+if [ -e "$TMP/cterm/report.html" ] || [ -e "$TMP/cterm/compare.csv" ]; then
+  fail "SIGTERM after compare's SUMO part" "a report was written"
+else ok "SIGTERM after compare's SUMO part: no report written"; fi
+
 # ---- the real SUMO -----------------------------------------------------------
 
 if [ "${AEV_HAVE_SUMO:-0}" != 1 ]; then

@@ -630,6 +630,19 @@ static aev_status check_options(const aev_compare_options *o, aev_error *err) {
   return AEV_OK;
 }
 
+/* A stop asked for after the SUMO run had ended (its outputs are whole and
+ * say "completed"): the statistics and the report are left unwritten, as
+ * the SUMO part's own stop leaves them, rather than the signal ignored. */
+static aev_status stopped_after_sumo(const cmp_ctx *c, aev_error *err) {
+  const aev_couple_options *so = &c->o->sumo;
+  if (!so->should_stop || !so->should_stop(so->stop_user)) return AEV_OK;
+  return aev_error_set(err, AEV_ERR_INTERRUPTED,
+                       "stopped after the SUMO run had ended: the traffic "
+                       "statistics and the report were not written (the SUMO "
+                       "outputs in %s are complete)",
+                       c->sumo_dir);
+}
+
 aev_status aev_compare_run(const aev_compare_options *o, aev_compare_result *r,
                            aev_error *err) {
   aev_error local;
@@ -666,7 +679,9 @@ aev_status aev_compare_run(const aev_compare_options *o, aev_compare_result *r,
     st = aev_couple_run(&so, &r->sumo, err);
     if (c->nomem) st = aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
   }
+  if (st == AEV_OK) st = stopped_after_sumo(c, err);
   if (st == AEV_OK) st = statistics(c, err);
+  if (st == AEV_OK) st = stopped_after_sumo(c, err);
   if (st == AEV_OK && r->representative_id[0]) {
     for (size_t i = 0; i < c->n_veh; i++) {
       const cmp_vehicle *e = &c->veh[i];

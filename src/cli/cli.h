@@ -158,6 +158,8 @@ int cli_sumo_exit_code(aev_status st);
 /* Call once the coupled run has returned: a stop signal's grace time (the
  * run must end within it or the process is ended) no longer applies. */
 void cli_sumo_run_returned(void);
+/* "SIGTERM" or "SIGINT": the signal that asked the run to stop. */
+const char *cli_sumo_stop_name(void);
 /* The --set overrides: an "overrides" line of the text summary (none
  * without any), and a JSON array of them. */
 void cli_sumo_print_sets(FILE *fp, const aev_couple_options *o);

@@ -42,6 +42,10 @@ static void on_grace_over(int sig) {
   raise(s);
 }
 
+const char *cli_sumo_stop_name(void) {
+  return stop_signal == SIGTERM ? "SIGTERM" : "SIGINT";
+}
+
 void cli_sumo_run_returned(void) {
   alarm(0);
 }
@@ -280,8 +284,7 @@ int cli_sumo_exit_code(aev_status st) {
 void cli_sumo_report_failure(const cli_sumo_args *a, aev_status st,
                              const aev_error *err, long steps) {
   if (st == AEV_ERR_INTERRUPTED)
-    cli_error(a->cmd, "%s by %s", err->message,
-              stop_signal == SIGTERM ? "SIGTERM" : "SIGINT");
+    cli_error(a->cmd, "%s by %s", err->message, cli_sumo_stop_name());
   else if (st == AEV_ERR_ARGUMENT) /* an option's value: a usage error */
     cli_usage_error(a->cmd, "%s", err->message);
   else

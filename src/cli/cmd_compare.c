@@ -203,6 +203,7 @@ static int print_incomplete(const compare_args *a, const aev_compare_result *r,
                         r->sumo.steps > 0 ? cli_json_real(r->sumo.time_s)
                                           : json_null());
     json_object_set_new(t, "outdir", json_string(sumo_dir));
+    json_object_set_new(t, "completed", json_boolean(r->sumo.completed));
     json_object_set_new(j, "sumo", t);
     return cli_json_print(a->s.cmd, j, NULL);
   }
@@ -211,7 +212,12 @@ static int print_incomplete(const compare_args *a, const aev_compare_result *r,
          a->s.o.sumocfg ? a->s.o.sumocfg : "a running SUMO");
   cli_sumo_print_sets(stdout, &a->s.o);
   print_cycle_lines(r);
-  if (r->sumo.steps > 0)
+  if (r->sumo.completed)
+    cli_line(stdout, "status",
+             "INCOMPLETE: stopped after the SUMO run had ended (%ld steps, "
+             "t = %.2f s); no traffic statistics, report or plots",
+             r->sumo.steps, r->sumo.time_s);
+  else if (r->sumo.steps > 0)
     cli_line(stdout, "status",
              "INCOMPLETE: the SUMO run stopped after %ld steps (t = %.2f s); "
              "no traffic statistics, report or plots",
@@ -394,7 +400,13 @@ static int compare_main(const cli_command *cmd, int argc, char **argv) {
                       st != AEV_ERR_ARGUMENT && st != AEV_ERR_PARSE &&
                       st != AEV_ERR_MISSING && st != AEV_ERR_RANGE &&
                       st != AEV_ERR_UNKNOWN_CYCLE && st != AEV_ERR_NOMEM;
-    if (sumo_failed) {
+    if (st == AEV_ERR_INTERRUPTED && r->sumo.completed) {
+      /* Stopped after SUMO's part: its outputs are whole, nothing after. */
+      char sumo_dir[4096];
+      snprintf(sumo_dir, sizeof sumo_dir, "%s/sumo", a.c.outdir);
+      print_incomplete(&a, r, sumo_dir);
+      cli_error(cmd, "%s: %s", cli_sumo_stop_name(), err.message);
+    } else if (sumo_failed) {
       /* What was computed is still printed; the failure says where the
        * outputs of the SUMO run end. */
       char sumo_dir[4096];
