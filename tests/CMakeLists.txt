@@ -30,6 +30,10 @@ add_test(NAME test_cli
   COMMAND ${CMAKE_COMMAND} -E env AEVSIM=$<TARGET_FILE:aevsim>
           bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh ${AEV_SOURCE_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/cli)
+# docs/cli.md is every command's --help as the program prints it.
+add_test(NAME test_cli_reference
+  COMMAND bash ${AEV_SOURCE_DIR}/scripts/cli-reference.sh $<TARGET_FILE:aevsim>
+          ${AEV_SOURCE_DIR} --check)
 # aevsim plot end to end: figure sizes, one line per vehicle, errors.
 add_test(NAME test_plot_cli
   COMMAND ${CMAKE_COMMAND} -E env AEVSIM=$<TARGET_FILE:aevsim>
