@@ -26,6 +26,22 @@ const char *aev_status_text(aev_status status) {
   return status_texts[status];
 }
 
+size_t aev_utf8_sequence(const char *text) {
+  const unsigned char *s = (const unsigned char *)text;
+  if (s[0] < 0x80) return 1;
+  size_t n = s[0] >= 0xF0 ? 4 : s[0] >= 0xE0 ? 3 : s[0] >= 0xC2 ? 2 : 0;
+  if (n == 0 || s[0] > 0xF4) return 0;
+  unsigned long cp = s[0] & (0x3F >> (n - 1));
+  for (size_t i = 1; i < n; i++) {
+    if ((s[i] & 0xC0) != 0x80) return 0;
+    cp = cp << 6 | (s[i] & 0x3F);
+  }
+  if ((n == 3 && (cp < 0x800 || (cp >= 0xD800 && cp <= 0xDFFF))) ||
+      (n == 4 && (cp < 0x10000 || cp > 0x10FFFF)))
+    return 0;
+  return n;
+}
+
 aev_status aev_error_set(aev_error *err, aev_status status, const char *fmt,
                          ...) {
   if (err) {

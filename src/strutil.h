@@ -56,6 +56,18 @@ static inline int aev__str_ieq(const char *a, const char *b) {
   return *a == *b;
 }
 
+/* The length of s's first max bytes, cut back so as not to end inside a
+ * UTF-8 sequence: a text quoted in a message stays valid UTF-8. */
+static inline size_t aev__utf8_prefix(const char *s, size_t max) {
+  size_t n = 0;
+  while (n < max && s[n] != '\0')
+    n++;
+  if (s[n] == '\0') return n;
+  while (n > 0 && ((unsigned char)s[n] & 0xC0) == 0x80)
+    n--; /* s[n] continues a sequence: cut before its lead byte */
+  return n;
+}
+
 /* How a quoted CSV field ended (aev__csv_unquote). */
 enum { AEV__QUOTE_OK, AEV__QUOTE_OPEN, AEV__QUOTE_TRAILING };
 

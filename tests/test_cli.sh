@@ -603,6 +603,33 @@ assert all("rated_hp" in x["reason"] for x in d["vehicles"] if x["data_error"])
   else
     fail "validate reread prediction" "exit $rc: $(excerpt "$ERR")"
   fi
+  # A rerun into the same --outdir that writes no reread.csv and no plot
+  # removes the earlier run's, which would contradict its validation.csv.
+  run validate --epa "$EPA" --outdir "$TMP/val-stale"
+  run validate --epa "$RR" --train "$EPA" --outdir "$TMP/val-stale" --no-plots
+  if [ "$rc" -eq 0 ] && [ -f "$TMP/val-stale/validation.csv" ] &&
+    [ ! -e "$TMP/val-stale/reread.csv" ] && [ ! -e "$TMP/val-stale/validation.png" ] &&
+    [ ! -e "$TMP/val-stale/validation.svg" ]; then
+    ok "validate: a rerun into the same --outdir leaves no stale reread.csv or plot"
+  else
+    fail "validate stale outputs" "exit $rc; $(ls "$TMP/val-stale" | tr '\n' ' ')"
+  fi
+  # Text that is not UTF-8 (a Windows-1252 make and model) stays in the
+  # JSON, as U+FFFD, instead of the keys going missing.
+  printf '%s\n%s\n' "$(head -1 "$EPA")" \
+    "$(printf 'Citro\353n,\212-C4,1,0,2-Wheel Drive Front,134,3500,23.0,0.20,0.0143,214,178,157.5,189.4')" \
+    >"$TMP/epa-cp1252.csv"
+  run validate --epa "$TMP/epa-cp1252.csv" --json
+  if [ "$rc" -eq 0 ] && python3 -c '
+import json, sys
+d = json.load(open(sys.argv[1], encoding="utf-8"))
+v = d["vehicles"][0]
+assert v["make"] == "Citro\ufffdn" and v["model"] == "\ufffd-C4", v
+' "$OUT"; then
+    ok "validate --json: a Windows-1252 make and model kept as U+FFFD"
+  else
+    fail "validate --json non-UTF-8" "exit $rc: $(excerpt "$ERR")"
+  fi
   # Rows with values that cannot be used are refused one by one: the others
   # are still predicted (the same figures as alone), written and summarised;
   # stderr names each refused row, and the exit status is 3.

@@ -651,6 +651,17 @@ static void test_run_json_describes_the_run(void **state) {
                               "\"traci\", \"vehicle_files\": "
                               "[\"vehicles/paper-aev.xml\"], \"sets\": []},"));
   free(run);
+  /* a path that is not UTF-8 (JSON must be): its bad byte becomes U+FFFD,
+   * the valid sequences around it stay as they are */
+  o = open_ok(dir);
+  const char *latin[] = {"v\xe9hicule-\xc3\xa9.xml"};
+  aev_couple_run_info odd = {"s/\xff.sumocfg", "libsumo", latin, 1, NULL, 0};
+  ok(aev_couple_out_describe(o, &odd, &err), &err);
+  close_ok(&o);
+  run = slurp(dir, "run.json");
+  assert_non_null(strstr(run, "\"sumocfg\": \"s/\\ufffd.sumocfg\""));
+  assert_non_null(strstr(run, "[\"v\\ufffdhicule-\xc3\xa9.xml\"]"));
+  free(run);
   remove_outputs(dir);
 }
 

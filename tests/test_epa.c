@@ -19,6 +19,7 @@
 
 #include "aev/cycle.h"
 #include "aev/epa.h"
+#include "aev/status.h"
 
 #define TRAIN_CSV AEV_SOURCE_DIR "/tests/fixtures/epa-2022-bev-train.csv"
 #define WH_PER_J (1.0 / 3600.0)
@@ -437,6 +438,80 @@ static void test_optional_columns(void **state) {
   aev_epa_free(&rows);
 }
 
+/* What spreadsheets, R and pandas write: Excel's "sep=" line, quoted header
+ * names with blanks inside the quotes, a formatted empty row of separators,
+ * an empty config, the words for "no value" in a result cell, and a quoted
+ * number with blanks inside. */
+static void test_load_spreadsheet_forms(void **state) {
+  (void)state;
+  size_t n = 0;
+  aev_epa_row *rows = load_ok(
+      "spreadsheet",
+      "sep=;\n"
+      "\" make \";\"model \";test_vehicle_id;config;drive;rated_hp;etw_lb;"
+      "target_a_lbf;target_b_lbf_per_mph;target_c_lbf_per_mph2;"
+      "udds_mpge_unadj;hwfet_mpge_unadj;udds_wh_per_mi_ac;hwfet_wh_per_mi_ac\n"
+      "Ford;Mach-E RWD;MMA30159;;RWD;266;\" 4750 \";31.43;0.1279;0.02152;"
+      "NA;N/A;214.1;null\n"
+      ";;;;;;;;;;;;;\n"
+      "Ford;Mach-E RWD;MMA30159;1;RWD;266;4750;31.43;0.1279;0.02152;"
+      "-;nan;#N/A;246.2\n"
+      " ; ;;\t;;;;;;;;;;\n",
+      &n);
+  assert_int_equal(n, 2);
+  assert_int_equal(rows[0].line, 3);
+  assert_string_equal(rows[0].make, "Ford");
+  assert_int_equal(rows[0].config, 0);
+  assert_float_equal(rows[0].etw_lb, 4750.0, 0.0);
+  assert_true(isnan(rows[0].udds_mpge) && isnan(rows[0].hwfet_mpge));
+  assert_rel(rows[0].udds_wh_per_mi, 214.1, 1e-15);
+  assert_true(isnan(rows[0].hwfet_wh_per_mi));
+  assert_int_equal(rows[1].line, 5);
+  assert_int_equal(rows[1].config, 1);
+  assert_true(isnan(rows[1].udds_mpge) && isnan(rows[1].hwfet_mpge));
+  assert_true(isnan(rows[1].udds_wh_per_mi));
+  assert_rel(rows[1].hwfet_wh_per_mi, 246.2, 1e-15);
+  aev_epa_free(&rows);
+  /* a required cell must still hold its number */
+  char text[2048];
+  row_with(text, sizeof text, 5, "NA");
+  expect_error("required_na", text, AEV_ERR_PARSE, 2, "rated_hp",
+               "'NA' is not a number");
+  expect_error("sep_only", "sep=,\n", AEV_ERR_PARSE, 0, NULL,
+               "no header after the \"sep=,\" line");
+}
+
+static int valid_utf8(const char *s) {
+  while (*s) {
+    size_t k = aev_utf8_sequence(s);
+    if (k == 0) return 0;
+    s += k;
+  }
+  return 1;
+}
+
+/* A text too long for its field is quoted in the message cut at a whole
+ * UTF-8 character, and its length is given in bytes. */
+static void test_error_long_text_utf8(void **state) {
+  (void)state;
+  char model[400] = "x";
+  for (int i = 0; i < 150; i++)
+    strcat(model, "\xC3\xA9"); /* e acute: 301 bytes, 151 characters */
+  char text[2048];
+  row_with(text, sizeof text, 1, model);
+  char path[512];
+  aev_epa_row *rows = NULL;
+  size_t n = 0;
+  aev_error err = {0};
+  assert_int_equal(
+      load_text("long_utf8", text, &rows, &n, &err, path, sizeof path),
+      AEV_ERR_RANGE);
+  assert_contains(err.message, "has 301 bytes");
+  assert_true(valid_utf8(err.message));
+  /* the cut: 'x' and 19 whole characters (39 bytes), then "..." */
+  assert_contains(err.message, "\xC3\xA9...'");
+}
+
 static void test_error_duplicate_column(void **state) {
   (void)state;
   char text[1024];
@@ -469,8 +544,13 @@ static void test_error_empty_value(void **state) {
   row_with(text, sizeof text, 6, "");
   expect_error("empty_etw", text, AEV_ERR_MISSING, 2, "etw_lb",
                "a value is required");
+  /* config is optional: an empty cell reads 0, like a missing column */
   row_with(text, sizeof text, 3, "  ");
-  expect_error("empty_config", text, AEV_ERR_MISSING, 2, "config", NULL);
+  size_t n = 0;
+  aev_epa_row *rows = load_ok("empty_config", text, &n);
+  assert_int_equal(n, 1);
+  assert_int_equal(rows[0].config, 0);
+  aev_epa_free(&rows);
 }
 
 static void test_error_range(void **state) {
@@ -605,10 +685,37 @@ static void test_check_kwh_per_100mi(void **state) {
                    AEV_EPA_UDDS_MPGE | AEV_EPA_UDDS_WH | AEV_EPA_HWFET_MPGE |
                        AEV_EPA_HWFET_WH);
   assert_contains(reason, "UDDS: 21.4 \"MPGe\" is below 50");
-  assert_contains(reason, "HWFET: 24.6 \"MPGe\" is below 50, which no BEV is,");
+  assert_contains(reason, "HWFET: 24.6 \"MPGe\" is below 50, which no BEV is "
+                          "and this car cannot be: it would mean 1370 Wh/mi");
   assert_contains(reason, "it looks like kWh/100 mi");
   assert_contains(reason, "214 Wh/mi");
   assert_true(strstr(reason, "typing error") == NULL);
+}
+
+/* A 9,500 lb truck's genuine figures below 50 MPGe, which its road load
+ * allows as MPGe, are not taken for kWh/100 mi; one its road load rules out
+ * as MPGe still is. Bands: UDDS 252-924 Wh/mi, HWFET 335-687. */
+static void test_check_heavy_low_mpge(void **state) {
+  (void)state;
+  static const aev_cycle_wheel_energy TRUCK_U = {480.0, 250.0, 0.0};
+  static const aev_cycle_wheel_energy TRUCK_H = {420.0, 60.0, 0.0};
+  char reason[1024];
+  aev_epa_row r = crafted(49.0, 52.0, 687.9, 648.2);
+  assert_int_equal(check(&r, &TRUCK_U, &TRUCK_H, reason, sizeof reason), 0);
+  r = crafted(49.0, 52.0, NAN, NAN);
+  assert_int_equal(check(&r, &TRUCK_U, &TRUCK_H, reason, sizeof reason), 0);
+  /* HWFET 45 MPGe is 749 Wh/mi, above what its road load allows */
+  r = crafted(49.0, 45.0, 687.9, 749.0);
+  assert_int_equal(check(&r, &TRUCK_U, &TRUCK_H, reason, sizeof reason),
+                   AEV_EPA_HWFET_MPGE | AEV_EPA_HWFET_WH);
+  assert_contains(reason, "HWFET: 45.0 \"MPGe\" is below 50");
+  assert_contains(reason, "this car cannot be: it would mean 749 Wh/mi");
+  assert_true(strstr(reason, "UDDS") == NULL ||
+              strstr(reason, "UDDS:") == NULL);
+  /* without wheel energies the physics cannot vouch for it: flagged */
+  r = crafted(49.0, 52.0, 687.9, 648.2);
+  assert_int_equal(check(&r, NULL, NULL, reason, sizeof reason),
+                   AEV_EPA_UDDS_MPGE | AEV_EPA_UDDS_WH);
 }
 
 /* The kWh/100 mi reading as numbers (aev_epa_check_reread), where the
@@ -882,6 +989,8 @@ int main(void) {
       cmocka_unit_test(test_error_not_csv),
       cmocka_unit_test(test_error_missing_column),
       cmocka_unit_test(test_optional_columns),
+      cmocka_unit_test(test_load_spreadsheet_forms),
+      cmocka_unit_test(test_error_long_text_utf8),
       cmocka_unit_test(test_error_duplicate_column),
       cmocka_unit_test(test_error_not_a_number),
       cmocka_unit_test(test_error_empty_value),
@@ -890,6 +999,7 @@ int main(void) {
       cmocka_unit_test(test_error_quotes),
       cmocka_unit_test(test_check_clean),
       cmocka_unit_test(test_check_kwh_per_100mi),
+      cmocka_unit_test(test_check_heavy_low_mpge),
       cmocka_unit_test(test_check_reread),
       cmocka_unit_test(test_check_rated_power),
       cmocka_unit_test(test_check_inconsistent),

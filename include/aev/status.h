@@ -6,6 +6,8 @@
 #ifndef AEV_STATUS_H
 #define AEV_STATUS_H
 
+#include <stddef.h>
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -51,6 +53,12 @@ aev_status aev_error_set(aev_error *err, aev_status status, const char *fmt,
     __attribute__((format(printf, 3, 4)))
 #endif
     ;
+
+/* The length in bytes of the valid UTF-8 sequence that starts at s, or 0
+ * when s[0] starts none (a Windows-1252 byte, say): for writing a user's
+ * text into JSON, which must be UTF-8. Overlong forms, surrogates and code
+ * points above U+10FFFF are not valid. */
+size_t aev_utf8_sequence(const char *s);
 
 #ifdef __cplusplus
 }

@@ -891,6 +891,16 @@ aev_status aev_validate_run(const aev_validate_options *o,
     st = make_spread(trows, nt, k, o, &r->cv_spread[k], err);
   if (st == AEV_OK && o->outdir) st = aev__make_dirs(o->outdir, err);
   if (st == AEV_OK && o->outdir) {
+    /* An earlier run's reread.csv or plot that this run does not write
+     * would contradict its validation.csv (the CLI has refused inputs of
+     * these names). */
+    static const char *const optional_outputs[] = {
+        "reread.csv", "validation.png", "validation.svg"};
+    for (size_t i = 0; i < 3; i++) {
+      char stale[sizeof r->reread_path];
+      snprintf(stale, sizeof stale, "%s/%s", o->outdir, optional_outputs[i]);
+      remove(stale);
+    }
     st = write_csv(o, r, err);
     if (st == AEV_OK) st = write_reread(o, r, err);
     if (st == AEV_OK && o->plots) st = write_plot(o, r, err);

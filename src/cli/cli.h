@@ -415,6 +415,9 @@ void cli_limits_seen(FILE *fp, uint32_t flags);
 
 /* A JSON number, or null when x is not finite. */
 json_t *cli_json_real(double x);
+/* A JSON string of s (null for NULL); bytes that are not UTF-8 become
+ * U+FFFD, so that a text from a user's file is never dropped. */
+json_t *cli_json_text(const char *s);
 /* Every field of a run summary, in the units of the text output. */
 json_t *cli_summary_json(const aev_run_summary *s);
 json_t *cli_accel_json(const aev_accel_result *r, double to_speed_mps);

@@ -589,6 +589,34 @@ json_t *cli_json_real(double x) {
   return isfinite(x) ? json_real(x) : json_null();
 }
 
+json_t *cli_json_text(const char *s) {
+  if (s == NULL) return json_null();
+  json_t *j = json_string(s);
+  if (j != NULL) return j;
+  /* Not UTF-8 (a Windows-1252 file, say): each byte that is not part of a
+   * valid sequence becomes U+FFFD, rather than the key going missing. */
+  size_t len = strlen(s);
+  char *out = malloc(3 * len + 1);
+  if (out == NULL) return json_null();
+  size_t o = 0;
+  for (const unsigned char *p = (const unsigned char *)s; *p != '\0';) {
+    size_t n = aev_utf8_sequence((const char *)p);
+    if (n == 0) {
+      memcpy(out + o, "\xEF\xBF\xBD", 3);
+      o += 3;
+      p++;
+    } else {
+      memcpy(out + o, p, n);
+      o += n;
+      p += n;
+    }
+  }
+  out[o] = '\0';
+  j = json_string(out);
+  free(out);
+  return j != NULL ? j : json_null();
+}
+
 static void set_real(json_t *o, const char *key, double x) {
   json_object_set_new(o, key, cli_json_real(x));
 }
@@ -659,7 +687,7 @@ json_t *cli_flags_json(uint32_t flags) {
   char name[32];
   for (int b = 0; b < AEV_LIMIT_BITS; b++)
     if (flags & (1u << b))
-      json_array_append_new(a, json_string(limit_name(b, name, sizeof name)));
+      json_array_append_new(a, cli_json_text(limit_name(b, name, sizeof name)));
   return a;
 }
 

@@ -325,6 +325,6 @@ void cli_sumo_print_sets(FILE *fp, const aev_couple_options *o) {
 json_t *cli_sumo_sets_json(const aev_couple_options *o) {
   json_t *a = json_array();
   for (int i = 0; i < o->n_sets; i++)
-    json_array_append_new(a, json_string(o->sets[i]));
+    json_array_append_new(a, cli_json_text(o->sets[i]));
   return a;
 }

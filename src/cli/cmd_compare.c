@@ -166,7 +166,7 @@ static json_t *cycles_json(const aev_compare_result *r, int with_traffic) {
   for (int k = 0; k < r->n_cycles; k++) {
     const aev_compare_cycle *cy = &r->cycles[k];
     json_t *c = json_object();
-    json_object_set_new(c, "name", json_string(cy->name));
+    json_object_set_new(c, "name", cli_json_text(cy->name));
     json_object_set_new(c, "distance_km", cli_json_real(cy->distance_m / 1e3));
     json_object_set_new(c, "max_speed_error_pct",
                         cli_json_real(cy->max_speed_error_pct));
@@ -193,16 +193,16 @@ static int print_incomplete(const compare_args *a, const aev_compare_result *r,
   if (a->s.json) {
     json_t *j = json_object();
     json_object_set_new(j, "completed", json_false());
-    json_object_set_new(j, "vehicle", json_string(a->c.vehicle));
+    json_object_set_new(j, "vehicle", cli_json_text(a->c.vehicle));
     json_object_set_new(j, "sets", cli_sumo_sets_json(&a->s.o));
-    json_object_set_new(j, "outdir", json_string(a->c.outdir));
+    json_object_set_new(j, "outdir", cli_json_text(a->c.outdir));
     json_object_set_new(j, "cycles", cycles_json(r, 0));
     json_t *t = json_object();
     json_object_set_new(t, "steps", json_integer(r->sumo.steps));
     json_object_set_new(t, "last_step_s",
                         r->sumo.steps > 0 ? cli_json_real(r->sumo.time_s)
                                           : json_null());
-    json_object_set_new(t, "outdir", json_string(sumo_dir));
+    json_object_set_new(t, "outdir", cli_json_text(sumo_dir));
     json_object_set_new(t, "completed", json_boolean(r->sumo.completed));
     json_object_set_new(j, "sumo", t);
     return cli_json_print(a->s.cmd, j, NULL);
@@ -233,10 +233,10 @@ static int print_json(const compare_args *a, const aev_compare_result *r) {
   json_t *j = json_object();
   /* false only in print_incomplete's object */
   json_object_set_new(j, "completed", json_true());
-  json_object_set_new(j, "vehicle", json_string(a->c.vehicle));
+  json_object_set_new(j, "vehicle", cli_json_text(a->c.vehicle));
   json_object_set_new(j, "sets", cli_sumo_sets_json(&a->s.o));
-  json_object_set_new(j, "outdir", json_string(a->c.outdir));
-  json_object_set_new(j, "report", json_string(r->report_path));
+  json_object_set_new(j, "outdir", cli_json_text(a->c.outdir));
+  json_object_set_new(j, "report", cli_json_text(r->report_path));
   json_object_set_new(j, "cycles", cycles_json(r, 1));
   json_t *t = json_object();
   json_object_set_new(t, "equipped", json_integer(r->equipped));
@@ -268,7 +268,7 @@ static int print_json(const compare_args *a, const aev_compare_result *r) {
     json_object_set_new(t, pattern_keys[f], dist_json(&r->pattern[f]));
   json_object_set_new(t, "representative_id",
                       r->representative_id[0]
-                          ? json_string(r->representative_id)
+                          ? cli_json_text(r->representative_id)
                           : json_null());
   json_object_set_new(t, "completed", json_boolean(r->sumo.completed));
   json_object_set_new(j, "traffic", t);

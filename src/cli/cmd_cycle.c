@@ -145,8 +145,8 @@ static void incomplete_text(FILE *out, const aev_run_summary *s) {
 
 /* The fields that say what was run, first in both JSON objects. */
 static json_t *run_json(const cycle_run *r, double dt_s) {
-  return json_pack("{s:s, s:s, s:s, s:b, s:f}", "vehicle", r->vehicle.id,
-                   "cycle", aev_cycle_name(r->cycle), "driver",
+  return json_pack("{s:s, s:o, s:s, s:b, s:f}", "vehicle", r->vehicle.id,
+                   "cycle", cli_json_text(aev_cycle_name(r->cycle)), "driver",
                    cli_driver_name(r->options.driver), "regen",
                    r->vehicle.pt.brakes.regen_enabled, "dt_s", dt_s);
 }

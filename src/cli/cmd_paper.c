@@ -87,7 +87,7 @@ static json_t *rows_json(const aev_paper_results *res) {
                         missing || row->paper == 0.0
                             ? json_null()
                             : cli_json_real(100.0 * d / fabs(row->paper)));
-    json_object_set_new(o, "paper_note", json_string(row->paper_note));
+    json_object_set_new(o, "paper_note", cli_json_text(row->paper_note));
     json_array_append_new(rows, o);
   }
   return rows;
@@ -120,8 +120,8 @@ static int paper_main(const cli_command *cmd, int argc, char **argv) {
   if ((rc = cli_run_status(cmd, st, &err)) != 0) return rc;
 
   if (a.json) {
-    json_t *o = json_pack("{s:s, s:s, s:f}", "vehicle", v.id, "vehicle_file",
-                          a.vehicle, "dt_s", a.dt_s);
+    json_t *o = json_pack("{s:s, s:o, s:f}", "vehicle", v.id, "vehicle_file",
+                          cli_json_text(a.vehicle), "dt_s", a.dt_s);
     json_object_set_new(o, "rows", rows_json(&res));
     json_object_set_new(o, "tracking", cli_summary_json(&res.tracking));
     json_object_set_new(o, "range_regen", cli_summary_json(&res.range_regen));

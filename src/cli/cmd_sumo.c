@@ -81,9 +81,10 @@ static void print_text(const cli_sumo_args *a, const aev_couple_summary *s) {
 
 static int print_json(const cli_sumo_args *a, const aev_couple_summary *s) {
   const aev_couple_options *o = &a->o;
-  json_t *j = json_pack("{s:s?, s:s, s:b, s:b, s:s}", "sumocfg", o->sumocfg,
-                        "backend", s->backend, "gui", o->gui, "completed",
-                        s->completed, "outdir", o->outdir);
+  json_t *j =
+      json_pack("{s:o, s:s, s:b, s:b, s:o}", "sumocfg",
+                cli_json_text(o->sumocfg), "backend", s->backend, "gui", o->gui,
+                "completed", s->completed, "outdir", cli_json_text(o->outdir));
   json_object_set_new(j, "sets", cli_sumo_sets_json(o));
   json_object_set_new(j, "begin_s", cli_json_real(s->begin_s));
   json_object_set_new(j, "time_s", cli_json_real(s->time_s));

@@ -215,8 +215,8 @@ static json_t *abs_json(const aev_abs_error *e) {
 static int print_json(const cli_command *cmd, const validate_args *a,
                       const aev_validate_result *r) {
   json_t *j = json_object();
-  json_object_set_new(j, "epa", json_string(a->o.epa_path));
-  json_object_set_new(j, "assumptions", json_string(a->o.assumptions_path));
+  json_object_set_new(j, "epa", cli_json_text(a->o.epa_path));
+  json_object_set_new(j, "assumptions", cli_json_text(a->o.assumptions_path));
   json_object_set_new(j, "rows", json_integer((json_int_t)r->n_rows));
   json_object_set_new(j, "clean", json_integer((json_int_t)r->n_clean));
   json_object_set_new(j, "without_result",
@@ -269,13 +269,13 @@ static int print_json(const cli_command *cmd, const validate_args *a,
     const aev_validate_row *w = &r->rows[i];
     json_t *x = json_object();
     json_object_set_new(x, "line", json_integer(w->epa.line));
-    json_object_set_new(x, "make", json_string(w->epa.make));
-    json_object_set_new(x, "model", json_string(w->epa.model));
+    json_object_set_new(x, "make", cli_json_text(w->epa.make));
+    json_object_set_new(x, "model", cli_json_text(w->epa.model));
     json_object_set_new(x, "data_error", json_boolean(w->data_error));
     json_object_set_new(x, "no_result", json_boolean(w->no_result));
     json_object_set_new(x, "input_error", json_boolean(w->input_error));
     if (w->data_error || w->input_error)
-      json_object_set_new(x, "reason", json_string(w->reason));
+      json_object_set_new(x, "reason", cli_json_text(w->reason));
     json_object_set_new(x, "udds_measured", cli_json_real(w->measured[0]));
     json_object_set_new(x, "udds_predicted", cli_json_real(w->predicted[0]));
     json_object_set_new(x, "udds_error_pct", cli_json_real(w->error_pct[0]));
@@ -288,7 +288,7 @@ static int print_json(const cli_command *cmd, const validate_args *a,
   }
   json_object_set_new(j, "vehicles", rows);
   if (r->n_reread && !r->write_failed) {
-    json_object_set_new(j, "reread", json_string(r->reread_path));
+    json_object_set_new(j, "reread", cli_json_text(r->reread_path));
     json_object_set_new(j, "reread_rows",
                         json_integer((json_int_t)r->n_reread));
   }

@@ -304,13 +304,17 @@ static aev_status flush_all(aev_couple_out *o) {
 
 static void json_string(FILE *fp, const char *text) {
   fputc('"', fp);
-  for (const unsigned char *c = (const unsigned char *)text; *c; c++) {
+  for (const unsigned char *c = (const unsigned char *)text; *c;) {
+    size_t n = aev_utf8_sequence((const char *)c);
     if (*c == '"' || *c == '\\')
       fprintf(fp, "\\%c", *c);
     else if (*c < 0x20)
       fprintf(fp, "\\u%04x", *c);
+    else if (n == 0) /* not UTF-8 (JSON must be): U+FFFD */
+      fputs("\\ufffd", fp);
     else
-      fputc(*c, fp);
+      fwrite(c, 1, n, fp);
+    c += n > 0 ? n : 1;
   }
   fputc('"', fp);
 }

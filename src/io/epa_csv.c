@@ -257,6 +257,13 @@ static aev_status split(epa_reader *r, aev_error *err) {
                              r->path, r->line, r->nfields + 1, col, *in);
       }
       const int more = *in == r->sep;
+      /* blanks inside the quotes too: " 5500 " is 5500 */
+      while (*field == ' ' || *field == '\t')
+        field++;
+      char *stop = field + strlen(field);
+      while (stop > field && (stop[-1] == ' ' || stop[-1] == '\t'))
+        stop--;
+      *stop = '\0';
       if ((st = push_field(r, field, err)) != AEV_OK) return st;
       if (!more) return AEV_OK;
       p = in + 1;
@@ -301,7 +308,22 @@ static aev_status read_header(epa_reader *r, aev_error *err) {
                          "%s: empty file: expected a header line naming the "
                          "columns (make, model, ..., hwfet_wh_per_mi_ac)",
                          r->path);
-  r->sep = find_separator(r->buf);
+  /* A spreadsheet's "sep=;" line names the separator; the header follows. */
+  if (strlen(r->buf) == 5 && (r->buf[0] | 0x20) == 's' &&
+      (r->buf[1] | 0x20) == 'e' && (r->buf[2] | 0x20) == 'p' &&
+      r->buf[3] == '=') {
+    const char sep = r->buf[4];
+    while ((rc = read_line(r, &st, err)) == 1 && !is_content(r->buf)) {
+    }
+    if (rc < 0) return st;
+    if (rc == 0)
+      return aev_error_set(err, AEV_ERR_PARSE,
+                           "%s: no header after the \"sep=%c\" line", r->path,
+                           sep);
+    r->sep = sep;
+  } else {
+    r->sep = find_separator(r->buf);
+  }
   r->header_line = r->line;
   /* Keep the header's text: the names are used in every later message. */
   const size_t len = strlen(r->buf) + 1;
@@ -335,8 +357,9 @@ static aev_status read_header(epa_reader *r, aev_error *err) {
     return aev_error_set(err, AEV_ERR_PARSE,
                          "%s:%zu: no header: the first line must name the "
                          "columns (make, model, test_vehicle_id, ..., "
-                         "hwfet_wh_per_mi_ac), got '%.60s'",
-                         r->path, r->line, r->buf);
+                         "hwfet_wh_per_mi_ac), got '%.*s'",
+                         r->path, r->line, (int)aev__utf8_prefix(r->buf, 60),
+                         r->buf);
   for (int k = 0; k < COL_COUNT; k++) {
     if (r->name[k] != NULL || col_optional(k)) continue;
     int others = 0;
@@ -367,19 +390,30 @@ static aev_status get_text(const epa_reader *r, int k, char *dst, size_t size,
   const size_t len = strlen(s);
   if (len >= size)
     return aev_error_set(err, AEV_ERR_RANGE,
-                         "%s:%zu: column '%s': '%.40s...' has %zu characters, "
+                         "%s:%zu: column '%s': '%.*s...' has %zu bytes, "
                          "more than the %zu allowed",
-                         r->path, r->line, r->name[k], s, len, size - 1);
+                         r->path, r->line, r->name[k],
+                         (int)aev__utf8_prefix(s, 40), s, len, size - 1);
   memcpy(dst, s, len + 1);
   return AEV_OK;
 }
 
 /* Reads column k as a finite number; an empty cell gives NAN when optional,
  * else AEV_ERR_MISSING. */
+/* The words spreadsheets, R and pandas write for a value that is not there
+ * (an optional result only: a required cell must hold its number). */
+static int no_value_word(const char *s) {
+  static const char *const words[] = {"na",   "n/a", "nan", "null",
+                                      "none", "-",   "--",  "#N/A"};
+  for (size_t i = 0; i < sizeof words / sizeof *words; i++)
+    if (aev__str_ieq(s, words[i])) return 1;
+  return 0;
+}
+
 static aev_status get_number(const epa_reader *r, int k, int optional,
                              double *x, aev_error *err) {
   const char *s = cell(r, k);
-  if (*s == '\0') {
+  if (*s == '\0' || (optional && no_value_word(s))) {
     *x = NAN;
     if (optional) return AEV_OK;
     return aev_error_set(err, AEV_ERR_MISSING,
@@ -390,19 +424,21 @@ static aev_status get_number(const epa_reader *r, int k, int optional,
   *x = strtod(s, &end);
   if (end == s || *end != '\0')
     return aev_error_set(
-        err, AEV_ERR_PARSE, "%s:%zu: column '%s': '%.40s' is not a number%s",
-        r->path, r->line, r->name[k], s,
+        err, AEV_ERR_PARSE, "%s:%zu: column '%s': '%.*s' is not a number%s",
+        r->path, r->line, r->name[k], (int)aev__utf8_prefix(s, 40), s,
         strchr(s, ',') ? " (a decimal comma? write a point)" : "");
   /* strtod would read "0x157c" as 5500 */
   if (aev__hex_like(s))
     return aev_error_set(err, AEV_ERR_PARSE,
-                         "%s:%zu: column '%s': '%.40s' is not a decimal "
+                         "%s:%zu: column '%s': '%.*s' is not a decimal "
                          "number",
-                         r->path, r->line, r->name[k], s);
+                         r->path, r->line, r->name[k],
+                         (int)aev__utf8_prefix(s, 40), s);
   if (!isfinite(*x))
     return aev_error_set(err, AEV_ERR_PARSE,
-                         "%s:%zu: column '%s': '%.40s' is not a finite number",
-                         r->path, r->line, r->name[k], s);
+                         "%s:%zu: column '%s': '%.*s' is not a finite number",
+                         r->path, r->line, r->name[k],
+                         (int)aev__utf8_prefix(s, 40), s);
   return AEV_OK;
 }
 
@@ -416,9 +452,9 @@ static aev_status get_int(const epa_reader *r, int k, int *x, aev_error *err) {
   errno = 0;
   const long v = strtol(s, &end, 10);
   if (end == s || *end != '\0')
-    return aev_error_set(err, AEV_ERR_PARSE,
-                         "%s:%zu: column '%s': '%.40s' is not an integer",
-                         r->path, r->line, r->name[k], s);
+    return aev_error_set(
+        err, AEV_ERR_PARSE, "%s:%zu: column '%s': '%.*s' is not an integer",
+        r->path, r->line, r->name[k], (int)aev__utf8_prefix(s, 40), s);
   if (errno == ERANGE || v < 0 || v > INT_MAX)
     return aev_error_set(err, AEV_ERR_RANGE,
                          "%s:%zu: column '%s': %.40s is out of range "
@@ -491,7 +527,7 @@ static aev_status parse_row(const epa_reader *r, aev_epa_row *row,
       (st = get_text(r, COL_MODEL, row->model, sizeof row->model, err)) ||
       (st = get_text(r, COL_TEST_ID, row->test_id, sizeof row->test_id, err)) ||
       (st = get_text(r, COL_DRIVE, row->drive, sizeof row->drive, err)) ||
-      (r->name[COL_CONFIG] != NULL &&
+      (*cell(r, COL_CONFIG) != '\0' &&
        (st = get_int(r, COL_CONFIG, &row->config, err)) != AEV_OK) ||
       (st = get_number(r, COL_RATED_HP, 0, &row->rated_hp, err)) ||
       (st = get_number(r, COL_ETW, 0, &row->etw_lb, err)) ||
@@ -552,6 +588,11 @@ static aev_status read_rows(epa_reader *r, int keep, aev_epa_row **rows,
   while ((rc = read_line(r, &st, err)) == 1) {
     if (!is_content(r->buf)) continue;
     if ((st = split(r, err)) != AEV_OK) return st;
+    /* ",,,,," : a spreadsheet's formatted empty row, skipped as blank */
+    size_t filled = 0;
+    for (size_t i = 0; i < r->nfields; i++)
+      filled += r->fields[i][0] != '\0';
+    if (filled == 0) continue;
     if ((st = check_fields(r, err)) != AEV_OK) return st;
     if (*n == cap) {
       size_t ncap = cap != 0 ? 2 * cap : 64;

@@ -18,8 +18,10 @@
  * b. kWh/100 mi in the MPGe column. (1) MPGe ~ Wh/mi / 10 within 10 % (the
  *    rounding of a kWh/100 mi figure to 0.1 and a source that took it from a
  *    different run), tested only when the product test (a) fails: a genuine
- *    580 Wh/mi car has MPGe = 58 ~ 580 / 10. (2) MPGe below 50: energy use in
- *    kWh/100 mi lies between ~15 and ~45 for light-duty BEVs, while no BEV
+ *    580 Wh/mi car has MPGe = 58 ~ 580 / 10. (2) MPGe below 50 that the car's
+ *    physics (c) rules out as MPGe (a heavy truck's genuine 49 MPGe, 688
+ *    Wh/mi, is kept; without wheel energies every one is flagged): energy use
+ * in kWh/100 mi lies between ~15 and ~45 for light-duty BEVs, while no BEV
  *    reaches 50 unadjusted MPGe from above: the least efficient one, the 2022
  *    GMC Hummer EV (9,000 lb), is rated 47 MPGe combined on the label (EPA
  *    filings), about 47 / 0.7 = 67 unadjusted; the least efficient labelled
@@ -206,6 +208,11 @@ static void low_mpge(cycle_eval *c, int consistent) {
   if (!c->brief)
     say(c->head, sizeof c->head,
         " (the least efficient, the GMC Hummer EV, has ~67 unadjusted MPGe)");
+  if (c->we != NULL)
+    say(c->head, sizeof c->head,
+        " and this car cannot be: it would mean %.0f Wh/mi, outside the "
+        "%.0f-%.0f Wh/mi its road load allows",
+        AEV_EPA_WH_PER_GALLON / c->mpge, c->lo, c->hi);
   if (consistent)
     say(c->head, sizeof c->head, ", and its %.1f Wh/mi is just 33,705 / %.1f",
         c->wh, c->mpge);
@@ -244,6 +251,12 @@ static void low_finish(cycle_eval *c, double lo, double hi) {
   }
 }
 
+/* (b2) applies to an "MPGe" below any BEV's that this car's physics rules
+ * out as MPGe too: a heavy truck's genuine 49 MPGe (688 Wh/mi) is kept. */
+static int low_and_impossible(const cycle_eval *c) {
+  return c->mpge < BEV_MPGE_MIN && !in_band(c, AEV_EPA_WH_PER_GALLON / c->mpge);
+}
+
 static int near(double x, double want, double tol) {
   return fabs(x - want) <= tol * want;
 }
@@ -254,7 +267,7 @@ static void eval_cycle(cycle_eval *c) {
   const double wm = has_m ? AEV_EPA_WH_PER_GALLON / c->mpge : NAN;
   if (!has_m && !has_w) return;
   if (!has_w) {
-    if (c->mpge < BEV_MPGE_MIN)
+    if (low_and_impossible(c))
       low_mpge(c, 0);
     else
       check_energy(c, wm, c->bit_mpge);
@@ -270,7 +283,7 @@ static void eval_cycle(cycle_eval *c) {
   const int mpge_adj = near(prod, LABEL_FACTOR, CONSISTENCY_TOL);
   const int wh_adj = near(prod, 1.0 / LABEL_FACTOR, CONSISTENCY_TOL);
   if (consistent) {
-    if (c->mpge < BEV_MPGE_MIN)
+    if (low_and_impossible(c))
       low_mpge(c, 1);
     else
       check_energy(c, c->wh, c->bit_mpge | c->bit_wh);
@@ -281,7 +294,7 @@ static void eval_cycle(cycle_eval *c) {
         "kWh/100 mi; the MPGe is 33,705 / %.1f = %.1f.",
         c->name, c->mpge, c->wh, c->wh, AEV_EPA_WH_PER_GALLON / c->wh);
     check_energy(c, c->wh, c->bit_wh);
-  } else if (c->mpge < BEV_MPGE_MIN) {
+  } else if (low_and_impossible(c)) {
     low_mpge(c, 0);
     check_energy(c, c->wh, c->bit_wh);
   } else if (mpge_adj) {
