@@ -10,6 +10,10 @@
  *   speed=I@T:V       car I's speed at step T is V ("nan", "inf", -3, 900)
  *   slope=I@T:D       car I's slope at step T is D degrees ("nan", -80)
  *   teleport=I@T      SUMO teleports car I in step T
+ *   vanish=I@T        car I (departed before T) leaves in step T without
+ *                     arriving, as when another TraCI client removes it:
+ *                     from then on no state and in no arrived list; listed
+ *                     by vanished() in step T
  *   fail=T            the step to time T fails as libsumo's throw does
  *   fail_call=T       at time T, the first command (setAccel...) fails
  *   refuse_stop=1     every setStop fails, as SUMO's does for a stop it
@@ -38,11 +42,12 @@ struct aev_sumo {
   int cars, steps, step, fail_step, fail_call, calls_failed, refuse_stop;
   int term_on_close;
   int halted[MAX_CARS];
-  fake_event speed, slope, teleport;
+  fake_event speed, slope, teleport, vanish;
   double v[MAX_CARS];
   char ids[MAX_CARS][16];
   const char *departed[MAX_CARS], *arrived[MAX_CARS], *teleported[1];
-  size_t n_departed, n_arrived, n_teleported, n_state;
+  const char *vanished[1];
+  size_t n_departed, n_arrived, n_teleported, n_vanished, n_state;
   aev_sumo_vehicle_state state[MAX_CARS];
   char error[128];
 };
@@ -86,6 +91,7 @@ static aev_sumo *fake_new(void) {
     if (strcmp(tok, "speed") == 0) event(val, &s->speed);
     if (strcmp(tok, "slope") == 0) event(val, &s->slope);
     if (strcmp(tok, "teleport") == 0) event(val, &s->teleport);
+    if (strcmp(tok, "vanish") == 0) event(val, &s->vanish);
   }
   if (s->cars > MAX_CARS) s->cars = MAX_CARS;
   for (int i = 0; i < s->cars; i++)
@@ -123,8 +129,12 @@ static double fake_delta_t(aev_sumo *s) {
   return 1.0;
 }
 
+static int gone(const aev_sumo *s, int i) {
+  return s->vanish.set && s->vanish.car == i && s->step >= s->vanish.step;
+}
+
 static int present(const aev_sumo *s, int i) {
-  return s->step >= i + 1 && s->step < s->steps;
+  return s->step >= i + 1 && s->step < s->steps && !gone(s, i);
 }
 
 static int fake_step(aev_sumo *s, double *time_s) {
@@ -136,11 +146,15 @@ static int fake_step(aev_sumo *s, double *time_s) {
   }
   s->step++;
   *time_s = s->step;
-  s->n_departed = s->n_arrived = s->n_teleported = s->n_state = 0;
+  s->n_departed = s->n_arrived = s->n_teleported = s->n_vanished = 0;
+  s->n_state = 0;
   for (int i = 0; i < s->cars; i++) {
     if (s->step == i + 1) s->departed[s->n_departed++] = s->ids[i];
-    if (s->step == s->steps && s->step > i + 1)
+    if (s->step == s->steps && s->step > i + 1 && !gone(s, i))
       s->arrived[s->n_arrived++] = s->ids[i];
+    if (s->vanish.set && s->vanish.car == i && s->vanish.step == s->step &&
+        s->step > i + 1 && s->step < s->steps)
+      s->vanished[s->n_vanished++] = s->ids[i];
     if (!present(s, i)) continue;
     int old = s->step > i + 1;
     if (old && s->halted[i])
@@ -190,6 +204,12 @@ static size_t fake_state_count(const aev_sumo *s) {
 }
 static const aev_sumo_vehicle_state *fake_state(const aev_sumo *s, size_t i) {
   return &s->state[i];
+}
+static size_t fake_vanished_count(const aev_sumo *s) {
+  return s->n_vanished;
+}
+static const char *fake_vanished(const aev_sumo *s, size_t i) {
+  return s->vanished[i];
 }
 
 static int fake_vtype_exists(aev_sumo *s, const char *type_id, int *exists) {
@@ -325,6 +345,8 @@ static const aev_sumo_api fake_api = {
     .collided = fake_collided,
     .state_count = fake_state_count,
     .state = fake_state,
+    .vanished_count = fake_vanished_count,
+    .vanished = fake_vanished,
     .vtype_exists = fake_vtype_exists,
     .vehicle_info = fake_vehicle_info,
     .subscribe = fake_subscribe,

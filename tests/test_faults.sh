@@ -4,7 +4,8 @@
 # finished step and marked incomplete (run.json, battery.xml's comment).
 #   - values no vehicle can have, from the fake shim (tests/fake_sumo_shim.c,
 #     $FAKE_SHIM): NaN/inf/negative/absurd speeds, NaN/impossible slopes,
-#     a teleport; a throw in a step and in a command; SIGTERM
+#     a teleport, a vehicle another TraCI client removes; a throw in a step
+#     and in a command; SIGTERM
 #   - with the real SUMO (AEV_HAVE_SUMO=1): a refused port, a scenario error
 #     in the middle of the run (libsumo throws; the TraCI SUMO quits), the
 #     TraCI SUMO process killed from here, SIGINT and SIGTERM to aevsim
@@ -108,6 +109,22 @@ pycheck teleport column "$TMP/teleport" car2 teleports 1
 if grep -q '^20.000,car2,teleported,' "$TMP/teleport/strandings.csv"; then
   ok "teleport: recorded in strandings.csv"
 else fail teleport "no teleported event: $(excerpt "$TMP/teleport/strandings.csv")"; fi
+
+# A car another TraCI client removes (it vanishes without arriving): its row
+# says removed, it is not counted as arrived, the others finish.
+fake vanish "vanish=1@20"
+status "vehicle removed by another client" 0
+pycheck vanish outputs "$TMP/vanish" complete
+pycheck vanish column "$TMP/vanish" car1 completed 0
+pycheck vanish column "$TMP/vanish" car1 removed 1
+pycheck vanish column "$TMP/vanish" car1 arrival_s 20.000
+pycheck vanish column "$TMP/vanish" car0 completed 1
+pycheck vanish column "$TMP/vanish" car2 completed 1
+pycheck vanish json "$OUT" removed 1
+pycheck vanish json "$OUT" vehicles_arrived 2
+if grep -q '^20.000,car1,removed,' "$TMP/vanish/strandings.csv"; then
+  ok "vehicle removed by another client: a removed event in strandings.csv"
+else fail "vehicle removed by another client" "no removed event: $(excerpt "$TMP/vanish/strandings.csv")"; fi
 
 # A stranded car whose parking stop SUMO refuses: the refusal is recorded
 # after the stranding, and is not a SoC-floor event of its own.

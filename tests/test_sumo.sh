@@ -3,8 +3,8 @@
 # coupled run agrees with the offline powertrain, the powertrain's limits
 # reach SUMO, an empty battery strands the vehicle, libsumo and TraCI give the
 # same files, the outputs are valid, the SoC reaches SUMO's battery device,
-# errors are reported properly, and the --equip-* rules pick the right
-# vehicles.
+# errors are reported properly, a vehicle another TraCI client removes is
+# taken as removed, and the --equip-* rules pick the right vehicles.
 #
 # Usage: AEVSIM=/path/to/aevsim SUMO_HOME=/usr/share/sumo \
 #          bash tests/test_sumo.sh SOURCE_DIR SCRATCH_DIR
@@ -1172,6 +1172,136 @@ if [ "$rc" -eq 1 ] && grep -qF "sumo-gui not found" "$ERR"; then
   ok "--gui without sumo-gui on PATH: exit 1, 'sumo-gui not found'"
 else
   fail "--gui without sumo-gui on PATH" "exit $rc, want 1 and 'sumo-gui not found': $(excerpt "$ERR")"
+fi
+
+# ---- 7b. a second TraCI client removes an equipped vehicle --------------------
+# SUMO with two clients: aevsim (--connect, order 1) and a python client
+# (order 2) that removes flat0 at t = 30 s. libtraci's step then cannot
+# read the subscription of the vanished vehicle; the shim reads what was lost
+# by getters, and the run goes on: flat0 is removed (not arrived), and hill0,
+# on another road, gets the same row as when nothing is removed. Every
+# process is waited for with a bound and none is left behind.
+REMOVER=$TMP/remover.py
+cat >"$REMOVER" <<'PY'
+import os, sys
+sys.path.insert(0, os.path.join(os.environ.get("SUMO_HOME", "/usr/share/sumo"), "tools"))
+import traci  # noqa: E402
+port, victim, at = int(sys.argv[1]), sys.argv[2], float(sys.argv[3])
+traci.init(port)
+traci.setOrder(2)
+while traci.simulation.getMinExpectedNumber() > 0:
+    traci.simulationStep()
+    if victim and traci.simulation.getTime() >= at and victim in traci.vehicle.getIDList():
+        traci.vehicle.remove(victim)
+        print("removed", victim, "at", traci.simulation.getTime(), flush=True)
+        victim = ""
+traci.close()
+PY
+
+# wait_bounded PID SECONDS: waits for PID, killing it (SIGKILL) after SECONDS;
+# its exit status in $wrc (137 when it had to be killed).
+wait_bounded() {
+  local i
+  for ((i = 0; i < $2 * 10; i++)); do
+    kill -0 "$1" 2>/dev/null || break
+    sleep 0.1
+  done
+  kill -0 "$1" 2>/dev/null && kill -9 "$1" 2>/dev/null
+  wait "$1" 2>/dev/null
+  wrc=$?
+}
+
+# listening PORT: something listens on the TCP port PORT.
+listening() {
+  python3 - "$1" <<'PY'
+import sys
+want = "%04X" % int(sys.argv[1])
+for name in ("/proc/net/tcp", "/proc/net/tcp6"):
+    try:
+        lines = open(name).read().splitlines()[1:]
+    except OSError:
+        continue
+    for line in lines:
+        f = line.split()
+        if f[1].rsplit(":", 1)[1] == want and f[3] == "0A":
+            sys.exit(0)
+sys.exit(1)
+PY
+}
+
+# two_clients NAME VICTIM: SUMO, aevsim and the remover; outputs in $TMP/NAME,
+# aevsim's exit status in $arc, the remover's in $prc, SUMO's in $src.
+two_clients() {
+  local name=$1 victim=$2 port spid apid ppid i
+  port=$(free_port)
+  sumo -c "$STRAIGHT" --remote-port "$port" --num-clients 2 --no-step-log \
+    >"$TMP/$name.sumo.log" 2>&1 &
+  spid=$!
+  # aevsim gives up on a port after 3 s: it connects once SUMO listens
+  # (seen in /proc/net/tcp*: a test connection would take a client's place).
+  for ((i = 0; i < 100; i++)); do
+    listening "$port" && break
+    kill -0 "$spid" 2>/dev/null || break
+    sleep 0.1
+  done
+  "$AEVSIM" sumo --quiet --json --connect "localhost:$port" --client-order 1 \
+    --vehicle "$VEH" --outdir "$TMP/$name" >"$TMP/$name.json" 2>"$TMP/$name.err" &
+  apid=$!
+  python3 "$REMOVER" "$port" "$victim" 30 >"$TMP/$name.py.log" 2>&1 &
+  ppid=$!
+  wait_bounded "$apid" 120
+  arc=$wrc
+  wait_bounded "$ppid" 20
+  prc=$wrc
+  wait_bounded "$spid" 20
+  src=$wrc
+}
+
+if ! python3 -c "import sys; sys.path.insert(0, '${SUMO_HOME:-/usr/share/sumo}/tools'); import traci" 2>/dev/null; then
+  echo "# skipped: SUMO's python traci is not in \$SUMO_HOME/tools: a second TraCI client removes an equipped vehicle"
+else
+  two_clients two-none ""
+  if [ "$arc" -ne 0 ] || [ "$prc" -ne 0 ] || [ "$src" -ne 0 ]; then
+    fail "two TraCI clients, nothing removed" "aevsim exit $arc, the other client $prc, SUMO $src; stderr: $(excerpt "$TMP/two-none.err")"
+  fi
+  two_clients two-flat0 flat0
+  if [ "$arc" -eq 0 ] && [ "$prc" -eq 0 ] && [ "$src" -eq 0 ] &&
+    grep -q "^removed flat0 at 30" "$TMP/two-flat0.py.log"; then
+    ok "second TraCI client removes flat0 at 30 s: aevsim exit 0 (the remover and SUMO too)"
+  else
+    fail "second TraCI client removes flat0" "aevsim exit $arc, remover $prc ($(excerpt "$TMP/two-flat0.py.log")), SUMO $src; stderr: $(excerpt "$TMP/two-flat0.err")"
+  fi
+  got=$(python3 - "$TMP/two-flat0" "$TMP/two-none" <<'PY'
+import csv, os, sys
+def rows(d):
+    with open(os.path.join(d, "vehicles.csv"), newline="") as f:
+        return {r["id"]: r for r in csv.DictReader(f)}
+cut, ref = rows(sys.argv[1]), rows(sys.argv[2])
+bad = []
+f0 = cut.get("flat0")
+if not f0 or (f0["removed"], f0["completed"], f0["arrival_s"]) != ("1", "0", "30.000"):
+    bad.append("flat0 %s" % ({k: f0[k] for k in ("removed", "completed", "arrival_s")} if f0 else "missing"))
+if ref.get("flat0", {}).get("completed") != "1":
+    bad.append("flat0 did not complete when nothing is removed")
+if "hill0" not in cut or cut.get("hill0") != ref.get("hill0"):
+    bad.append("hill0 differs: %s / %s" % (cut.get("hill0"), ref.get("hill0")))
+with open(os.path.join(sys.argv[1], "strandings.csv")) as f:
+    if not any(l.startswith("30.000,flat0,removed,") for l in f):
+        bad.append("no removed event for flat0 in strandings.csv")
+print(" ".join(bad) if bad else "ok")
+PY
+)
+  if [ "$got" = ok ]; then
+    ok "second TraCI client removes flat0: flat0 removed 1, completed 0, arrival 30 s, a removed event; hill0's row as without the removal"
+  else
+    fail "second TraCI client removes flat0: vehicles.csv" "$got"
+  fi
+  if python3 -c 'import json, sys; d = json.load(open(sys.argv[1])); sys.exit(not (d["removed"] == 1 and d["vehicles_arrived"] == d["vehicles_equipped"] - 1))' \
+    "$TMP/two-flat0.json"; then
+    ok "second TraCI client removes flat0: --json removed 1, one equipped vehicle fewer arrived"
+  else
+    fail "second TraCI client removes flat0: --json" "$(excerpt "$TMP/two-flat0.json")"
+  fi
 fi
 
 # ---- 8. equip rules (grid, --end 900) -------------------------------------------

@@ -67,8 +67,8 @@ typedef struct {
   int stranded;     /* reached the SoC floor and stopped */
   int teleports;    /* SUMO teleported it (its history has a jump) */
   /* SUMO removed it before its destination (a collision with
-   * --collision.action remove, or --time-to-teleport.remove); arrival_s is
-   * when */
+   * --collision.action remove, or --time-to-teleport.remove), or another
+   * TraCI client did (--connect); arrival_s is when */
   int removed;
   aev_drive_metrics drive; /* of SUMO's realised speeds */
   /* SUMO's speed when it was equipped and in its last step (a trip from
@@ -152,7 +152,8 @@ typedef struct {
   int collisions; /* equipped vehicles in a collision (one per vehicle and
                      step) */
   int removed;    /* equipped vehicles SUMO removed before their
-                     destination (collision, time-to-teleport.remove) */
+                     destination (collision, time-to-teleport.remove, or
+                     another TraCI client's remove) */
   /* --equip-ids ids that no file of the scenario declares (a typo equips
    * nothing), and one of them */
   long undeclared_ids;

@@ -129,7 +129,8 @@ typedef struct {
   int limp_cap_pending; /* slowing down into limp mode */
   double limp_cap_mps;  /* the maximum speed set while slowing down */
   int teleported;       /* SUMO teleported it in this step */
-  int removed;          /* SUMO removed it before its destination */
+  int removed;          /* SUMO (or another TraCI client) removed it before
+                           its destination */
   double removed_s;     /* when */
   double waiting_s;     /* SUMO's waiting time (AEV_SUMO_SUB_WAITING) */
   double sumo_speed_mps, accel_mps2; /* SUMO's, over the last step */
@@ -320,7 +321,10 @@ typedef struct {
   int stranded_now;
   int cfg_loaded;
   int probe_battery; /* SUMO options may give vehicles a battery device */
-  long running;      /* vehicles on the road: departed minus arrived */
+  /* vehicles on the road: departed minus arrived, and minus the equipped
+   * ones that vanished (another TraCI client's removals of others are not
+   * seen) */
+  long running;
   /* Positions come with every step's subscription when every step is
    * sampled; otherwise they are fetched for the samples and events only
    * (each subscribed variable costs per vehicle and step, see
@@ -995,6 +999,20 @@ static aev_status one_step(run_ctx *c, aev_error *err) {
       c->sum->vehicles_arrived++;
       c->sum->arrived_moving += e->sumo_speed_mps > AEV_COUPLE_MOVING_MPS;
     }
+    fleet_remove(&c->fleet, e);
+  }
+  /* Equipped vehicles another TraCI client removed: gone without arriving
+   * (and without a state), like one SUMO removed. */
+  for (size_t i = 0; st == AEV_OK && i < c->api->vanished_count(c->sim); i++) {
+    fleet_entry *e = fleet_find(&c->fleet, c->api->vanished(c->sim, i));
+    c->running--; /* its departure was counted */
+    if (!e) continue;
+    if (!e->removed) {
+      e->removed = 1;
+      e->removed_s = t;
+      st = record_event(c, e, t, "removed", "", NAN, err);
+    }
+    if (st == AEV_OK) st = write_vehicle_row(c, e, e->removed_s, err);
     fleet_remove(&c->fleet, e);
   }
   if (st == AEV_OK && c->api->collided_count(c->sim) > 0)

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstring>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <netinet/in.h>
 #include <stdexcept>
@@ -18,6 +19,7 @@
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <unordered_set>
 #include <vector>
 
 #if AEV_SHIM_TRACI
@@ -47,6 +49,11 @@ public:
 struct aev_sumo {
   std::string error;
   std::vector<std::string> departed, arrived, teleported, collided;
+  std::vector<std::string> vanished; // subscribed, gone without arriving
+  // The vehicles subscribed and not arrived yet, with their subscribe()
+  // flags: to read them by getters in a step whose subscription results
+  // were cut short (step_recover).
+  std::map<std::string, int> subscribed;
   std::vector<std::string> ids;          // of the states below
   std::vector<std::string> lanes, roads; // of the states below
   std::vector<aev_sumo_vehicle_state> states;
@@ -376,9 +383,88 @@ double shim_delta_t(aev_sumo *s) {
   return s->dt;
 }
 
+// libtraci 1.15 throws this while it parses a step's subscription results
+// when one of them carries an error status: the answer for a vehicle that
+// another TraCI client removed. The results parsed before it are kept, the
+// rest of that step's answer is lost (it was received whole: the connection
+// stays in step), and SUMO drops that subscription. The simulation's own
+// subscription, the first made, comes first and is whole. (Its arrived list
+// is the one to use: Simulation::getArrivedIDList lists the removed vehicle
+// as arrived in that step, the subscription does not list it at all.)
+const char kSubscriptionError[] = "Subscription response error";
+
+// Did the simulation subscription's results come whole?
+bool whole(const libsumo::TraCIResults &sim) {
+  for (int var : kSimVars)
+    if (!sim.count(var)) return false;
+  return true;
+}
+
+// After a step whose subscription results were cut short: every subscribed
+// vehicle without a result is read by getters (the variables it subscribed),
+// or, when SUMO no longer knows it, is listed as vanished. Not on the net
+// (getIDList) is not enough to be gone: a vehicle in a teleport is off it,
+// and its subscription answers all the same.
+void step_recover(aev_sumo *s, libsumo::SubscriptionResults &all) {
+  const std::vector<std::string> list = api::Vehicle::getIDList();
+  const std::unordered_set<std::string> on_net(list.begin(), list.end());
+  for (auto it = s->subscribed.begin(); it != s->subscribed.end();) {
+    const std::string &id = it->first;
+    auto got = all.find(id);
+    if (got != all.end() && got->second.count(libsumo::VAR_SPEED)) {
+      ++it;
+      continue;
+    }
+    double speed = 0.0;
+    bool known = true;
+    if (on_net.count(id)) {
+      speed = api::Vehicle::getSpeed(id);
+    } else {
+      try {
+        speed = api::Vehicle::getSpeed(id);
+      } catch (const libsumo::TraCIException &) {
+        known = false;
+      }
+    }
+    if (!known) {
+      if (got != all.end()) all.erase(got);
+      s->vanished.push_back(id);
+      it = s->subscribed.erase(it);
+      continue;
+    }
+    const int flags = it->second;
+    libsumo::TraCIResults &r = all[id];
+    r[libsumo::VAR_SPEED] = std::make_shared<libsumo::TraCIDouble>(speed);
+    if (!(flags & AEV_SUMO_SUB_NO_SLOPE))
+      r[libsumo::VAR_SLOPE] =
+          std::make_shared<libsumo::TraCIDouble>(api::Vehicle::getSlope(id));
+    if (flags & AEV_SUMO_SUB_POSITION) {
+      r[libsumo::VAR_POSITION] = std::make_shared<libsumo::TraCIPosition>(
+          api::Vehicle::getPosition(id));
+      r[libsumo::VAR_LANEPOSITION] = std::make_shared<libsumo::TraCIDouble>(
+          api::Vehicle::getLanePosition(id));
+      r[libsumo::VAR_LANE_ID] =
+          std::make_shared<libsumo::TraCIString>(api::Vehicle::getLaneID(id));
+    }
+    if (flags & AEV_SUMO_SUB_WAITING)
+      r[libsumo::VAR_WAITING_TIME] = std::make_shared<libsumo::TraCIDouble>(
+          api::Vehicle::getWaitingTime(id));
+    ++it;
+  }
+}
+
 int shim_step(aev_sumo *s, double *time_s) {
   return sguard(s, [&] {
-    api::Simulation::step();
+    bool cut_short = false;
+    try {
+      api::Simulation::step();
+    } catch (const libsumo::TraCIException &e) {
+      if (std::strncmp(e.what(), kSubscriptionError,
+                       sizeof kSubscriptionError - 1) != 0 ||
+          !whole(api::Simulation::getSubscriptionResults()))
+        throw;
+      cut_short = true;
+    }
     // After the step that handled time t, SUMO's clock already reads
     // t + dt; the states (and SUMO's own outputs) are those of time t.
     *time_s = api::Simulation::getTime() - s->dt;
@@ -397,8 +483,12 @@ int shim_step(aev_sumo *s, double *time_s) {
     s->collided = as_list(sim, libsumo::VAR_COLLIDING_VEHICLES_IDS);
     s->min_expected =
         static_cast<int>(as_double(sim, libsumo::VAR_MIN_EXPECTED_VEHICLES));
-    const libsumo::SubscriptionResults all =
+    for (const std::string &id : s->arrived)
+      s->subscribed.erase(id);
+    s->vanished.clear();
+    libsumo::SubscriptionResults all =
         api::Vehicle::getAllSubscriptionResults();
+    if (cut_short) step_recover(s, all);
     size_t n = all.size();
     s->ids.resize(n);
     s->lanes.resize(n);
@@ -470,6 +560,12 @@ size_t shim_state_count(const aev_sumo *s) {
 const aev_sumo_vehicle_state *shim_state(const aev_sumo *s, size_t i) {
   return &s->states[i];
 }
+size_t shim_vanished_count(const aev_sumo *s) {
+  return s->vanished.size();
+}
+const char *shim_vanished(const aev_sumo *s, size_t i) {
+  return s->vanished[i].c_str();
+}
 
 int shim_vtype_exists(aev_sumo *s, const char *type_id, int *exists) {
   return sguard(s, [&] {
@@ -522,11 +618,12 @@ int shim_subscribe(aev_sumo *s, const char *id, int flags) {
             : (flat ? kFlatMotionVars : kMotionVars);
     if (!(flags & AEV_SUMO_SUB_WAITING)) {
       api::Vehicle::subscribe(id, vars);
-      return;
+    } else {
+      std::vector<int> more = vars;
+      more.push_back(libsumo::VAR_WAITING_TIME);
+      api::Vehicle::subscribe(id, more);
     }
-    std::vector<int> more = vars;
-    more.push_back(libsumo::VAR_WAITING_TIME);
-    api::Vehicle::subscribe(id, more);
+    s->subscribed[id] = flags;
   });
 }
 
@@ -603,6 +700,8 @@ extern "C" const aev_sumo_api AEV_SHIM_TABLE = {
     shim_collided,
     shim_state_count,
     shim_state,
+    shim_vanished_count,
+    shim_vanished,
     shim_vtype_exists,
     shim_vehicle_info,
     shim_subscribe,

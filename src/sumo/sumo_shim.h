@@ -9,8 +9,10 @@
  * Every entry point catches every exception (libsumo::TraCIException,
  * libsumo::FatalTraCIError, tcpip::SocketException, std::exception, ...)
  * and returns 0 on success or -1 with a message; nothing C++ crosses here.
- * Per-step data come from subscriptions in both backends. Strings returned
- * by the shim belong to the session and stay valid until the next step. */
+ * Per-step data come from subscriptions in both backends (from getters in
+ * a step whose subscription results libtraci could not read whole: see
+ * vanished). Strings returned by the shim belong to the session and stay
+ * valid until the next step. */
 #ifndef AEV_SUMO_SHIM_H
 #define AEV_SUMO_SHIM_H
 
@@ -20,7 +22,7 @@
 extern "C" {
 #endif
 
-#define AEV_SUMO_SHIM_ABI 9
+#define AEV_SUMO_SHIM_ABI 10
 
 /* subscribe() flags */
 #define AEV_SUMO_SUB_POSITION 1
@@ -97,6 +99,11 @@ typedef struct aev_sumo_api {
   /* Subscribed vehicles present after the step. */
   size_t (*state_count)(const aev_sumo *s);
   const aev_sumo_vehicle_state *(*state)(const aev_sumo *s, size_t i);
+  /* Subscribed vehicles that left the simulation in the step without
+   * arriving (removed by another TraCI client): they have no state and are
+   * in no arrived list. */
+  size_t (*vanished_count)(const aev_sumo *s);
+  const char *(*vanished)(const aev_sumo *s, size_t i);
 
   /* Known vType ids (after start). */
   int (*vtype_exists)(aev_sumo *s, const char *type_id, int *exists);
