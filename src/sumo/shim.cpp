@@ -341,10 +341,17 @@ int shim_connect(const char *host, int port, int order, aev_sumo **out,
       api::Simulation::init(port, 2, host);
     } catch (const std::exception &e) {
       // Nothing was connected, so nothing "broke": say what to check.
+      // After its last retry libtraci closes the socket it never opened and
+      // reports that ("send failed: Broken pipe"), which says nothing; its
+      // retries, printed above, give the reason (e.g. "Connection refused").
+      const std::string why = e.what();
       throw std::runtime_error(
           "no SUMO accepted the connection (is one running there with "
           "--remote-port " +
-          std::to_string(port) + "?): " + e.what());
+          std::to_string(port) + "?)" +
+          (why.find("Broken pipe") != std::string::npos
+               ? std::string("; libtraci's attempts are printed above")
+               : ": " + why));
     }
     s->open = true;
     if (order > 0) api::Simulation::setOrder(order);
