@@ -32,9 +32,14 @@ HEAD
   done
 }
 
-out=$(page | sed "s#$SRC/#<source>/#g")
+out=$(page | SRC=$SRC python3 -c 'import os, sys; sys.stdout.write(sys.stdin.read().replace(os.environ["SRC"] + "/", "<source>/"))')
+# The help wraps its lines around the built-in default paths, whose length
+# depends on where the tree is; the check therefore compares the words, not
+# the line breaks.
+words() { tr -s '[:space:]' ' '; }
 if [ "$CHECK" = --check ]; then
-  if ! diff -u "$SRC/docs/cli.md" <(printf '%s\n' "$out"); then
+  if [ "$(words <"$SRC/docs/cli.md")" != "$(printf '%s\n' "$out" | words)" ]; then
+    diff -u "$SRC/docs/cli.md" <(printf '%s\n' "$out")
     echo "docs/cli.md is not what the program prints: run" \
       "scripts/cli-reference.sh BUILD/aevsim . > docs/cli.md" >&2
     exit 1

@@ -254,8 +254,8 @@ REASONS = {"trip shorter than the minimum (or of no distance)": "short_trip",
            "still driving at the end of the run": "running_at_end",
            "teleported by SUMO": "teleported",
            "stranded at the SoC floor": "stranded",
-           "removed by SUMO before its destination (a collision, or "
-           "time-to-teleport.remove)": "removed",
+           "removed before its destination (by SUMO: a collision, "
+           "time-to-teleport.remove; or by another TraCI client)": "removed",
            "equipped with another vehicle file": "other_vehicle_file"}
 
 def counted_rows(outdir):

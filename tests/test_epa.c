@@ -479,6 +479,18 @@ static void test_load_spreadsheet_forms(void **state) {
                "'NA' is not a number");
   expect_error("sep_only", "sep=,\n", AEV_ERR_PARSE, 0, NULL,
                "no header after the \"sep=,\" line");
+  /* padded by a spreadsheet that saved it again */
+  snprintf(text, sizeof text, "sep=,,,,\n%s%s", HEADER, GOOD_ROW);
+  rows = load_ok("sep_padded", text, &n);
+  assert_int_equal(n, 1);
+  assert_int_equal(rows[0].line, 3);
+  aev_epa_free(&rows);
+  /* a separator the header does not use: named in the message */
+  snprintf(text, sizeof text, "sep=;\n%s%s", HEADER, GOOD_ROW);
+  expect_error("sep_wrong", text, AEV_ERR_PARSE, 2, NULL,
+               "its separator is the one the \"sep=\" line above names");
+  /* "sep=" with no usable separator is no sep= line */
+  expect_error("sep_quote", "sep=\"\n", AEV_ERR_PARSE, 1, NULL, "no header");
 }
 
 static int valid_utf8(const char *s) {
@@ -685,37 +697,55 @@ static void test_check_kwh_per_100mi(void **state) {
                    AEV_EPA_UDDS_MPGE | AEV_EPA_UDDS_WH | AEV_EPA_HWFET_MPGE |
                        AEV_EPA_HWFET_WH);
   assert_contains(reason, "UDDS: 21.4 \"MPGe\" is below 50");
-  assert_contains(reason, "HWFET: 24.6 \"MPGe\" is below 50, which no BEV is "
-                          "and this car cannot be: it would mean 1370 Wh/mi");
+  assert_contains(
+      reason, "HWFET: 24.6 \"MPGe\" is below 50, which no BEV is "
+              "known to be and this car cannot be: it would mean 1370 Wh/mi");
   assert_contains(reason, "it looks like kWh/100 mi");
   assert_contains(reason, "214 Wh/mi");
   assert_true(strstr(reason, "typing error") == NULL);
 }
 
-/* A 9,500 lb truck's genuine figures below 50 MPGe, which its road load
- * allows as MPGe, are not taken for kWh/100 mi; one its road load rules out
- * as MPGe still is. Bands: UDDS 252-924 Wh/mi, HWFET 335-687. */
+/* "MPGe" below 50 on heavy vehicles. Kept when the car's road load allows
+ * it as MPGe and rules out the kWh/100 mi reading; flagged as undecidable
+ * (and not re-read) when both fit; flagged as before when the road load
+ * rules it out as MPGe. Bands: TRUCK UDDS 252-924, HWFET 335-687 Wh/mi;
+ * HEAVY HWFET 587-1132 Wh/mi. */
 static void test_check_heavy_low_mpge(void **state) {
   (void)state;
   static const aev_cycle_wheel_energy TRUCK_U = {480.0, 250.0, 0.0};
   static const aev_cycle_wheel_energy TRUCK_H = {420.0, 60.0, 0.0};
+  static const aev_cycle_wheel_energy HEAVY_U = {600.0, 250.0, 0.0};
+  static const aev_cycle_wheel_energy HEAVY_H = {700.0, 60.0, 0.0};
   char reason[1024];
-  aev_epa_row r = crafted(49.0, 52.0, 687.9, 648.2);
-  assert_int_equal(check(&r, &TRUCK_U, &TRUCK_H, reason, sizeof reason), 0);
-  r = crafted(49.0, 52.0, NAN, NAN);
-  assert_int_equal(check(&r, &TRUCK_U, &TRUCK_H, reason, sizeof reason), 0);
-  /* HWFET 45 MPGe is 749 Wh/mi, above what its road load allows */
-  r = crafted(49.0, 45.0, 687.9, 749.0);
+  double likely[2];
+  /* 45 MPGe is 749 Wh/mi, which HEAVY allows; 450 Wh/mi it does not */
+  aev_epa_row r = crafted(60.0, 45.0, 561.8, 749.0);
+  assert_int_equal(check(&r, &HEAVY_U, &HEAVY_H, reason, sizeof reason), 0);
+  /* UDDS 49 MPGe: 688 and 490 Wh/mi both fit TRUCK */
+  r = crafted(49.0, 52.0, 687.9, 648.2);
+  assert_int_equal(check(&r, &TRUCK_U, &TRUCK_H, reason, sizeof reason),
+                   AEV_EPA_UDDS_MPGE | AEV_EPA_UDDS_WH);
+  assert_contains(reason, "UDDS: 49.0 \"MPGe\" is below 50, which no BEV is "
+                          "known to be");
+  assert_contains(reason, "as MPGe it would mean 688 Wh/mi, which this car's "
+                          "road load allows");
+  assert_contains(reason, "the two readings cannot be told apart");
+  assert_true(strstr(reason, "re-derive") == NULL);
+  assert_int_equal(aev_epa_check_reread(&r, &TRUCK_U, &TRUCK_H, reason,
+                                        sizeof reason, likely),
+                   AEV_EPA_UDDS_MPGE | AEV_EPA_UDDS_WH);
+  assert_true(isnan(likely[0]) && isnan(likely[1]));
+  /* HWFET 45 MPGe is 749 Wh/mi, above what TRUCK allows: kWh/100 mi */
+  r = crafted(52.0, 45.0, 648.2, 749.0);
   assert_int_equal(check(&r, &TRUCK_U, &TRUCK_H, reason, sizeof reason),
                    AEV_EPA_HWFET_MPGE | AEV_EPA_HWFET_WH);
   assert_contains(reason, "HWFET: 45.0 \"MPGe\" is below 50");
   assert_contains(reason, "this car cannot be: it would mean 749 Wh/mi");
-  assert_true(strstr(reason, "UDDS") == NULL ||
-              strstr(reason, "UDDS:") == NULL);
+  assert_true(strstr(reason, "UDDS:") == NULL);
   /* without wheel energies the physics cannot vouch for it: flagged */
-  r = crafted(49.0, 52.0, 687.9, 648.2);
+  r = crafted(60.0, 45.0, 561.8, 749.0);
   assert_int_equal(check(&r, NULL, NULL, reason, sizeof reason),
-                   AEV_EPA_UDDS_MPGE | AEV_EPA_UDDS_WH);
+                   AEV_EPA_HWFET_MPGE | AEV_EPA_HWFET_WH);
 }
 
 /* The kWh/100 mi reading as numbers (aev_epa_check_reread), where the

@@ -213,7 +213,9 @@ fi
 port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 run sumo --connect "localhost:$port" --vehicle "$VEH" --outdir "$TMP/refused" --quiet
 status "refused port" 1
-says "refused port" "cannot connect to SUMO at localhost:$port"
+says "refused port" "cannot connect to SUMO at localhost:$port" \
+  "no SUMO accepted the connection (is one running there with --remote-port $port?); libtraci's attempts are printed above" \
+  "Connection refused"
 if [ -e "$TMP/refused/run.json" ]; then fail "refused port" "outputs were opened"; else
   ok "refused port: no outputs opened"; fi
 

@@ -72,8 +72,8 @@ const char *cmp_reason_text(int reason) {
   case CMP_TELEPORTED:
     return "teleported by SUMO";
   case CMP_REMOVED:
-    return "removed by SUMO before its destination (a collision, or "
-           "time-to-teleport.remove)";
+    return "removed before its destination (by SUMO: a collision, "
+           "time-to-teleport.remove; or by another TraCI client)";
   case CMP_STRANDED:
     return "stranded at the SoC floor";
   case CMP_SHORT:

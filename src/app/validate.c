@@ -892,13 +892,19 @@ aev_status aev_validate_run(const aev_validate_options *o,
   if (st == AEV_OK && o->outdir) st = aev__make_dirs(o->outdir, err);
   if (st == AEV_OK && o->outdir) {
     /* An earlier run's reread.csv or plot that this run does not write
-     * would contradict its validation.csv (the CLI has refused inputs of
-     * these names). */
+     * would contradict its validation.csv. Never an input of this run (the
+     * CLI refuses those names; a library caller may not), nor a cut path. */
     static const char *const optional_outputs[] = {
         "reread.csv", "validation.png", "validation.svg"};
     for (size_t i = 0; i < 3; i++) {
       char stale[sizeof r->reread_path];
-      snprintf(stale, sizeof stale, "%s/%s", o->outdir, optional_outputs[i]);
+      int len = snprintf(stale, sizeof stale, "%s/%s", o->outdir,
+                         optional_outputs[i]);
+      if (len < 0 || (size_t)len >= sizeof stale ||
+          aev__same_file(stale, o->epa_path) ||
+          (o->train_path && aev__same_file(stale, o->train_path)) ||
+          aev__same_file(stale, o->assumptions_path))
+        continue;
       remove(stale);
     }
     st = write_csv(o, r, err);

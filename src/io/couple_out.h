@@ -97,7 +97,8 @@ typedef struct {
    * from rest to rest has both near 0 (docs/coupling.md) */
   double speed_first_mps, speed_last_mps;
   /* SUMO removed it before its destination (a collision with
-   * --collision.action remove, or --time-to-teleport.remove): arrival_s is
+   * --collision.action remove, or --time-to-teleport.remove; or another
+   * TraCI client did): arrival_s is
    * when, and completed is 0 */
   int removed;
 } aev_couple_vehicle_row;

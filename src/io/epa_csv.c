@@ -297,6 +297,19 @@ static char find_separator(const char *line) {
   return tab ? '\t' : (semicolon ? ';' : ',');
 }
 
+/* The separator a spreadsheet's "sep=X" line names (X one of , ; tab |),
+ * or '\0' for another line. A sheet saved again pads the line with more
+ * separators ("sep=,,,,"), which are accepted. */
+static char sep_line(const char *line) {
+  if ((line[0] | 0x20) != 's' || (line[1] | 0x20) != 'e' ||
+      (line[2] | 0x20) != 'p' || line[3] != '=' || line[4] == '\0' ||
+      strchr(",;\t|", line[4]) == NULL)
+    return '\0';
+  for (const char *p = line + 5; *p != '\0'; p++)
+    if (*p != line[4]) return '\0';
+  return line[4];
+}
+
 static aev_status read_header(epa_reader *r, aev_error *err) {
   aev_status st = AEV_OK;
   int rc;
@@ -309,10 +322,8 @@ static aev_status read_header(epa_reader *r, aev_error *err) {
                          "columns (make, model, ..., hwfet_wh_per_mi_ac)",
                          r->path);
   /* A spreadsheet's "sep=;" line names the separator; the header follows. */
-  if (strlen(r->buf) == 5 && (r->buf[0] | 0x20) == 's' &&
-      (r->buf[1] | 0x20) == 'e' && (r->buf[2] | 0x20) == 'p' &&
-      r->buf[3] == '=') {
-    const char sep = r->buf[4];
+  const char sep = sep_line(r->buf);
+  if (sep != '\0') {
     while ((rc = read_line(r, &st, err)) == 1 && !is_content(r->buf)) {
     }
     if (rc < 0) return st;
@@ -357,9 +368,12 @@ static aev_status read_header(epa_reader *r, aev_error *err) {
     return aev_error_set(err, AEV_ERR_PARSE,
                          "%s:%zu: no header: the first line must name the "
                          "columns (make, model, test_vehicle_id, ..., "
-                         "hwfet_wh_per_mi_ac), got '%.*s'",
+                         "hwfet_wh_per_mi_ac), got '%.*s'%s",
                          r->path, r->line, (int)aev__utf8_prefix(r->buf, 60),
-                         r->buf);
+                         r->buf,
+                         sep != '\0' ? " (its separator is the one the "
+                                       "\"sep=\" line above names)"
+                                     : "");
   for (int k = 0; k < COL_COUNT; k++) {
     if (r->name[k] != NULL || col_optional(k)) continue;
     int others = 0;

@@ -18,10 +18,12 @@
  * b. kWh/100 mi in the MPGe column. (1) MPGe ~ Wh/mi / 10 within 10 % (the
  *    rounding of a kWh/100 mi figure to 0.1 and a source that took it from a
  *    different run), tested only when the product test (a) fails: a genuine
- *    580 Wh/mi car has MPGe = 58 ~ 580 / 10. (2) MPGe below 50 that the car's
- *    physics (c) rules out as MPGe (a heavy truck's genuine 49 MPGe, 688
- *    Wh/mi, is kept; without wheel energies every one is flagged): energy use
- * in kWh/100 mi lies between ~15 and ~45 for light-duty BEVs, while no BEV
+ *    580 Wh/mi car has MPGe = 58 ~ 580 / 10. (2) MPGe below 50, unless the
+ *    car's physics (c) allows it as MPGe and rules out the kWh/100 mi
+ *    reading (a heavy truck's 49 MPGe that cannot be 490 Wh/mi is kept;
+ *    where both readings fit it is flagged as undecidable and not re-read;
+ *    without wheel energies every one is flagged): energy use in kWh/100 mi
+ *    lies between ~15 and ~45 for light-duty BEVs, while no BEV
  *    reaches 50 unadjusted MPGe from above: the least efficient one, the 2022
  *    GMC Hummer EV (9,000 lb), is rated 47 MPGe combined on the label (EPA
  *    filings), about 47 / 0.7 = 67 unadjusted; the least efficient labelled
@@ -103,6 +105,7 @@ typedef struct {
   int label;        /* found label-adjusted */
   double trusted;   /* the AC Wh/mi that passed, else NAN */
   int low;          /* (b2) "MPGe" below any BEV's: the head says so */
+  int low_both;     /* (b2) and both readings fit the car: undecidable */
   int brief;        /* the other cycle already explained b2's bound */
   double kwh_guess; /* 10 x "MPGe" when that fits the band, else NAN */
   double kwh_ratio; /* the UDDS/HWFET ratio that reading gives, if refused */
@@ -203,16 +206,23 @@ static void low_mpge(cycle_eval *c, int consistent) {
   c->flags |= c->bit_mpge | (consistent ? c->bit_wh : 0);
   c->low = 1;
   say(c->head, sizeof c->head,
-      " %s: %.1f \"MPGe\" is below %.0f, which no BEV is", c->name, c->mpge,
-      BEV_MPGE_MIN);
+      " %s: %.1f \"MPGe\" is below %.0f, which no BEV is known to be", c->name,
+      c->mpge, BEV_MPGE_MIN);
   if (!c->brief)
     say(c->head, sizeof c->head,
         " (the least efficient, the GMC Hummer EV, has ~67 unadjusted MPGe)");
-  if (c->we != NULL)
+  const double as_mpge = AEV_EPA_WH_PER_GALLON / c->mpge;
+  c->low_both = in_band(c, as_mpge); /* the kWh reading fits too */
+  if (c->low_both)
+    say(c->head, sizeof c->head,
+        "; as MPGe it would mean %.0f Wh/mi, which this car's road load "
+        "allows (%.0f-%.0f Wh/mi)",
+        as_mpge, c->lo, c->hi);
+  else if (c->we != NULL)
     say(c->head, sizeof c->head,
         " and this car cannot be: it would mean %.0f Wh/mi, outside the "
         "%.0f-%.0f Wh/mi its road load allows",
-        AEV_EPA_WH_PER_GALLON / c->mpge, c->lo, c->hi);
+        as_mpge, c->lo, c->hi);
   if (consistent)
     say(c->head, sizeof c->head, ", and its %.1f Wh/mi is just 33,705 / %.1f",
         c->wh, c->mpge);
@@ -223,7 +233,19 @@ static void low_mpge(cycle_eval *c, int consistent) {
 static void low_finish(cycle_eval *c, double lo, double hi) {
   if (!c->low) return;
   const double guess = 10.0 * c->mpge;
-  if (c->we == NULL) {
+  if (c->low_both && isfinite(c->kwh_ratio)) {
+    say(c->head, sizeof c->head,
+        "; read as kWh/100 mi it would be %.0f Wh/mi, which the %s figure "
+        "(%.1f Wh/mi) rules out (the UDDS/HWFET ratio would be %.2f, "
+        "outside the %.2f-%.2f this car allows): the MPGe reading is the "
+        "likelier, but below any known BEV's: check the source.",
+        guess, c->kwh_other_name, c->kwh_other, c->kwh_ratio, lo, hi);
+  } else if (c->low_both) {
+    say(c->head, sizeof c->head,
+        "; read as kWh/100 mi it would be %.0f Wh/mi, which fits as well: "
+        "the two readings cannot be told apart; check the source.",
+        guess);
+  } else if (c->we == NULL) {
     say(c->head, sizeof c->head,
         "; it looks like kWh/100 mi (%.0f Wh/mi, %.1f MPGe).", guess,
         AEV_EPA_WH_PER_GALLON / guess);
@@ -251,10 +273,14 @@ static void low_finish(cycle_eval *c, double lo, double hi) {
   }
 }
 
-/* (b2) applies to an "MPGe" below any BEV's that this car's physics rules
- * out as MPGe too: a heavy truck's genuine 49 MPGe (688 Wh/mi) is kept. */
-static int low_and_impossible(const cycle_eval *c) {
-  return c->mpge < BEV_MPGE_MIN && !in_band(c, AEV_EPA_WH_PER_GALLON / c->mpge);
+/* (b2) applies to an "MPGe" below any BEV's unless this car's physics
+ * allows it as MPGe and rules it out as kWh/100 mi: a heavy truck's 49
+ * MPGe (688 Wh/mi) that cannot be 490 Wh/mi is kept; one that could be
+ * either is flagged as undecidable, and not re-read. */
+static int low_and_undecided(const cycle_eval *c) {
+  return c->mpge < BEV_MPGE_MIN &&
+         (!in_band(c, AEV_EPA_WH_PER_GALLON / c->mpge) ||
+          in_band(c, 10.0 * c->mpge));
 }
 
 static int near(double x, double want, double tol) {
@@ -267,7 +293,7 @@ static void eval_cycle(cycle_eval *c) {
   const double wm = has_m ? AEV_EPA_WH_PER_GALLON / c->mpge : NAN;
   if (!has_m && !has_w) return;
   if (!has_w) {
-    if (low_and_impossible(c))
+    if (low_and_undecided(c))
       low_mpge(c, 0);
     else
       check_energy(c, wm, c->bit_mpge);
@@ -283,7 +309,7 @@ static void eval_cycle(cycle_eval *c) {
   const int mpge_adj = near(prod, LABEL_FACTOR, CONSISTENCY_TOL);
   const int wh_adj = near(prod, 1.0 / LABEL_FACTOR, CONSISTENCY_TOL);
   if (consistent) {
-    if (low_and_impossible(c))
+    if (low_and_undecided(c))
       low_mpge(c, 1);
     else
       check_energy(c, c->wh, c->bit_mpge | c->bit_wh);
@@ -294,7 +320,7 @@ static void eval_cycle(cycle_eval *c) {
         "kWh/100 mi; the MPGe is 33,705 / %.1f = %.1f.",
         c->name, c->mpge, c->wh, c->wh, AEV_EPA_WH_PER_GALLON / c->wh);
     check_energy(c, c->wh, c->bit_wh);
-  } else if (low_and_impossible(c)) {
+  } else if (low_and_undecided(c)) {
     low_mpge(c, 0);
     check_energy(c, c->wh, c->bit_wh);
   } else if (mpge_adj) {
@@ -424,7 +450,7 @@ static void setup(cycle_eval *c, const char *name, double mpge, double wh,
  * "MPGe" below any BEV's that fits the car, on its own and against the
  * other cycle. */
 static double reread(const cycle_eval *c) {
-  return c->low && c->we != NULL && isfinite(c->kwh_guess) &&
+  return c->low && !c->low_both && c->we != NULL && isfinite(c->kwh_guess) &&
                  !isfinite(c->kwh_ratio)
              ? c->kwh_guess
              : NAN;
