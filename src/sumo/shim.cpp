@@ -429,7 +429,10 @@ void step_recover(aev_sumo *s, libsumo::SubscriptionResults &all) {
     } else {
       try {
         speed = api::Vehicle::getSpeed(id);
-      } catch (const libsumo::TraCIException &) {
+      } catch (const libsumo::TraCIException &e) {
+        // "Vehicle 'ID' is not known": gone. Any other answer is not
+        // understood here and fails the step, as it did before.
+        if (std::strstr(e.what(), "is not known") == nullptr) throw;
         known = false;
       }
     }
