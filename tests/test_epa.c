@@ -616,6 +616,31 @@ static void test_error_field_count(void **state) {
                "15 fields, but the header (line 1) has 14");
   snprintf(text, sizeof text, "%sFord,Mach-E\n", HEADER);
   expect_error("fields_fewer", text, AEV_ERR_PARSE, 2, NULL, "2 fields");
+  /* a row short of required fields, even if the rest are optional */
+  snprintf(text, sizeof text, "%sFord,Mach-E RWD,MMA30159,0,RWD,266,4750\n",
+           HEADER);
+  expect_error("fields_short_required", text, AEV_ERR_PARSE, 2, NULL,
+               "7 fields, but the header (line 1) has 14");
+}
+
+/* What exporters do to a row's ends: trailing empty cells trimmed (the
+ * results of a car not tested) or added (",,," up to a wider sheet). */
+static void test_load_ragged_rows(void **state) {
+  (void)state;
+  char text[1024];
+  snprintf(text, sizeof text,
+           "%sFord,Mach-E RWD,MMA30159,0,RWD,266,4750,31.43,0.1279,0.02152\n"
+           "Ford,Mach-E RWD,MMA30159,1,RWD,266,4750,31.43,0.1279,0.02152,"
+           "157.4,136.9,214.1,246.2,,,\n",
+           HEADER);
+  size_t n = 0;
+  aev_epa_row *rows = load_ok("ragged", text, &n);
+  assert_int_equal(n, 2);
+  assert_float_equal(rows[0].c_lbf_per_mph2, 0.02152, 0.0);
+  assert_true(isnan(rows[0].udds_mpge) && isnan(rows[0].hwfet_wh_per_mi));
+  assert_int_equal(rows[1].config, 1);
+  assert_float_equal(rows[1].hwfet_wh_per_mi, 246.2, 0.0);
+  aev_epa_free(&rows);
 }
 
 static void test_error_quotes(void **state) {
@@ -1020,6 +1045,7 @@ int main(void) {
       cmocka_unit_test(test_error_missing_column),
       cmocka_unit_test(test_optional_columns),
       cmocka_unit_test(test_load_spreadsheet_forms),
+      cmocka_unit_test(test_load_ragged_rows),
       cmocka_unit_test(test_error_long_text_utf8),
       cmocka_unit_test(test_error_duplicate_column),
       cmocka_unit_test(test_error_not_a_number),

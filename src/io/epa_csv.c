@@ -517,14 +517,36 @@ static double road_load_not_positive_at(double a, double b, double c) {
 }
 
 /* The row's structure: what no row can be read without. */
-static aev_status check_fields(const epa_reader *r, aev_error *err) {
-  if (r->nfields != r->header_fields)
+/* Exporters that trim a row's trailing empty cells, or add empty ones: a
+ * row short of fields that are all optional columns (or columns aevsim
+ * does not read) gets them as empty cells; empty fields beyond the
+ * header's are dropped. Anything else is a field count error. */
+static int fields_fit(epa_reader *r, aev_error *err) {
+  static char empty[1];
+  if (r->nfields > r->header_fields) {
+    for (size_t i = r->header_fields; i < r->nfields; i++)
+      if (r->fields[i][0] != '\0') return 0;
+    r->nfields = r->header_fields;
+    return 1;
+  }
+  for (int k = 0; k < COL_COUNT; k++)
+    if (r->name[k] != NULL && r->index[k] >= r->nfields && !col_optional(k))
+      return 0;
+  while (r->nfields < r->header_fields)
+    if (push_field(r, empty, err) != AEV_OK) return -1;
+  return 1;
+}
+
+static aev_status check_fields(epa_reader *r, aev_error *err) {
+  const size_t given = r->nfields;
+  int fit = r->nfields == r->header_fields ? 1 : fields_fit(r, err);
+  if (fit < 0) return AEV_ERR_NOMEM;
+  if (!fit)
     return aev_error_set(err, AEV_ERR_PARSE,
                          "%s:%zu: %zu field%s, but the header (line %zu) has "
                          "%zu (quote a text that contains '%c')",
-                         r->path, r->line, r->nfields,
-                         r->nfields == 1 ? "" : "s", r->header_line,
-                         r->header_fields, r->sep);
+                         r->path, r->line, given, given == 1 ? "" : "s",
+                         r->header_line, r->header_fields, r->sep);
   if (r->line > INT_MAX)
     return aev_error_set(err, AEV_ERR_RANGE, "%s:%zu: too many lines", r->path,
                          r->line);
