@@ -623,6 +623,30 @@ static void test_error_field_count(void **state) {
                "7 fields, but the header (line 1) has 14");
 }
 
+/* A quoted cell with line breaks (RFC 4180): the record spans lines and is
+ * named by its first; the rows after it keep their own line numbers. */
+static void test_load_multiline_cell(void **state) {
+  (void)state;
+  char text[2048];
+  snprintf(text, sizeof text,
+           "make,model,note,test_vehicle_id,config,drive,rated_hp,etw_lb,"
+           "target_a_lbf,target_b_lbf_per_mph,target_c_lbf_per_mph2\r\n"
+           "Ford,\"Mach-E\r\nRWD\",\"tested twice\r\n\r\n(see \"\"B\"\")\","
+           "MMA30159,0,RWD,266,4750,31.43,0.1279,0.02152\r\n"
+           "Ford,Mach-E 19\" wheels,,MMA30160,1,RWD,266,4750,31.43,0.1279,"
+           "0.02152\r\n");
+  size_t n = 0;
+  aev_epa_row *rows = load_ok("multiline", text, &n);
+  assert_int_equal(n, 2);
+  assert_int_equal(rows[0].line, 2);
+  assert_string_equal(rows[0].model, "Mach-E RWD"); /* the break: a space */
+  assert_float_equal(rows[0].c_lbf_per_mph2, 0.02152, 0.0);
+  assert_int_equal(rows[1].line, 6);
+  /* a quote inside an unquoted cell is a character, not a quote */
+  assert_string_equal(rows[1].model, "Mach-E 19\" wheels");
+  aev_epa_free(&rows);
+}
+
 /* What exporters do to a row's ends: trailing empty cells trimmed (the
  * results of a car not tested) or added (",,," up to a wider sheet). */
 static void test_load_ragged_rows(void **state) {
@@ -646,12 +670,32 @@ static void test_load_ragged_rows(void **state) {
 static void test_error_quotes(void **state) {
   (void)state;
   char text[1024];
+  /* a quote left open to the end of the file */
+  snprintf(text, sizeof text,
+           "%s%s\"Lucid USA, Inc,Lucid Air,2022111,0,AWD,1111,5500,34.19,"
+           "0.1331,0.01444,155.4,152.6,216.9,220.9\n",
+           HEADER, GOOD_ROW);
+  expect_error("unterminated", text, AEV_ERR_PARSE, 3, "make",
+               "unterminated quote: a field that starts with '\"' must end "
+               "with '\"', and the file ends inside it");
+  /* a stray quote that the next line's first quote closes: named by the
+   * line it opens on */
   snprintf(text, sizeof text,
            "%s\"Lucid USA, Inc,Lucid Air,2022111,0,AWD,1111,5500,34.19,0.1331,"
            "0.01444,155.4,152.6,216.9,220.9\n%s",
            HEADER, GOOD_ROW);
-  expect_error("unterminated", text, AEV_ERR_PARSE, 2, "make",
-               "unterminated quote");
+  expect_error("stray_quote", text, AEV_ERR_PARSE, 2, "make",
+               "after the closing quote");
+  /* a stray quote never closed stops after 100 lines, not at the end */
+  char *big = malloc(100 * sizeof GOOD_ROW + 2048);
+  assert_non_null(big);
+  int len = snprintf(big, 2048, "%s\"Lucid,", HEADER);
+  for (int i = 0; i < 110; i++)
+    len += snprintf(big + len, sizeof GOOD_ROW + 8, "x,%d\n", i);
+  expect_error("stray_open", big, AEV_ERR_PARSE, 2, NULL,
+               "a quoted field that starts on this line is still open 100 "
+               "lines later");
+  free(big);
   snprintf(text, sizeof text,
            "%s\"Lucid\" USA,Lucid Air,2022111,0,AWD,1111,5500,34.19,0.1331,"
            "0.01444,155.4,152.6,216.9,220.9\n",
@@ -1046,6 +1090,7 @@ int main(void) {
       cmocka_unit_test(test_optional_columns),
       cmocka_unit_test(test_load_spreadsheet_forms),
       cmocka_unit_test(test_load_ragged_rows),
+      cmocka_unit_test(test_load_multiline_cell),
       cmocka_unit_test(test_error_long_text_utf8),
       cmocka_unit_test(test_error_duplicate_column),
       cmocka_unit_test(test_error_not_a_number),

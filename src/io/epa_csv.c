@@ -140,10 +140,11 @@ typedef struct {
   char *header;                /* a copy of the header line's fields */
 } epa_reader;
 
-/* Reads the next line into r->buf without its "\n" or "\r\n". Returns 1 on a
- * line, 0 at the end of the file, or the failure status (err is set). */
-static int read_line(epa_reader *r, aev_status *st, aev_error *err) {
-  size_t len = 0;
+/* Reads the next line into r->buf from offset len (0: a new line; more: the
+ * continuation of a quoted cell), without its "\n" or "\r\n". Returns 1 on
+ * a line, 0 at the end of the file, or the failure status (err is set). */
+static int read_line_at(epa_reader *r, size_t len, aev_status *st,
+                        aev_error *err) {
   int c;
   while ((c = getc(r->fp)) != EOF && c != '\n') {
     /* Control bytes other than tab (and the '\r' of "\r\n", checked
@@ -180,6 +181,8 @@ static int read_line(epa_reader *r, aev_status *st, aev_error *err) {
     return -1;
   }
   if (c == EOF && len == 0) return 0;
+  if (c == EOF && r->buf != NULL && len > 0 && r->buf[len - 1] == '\n')
+    return 0;           /* nothing after the line break inside a quoted cell */
   if (r->buf == NULL) { /* an empty first line */
     r->buf = malloc(1);
     if (r->buf == NULL) {
@@ -194,6 +197,70 @@ static int read_line(epa_reader *r, aev_status *st, aev_error *err) {
   if (r->line == 1 && strncmp(r->buf, "\xEF\xBB\xBF", 3) == 0)
     memmove(r->buf, r->buf + 3, len - 2); /* a UTF-8 byte order mark */
   return 1;
+}
+
+static int read_line(epa_reader *r, aev_status *st, aev_error *err) {
+  return read_line_at(r, 0, st, err);
+}
+
+/* Does line end inside a quoted field? As split reads it: a quote opens a
+ * field only at its start (after blanks); "" inside is one quote. */
+static int ends_in_quote(const char *line, char sep) {
+  const char *p = line;
+  for (;;) {
+    while ((*p == ' ' || *p == '\t') && *p != sep)
+      p++;
+    if (*p == '"') {
+      for (p++;; p++) {
+        if (*p == '\0') return 1;
+        if (*p == '"' && p[1] == '"')
+          p++;
+        else if (*p == '"')
+          break;
+      }
+      p++;
+    }
+    while (*p != '\0' && *p != sep)
+      p++;
+    if (*p == '\0') return 0;
+    p++;
+  }
+}
+
+/* A record whose quoted cell holds line breaks (RFC 4180) spans lines: they
+ * are joined into r->buf with '\n'. Bounded, as a stray quote would
+ * otherwise take the rest of the file into one cell. */
+#define MAX_RECORD_LINES 100
+
+static aev_status join_quoted_lines(epa_reader *r, size_t first_line,
+                                    aev_error *err) {
+  aev_status st = AEV_OK;
+  while (ends_in_quote(r->buf, r->sep)) {
+    if (r->line - first_line + 1 >= MAX_RECORD_LINES)
+      return aev_error_set(err, AEV_ERR_PARSE,
+                           "%s:%zu: a quoted field that starts on this line "
+                           "is still open %d lines later: a quote is likely "
+                           "unmatched",
+                           r->path, first_line, MAX_RECORD_LINES);
+    size_t len = strlen(r->buf);
+    if (len + 2 > r->cap) {
+      char *buf = realloc(r->buf, len + 256);
+      if (buf == NULL)
+        return aev_error_set(err, AEV_ERR_NOMEM, "%s:%zu: out of memory",
+                             r->path, r->line);
+      r->buf = buf;
+      r->cap = len + 256;
+    }
+    r->buf[len] = '\n';
+    r->buf[len + 1] = '\0';
+    int rc = read_line_at(r, len + 1, &st, err);
+    if (rc < 0) return st;
+    if (rc == 0) { /* the file ends inside it: split says so */
+      r->buf[len] = '\0';
+      return AEV_OK;
+    }
+  }
+  return AEV_OK;
 }
 
 static int is_content(const char *line) {
@@ -248,7 +315,7 @@ static aev_status split(epa_reader *r, aev_error *err) {
           return aev_error_set(err, AEV_ERR_PARSE,
                                "%s:%zu: field %zu%s: unterminated quote: a "
                                "field that starts with '\"' must end with "
-                               "'\"' on the same line",
+                               "'\"', and the file ends inside it",
                                r->path, r->line, r->nfields + 1, col);
         return aev_error_set(err, AEV_ERR_PARSE,
                              "%s:%zu: field %zu%s: unexpected '%c' after the "
@@ -336,6 +403,7 @@ static aev_status read_header(epa_reader *r, aev_error *err) {
     r->sep = find_separator(r->buf);
   }
   r->header_line = r->line;
+  if ((st = join_quoted_lines(r, r->line, err)) != AEV_OK) return st;
   /* Keep the header's text: the names are used in every later message. */
   const size_t len = strlen(r->buf) + 1;
   r->header = malloc(len);
@@ -408,7 +476,10 @@ static aev_status get_text(const epa_reader *r, int k, char *dst, size_t size,
                          "more than the %zu allowed",
                          r->path, r->line, r->name[k],
                          (int)aev__utf8_prefix(s, 40), s, len, size - 1);
-  memcpy(dst, s, len + 1);
+  /* a line break inside a quoted text cell (a wrapped name) reads as a
+   * space: names are one line in every output and message */
+  for (size_t i = 0; i <= len; i++)
+    dst[i] = s[i] == '\n' ? ' ' : s[i];
   return AEV_OK;
 }
 
@@ -615,6 +686,42 @@ static aev_status parse_row(const epa_reader *r, aev_epa_row *row,
   return AEV_OK;
 }
 
+/* The record now in r->fields: appended to rows (refused alone when keep and
+ * its values cannot be used); a record of nothing but empty cells (",,,,,"
+ * : a spreadsheet's formatted empty row) is skipped as blank. */
+static aev_status add_record(epa_reader *r, int keep, aev_epa_row **rows,
+                             size_t *n, size_t *cap, aev_error *err) {
+  size_t filled = 0;
+  for (size_t i = 0; i < r->nfields; i++)
+    filled += r->fields[i][0] != '\0';
+  if (filled == 0) return AEV_OK;
+  aev_status st = check_fields(r, err);
+  if (st != AEV_OK) return st;
+  if (*n == *cap) {
+    size_t ncap = *cap != 0 ? 2 * *cap : 64;
+    aev_epa_row *grown = ncap < SIZE_MAX / sizeof **rows
+                             ? realloc(*rows, ncap * sizeof **rows)
+                             : NULL;
+    if (grown == NULL)
+      return aev_error_set(err, AEV_ERR_NOMEM, "%s:%zu: out of memory", r->path,
+                           r->line);
+    *rows = grown;
+    *cap = ncap;
+  }
+  aev_epa_row *row = &(*rows)[*n];
+  aev_error why = {AEV_OK, ""};
+  if ((st = parse_row(r, row, &why)) != AEV_OK) {
+    if (!keep || st == AEV_ERR_NOMEM) {
+      if (err) *err = why;
+      return st;
+    }
+    row->refused = st;
+    snprintf(row->refused_why, sizeof row->refused_why, "%s", why.message);
+  }
+  (*n)++;
+  return AEV_OK;
+}
+
 static aev_status read_rows(epa_reader *r, int keep, aev_epa_row **rows,
                             size_t *n, aev_error *err) {
   aev_status st = read_header(r, err);
@@ -623,35 +730,15 @@ static aev_status read_rows(epa_reader *r, int keep, aev_epa_row **rows,
   int rc;
   while ((rc = read_line(r, &st, err)) == 1) {
     if (!is_content(r->buf)) continue;
-    if ((st = split(r, err)) != AEV_OK) return st;
-    /* ",,,,," : a spreadsheet's formatted empty row, skipped as blank */
-    size_t filled = 0;
-    for (size_t i = 0; i < r->nfields; i++)
-      filled += r->fields[i][0] != '\0';
-    if (filled == 0) continue;
-    if ((st = check_fields(r, err)) != AEV_OK) return st;
-    if (*n == cap) {
-      size_t ncap = cap != 0 ? 2 * cap : 64;
-      aev_epa_row *grown = ncap < SIZE_MAX / sizeof **rows
-                               ? realloc(*rows, ncap * sizeof **rows)
-                               : NULL;
-      if (grown == NULL)
-        return aev_error_set(err, AEV_ERR_NOMEM, "%s:%zu: out of memory",
-                             r->path, r->line);
-      *rows = grown;
-      cap = ncap;
-    }
-    aev_epa_row *row = &(*rows)[*n];
-    aev_error why = {AEV_OK, ""};
-    if ((st = parse_row(r, row, &why)) != AEV_OK) {
-      if (!keep || st == AEV_ERR_NOMEM) {
-        if (err) *err = why;
-        return st;
-      }
-      row->refused = st;
-      snprintf(row->refused_why, sizeof row->refused_why, "%s", why.message);
-    }
-    (*n)++;
+    /* A record over several lines is named by its first. */
+    const size_t first_line = r->line;
+    if ((st = join_quoted_lines(r, first_line, err)) != AEV_OK) return st;
+    const size_t last_line = r->line;
+    r->line = first_line;
+    st = split(r, err);
+    if (st == AEV_OK) st = add_record(r, keep, rows, n, &cap, err);
+    r->line = last_line;
+    if (st != AEV_OK) return st;
   }
   if (rc < 0) return st;
   if (*n == 0)
