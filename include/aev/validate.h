@@ -109,6 +109,11 @@ typedef struct {
 
 aev_status aev_validate_run(const aev_validate_options *o,
                             aev_validate_result *r, aev_error *err);
+/* The names of the files a run writes into its outdir, NULL-terminated:
+ * validation.csv, always written, first; then reread.csv and the plot
+ * (PNG, SVG), written when there is something to write, and otherwise
+ * removed, so that an earlier run's are not left beside this run's. */
+const char *const *aev_validate_output_files(void);
 void aev_validate_result_free(aev_validate_result *r);
 
 #ifdef __cplusplus

@@ -657,6 +657,12 @@ static aev_status write_plot(const aev_validate_options *o,
 
 /* ---- the run ---- */
 
+const char *const *aev_validate_output_files(void) {
+  static const char *const names[] = {"validation.csv", "reread.csv",
+                                      "validation.png", "validation.svg", NULL};
+  return names;
+}
+
 static int same_path(const char *a, const char *b) {
   return !b || strcmp(a, b) == 0;
 }
@@ -894,15 +900,13 @@ aev_status aev_validate_run(const aev_validate_options *o,
     /* An earlier run's reread.csv or plot that this run does not write
      * would contradict its validation.csv. Never an input of this run (the
      * CLI refuses those names; a library caller may not), nor a cut path. */
-    static const char *const optional_outputs[] = {
-        "reread.csv", "validation.png", "validation.svg"};
-    for (size_t i = 0; i < 3; i++) {
+    const char *const *names = aev_validate_output_files();
+    for (size_t i = 1; names[i]; i++) {
       char stale[sizeof r->reread_path];
-      int len = snprintf(stale, sizeof stale, "%s/%s", o->outdir,
-                         optional_outputs[i]);
+      int len = snprintf(stale, sizeof stale, "%s/%s", o->outdir, names[i]);
       if (len < 0 || (size_t)len >= sizeof stale ||
           aev__same_file(stale, o->epa_path) ||
-          (o->train_path && aev__same_file(stale, o->train_path)) ||
+          aev__same_file(stale, o->train_path) ||
           aev__same_file(stale, o->assumptions_path))
         continue;
       remove(stale);

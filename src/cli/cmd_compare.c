@@ -400,17 +400,15 @@ static int compare_main(const cli_command *cmd, int argc, char **argv) {
                       st != AEV_ERR_ARGUMENT && st != AEV_ERR_PARSE &&
                       st != AEV_ERR_MISSING && st != AEV_ERR_RANGE &&
                       st != AEV_ERR_UNKNOWN_CYCLE && st != AEV_ERR_NOMEM;
+    char sumo_dir[4096];
+    snprintf(sumo_dir, sizeof sumo_dir, "%s/sumo", a.c.outdir);
     if (st == AEV_ERR_INTERRUPTED && r->sumo.completed) {
       /* Stopped after SUMO's part: its outputs are whole, nothing after. */
-      char sumo_dir[4096];
-      snprintf(sumo_dir, sizeof sumo_dir, "%s/sumo", a.c.outdir);
       print_incomplete(&a, r, sumo_dir);
       cli_error(cmd, "%s: %s", cli_sumo_stop_name(), err.message);
     } else if (sumo_failed) {
       /* What was computed is still printed; the failure says where the
        * outputs of the SUMO run end. */
-      char sumo_dir[4096];
-      snprintf(sumo_dir, sizeof sumo_dir, "%s/sumo", a.c.outdir);
       print_incomplete(&a, r, sumo_dir);
       cli_sumo_args sa = a.s;
       sa.o.outdir = sumo_dir;

@@ -309,8 +309,7 @@ static int validate_main(const cli_command *cmd, int argc, char **argv) {
                            "%s is for the make bootstrap of "
                            "--cross-validate: add --cross-validate",
                            a.bootstrap_opt);
-  static const char *const outputs[] = {
-      "validation.csv", "reread.csv", "validation.png", "validation.svg", NULL};
+  const char *const *outputs = aev_validate_output_files();
   if ((rc = cli_refuse_clobber_in(cmd, a.o.outdir, outputs, "--epa",
                                   a.o.epa_path)) != 0 ||
       (rc = cli_refuse_clobber_in(cmd, a.o.outdir, outputs, "--train",

@@ -203,12 +203,22 @@ static int read_line(epa_reader *r, aev_status *st, aev_error *err) {
   return read_line_at(r, 0, st, err);
 }
 
+static int is_content(const char *line) {
+  while (*line == ' ' || *line == '\t')
+    line++;
+  return *line != '\0' && *line != '#';
+}
+
+static int is_blank(char c, char sep) {
+  return (c == ' ' || c == '\t') && c != sep;
+}
+
 /* Does line end inside a quoted field? As split reads it: a quote opens a
  * field only at its start (after blanks); "" inside is one quote. */
 static int ends_in_quote(const char *line, char sep) {
   const char *p = line;
   for (;;) {
-    while ((*p == ' ' || *p == '\t') && *p != sep)
+    while (is_blank(*p, sep))
       p++;
     if (*p == '"') {
       for (p++;; p++) {
@@ -261,16 +271,6 @@ static aev_status join_quoted_lines(epa_reader *r, size_t first_line,
     }
   }
   return AEV_OK;
-}
-
-static int is_content(const char *line) {
-  while (*line == ' ' || *line == '\t')
-    line++;
-  return *line != '\0' && *line != '#';
-}
-
-static int is_blank(char c, char sep) {
-  return (c == ' ' || c == '\t') && c != sep;
 }
 
 /* The header's name of field i, for messages. */
@@ -483,8 +483,6 @@ static aev_status get_text(const epa_reader *r, int k, char *dst, size_t size,
   return AEV_OK;
 }
 
-/* Reads column k as a finite number; an empty cell gives NAN when optional,
- * else AEV_ERR_MISSING. */
 /* The words spreadsheets, R and pandas write for a value that is not there
  * (an optional result only: a required cell must hold its number). */
 static int no_value_word(const char *s) {
@@ -495,6 +493,8 @@ static int no_value_word(const char *s) {
   return 0;
 }
 
+/* Reads column k as a finite number; an empty cell (or a no-value word)
+ * gives NAN when optional, else AEV_ERR_MISSING. */
 static aev_status get_number(const epa_reader *r, int k, int optional,
                              double *x, aev_error *err) {
   const char *s = cell(r, k);
@@ -587,7 +587,6 @@ static double road_load_not_positive_at(double a, double b, double c) {
   return -1.0;
 }
 
-/* The row's structure: what no row can be read without. */
 /* Exporters that trim a row's trailing empty cells, or add empty ones: a
  * row short of fields that are all optional columns (or columns aevsim
  * does not read) gets them as empty cells; empty fields beyond the
@@ -608,6 +607,7 @@ static int fields_fit(epa_reader *r, aev_error *err) {
   return 1;
 }
 
+/* The row's structure: what no row can be read without. */
 static aev_status check_fields(epa_reader *r, aev_error *err) {
   const size_t given = r->nfields;
   int fit = r->nfields == r->header_fields ? 1 : fields_fit(r, err);

@@ -19,7 +19,6 @@
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
-#include <unordered_set>
 #include <vector>
 
 #if AEV_SHIM_TRACI
@@ -409,12 +408,9 @@ bool whole(const libsumo::TraCIResults &sim) {
 
 // After a step whose subscription results were cut short: every subscribed
 // vehicle without a result is read by getters (the variables it subscribed),
-// or, when SUMO no longer knows it, is listed as vanished. Not on the net
-// (getIDList) is not enough to be gone: a vehicle in a teleport is off it,
-// and its subscription answers all the same.
+// or, when SUMO no longer knows it, is listed as vanished. (Off the net is
+// not gone: a vehicle in a teleport is off getIDList and still known.)
 void step_recover(aev_sumo *s, libsumo::SubscriptionResults &all) {
-  const std::vector<std::string> list = api::Vehicle::getIDList();
-  const std::unordered_set<std::string> on_net(list.begin(), list.end());
   for (auto it = s->subscribed.begin(); it != s->subscribed.end();) {
     const std::string &id = it->first;
     auto got = all.find(id);
@@ -424,17 +420,13 @@ void step_recover(aev_sumo *s, libsumo::SubscriptionResults &all) {
     }
     double speed = 0.0;
     bool known = true;
-    if (on_net.count(id)) {
+    try {
       speed = api::Vehicle::getSpeed(id);
-    } else {
-      try {
-        speed = api::Vehicle::getSpeed(id);
-      } catch (const libsumo::TraCIException &e) {
-        // "Vehicle 'ID' is not known": gone. Any other answer is not
-        // understood here and fails the step, as it did before.
-        if (std::strstr(e.what(), "is not known") == nullptr) throw;
-        known = false;
-      }
+    } catch (const libsumo::TraCIException &e) {
+      // "Vehicle 'ID' is not known": gone. Any other answer is not
+      // understood here and fails the step, as it did before.
+      if (std::strstr(e.what(), "is not known") == nullptr) throw;
+      known = false;
     }
     if (!known) {
       if (got != all.end()) all.erase(got);
