@@ -1495,6 +1495,16 @@ static void test_top_speed(void **state) {
   /* and the same independently: 75 kW * 0.9 = road(v) * v */
   ASSERT_NEAR(75000.0 * 0.9 / vt - road_n(&v, vt), 0.0, 1.0);
   ASSERT_NEAR(vt / KMH, 171.8, 0.2); /* 319 v + 0.4813 v^3 = 67500 */
+  /* the speed up to which 0.01 m/s^2 is left (the coupling's speed cap):
+   * surplus = m_eff * 0.01 there, and a little below the top speed (the
+   * surplus falls at about 76 N per m/s: 15.8 N is 0.2 m/s) */
+  double va = aev_powertrain_speed_for_accel_mps(&v.pt, 0.01);
+  rl = aev_body_road_load(&v.pt.body, va, 0.0);
+  f_env = aev_motor_max_torque_nm(&v.pt.motor, va * gr) * gr * 0.9;
+  ASSERT_NEAR(f_env - (rl.rolling_n + rl.aero_n),
+              0.01 * aev_body_inertial_mass_kg(&v.pt.body), 1e-6);
+  assert_true(va < vt && va > vt - 0.3);
+  assert_true(aev_powertrain_speed_for_accel_mps(&v.pt, 0.0) == vt);
   /* the PI driver asked for 200 km/h gets there within 0.5 %: near the top
    * the surplus falls at 76 N per m/s, time constant 1549 / 76 = 20 s;
    * 600 s leaves nothing of the approach. */
@@ -1588,6 +1598,51 @@ static void test_standstill(void **state) {
   assert_int_equal(o.flags, 0);
 }
 
+/* Five 1 s steps of each input standing on grade: the vehicle stays, the
+ * friction brake at its 800 N (no work), the motor's wheel force and torque
+ * as given, nothing drawn (a constant efficiency), no flag. */
+static void holds_still(const aev_vehicle *v, aev_powertrain_input *ins, int n,
+                        double grade, double wheel_n, double torque_nm) {
+  aev_powertrain_state s;
+  aev_powertrain_output o;
+  for (int i = 0; i < n; i++) {
+    ins[i].grade = grade;
+    state_at(v, 0.0, &s);
+    for (int k = 0; k < 5; k++) {
+      aev_powertrain_step(&v->pt, &s, &ins[i], 1.0, &o);
+      assert_true(s.speed_mps == 0.0);
+      assert_true(s.distance_m == 0.0);
+      ASSERT_NEAR(o.friction_force_n, 800.0, 1e-9);
+      assert_true(o.friction_power_w == 0.0);
+      ASSERT_REL(o.wheel_force_n, wheel_n, ROUNDING);
+      ASSERT_REL(o.motor_torque_nm, torque_nm, ROUNDING);
+      assert_true(o.battery.power_w == 0.0);
+      assert_true(o.regen_power_w == 0.0);
+      assert_int_equal(o.flags, 0);
+    }
+  }
+}
+
+/* The same hold with a loss model (100 W + 0.1 W/(N m)^2 T^2 + iron, which
+ * is 0 at zero speed): the held torque costs its losses at stall. */
+static void stall_cost(aev_vehicle *v, double grade, double torque_nm) {
+  aev_powertrain_state s;
+  aev_powertrain_output o;
+  aev_powertrain_input in = accel_input(0.0);
+  in.grade = grade;
+  v->pt.motor.losses.enabled = 1;
+  v->pt.motor.losses.fixed_w = 100.0;
+  v->pt.motor.losses.copper_w_per_nm2 = 0.1;
+  v->pt.motor.losses.iron_w_per_radps_k = 0.05;
+  v->pt.motor.losses.iron_exponent = 1.5;
+  state_at(v, 0.0, &s);
+  aev_powertrain_step(&v->pt, &s, &in, 1.0, &o);
+  assert_true(s.speed_mps == 0.0);
+  ASSERT_REL(o.battery.power_w, 100.0 + 0.1 * torque_nm * torque_nm, 1e-9);
+  assert_true(s.battery.soc < 0.9);
+  assert_int_equal(o.flags, 0);
+}
+
 /* Standing on a downhill steeper than the friction brake holds (the paper
  * car's 800 N, about 7.5 %): the motor holds the rest at zero speed, so the
  * vehicle stays, with no flag, for the demand of the exact driver and of a
@@ -1606,36 +1661,12 @@ static void test_standstill_downhill_hold(void **state) {
   ASSERT_NEAR(pull, 1194.1, 0.1); /* 1549 g (sin - 0.021 cos) of 5.71 deg */
   double hold = pull - 800.0;
   aev_powertrain_input ins[2] = {accel_input(0.0), pedal_input(-1.0)};
-  for (int i = 0; i < 2; i++) {
-    ins[i].grade = grade;
-    state_at(&v, 0.0, &s);
-    for (int k = 0; k < 5; k++) {
-      aev_powertrain_step(&v.pt, &s, &ins[i], 1.0, &o);
-      assert_true(s.speed_mps == 0.0);
-      assert_true(s.distance_m == 0.0);
-      ASSERT_NEAR(o.friction_force_n, 800.0, 1e-9);
-      ASSERT_REL(o.wheel_force_n, -hold, ROUNDING);
-      /* motor torque through the gear, generating direction: F r eta / G */
-      ASSERT_REL(o.motor_torque_nm, -hold * 0.284 * 0.9 / 4.5, ROUNDING);
-      assert_true(o.battery.power_w == 0.0);
-      assert_true(o.regen_power_w == 0.0);
-      assert_int_equal(o.flags, 0);
-    }
-  }
+  /* motor torque through the gear, generating direction: F r eta / G */
+  double t = -hold * 0.284 * 0.9 / 4.5;
+  holds_still(&v, ins, 2, grade, -hold, t);
   /* with a loss model the hold costs fixed + copper losses (no iron at
-   * zero speed): 100 W + 0.1 W/(N m)^2 T^2 */
-  v.pt.motor.losses.enabled = 1;
-  v.pt.motor.losses.fixed_w = 100.0;
-  v.pt.motor.losses.copper_w_per_nm2 = 0.1;
-  v.pt.motor.losses.iron_w_per_radps_k = 0.05;
-  v.pt.motor.losses.iron_exponent = 1.5;
-  state_at(&v, 0.0, &s);
-  aev_powertrain_step(&v.pt, &s, &ins[0], 1.0, &o);
-  double t = hold * 0.284 * 0.9 / 4.5;
-  assert_true(s.speed_mps == 0.0);
-  ASSERT_REL(o.battery.power_w, 100.0 + 0.1 * t * t, 1e-9);
-  assert_true(s.battery.soc < 0.9);
-  assert_int_equal(o.flags, 0);
+   * zero speed) */
+  stall_cost(&v, grade, t);
   /* 40 %: the pull, 1549 g (0.371 - 0.021 * 0.928) = 5343 N, exceeds
    * 800 N + 230 N m * 4.5 / (0.9 * 0.284 m) = 4849 N: it rolls */
   paper_vehicle(&v);
@@ -1647,6 +1678,149 @@ static void test_standstill_downhill_hold(void **state) {
   ASSERT_NEAR(o.friction_force_n, 800.0, 1e-9);
   ASSERT_REL(o.wheel_force_n, -(4849.3 - 800.0), 1e-4);
   ASSERT_FLAGS_SET(o.flags, AEV_LIMIT_FRICTION);
+}
+
+/* Standing on an uphill: the slope pulls back by its grade force less the
+ * static rolling load. The friction brake holds up to its 800 N and the
+ * motor the rest, a forward torque at stall, for the exact driver asked to
+ * stay and for any brake or zero pedal; the holding force is reported. A
+ * pull beyond both is flagged (the vehicle would roll back; the model keeps
+ * it at rest). Before, the slope was held by nothing and nothing showed. */
+static void test_standstill_uphill_hold(void **state) {
+  (void)state;
+  aev_vehicle v;
+  aev_powertrain_state s;
+  aev_powertrain_output o;
+  paper_vehicle(&v);
+  const double grade = 0.10;
+  aev_road_load rl = aev_body_road_load(&v.pt.body, 0.0, grade);
+  double back = rl.grade_n - rl.rolling_n;
+  ASSERT_NEAR(back, 1194.1, 0.1); /* 1549 g (sin - 0.021 cos) of 5.71 deg */
+  double hold = back - 800.0;
+  aev_powertrain_input ins[3] = {accel_input(0.0), pedal_input(-1.0),
+                                 pedal_input(0.0)};
+  /* motor torque through the gear, motoring: F r / (G eta) */
+  double t = hold * 0.284 / (4.5 * 0.9);
+  holds_still(&v, ins, 3, grade, hold, t);
+  /* a gentle slope: the friction brake alone, no torque */
+  aev_powertrain_input gentle = accel_input(0.0);
+  gentle.grade = 0.05;
+  rl = aev_body_road_load(&v.pt.body, 0.0, gentle.grade);
+  state_at(&v, 0.0, &s);
+  aev_powertrain_step(&v.pt, &s, &gentle, 1.0, &o);
+  ASSERT_REL(o.friction_force_n, rl.grade_n - rl.rolling_n, ROUNDING);
+  assert_true(o.wheel_force_n == 0.0);
+  assert_int_equal(o.flags, 0);
+  /* with a loss model the motor's part costs fixed + copper at stall */
+  stall_cost(&v, grade, t);
+  paper_vehicle(&v);
+  /* 35 %: the pull, 1549 g (0.330 - 0.021 * 0.944) = 4717 N, exceeds
+   * 800 N + 230 N m * 4.5 * 0.9 / 0.284 m = 4080 N: flagged, held at rest
+   * with the friction brake and the motor's peak torque */
+  paper_vehicle(&v);
+  aev_powertrain_input steep = accel_input(0.0);
+  steep.grade = 0.35;
+  state_at(&v, 0.0, &s);
+  aev_powertrain_step(&v.pt, &s, &steep, 1.0, &o);
+  assert_true(s.speed_mps == 0.0);
+  ASSERT_NEAR(o.friction_force_n, 800.0, 1e-9);
+  ASSERT_REL(o.wheel_force_n, 230.0 * 4.5 * 0.9 / 0.284, 1e-9);
+  ASSERT_FLAGS_SET(o.flags,
+                   AEV_LIMIT_FRICTION | AEV_LIMIT_TORQUE | AEV_LIMIT_TRACKING);
+  /* with the traction cut (an empty battery) only the friction brake */
+  steep.grade = 0.10;
+  steep.traction_cut = 1;
+  state_at(&v, 0.0, &s);
+  aev_powertrain_step(&v.pt, &s, &steep, 1.0, &o);
+  ASSERT_NEAR(o.friction_force_n, 800.0, 1e-9);
+  assert_true(o.wheel_force_n == 0.0);
+  ASSERT_FLAGS_SET(o.flags, AEV_LIMIT_FRICTION);
+}
+
+/* A vehicle past the motor's maximum speed (a downhill the 800 N friction
+ * brake cannot hold): the motor still brakes, within its regen envelope at
+ * that speed (its power limit over the speed), and the step is flagged
+ * motor_speed. Before, regen fell to 0 as the speed crossed the maximum
+ * and the vehicle ran away faster, with no motor_speed flag. */
+static void test_overspeed_still_brakes(void **state) {
+  (void)state;
+  aev_vehicle v;
+  aev_powertrain_state s;
+  aev_powertrain_output o;
+  paper_vehicle(&v);
+  double v_max = v.pt.motor.max_speed_radps * 0.284 / 4.5; /* 52.9 m/s */
+  aev_powertrain_input in = accel_input(0.0);
+  in.grade = -0.20;
+  state_at(&v, 1.05 * v_max, &s);
+  aev_powertrain_step(&v.pt, &s, &in, 0.1, &o);
+  assert_true(o.wheel_force_n < 0.0);
+  /* the envelope's power over the step-average speed, at the wheels */
+  double f_env = v.pt.motor.regen_max_power_w / (0.9 * o.avg_speed_mps);
+  if (230.0 * 4.5 / (0.9 * 0.284) < f_env) f_env = 230.0 * 4.5 / (0.9 * 0.284);
+  ASSERT_REL(-o.wheel_force_n, f_env, 1e-9);
+  ASSERT_FLAGS_SET(o.flags, AEV_LIMIT_MOTOR_SPEED | AEV_LIMIT_FRICTION);
+  assert_true(o.regen_power_w > 0.0);
+  /* below the maximum a held descent is not flagged motor_speed by the
+   * end-of-step check */
+  in.grade = -0.02;
+  state_at(&v, 30.0, &s);
+  aev_powertrain_step(&v.pt, &s, &in, 0.1, &o);
+  assert_false(o.flags & AEV_LIMIT_MOTOR_SPEED);
+}
+
+/* At the SoC floor the auxiliaries run on what regen gives before they are
+ * cut; a cut is flagged with the battery limit (soc). Before, regen power
+ * charged the battery while the auxiliaries went short, unflagged. */
+static void test_aux_at_floor_use_regen(void **state) {
+  (void)state;
+  aev_vehicle v;
+  aev_powertrain_state s;
+  aev_powertrain_output o;
+  paper_vehicle(&v);
+  v.pt.auxiliary_power_w = 3000.0;
+  aev_powertrain_input in = pedal_input(-0.05); /* light braking */
+  state_at(&v, 15.0, &s);
+  s.battery.soc = v.pt.battery.soc_min;
+  aev_powertrain_step(&v.pt, &s, &in, 0.1, &o);
+  double regen_bus = -o.motor_elec_power_w;
+  assert_true(regen_bus > 100.0 && regen_bus < 3000.0);
+  ASSERT_REL(o.aux_power_w, regen_bus, 1e-12);
+  ASSERT_NEAR(o.battery.power_w, 0.0, 1e-9);
+  ASSERT_FLAGS_SET(o.flags, AEV_LIMIT_SOC);
+  assert_true(s.battery.soc >= v.pt.battery.soc_min);
+  /* enough regen: the auxiliaries get all, the rest charges, no flag */
+  v.pt.auxiliary_power_w = 50.0;
+  state_at(&v, 15.0, &s);
+  s.battery.soc = v.pt.battery.soc_min;
+  aev_powertrain_step(&v.pt, &s, &in, 0.1, &o);
+  assert_true(o.aux_power_w == 50.0);
+  assert_true(o.battery.power_w < 0.0);
+  assert_false(o.flags & AEV_LIMIT_SOC);
+}
+
+/* With a loss model and the paper's regen efficiency r, the share is
+ * iterated until the regen force is settled, so a step whose friction brake
+ * takes part returns r of the braking work to the bus (to 1e-6 here); three
+ * passes had left up to 2 % at light braking, where eta_m moves fast with
+ * the torque. */
+static void test_regen_efficiency_with_loss_model(void **state) {
+  (void)state;
+  const double pedals[] = {-0.03, -0.05, -0.1, -0.15, -0.2};
+  for (size_t i = 0; i < sizeof pedals / sizeof pedals[0]; i++) {
+    aev_vehicle v;
+    aev_powertrain_state s;
+    aev_powertrain_output o;
+    paper_vehicle(&v);
+    aev_motor_losses_generic(230.0, 75000.0, 1.0, 0.0, 1, &v.pt.motor.losses);
+    aev_powertrain_input in = pedal_input(pedals[i]);
+    state_at(&v, 12.0, &s);
+    aev_powertrain_step(&v.pt, &s, &in, 0.1, &o);
+    double braking_w =
+        (-o.wheel_force_n + o.friction_force_n) * o.avg_speed_mps;
+    assert_true(o.friction_force_n > 0.0);
+    assert_int_equal(o.flags & AEV_LIMIT_ANY, 0);
+    ASSERT_NEAR(-o.motor_elec_power_w / braking_w, 0.5, 1e-6);
+  }
 }
 
 /* Two drive units: below one unit's peak torque the cheaper of one unit
@@ -1906,6 +2080,10 @@ int main(void) {
       cmocka_unit_test(test_limit_format),
       cmocka_unit_test(test_standstill),
       cmocka_unit_test(test_standstill_downhill_hold),
+      cmocka_unit_test(test_standstill_uphill_hold),
+      cmocka_unit_test(test_overspeed_still_brakes),
+      cmocka_unit_test(test_aux_at_floor_use_regen),
+      cmocka_unit_test(test_regen_efficiency_with_loss_model),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

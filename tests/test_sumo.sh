@@ -770,6 +770,41 @@ def no_delivery(outdir, rou):
     verdict("--vehicle alone equips no delivery vehicle (%d passenger cars equipped)"
             % len(vs), bad)
 
+def speed_cap(outdir, top_kmh, motor_max_mps):
+    """fast1 starts from rest on a 60 m/s road: it settles at the speed cap,
+    below the analytic top speed it only approaches, and no step of it is
+    flagged tracking (with the cap at the top speed itself SUMO held it at
+    a speed the powertrain could not quite reach: 79 steps flagged). fast0
+    is inserted at 60 m/s, past the motor's maximum speed: every such step
+    is flagged motor_speed, and the motor brakes it back (regen there)."""
+    by = trace_by_id(outdir)
+    top = float(top_kmh) / 3.6
+    f1, f0 = by.get("fast1", []), by.get("fast0", [])
+    bad = []
+    if not f1 or not f0:
+        bad.append("fast0 or fast1 missing from soc-trace.csv")
+    else:
+        vmax = max(num(r["speed_mps"]) for r in f1)
+        if not (top - 0.5 < vmax < top - 0.05):
+            bad.append("fast1 max %.4f m/s, analytic top %.4f" % (vmax, top))
+        tr = [r["time_s"] for r in f1 if "tracking" in r["limits"]]
+        if tr:
+            bad.append("fast1 flagged tracking at %d steps (first %s s)"
+                       % (len(tr), tr[0]))
+        # (its first row is the insertion, before any step)
+        over = [r for r in f0[1:] if num(r["speed_mps"]) > float(motor_max_mps)]
+        if not over:
+            bad.append("fast0 never above the motor's maximum speed")
+        unflagged = [r["time_s"] for r in over if "motor_speed" not in r["limits"]]
+        if unflagged:
+            bad.append("fast0 above the maximum speed without motor_speed at %s"
+                       % unflagged[:3])
+        braking = [r for r in over if num(r["motor_torque_nm"]) < 0.0]
+        if over and not braking:
+            bad.append("no regen torque above the maximum speed")
+    verdict("speed cap below the top speed %.2f km/h, no tracking at it; "
+            "motor_speed past %.2f m/s" % (float(top_kmh), float(motor_max_mps)), bad)
+
 if __name__ == "__main__":
     globals()[sys.argv[1]](*sys.argv[2:])
 PYEOF
@@ -796,6 +831,40 @@ if sumo_run "straight, weak vehicle" "$D" -c "$STRAIGHT" --vehicle "$WEAK" --tra
   # Not asked for by the issue's list, but it is what "coupled" means: where
   # SUMO moves the car, the powertrain must have moved it too.
   pycheck "weak: tracks SUMO" tracks_sumo "straight, weak vehicle" "$D" 0.01
+fi
+
+# A straight 8 km road at 60 m/s: fast1 from rest reaches the speed cap,
+# fast0 enters at 60 m/s, above the paper car's 8000 rpm (52.87 m/s).
+mkdir -p "$TMP/fast-sc"
+cat >"$TMP/fast-sc/f.nod.xml" <<'XML'
+<nodes><node id="A" x="0" y="0"/><node id="B" x="8000" y="0"/></nodes>
+XML
+cat >"$TMP/fast-sc/f.edg.xml" <<'XML'
+<edges><edge id="e" from="A" to="B" numLanes="1" speed="60"/></edges>
+XML
+cat >"$TMP/fast-sc/f.rou.xml" <<'XML'
+<routes>
+  <vType id="car" vClass="passenger" sigma="0" speedFactor="1" speedDev="0" maxSpeed="70" accel="2.6" decel="4.5"/>
+  <vehicle id="fast0" type="car" depart="0" departSpeed="max"><route edges="e"/></vehicle>
+  <vehicle id="fast1" type="car" depart="1" departSpeed="0"><route edges="e"/></vehicle>
+</routes>
+XML
+cat >"$TMP/fast-sc/f.sumocfg" <<'XML'
+<configuration>
+  <input><net-file value="f.net.xml"/><route-files value="f.rou.xml"/></input>
+  <report><no-step-log value="true"/></report>
+</configuration>
+XML
+if netconvert -n "$TMP/fast-sc/f.nod.xml" -e "$TMP/fast-sc/f.edg.xml" \
+  -o "$TMP/fast-sc/f.net.xml" >"$TMP/fast-sc/netconvert.log" 2>&1; then
+  D=$TMP/fast
+  if sumo_run "fast road, paper vehicle" "$D" -c "$TMP/fast-sc/f.sumocfg" --vehicle "$VEH" --trace-period 0; then
+    run topspeed --vehicle "$VEH" --json
+    top=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["analytic_top_speed_kmh"])' "$OUT")
+    pycheck "fast road: speed cap" speed_cap "$D" "$top" 52.8718
+  fi
+else
+  fail "fast road: netconvert" "$(excerpt "$TMP/fast-sc/netconvert.log")"
 fi
 
 # ---- 3. empty battery --------------------------------------------------------

@@ -355,6 +355,12 @@ void aev_powertrain_accel_limits(const aev_powertrain_params *p,
  * the road load, or the motor's maximum speed, whichever is lower. */
 double aev_powertrain_top_speed_mps(const aev_powertrain_params *p);
 
+/* The speed on level road in still air (m/s) up to which the peak envelope
+ * leaves at least accel_mps2 (>= 0) of acceleration over the road load; 0
+ * gives the top speed. */
+double aev_powertrain_speed_for_accel_mps(const aev_powertrain_params *p,
+                                          double accel_mps2);
+
 #ifdef __cplusplus
 }
 #endif

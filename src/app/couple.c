@@ -82,7 +82,12 @@ static const vdef *vdef_get(vdef_list *l, const char *path, aev_error *err) {
   d->limp.pt.battery.soc_min = 0.0;
   d->ignore = d->v;
   d->ignore.pt.battery.soc_min = -1e9;
-  d->top_speed_mps = aev_powertrain_top_speed_mps(&d->v.pt);
+  /* The speed cap: where the envelope still leaves the least acceleration
+   * the coupling sends. At the top speed itself, which the vehicle only
+   * approaches, SUMO (accelerating at that floor) would hold it at a speed
+   * the powertrain cannot quite reach, flagged every step. */
+  d->top_speed_mps =
+      aev_powertrain_speed_for_accel_mps(&d->v.pt, MIN_LIMIT_MPS2);
   d->capacity_wh =
       d->v.pt.battery.capacity_ah * d->v.pt.battery.nominal_voltage_v;
   l->items[l->n++] = d;

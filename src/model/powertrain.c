@@ -137,9 +137,8 @@ static double traction_within(const aev_powertrain_params *p, const step_ctx *c,
 }
 
 /* The highest speed the vehicle is let reach: the motor's maximum speed
- * through the gear, a hair below it (at the maximum itself neither the
- * torque nor the regen envelope has anything left, so a vehicle held
- * exactly there could no longer brake with its motor). */
+ * through the gear, a hair below it (at the maximum itself the torque
+ * envelope has nothing left). */
 static double hold_speed_mps(const aev_powertrain_params *p) {
   return (1.0 - 1e-9) * p->motor.max_speed_radps * p->body.wheel_radius_m /
          p->transmission.gear_ratio;
@@ -216,7 +215,10 @@ static double regen_limit(const aev_powertrain_params *p, const step_ctx *c,
   double eta_t = p->transmission.efficiency;
   double gr = p->transmission.gear_ratio / p->body.wheel_radius_m;
   double w = v_avg * gr;
-  if (c->w0 >= m->max_speed_radps || v_avg <= 0.0) return 0.0;
+  /* Past the maximum speed (a downhill the brakes cannot hold) the motor
+   * still brakes within its regen envelope, which falls as power / speed:
+   * the drive protects itself by braking, it does not let go. */
+  if (v_avg <= 0.0) return 0.0;
   /* Generating: motor torque = wheel torque * eta_t / G. */
   double f_torque = m->regen_max_torque_nm * gr / eta_t;
   double f_power = m->regen_max_power_w / (eta_t * v_avg);
@@ -274,11 +276,16 @@ static void finish_step(const aev_powertrain_params *p, aev_powertrain_state *s,
   double p_mech = torque * w_avg;
   double eta_m = aev_motor_efficiency(m, torque, w_avg);
   double p_elec = aev_motor_electrical_power_w(m, torque, w_avg, p_mech);
-  /* Auxiliaries get what the battery can still give beside the motor. */
+  /* Auxiliaries get what the battery can still give beside the motor, and
+   * what regen gives them: at the SoC floor they run on regen first. A cut
+   * is flagged with the battery limit that made it. */
   double aux = p->auxiliary_power_w;
   if (p_elec + aux > c->max_discharge_w) {
-    aux = c->max_discharge_w - (p_elec > 0.0 ? p_elec : 0.0);
+    aux = c->max_discharge_w - p_elec;
     if (aux < 0.0) aux = 0.0;
+    if (aux > p->auxiliary_power_w) aux = p->auxiliary_power_w;
+    if (aux < p->auxiliary_power_w * (1.0 - 1e-9))
+      o->flags |= c->discharge_flag;
   }
   aev_battery_step(&p->battery, &s->battery, p_elec + aux, dt_s, &o->battery);
 
@@ -303,6 +310,9 @@ static void finish_step(const aev_powertrain_params *p, aev_powertrain_state *s,
   o->motor_current_a =
       o->battery.voltage_v > 0.0 ? p_elec / o->battery.voltage_v : 0.0;
   o->flags |= o->battery.flags;
+  /* Carried past the maximum motor speed (what the brakes could not hold,
+   * or a vehicle that starts there): flagged whatever else bound. */
+  if (v1 * gr > m->max_speed_radps) o->flags |= AEV_LIMIT_MOTOR_SPEED;
 
   s->time_s += dt_s;
   s->speed_mps = v1;
@@ -375,7 +385,8 @@ static void split_braking(const aev_powertrain_params *p, const step_ctx *c,
   }
   double fade = b->regen_enabled ? regen_fade(b, c->v0) : 0.0;
   double v_avg = c->v0 - c->slope * (brake_n + f_res);
-  for (int it = 0; it < 3; it++) {
+  for (int it = 0; it < 60; it++) {
+    double r_prev = r;
     if (v_avg < 0.0) v_avg = 0.5 * c->v0; /* stops within the step */
     if (fade > 0.0) {
       /* The share that returns regen_efficiency of the braking work to the
@@ -398,6 +409,7 @@ static void split_braking(const aev_powertrain_params *p, const step_ctx *c,
     f = brake_n - r;
     if (f > f_max) f = f_max;
     v_avg = c->v0 - c->slope * (r + f + f_res);
+    if (it >= 2 && fabs(r - r_prev) <= 1e-9 * brake_n) break;
   }
   /* Regen whose losses exceed the power it brakes would draw from the bus
    * (the passes above take eta_m at another torque): the friction brake
@@ -480,7 +492,23 @@ void aev_powertrain_step(const aev_powertrain_params *p,
     flags |= AEV_LIMIT_MOTOR_SPEED;
   }
 
-  if (demand > 0.0) {
+  /* Standing on an uphill and not asked to move: the slope pulls back by
+   * its grade force less the static rolling load. The model does not let
+   * the vehicle roll back; the brakes hold it as a hill hold does, the
+   * friction brake up to its limit, then the motor with a forward torque
+   * at stall (which costs its losses at stall), as downhill (split_braking).
+   * A pull beyond both is flagged: the vehicle would roll back. */
+  double back_n = road.grade_n - road.rolling_n, hold_friction_n = -1.0;
+  if (c.v0 <= 0.0 && demand <= 0.0 && back_n > 0.0) {
+    double f_max = p->brakes.max_friction_force_n;
+    hold_friction_n = back_n < f_max ? back_n : f_max;
+    if (back_n > f_max) {
+      uint32_t flag = 0;
+      double want = back_n - f_max;
+      drive = in->traction_cut ? 0.0 : traction_limit(p, &c, road, want, &flag);
+      if (drive < want * (1.0 - 1e-9)) flags |= AEV_LIMIT_FRICTION | flag;
+    }
+  } else if (demand > 0.0) {
     uint32_t flag = 0;
     if (in->traction_cut) {
       drive = 0.0;
@@ -498,6 +526,8 @@ void aev_powertrain_step(const aev_powertrain_params *p,
   out->flags = flags;
   out->demand_force_n = demand;
   finish_step(p, s, &c, drive, friction, road, dt_s, out);
+  /* The holding brake's force (no work: the vehicle stands). */
+  if (hold_friction_n >= 0.0) out->friction_force_n = hold_friction_n;
   /* Regen that hit its limit (its own or the battery's) while the friction
    * brake made up the rest met the motion; any other limit did not. */
   uint32_t met = AEV_LIMIT_REGEN;
@@ -559,15 +589,21 @@ void aev_powertrain_accel_limits(const aev_powertrain_params *p,
 }
 
 double aev_powertrain_top_speed_mps(const aev_powertrain_params *p) {
+  return aev_powertrain_speed_for_accel_mps(p, 0.0);
+}
+
+double aev_powertrain_speed_for_accel_mps(const aev_powertrain_params *p,
+                                          double accel_mps2) {
   double gr = p->transmission.gear_ratio / p->body.wheel_radius_m;
+  double f_accel = accel_mps2 * aev_body_inertial_mass_kg(&p->body);
   double k = gr * p->transmission.efficiency;
   double v_hi = p->motor.max_speed_radps / gr, v_lo = 0.0;
-  /* Surplus force is positive at 0 and falls with speed: bisect. */
+  /* The surplus force falls with speed: bisect. */
   for (int it = 0; it < 100; it++) {
     double v = 0.5 * (v_lo + v_hi);
     aev_road_load r = aev_body_road_load(&p->body, v, 0.0);
     double surplus = aev_motor_max_torque_nm(&p->motor, v * gr) * k -
-                     (r.rolling_n + r.aero_n);
+                     (r.rolling_n + r.aero_n) - f_accel;
     if (surplus > 0.0)
       v_lo = v;
     else
