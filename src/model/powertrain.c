@@ -409,7 +409,8 @@ static void split_braking(const aev_powertrain_params *p, const step_ctx *c,
     f = brake_n - r;
     if (f > f_max) f = f_max;
     v_avg = c->v0 - c->slope * (r + f + f_res);
-    if (it >= 2 && fabs(r - r_prev) <= 1e-9 * brake_n) break;
+    /* Settled: the next pass would repeat this one (same r, f, v_avg). */
+    if (it >= 1 && fabs(r - r_prev) <= 1e-9 * brake_n) break;
   }
   /* Regen whose losses exceed the power it brakes would draw from the bus
    * (the passes above take eta_m at another torque): the friction brake
@@ -499,26 +500,26 @@ void aev_powertrain_step(const aev_powertrain_params *p,
    * at stall (which costs its losses at stall), as downhill (split_braking).
    * A pull beyond both is flagged: the vehicle would roll back. */
   double back_n = road.grade_n - road.rolling_n, hold_friction_n = -1.0;
+  double traction_n = demand; /* asked of the motor, forward */
+  uint32_t short_flag = 0;    /* set beside the limit when it falls short */
   if (c.v0 <= 0.0 && demand <= 0.0 && back_n > 0.0) {
     double f_max = p->brakes.max_friction_force_n;
     hold_friction_n = back_n < f_max ? back_n : f_max;
-    if (back_n > f_max) {
-      uint32_t flag = 0;
-      double want = back_n - f_max;
-      drive = in->traction_cut ? 0.0 : traction_limit(p, &c, road, want, &flag);
-      if (drive < want * (1.0 - 1e-9)) flags |= AEV_LIMIT_FRICTION | flag;
-    }
-  } else if (demand > 0.0) {
+    traction_n = back_n - f_max; /* > 0: the motor holds the rest */
+    short_flag = AEV_LIMIT_FRICTION;
+  }
+  /* (one call of traction_limit, which the compiler then inlines) */
+  if (traction_n > 0.0) {
     uint32_t flag = 0;
     if (in->traction_cut) {
       drive = 0.0;
       flag = AEV_LIMIT_SOC;
     } else {
-      drive = traction_limit(p, &c, road, demand, &flag);
+      drive = traction_limit(p, &c, road, traction_n, &flag);
     }
-    if (drive < demand * (1.0 - 1e-9)) flags |= flag;
+    if (drive < traction_n * (1.0 - 1e-9)) flags |= flag | short_flag;
     if (isinf(demand)) demand = drive; /* full pedal: report what it got */
-  } else if (demand < 0.0) {
+  } else if (demand < 0.0 && hold_friction_n < 0.0) {
     double regen;
     split_braking(p, &c, -demand, road, &regen, &friction, &flags);
     drive = -regen;
