@@ -164,6 +164,31 @@ static void test_balance_hills(void **state) {
   aev_cycle_free(&hilly);
 }
 
+/* The PI driver stopped with the schedule at 0 holds the brake: on a 5 %
+ * downhill and a 10 % uphill over 60 s the vehicle stays where it is. On
+ * the downhill the PI's pedal near 0 had let it creep 0.3 m, braked back
+ * asymptotically (and regenerate at mm/s). */
+static void test_pi_holds_at_a_stop(void **state) {
+  (void)state;
+  const double grades[] = {-0.05, 0.10};
+  for (int k = 0; k < 2; k++) {
+    aev_vehicle v;
+    aev_cycle *c = NULL;
+    aev_run_options o;
+    aev_run_summary r;
+    paper_vehicle(&v);
+    double t[2] = {0.0, 60.0}, sp[2] = {0.0, 0.0},
+           g[2] = {grades[k], grades[k]};
+    assert_int_equal(aev_cycle_from_samples("stop", t, sp, g, 2, 0.1, &c, NULL),
+                     AEV_OK);
+    aev_run_options_init(&o);
+    assert_int_equal(aev_run_cycle(&v, c, &o, &r, NULL), AEV_OK);
+    assert_true(r.distance_m == 0.0);
+    assert_true(r.max_speed_mps == 0.0);
+    aev_cycle_free(&c);
+  }
+}
+
 /* The coast-down road load and the generic loss model together, as in
  * vehicles/epa-generic.xml but on the paper's envelope at nominal scale:
  * A, B, C of a mid-size car in SI (30 lbf, 0.2 lbf/mph, 0.018 lbf/mph^2),
@@ -308,6 +333,7 @@ int main(void) {
       cmocka_unit_test(test_balance_coastdown_loss_model_udds),
       cmocka_unit_test(test_balance_battery_limits_bind),
       cmocka_unit_test(test_balance_to_soc_floor),
+      cmocka_unit_test(test_pi_holds_at_a_stop),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -155,6 +155,16 @@ aev_status aev_run_cycle(const aev_vehicle *v, const aev_cycle *c,
                                 (v_next - target[k]) / dt, dt, &clamped);
         in.mode = AEV_DEMAND_PEDAL;
         in.pedal = pedal;
+        if (v_next <= 0.0 && s.speed_mps <= 0.0) {
+          /* Stopped and to stay stopped: the driver holds the brake (the
+           * standing hold of docs/model.md section 6) whatever the PI
+           * output, as a driver waiting at a light does; the controller's
+           * state runs on. On a downhill the PI's pedal near 0 let the
+           * vehicle creep (0.3 m in 60 s on 5 %), braked back asymptotically.
+           */
+          in.mode = AEV_DEMAND_ACCEL;
+          in.accel_mps2 = 0.0;
+        }
         aev_powertrain_step(&v->pt, &s, &in, dt, &out);
         if (clamped) out.flags |= AEV_LIMIT_PEDAL;
       } else {
