@@ -838,6 +838,28 @@ else
   pycheck "hilly offline" offline "hilly" "$H" "$H/cycles" "$VEH" 10 all 1
 fi
 
+# A second export into the same folder leaves no cycle of the first behind:
+# only this run's vehicles have one. Files of other names, and CSVs without
+# the cycle header, stay.
+HR=$TMP/hilly-reexport
+if [ -d "$H/cycles" ]; then
+  rm -rf "$HR" && mkdir -p "$HR" && cp -r "$H/cycles" "$HR/cycles"
+  printf 'keep me\n' >"$HR/cycles/notes.csv"
+  printf 'time_s,speed_mps,grade\n0,0,0\n' >"$HR/cycles/my cycle.csv"
+  printf 'time_s,speed_mps,grade\n0,0,0\n' >"$HR/cycles/.hidden.csv"
+  printf 'time_s,speed_mps,grade\n0,0,0\n' >"$HR/cycles/keep.txt"
+  n_old=$(ls "$H/cycles" | wc -l)
+  run sumo --quiet -c "$HILLY" --vehicle "$VEH" --outdir "$HR/out" --export-cycles "$HR/cycles" --end 200
+  n_veh=$(($(wc -l <"$HR/out/vehicles.csv") - 1))
+  n_new=$(ls -A "$HR/cycles" | grep -vxF -e notes.csv -e 'my cycle.csv' -e .hidden.csv -e keep.txt | wc -l)
+  kept=$(ls -A "$HR/cycles" | grep -cxF -e notes.csv -e 'my cycle.csv' -e .hidden.csv -e keep.txt)
+  if [ "$rc" -eq 0 ] && [ "$n_new" -eq "$n_veh" ] && [ "$n_veh" -lt "$n_old" ] && [ "$kept" -eq 4 ]; then
+    ok "sumo --export-cycles into a used folder: the earlier run's $n_old cycles are removed, this run's $n_veh remain, other files kept"
+  else
+    fail "sumo --export-cycles into a used folder" "exit $rc, cycles $n_old -> $n_new for $n_veh vehicles, $kept of 4 other files kept: $(excerpt "$ERR")"
+  fi
+fi
+
 # ---- 6. determinism ----------------------------------------------------------
 
 D3=$TMP/grid-again

@@ -3,7 +3,6 @@
  * self-contained report.html (the PNGs embedded as data URIs). Every file
  * is written under a temporary name and renamed when whole. */
 #define _POSIX_C_SOURCE 200809L
-#include <dirent.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -12,6 +11,7 @@
 
 #include "aev/plot.h"
 #include "app/compare_impl.h"
+#include "io/cycle_impl.h"
 #include "io/fsutil.h"
 
 /* How a figure is shown: SI value * scale, in unit, with fmt. */
@@ -429,17 +429,6 @@ static const char *const fig_captions[] = {
     "Full-throttle acceleration and top-speed runs (Figs. 10 and 12)."};
 #define N_FIGS 6
 
-/* Whether path is a cycle CSV aevsim wrote (aev_cycle_save_csv's header). */
-static int is_saved_cycle(const char *path) {
-  static const char header[] = "time_s,speed_mps,grade\n";
-  char buf[sizeof header] = "";
-  FILE *f = fopen(path, "r");
-  if (!f) return 0;
-  size_t n = fread(buf, 1, sizeof header - 1, f);
-  fclose(f);
-  return n == sizeof header - 1 && memcmp(buf, header, n) == 0;
-}
-
 const char *const *aev_compare_output_files(void) {
   static const char *const files[] = {"report.md",
                                       "report.html",
@@ -470,17 +459,7 @@ void cmp_clear_outputs(const char *outdir) {
   }
   char dir[4096];
   snprintf(dir, sizeof dir, "%s/cycles", outdir);
-  DIR *d = opendir(dir);
-  if (!d) return;
-  for (struct dirent *e; (e = readdir(d)) != NULL;) {
-    size_t len = strlen(e->d_name);
-    if (len < 5 || strcmp(e->d_name + len - 4, ".csv") != 0) continue;
-    if (snprintf(path, sizeof path, "%s/%s", dir, e->d_name) >=
-        (int)sizeof path)
-      continue; /* a path too long is none of ours */
-    if (is_saved_cycle(path)) remove(path);
-  }
-  closedir(d);
+  aev__cycle_remove_saved(dir);
 }
 
 static aev_status write_figures(const cmp_ctx *c, aev_error *err) {

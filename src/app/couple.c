@@ -22,6 +22,7 @@
 #include "aev/vehicle.h"
 #include "app/equip.h"
 #include "io/couple_out.h"
+#include "io/cycle_impl.h"
 #include "io/fsutil.h"
 #include "sumo/sumo_shim.h"
 
@@ -545,11 +546,8 @@ static void cycle_file_name(const char *dir, const char *id, char *buf,
   size_t k = 0;
   int changed = 0;
   for (const char *p = id; *p && k + 1 < sizeof safe; p++) {
-    unsigned char ch = (unsigned char)*p;
-    int ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') ||
-             (ch >= '0' && ch <= '9') || ch == '-' || ch == '_' ||
-             (ch == '.' && k > 0);
-    safe[k++] = ok ? (char)ch : '_';
+    int ok = aev__cycle_name_char((unsigned char)*p, k == 0);
+    safe[k++] = ok ? *p : '_';
     changed |= !ok;
   }
   safe[k] = '\0';
@@ -1365,6 +1363,10 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
     st = make_export_dir(o->export_cycles_dir, err);
   if (st == AEV_OK) st = aev_couple_out_open(o->outdir, &c.out, err);
   if (st == AEV_OK) st = describe_run(&c, s->backend, err);
+  /* Once the run goes ahead: an earlier export's cycles would pass for
+   * this run's vehicles. */
+  if (st == AEV_OK && o->export_cycles_dir)
+    aev__cycle_remove_saved(o->export_cycles_dir);
   if (st == AEV_OK) {
     c.dt_s = s->step_s = c.api->delta_t_s(c.sim);
     c.trace_period_s = s->trace_period_s =

@@ -159,7 +159,8 @@ static const cli_option sumo_options[] = {
     {"export-cycles", CLI_OPT_EXPORT_CYCLES, "DIR",
      "also write each equipped vehicle's speed history as a drive cycle "
      "(time_s,speed_mps,grade) that 'aevsim cycle --cycle FILE' runs "
-     "offline, one file per vehicle",
+     "offline, one file per vehicle (the cycles an earlier run left in DIR "
+     "are removed first)",
      "none"},
     CLI_OPTION_JSON,
     CLI_OPTION_END};

@@ -41,6 +41,7 @@
 #include "strutil.h"
 
 #include <ctype.h>
+#include <dirent.h>
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -804,6 +805,8 @@ double aev_cycle_max_speed_mps(const aev_cycle *c) {
   return c != NULL ? c->max_speed_mps : 0.0;
 }
 
+static const char saved_header[] = "time_s,speed_mps,grade\n";
+
 aev_status aev_cycle_save_csv(const char *path, double dt_s,
                               const double *speed_mps, const double *grade,
                               size_t n, aev_error *err) {
@@ -813,9 +816,47 @@ aev_status aev_cycle_save_csv(const char *path, double dt_s,
   aev__out_file f;
   aev_status st = aev__out_open(&f, path, "the cycle", err);
   if (st != AEV_OK) return st;
-  fputs("time_s,speed_mps,grade\n", f.fp);
+  fputs(saved_header, f.fp);
   for (size_t k = 0; k < n; k++)
     fprintf(f.fp, "%.3f,%.6f,%.8f\n", (double)k * dt_s, speed_mps[k],
             grade ? grade[k] : 0.0);
   return aev__out_close(&f, 0, err);
+}
+
+int aev__cycle_name_char(unsigned char ch, int first) {
+  return (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') ||
+         (ch >= '0' && ch <= '9') || ch == '-' || ch == '_' ||
+         (ch == '.' && !first);
+}
+
+/* NAME.csv with a NAME an export could have given a vehicle. */
+static int saved_name(const char *name) {
+  size_t len = strlen(name);
+  if (len < 5 || strcmp(name + len - 4, ".csv") != 0) return 0;
+  for (size_t i = 0; i + 4 < len; i++)
+    if (!aev__cycle_name_char((unsigned char)name[i], i == 0)) return 0;
+  return 1;
+}
+
+static int has_saved_header(const char *path) {
+  char buf[sizeof saved_header] = "";
+  FILE *f = fopen(path, "r");
+  if (!f) return 0;
+  size_t n = fread(buf, 1, sizeof saved_header - 1, f);
+  fclose(f);
+  return n == sizeof saved_header - 1 && memcmp(buf, saved_header, n) == 0;
+}
+
+void aev__cycle_remove_saved(const char *dir) {
+  char path[4096];
+  DIR *d = opendir(dir);
+  if (!d) return;
+  for (struct dirent *e; (e = readdir(d)) != NULL;) {
+    if (!saved_name(e->d_name)) continue;
+    if (snprintf(path, sizeof path, "%s/%s", dir, e->d_name) >=
+        (int)sizeof path)
+      continue; /* a path too long is none of ours */
+    if (has_saved_header(path)) remove(path);
+  }
+  closedir(d);
 }

@@ -1,5 +1,7 @@
-/* io/cycle_impl.h - private to the cycle module: the drive cycles embedded in
- * the library. The tables are generated from the CSV files in data/cycles/ by
+/* io/cycle_impl.h - private to the library: the drive cycles embedded in it,
+ * and the names and files of the cycles aev_cycle_save_csv writes (which the
+ * SUMO coupling's --export-cycles and compare's cycles/ share). The tables
+ * are generated from the CSV files in data/cycles/ by
  * scripts/gen-cycle-data.sh into cycle_data.c; cycle.c resamples them. */
 #ifndef AEV_IO_CYCLE_IMPL_H
 #define AEV_IO_CYCLE_IMPL_H
@@ -19,5 +21,16 @@ typedef struct {
 
 extern const aev__cycle_table aev__cycle_tables[];
 extern const size_t aev__cycle_table_count;
+
+/* Whether ch may stand in the name of an exported cycle (the first
+ * character when first != 0): a letter, a digit, '-', '_', or a '.' that
+ * is not the first. */
+int aev__cycle_name_char(unsigned char ch, int first);
+
+/* Removes from dir what an earlier export left there: every NAME.csv whose
+ * NAME is made of aev__cycle_name_char characters and whose first line is
+ * aev_cycle_save_csv's header. Any other file stays; a dir that does not
+ * exist has nothing to remove. */
+void aev__cycle_remove_saved(const char *dir);
 
 #endif
