@@ -20,6 +20,7 @@
  *                     cannot make
  *   term_on_close=1   closing the simulation sends this process SIGTERM: a
  *                     signal that comes just after the SUMO run has ended
+ *   end=T             SUMO's end time (getEndTime) is T s (default: none)
  * A car told setSpeed(0) brakes at 2 m/s^2 to a halt and stays there.
  * One of each key. Time is the step number (dt = 1 s). */
 #include <math.h>
@@ -41,6 +42,7 @@ typedef struct {
 struct aev_sumo {
   int cars, steps, step, fail_step, fail_call, calls_failed, refuse_stop;
   int term_on_close;
+  double end_s; /* getEndTime; < 0: none */
   int halted[MAX_CARS];
   fake_event speed, slope, teleport, vanish;
   double v[MAX_CARS];
@@ -74,6 +76,7 @@ static aev_sumo *fake_new(void) {
   s->cars = 3;
   s->steps = 60;
   s->fail_step = s->fail_call = -1;
+  s->end_s = -1.0;
   const char *env = getenv("AEV_FAKE_SUMO");
   char script[512];
   snprintf(script, sizeof script, "%s", env ? env : "");
@@ -88,6 +91,7 @@ static aev_sumo *fake_new(void) {
     if (strcmp(tok, "fail_call") == 0) s->fail_call = atoi(val);
     if (strcmp(tok, "refuse_stop") == 0) s->refuse_stop = atoi(val);
     if (strcmp(tok, "term_on_close") == 0) s->term_on_close = atoi(val);
+    if (strcmp(tok, "end") == 0) s->end_s = number(val);
     if (strcmp(tok, "speed") == 0) event(val, &s->speed);
     if (strcmp(tok, "slope") == 0) event(val, &s->slope);
     if (strcmp(tok, "teleport") == 0) event(val, &s->teleport);
@@ -127,6 +131,10 @@ static const char *fake_last_error(const aev_sumo *s) {
 static double fake_delta_t(aev_sumo *s) {
   (void)s;
   return 1.0;
+}
+static int fake_end_time(aev_sumo *s, double *end_s) {
+  *end_s = s->end_s;
+  return 0;
 }
 
 static int gone(const aev_sumo *s, int i) {
@@ -333,6 +341,7 @@ static const aev_sumo_api fake_api = {
     .close = fake_close,
     .last_error = fake_last_error,
     .delta_t_s = fake_delta_t,
+    .end_time_s = fake_end_time,
     .step = fake_step,
     .min_expected = fake_min_expected,
     .departed_count = fake_departed_count,

@@ -4,8 +4,8 @@
 # finished step and marked incomplete (run.json, battery.xml's comment).
 #   - values no vehicle can have, from the fake shim (tests/fake_sumo_shim.c,
 #     $FAKE_SHIM): NaN/inf/negative/absurd speeds, NaN/impossible slopes,
-#     a teleport, a vehicle another TraCI client removes; a throw in a step
-#     and in a command; SIGTERM
+#     a teleport, a vehicle another TraCI client removes, the end time of a
+#     SUMO connected to; a throw in a step and in a command; SIGTERM
 #   - with the real SUMO (AEV_HAVE_SUMO=1): a refused port, a scenario error
 #     in the middle of the run (libsumo throws; the TraCI SUMO quits), the
 #     TraCI SUMO process killed from here, SIGINT and SIGTERM to aevsim
@@ -152,6 +152,17 @@ if [ "$events" = "59.000,stranded 59.000,park-refused 100.000,teleported 100.000
   ok "stranded car teleported: parked again where it lands"
 else fail "stranded car teleported" "events: $events"; fi
 pycheck strandtele column "$TMP/strandtele" car0 stranded 1
+
+# A SUMO connected to that has an end time (getEndTime): the run stops at
+# the last step before it, which SUMO under TraCI would not do by itself;
+# --end replaces it.
+fake connend "steps=100,end=20"
+status "--connect, SUMO's end 20 s" 0
+pycheck connend json "$OUT" time_s 19
+pycheck connend outputs "$TMP/connend" complete
+fake connendown "steps=100,end=20" --end 30
+status "--connect, SUMO's end 20 s, --end 30" 0
+pycheck connendown json "$OUT" time_s 29
 
 # ---- failures inside a run (fake shim) --------------------------------------
 

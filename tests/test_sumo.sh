@@ -4,7 +4,8 @@
 # reach SUMO, an empty battery strands the vehicle, libsumo and TraCI give the
 # same files, the outputs are valid, the SoC reaches SUMO's battery device,
 # errors are reported properly, a vehicle another TraCI client removes is
-# taken as removed, and the --equip-* rules pick the right vehicles.
+# taken as removed, --connect ends at the running SUMO's end, and the
+# --equip-* rules pick the right vehicles.
 #
 # Usage: AEVSIM=/path/to/aevsim SUMO_HOME=/usr/share/sumo \
 #          bash tests/test_sumo.sh SOURCE_DIR SCRATCH_DIR
@@ -1229,21 +1230,29 @@ sys.exit(1)
 PY
 }
 
-# two_clients NAME VICTIM: SUMO, aevsim and the remover; outputs in $TMP/NAME,
-# aevsim's exit status in $arc, the remover's in $prc, SUMO's in $src.
-two_clients() {
-  local name=$1 victim=$2 port spid apid ppid i
+# sumo_server LOG ARGS...: `sumo ARGS...` serving TraCI on a free port, its
+# output in LOG; returns once it listens, with the port in $port and its
+# pid in $spid. (aevsim gives up on a port after 3 s: it connects once SUMO
+# listens, seen in /proc/net/tcp*, as a test connection would take a
+# client's place.)
+sumo_server() {
+  local log=$1 i
+  shift
   port=$(free_port)
-  sumo -c "$STRAIGHT" --remote-port "$port" --num-clients 2 --no-step-log \
-    >"$TMP/$name.sumo.log" 2>&1 &
+  sumo "$@" --remote-port "$port" --no-step-log >"$log" 2>&1 &
   spid=$!
-  # aevsim gives up on a port after 3 s: it connects once SUMO listens
-  # (seen in /proc/net/tcp*: a test connection would take a client's place).
   for ((i = 0; i < 100; i++)); do
     listening "$port" && break
     kill -0 "$spid" 2>/dev/null || break
     sleep 0.1
   done
+}
+
+# two_clients NAME VICTIM: SUMO, aevsim and the remover; outputs in $TMP/NAME,
+# aevsim's exit status in $arc, the remover's in $prc, SUMO's in $src.
+two_clients() {
+  local name=$1 victim=$2 port spid apid ppid
+  sumo_server "$TMP/$name.sumo.log" -c "$STRAIGHT" --num-clients 2
   "$AEVSIM" sumo --quiet --json --connect "localhost:$port" --client-order 1 \
     --vehicle "$VEH" --outdir "$TMP/$name" >"$TMP/$name.json" 2>"$TMP/$name.err" &
   apid=$!
@@ -1302,6 +1311,58 @@ PY
   else
     fail "second TraCI client removes flat0: --json" "$(excerpt "$TMP/two-flat0.json")"
   fi
+fi
+
+# ---- 7c. --connect ends where the running SUMO would ---------------------------
+# SUMO 1.15 under TraCI runs past its --end (a plain python traci loop does
+# too): aevsim asks the SUMO it connects to for its end (getEndTime) and
+# stops there as -c does, at the last step that starts before it. A SUMO
+# without an end (-1) runs until its traffic is done; aevsim's --end wins.
+
+# connect_end NAME SUMO_END [AEVSIM_ARGS...]: SUMO on straight with --end
+# SUMO_END, and aevsim connected to it; outputs in $TMP/NAME, --json in
+# $TMP/NAME.json, aevsim's exit status in $arc, SUMO's in $src.
+connect_end() {
+  local name=$1 end=$2 port spid apid
+  shift 2
+  sumo_server "$TMP/$name.sumo.log" -c "$STRAIGHT" --end "$end"
+  "$AEVSIM" sumo --quiet --json --connect "localhost:$port" --vehicle "$VEH" \
+    --outdir "$TMP/$name" "$@" >"$TMP/$name.json" 2>"$TMP/$name.err" &
+  apid=$!
+  wait_bounded "$apid" 120
+  arc=$wrc
+  wait_bounded "$spid" 20
+  src=$wrc
+}
+
+# json_time FILE: the summary's last step time, or "-".
+json_time() {
+  python3 -c 'import json, sys; print("%g" % json.load(open(sys.argv[1]))["time_s"])' "$1" 2>/dev/null || echo -
+}
+
+connect_end conn-end100 100
+t=$(json_time "$TMP/conn-end100.json")
+if [ "$arc" -eq 0 ] && [ "$src" -eq 0 ] && [ "$t" = 99 ] &&
+  grep -q '"last_step_s": 99.000' "$TMP/conn-end100/run.json"; then
+  ok "--connect to a SUMO started with --end 100: the run ends at its last step, 99 s (exit 0, SUMO too)"
+else
+  fail "--connect to a SUMO started with --end 100" "aevsim exit $arc, SUMO $src, last step $t s (want 99); stderr: $(excerpt "$TMP/conn-end100.err")"
+fi
+connect_end conn-end100-own 100 --end 50
+t=$(json_time "$TMP/conn-end100-own.json")
+if [ "$arc" -eq 0 ] && [ "$src" -eq 0 ] && [ "$t" = 49 ]; then
+  ok "--connect with --end 50 to a SUMO started with --end 100: aevsim's end wins, 49 s"
+else
+  fail "--connect with --end 50 to a SUMO with --end 100" "aevsim exit $arc, SUMO $src, last step $t s (want 49); stderr: $(excerpt "$TMP/conn-end100-own.err")"
+fi
+connect_end conn-noend -1
+t=$(json_time "$TMP/conn-noend.json")
+if [ "$arc" -eq 0 ] && [ "$src" -eq 0 ] && [ "$t" != - ] &&
+  python3 -c 'import json, sys; d = json.load(open(sys.argv[1])); sys.exit(not (d["time_s"] > 150 and d["vehicles_equipped"] > 0 and d["vehicles_arrived"] == d["vehicles_equipped"]))' \
+    "$TMP/conn-noend.json"; then
+  ok "--connect to a SUMO with no end (--end -1): the run goes on until every vehicle arrived ($t s)"
+else
+  fail "--connect to a SUMO with no end" "aevsim exit $arc, SUMO $src, last step $t s; stderr: $(excerpt "$TMP/conn-noend.err")"
 fi
 
 # ---- 8. equip rules (grid, --end 900) -------------------------------------------

@@ -1157,6 +1157,26 @@ static aev_status read_sumo_options(run_ctx *c, aev_error *err) {
   return AEV_OK;
 }
 
+/* Where the run ends (c->end_s; -1: when no vehicle is left): --end, else
+ * the scenario's end (the sumocfg's, or --sumo-arg --end), else, with
+ * --connect, the end the running SUMO was given, which it does not keep by
+ * itself under TraCI (SUMO 1.15); SUMO says -1 when it has none. */
+static aev_status run_end(run_ctx *c, aev_error *err) {
+  const aev_couple_options *o = c->o;
+  double end;
+  c->end_s = -1.0;
+  if (o->end_s >= 0.0) {
+    c->end_s = o->end_s;
+  } else if (c->cfg_loaded && isfinite(c->cfg.end_s)) {
+    c->end_s = c->cfg.end_s;
+  } else if (o->connect_host) {
+    if (c->api->end_time_s(c->sim, &end) != 0)
+      return sumo_fail(c, "reading the end time", NULL, err);
+    if (isfinite(end) && end >= 0.0) c->end_s = end;
+  }
+  return AEV_OK;
+}
+
 static aev_status build_rules(run_ctx *c, aev_error *err) {
   const aev_couple_options *o = c->o;
   aev_status st = aev_equip_rules_create(o->seed, &c->rules, err);
@@ -1351,6 +1371,7 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
     st = start_sumo(&c, err);
   }
   if (st == AEV_OK) st = read_sumo_options(&c, err);
+  if (st == AEV_OK) st = run_end(&c, err);
   if (st == AEV_OK) st = aev_equip_check(c.rules, c.types, type_known, &c, err);
   if (st == AEV_OK) {
     const char *first;
@@ -1373,10 +1394,6 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
         sample_period(o->trace_period_s, c.dt_s);
     c.positions_every_step = c.trace_period_s <= c.dt_s + 1e-9;
     c.keep_history = o->keep_history || o->export_cycles_dir != NULL;
-    c.end_s =
-        o->end_s >= 0.0
-            ? o->end_s
-            : (c.cfg_loaded && isfinite(c.cfg.end_s) ? c.cfg.end_s : -1.0);
     c.next_sample_s = NAN;
     for (;;) {
       if (o->should_stop && o->should_stop(o->stop_user)) {

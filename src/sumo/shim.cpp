@@ -389,6 +389,10 @@ double shim_delta_t(aev_sumo *s) {
   return s->dt;
 }
 
+int shim_end_time(aev_sumo *s, double *end_s) {
+  return sguard(s, [&] { *end_s = api::Simulation::getEndTime(); });
+}
+
 // libtraci 1.15 throws this while it parses a step's subscription results
 // when one of them carries an error status: the answer for a vehicle that
 // another TraCI client removed. The results parsed before it are kept, the
@@ -690,6 +694,7 @@ extern "C" const aev_sumo_api AEV_SHIM_TABLE = {
     shim_close,
     shim_last_error,
     shim_delta_t,
+    shim_end_time,
     shim_step,
     shim_min_expected,
     shim_departed_count,

@@ -22,7 +22,7 @@
 extern "C" {
 #endif
 
-#define AEV_SUMO_SHIM_ABI 10
+#define AEV_SUMO_SHIM_ABI 11
 
 /* subscribe() flags */
 #define AEV_SUMO_SUB_POSITION 1
@@ -80,6 +80,10 @@ typedef struct aev_sumo_api {
   const char *(*last_error)(const aev_sumo *s);
 
   double (*delta_t_s)(aev_sumo *s);
+  /* SUMO's end time (Simulation::getEndTime: its --end or the sumocfg's),
+   * negative when it has none. SUMO 1.15 run through TraCI or libsumo does
+   * not stop there by itself. */
+  int (*end_time_s)(aev_sumo *s, double *end_s);
   /* Advances one step; then the lists below describe that step. */
   int (*step)(aev_sumo *s, double *time_s);
   int (*min_expected)(const aev_sumo *s);
