@@ -615,6 +615,44 @@ static void test_incomplete_run_is_marked(void **state) {
   remove_outputs(dir);
 }
 
+/* A reason that ends a sentence of its own, as SUMO's messages do, gets no
+ * second period in battery.xml's comment; one that does not gets one;
+ * run.json keeps the reason as it is. */
+static void test_incomplete_reason_period(void **state) {
+  (void)state;
+  char dir[512];
+  tmp_dir(dir, sizeof dir, "period");
+  const char *reasons[] = {
+      "SUMO (libsumo) failed in the step after t = 4.0 s: The edge 'x' "
+      "within the route for vehicle 'bad' is not known.  The route can not "
+      "be build.",
+      "stopped, really? ", "interrupted at t = 4.00 s (after 5 steps)"};
+  const char *want[] = {"can not be build. The samples end at",
+                        "stopped, really?  The samples end at",
+                        "(after 5 steps). The samples end at"};
+  const char *json[] = {"\"reason\": \"SUMO (libsumo) failed in the step "
+                        "after t = 4.0 s: The edge 'x' within the route for "
+                        "vehicle 'bad' is not known.  The route can not be "
+                        "build.\",",
+                        "\"reason\": \"stopped, really? \",",
+                        "\"reason\": \"interrupted at t = 4.00 s (after 5 "
+                        "steps)\","};
+  for (int i = 0; i < 3; i++) {
+    aev_couple_out *o = open_ok(dir);
+    aev_error err = {0};
+    aev_couple_out_set_end(o, 0, reasons[i], 4.0, 5, 0);
+    ok(aev_couple_out_close(&o, &err), &err);
+    char *xml = slurp(dir, "battery.xml");
+    assert_non_null(strstr(xml, want[i]));
+    assert_null(strstr(xml, ".."));
+    free(xml);
+    char *run = slurp(dir, "run.json");
+    assert_non_null(strstr(run, json[i]));
+    free(run);
+  }
+  remove_outputs(dir);
+}
+
 /* run.json says how the run was made: scenario, backend, vehicle files and
  * overrides, from "running" on and still after the end; text is escaped, and
  * a run with a connected SUMO has no sumocfg. */
@@ -888,6 +926,7 @@ int main(void) {
       cmocka_unit_test(test_misuse),
       cmocka_unit_test(test_close_null),
       cmocka_unit_test(test_incomplete_run_is_marked),
+      cmocka_unit_test(test_incomplete_reason_period),
       cmocka_unit_test(test_run_json_complete),
       cmocka_unit_test(test_run_json_describes_the_run),
   };

@@ -700,6 +700,15 @@ static void row_comment_text(aev_couple_out *o, const char *text) {
   if (prev == '-') row_puts(o, " ");
 }
 
+/* Whether text ends a sentence of its own (SUMO's messages often do): the
+ * comment then adds no period after it. */
+static int ends_sentence(const char *text) {
+  size_t n = strlen(text);
+  while (n > 0 && (text[n - 1] == ' ' || text[n - 1] == '\t'))
+    n--;
+  return n > 0 && strchr(".!?", text[n - 1]) != NULL;
+}
+
 aev_status aev_couple_out_close(aev_couple_out **op, aev_error *err) {
   aev_couple_out *o = op ? *op : NULL;
   if (!o) return AEV_OK;
@@ -713,8 +722,9 @@ aev_status aev_couple_out_close(aev_couple_out **op, aev_error *err) {
       row_puts(o, "    <!-- aevsim: INCOMPLETE run: ");
       row_comment_text(o, o->end_reason);
       row_printf(o,
-                 ". The samples end at the last finished step (t = %.2f s); "
+                 "%s The samples end at the last finished step (t = %.2f s); "
                  "see run.json -->\n",
+                 ends_sentence(o->end_reason) ? "" : ".",
                  isfinite(o->end_time_s) ? o->end_time_s : 0.0);
     }
     row_puts(o, "</battery-export>\n");
