@@ -653,24 +653,29 @@ static void test_incomplete_reason_period(void **state) {
   remove_outputs(dir);
 }
 
-/* run.json says how the run was made: scenario, backend, vehicle files and
- * overrides, from "running" on and still after the end; text is escaped, and
- * a run with a connected SUMO has no sumocfg. */
+/* run.json says how the run was made: scenario, backend, vehicle files,
+ * overrides and the working directory the relative paths are relative to,
+ * from "running" on and still after the end; text is escaped, a run with a
+ * connected SUMO has no sumocfg, and a working directory that cannot be
+ * read (removed) is null. */
 static void test_run_json_describes_the_run(void **state) {
   (void)state;
-  char dir[512];
+  char dir[512], cwd[1024], want[2048];
   tmp_dir(dir, sizeof dir, "runinfo");
+  assert_non_null(getcwd(cwd, sizeof cwd));
+  assert_int_equal(cwd[0], '/');
   aev_couple_out *o = open_ok(dir);
   aev_error err = {0};
   const char *files[] = {"vehicles/paper-aev.xml", "odd \"name\".xml"};
   const char *sets[] = {"battery.capacity_ah=100", "body.mass_kg=1800"};
   aev_couple_run_info info = {"s/grid.sumocfg", "libsumo", files, 2, sets, 2};
   ok(aev_couple_out_describe(o, &info, &err), &err);
-  const char *want =
-      "\"run\": {\"sumocfg\": \"s/grid.sumocfg\", \"backend\": \"libsumo\", "
-      "\"vehicle_files\": [\"vehicles/paper-aev.xml\", \"odd "
-      "\\\"name\\\".xml\"], "
-      "\"sets\": [\"battery.capacity_ah=100\", \"body.mass_kg=1800\"]},";
+  snprintf(want, sizeof want,
+           "\"run\": {\"sumocfg\": \"s/grid.sumocfg\", \"backend\": "
+           "\"libsumo\", \"vehicle_files\": [\"vehicles/paper-aev.xml\", "
+           "\"odd \\\"name\\\".xml\"], \"sets\": [\"battery.capacity_ah=100\", "
+           "\"body.mass_kg=1800\"], \"cwd\": \"%s\"},",
+           cwd);
   char *run = slurp(dir, "run.json");
   assert_non_null(strstr(run, "\"status\": \"running\""));
   assert_non_null(strstr(run, want));
@@ -685,9 +690,26 @@ static void test_run_json_describes_the_run(void **state) {
   ok(aev_couple_out_describe(o, &remote, &err), &err);
   close_ok(&o);
   run = slurp(dir, "run.json");
-  assert_non_null(strstr(run, "\"run\": {\"sumocfg\": null, \"backend\": "
-                              "\"traci\", \"vehicle_files\": "
-                              "[\"vehicles/paper-aev.xml\"], \"sets\": []},"));
+  snprintf(want, sizeof want,
+           "\"run\": {\"sumocfg\": null, \"backend\": \"traci\", "
+           "\"vehicle_files\": [\"vehicles/paper-aev.xml\"], \"sets\": [], "
+           "\"cwd\": \"%s\"},",
+           cwd);
+  assert_non_null(strstr(run, want));
+  free(run);
+  /* run from a folder that was removed meanwhile: no cwd to name */
+  char gone[600];
+  snprintf(gone, sizeof gone, "%s-gone", dir);
+  rmdir(gone); /* left by an earlier run that failed here */
+  assert_int_equal(mkdir(gone, 0777), 0);
+  assert_int_equal(chdir(gone), 0);
+  assert_int_equal(rmdir(gone), 0);
+  o = open_ok(dir);
+  ok(aev_couple_out_describe(o, &remote, &err), &err);
+  close_ok(&o);
+  assert_int_equal(chdir(cwd), 0);
+  run = slurp(dir, "run.json");
+  assert_non_null(strstr(run, "\"sets\": [], \"cwd\": null},"));
   free(run);
   /* a path that is not UTF-8 (JSON must be): its bad byte becomes U+FFFD,
    * the valid sequences around it stay as they are */

@@ -406,8 +406,16 @@ def same_vehicles(a_dir, b_dir, b_json, override):
     files = sorted({v["vehicle_file"] for v in b.values()})
     if run["sets"] != [override] or run["vehicle_files"] != files or not run["sumocfg"]:
         bad.append("run.json run %r (vehicles.csv files %r)" % (run, files))
+    # the paths are relative to aevsim's working directory (this one), which
+    # run.json names
+    cwd = run.get("cwd")
+    if cwd != os.getcwd():
+        bad.append("run.json cwd %r, aevsim ran in %r" % (cwd, os.getcwd()))
+    elif not all(os.path.isfile(os.path.join(cwd, p)) for p in [run["sumocfg"]] + files):
+        bad.append("run.json paths do not resolve against its cwd: %r" % (run,))
     verdict("--set %s gives the edited file's run (vehicles.csv, strandings.csv; "
-            "--json sets; run.json names the files and the override)" % override, bad,
+            "--json sets; run.json names the files, the override and the working "
+            "directory they are relative to)" % override, bad,
             "%d vehicles" % len(a))
 
 def event(label, outdir, name):
@@ -814,6 +822,31 @@ if sumo_run "tiny battery, --on-empty stop" "$D" -c "$STRAIGHT" --vehicle "$TINY
     --set battery.capacity_ah=0.3 --trace-period 0 --end 400; then
     pycheck "set = edited file" same_vehicles "$D" "$DS" "$DS.json" "battery.capacity_ah=0.3"
   fi
+fi
+# Relative paths in run.json and vehicles.csv are read against the run's
+# working directory, which run.json names ("cwd", absolute).
+DR=$TMP/relative
+(cd "$SC" && ${RUN_PREFIX[@]+"${RUN_PREFIX[@]}"} "$AEVSIM" sumo --quiet -c straight/straight.sumocfg \
+  --vehicle ../vehicles/paper-aev.xml --outdir "$DR" --end 20 >"$DR.out" 2>"$DR.err")
+got=$(python3 - "$DR" "$(cd "$SC" && pwd -P)" <<'PY'
+import csv, json, os, sys
+d, want = sys.argv[1], sys.argv[2]
+run = json.load(open(os.path.join(d, "run.json")))["run"]
+files = {r["vehicle_file"] for r in csv.DictReader(open(os.path.join(d, "vehicles.csv")))}
+bad = []
+if run.get("cwd") != want:
+    bad.append("cwd %r, want %r" % (run.get("cwd"), want))
+elif run["sumocfg"] != "straight/straight.sumocfg" or files != {"../vehicles/paper-aev.xml"}:
+    bad.append("paths %r, vehicles.csv %r" % (run, files))
+elif not all(os.path.isfile(os.path.join(run["cwd"], p)) for p in [run["sumocfg"]] + run["vehicle_files"]):
+    bad.append("paths do not resolve against cwd: %r" % (run,))
+print(" ".join(bad) if bad else "ok")
+PY
+)
+if [ "$got" = ok ]; then
+  ok "run.json names the working directory (absolute) that its relative sumocfg and vehicle file, and vehicles.csv's, resolve against"
+else
+  fail "run.json cwd" "$got; stderr: $(excerpt "$DR.err")"
 fi
 # SUMO's own removals: cars that wait too long behind the stranded one with
 # --time-to-teleport.remove, and collisions with --collision.action remove

@@ -22,6 +22,7 @@
 #include "strutil.h"
 
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
@@ -377,6 +378,13 @@ aev_status aev_couple_out_describe(aev_couple_out *o,
   json_string_list(fp, info->vehicle_files, info->n_vehicle_files);
   fputs(", \"sets\": ", fp);
   json_string_list(fp, info->sets, info->n_sets);
+  /* what the relative paths above are relative to */
+  char cwd[PATH_MAX];
+  fputs(", \"cwd\": ", fp);
+  if (getcwd(cwd, sizeof cwd))
+    json_string(fp, cwd);
+  else
+    fputs("null", fp);
   fputc('}', fp);
   if (fclose(fp) != 0 || !text) {
     free(text);

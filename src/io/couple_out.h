@@ -32,7 +32,9 @@ aev_status aev_couple_out_open(const char *outdir, aev_couple_out **out,
 /* What the run was, for run.json (so that its outputs say how they were
  * made): the scenario (NULL: a running SUMO), the backend, the vehicle
  * files and the --set overrides applied to each. Copied; call after open,
- * before the first step. */
+ * before the first step. run.json also gets the working directory, which
+ * relative paths are relative to ("cwd", absolute; null when it cannot be
+ * read). */
 typedef struct {
   const char *sumocfg;
   const char *backend;
