@@ -21,13 +21,22 @@
  *   term_on_close=1   closing the simulation sends this process SIGTERM: a
  *                     signal that comes just after the SUMO run has ended
  *   end=T             SUMO's end time (getEndTime) is T s (default: none)
+ *   stopped=T         SUMO stops answering in the step to T s (as a TraCI
+ *                     SUMO stopped with SIGSTOP): that step says so on
+ *                     stderr ("fake: the step to T s waits for SUMO"),
+ *                     waits until a signal interrupts it and fails as
+ *                     libtraci's interrupted read does; closing the
+ *                     simulation then waits for ever, as libtraci's close
+ *                     waits for SUMO's answer
  * A car told setSpeed(0) brakes at 2 m/s^2 to a halt and stays there.
  * One of each key. Time is the step number (dt = 1 s). */
+#define _POSIX_C_SOURCE 200809L /* pause */
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "sumo/sumo_shim.h"
 
@@ -42,7 +51,8 @@ typedef struct {
 struct aev_sumo {
   int cars, steps, step, fail_step, fail_call, calls_failed, refuse_stop;
   int term_on_close;
-  double end_s; /* getEndTime; < 0: none */
+  double end_s;     /* getEndTime; < 0: none */
+  int stopped_step; /* SUMO answers nothing from this step on; 0: never */
   int halted[MAX_CARS];
   fake_event speed, slope, teleport, vanish;
   double v[MAX_CARS];
@@ -92,6 +102,7 @@ static aev_sumo *fake_new(void) {
     if (strcmp(tok, "refuse_stop") == 0) s->refuse_stop = atoi(val);
     if (strcmp(tok, "term_on_close") == 0) s->term_on_close = atoi(val);
     if (strcmp(tok, "end") == 0) s->end_s = number(val);
+    if (strcmp(tok, "stopped") == 0) s->stopped_step = atoi(val);
     if (strcmp(tok, "speed") == 0) event(val, &s->speed);
     if (strcmp(tok, "slope") == 0) event(val, &s->slope);
     if (strcmp(tok, "teleport") == 0) event(val, &s->teleport);
@@ -122,7 +133,10 @@ static int fake_connect(const char *host, int port, int order, aev_sumo **out,
 
 static void fake_close(aev_sumo *s) {
   int term = s->term_on_close;
+  int stopped = s->stopped_step > 0 && s->step + 1 >= s->stopped_step;
   free(s);
+  while (stopped)
+    pause();
   if (term) raise(SIGTERM);
 }
 static const char *fake_last_error(const aev_sumo *s) {
@@ -146,6 +160,14 @@ static int present(const aev_sumo *s, int i) {
 }
 
 static int fake_step(aev_sumo *s, double *time_s) {
+  if (s->stopped_step > 0 && s->step + 1 >= s->stopped_step) {
+    fprintf(stderr, "fake: the step to %d s waits for SUMO\n", s->step + 1);
+    pause();
+    snprintf(s->error, sizeof s->error,
+             "fake traci: the connection to the SUMO process broke: "
+             "recv: Interrupted system call");
+    return -1;
+  }
   if (s->step + 1 == s->fail_step) {
     snprintf(s->error, sizeof s->error,
              "fake libsumo: ProcessError thrown in simulationStep at %d s",

@@ -5,7 +5,8 @@
 #   - values no vehicle can have, from the fake shim (tests/fake_sumo_shim.c,
 #     $FAKE_SHIM): NaN/inf/negative/absurd speeds, NaN/impossible slopes,
 #     a teleport, a vehicle another TraCI client removes, the end time of a
-#     SUMO connected to; a throw in a step and in a command; SIGTERM
+#     SUMO connected to; a throw in a step and in a command; SIGTERM; SIGINT
+#     while SUMO does not answer
 #   - with the real SUMO (AEV_HAVE_SUMO=1): a refused port, a scenario error
 #     in the middle of the run (libsumo throws; the TraCI SUMO quits), the
 #     TraCI SUMO process killed from here, SIGINT and SIGTERM to aevsim
@@ -64,6 +65,17 @@ wait_for() {
     sleep 0.05
   done
   return 1
+}
+
+# signal_and_wait PID SIG: sends SIG to PID and waits for it to end; its exit
+# status in $rc, the seconds that took in $took.
+signal_and_wait() {
+  local t0
+  t0=$(date +%s)
+  kill -"$2" "$1"
+  wait "$1"
+  rc=$?
+  took=$(($(date +%s) - t0))
 }
 
 # ---- values from SUMO (fake shim) -------------------------------------------
@@ -198,6 +210,40 @@ else
   fail "SIGTERM (fake)" "the run ended or stalled before 2000 trace rows"
 fi
 
+# SUMO stops answering (the fake, from its step to 30 s, as a TraCI SUMO
+# stopped with SIGSTOP): SIGINT cuts that step's wait short, the run ends
+# and its outputs are closed and marked incomplete; closing the connection
+# then waits for SUMO, and 10 s after the signal aevsim gives up, says so in
+# one line (the run's own message and summary are not printed) and exits
+# 130. It had exited 130 printing nothing.
+AEV_FAKE_SUMO="stopped=30" AEVSIM_SUMO_SHIM=$FAKE_SHIM "$AEVSIM" sumo \
+  --connect localhost:1 --vehicle "$VEH" --outdir "$TMP/fstopped" --quiet \
+  >"$OUT" 2>"$ERR" &
+pid=$!
+for ((i = 0; i < 600; i++)); do
+  grep -q "waits for SUMO" "$ERR" && break
+  kill -0 "$pid" 2>/dev/null || break
+  sleep 0.05
+done
+if grep -q "the step to 30 s waits for SUMO" "$ERR"; then
+  sleep 0.2
+  signal_and_wait "$pid" INT
+  status "SIGINT while SUMO does not answer (fake)" 130
+  says "SIGINT while SUMO does not answer (fake)" \
+    "aevsim sumo: gave up waiting for SUMO 10 s after SIGINT (it does not answer): the outputs, if any, end at the last finished step; run.json says \"incomplete\" if they were closed, \"running\" if not"
+  if [ "$took" -ge 8 ] && [ "$took" -le 25 ] && [ ! -s "$OUT" ] &&
+    [ "$(grep -c '^aevsim sumo:' "$ERR")" -eq 1 ]; then
+    ok "SIGINT while SUMO does not answer (fake): ended $took s after the signal, that one line on stderr, no summary"
+  else
+    fail "SIGINT while SUMO does not answer (fake)" "ended $took s after the signal (want about 10); stdout: '$(excerpt "$OUT")'; stderr: $(excerpt "$ERR")"
+  fi
+  pycheck fstopped outputs "$TMP/fstopped" incomplete 29
+else
+  kill -KILL "$pid" 2>/dev/null
+  wait "$pid"
+  fail "SIGINT while SUMO does not answer (fake)" "the fake never waited: $(excerpt "$ERR")"
+fi
+
 # A SIGTERM that comes just after compare's SUMO part has ended (the fake
 # shim sends it as the simulation closes): compare stops there, exit 143,
 # the SUMO outputs complete and no report; it had been ignored (exit 0).
@@ -325,23 +371,25 @@ done
 
 # A TraCI SUMO that never answers (it waits for a second client that never
 # comes): aevsim is stuck in a socket read, and one SIGTERM must still end
-# it, after the 10 s it gives the run to finish its step; the SUMO it
-# started then quits on the closed connection.
+# it, after the 10 s it gives the run to finish its step, with a line that
+# says it gave up waiting; no output was opened (SUMO never answered), and
+# the SUMO it started then quits on the closed connection.
 "$AEVSIM" sumo -c "$TMP/kill/grid.sumocfg" --vehicle "$VEH" --backend traci \
   --sumo-arg --num-clients --sumo-arg 2 --outdir "$TMP/hang" --quiet \
   >"$OUT" 2>"$ERR" &
 pid=$!
 sleep 2
-t0=$(date +%s)
-kill -TERM "$pid"
-wait "$pid"
-rc=$?
-t1=$(date +%s)
+signal_and_wait "$pid" TERM
 status "SIGTERM to a run whose SUMO never answers" 143
-if [ $((t1 - t0)) -ge 8 ] && [ $((t1 - t0)) -le 25 ]; then
-  ok "SIGTERM to a run whose SUMO never answers: ended $((t1 - t0)) s after the signal (grace 10 s)"
+says "SIGTERM to a run whose SUMO never answers" \
+  "gave up waiting for SUMO 10 s after SIGTERM (it does not answer)"
+if [ -e "$TMP/hang/run.json" ]; then
+  fail "SIGTERM to a run whose SUMO never answers" "outputs were opened before SUMO answered"
+else ok "SIGTERM to a run whose SUMO never answers: no outputs (SUMO never answered)"; fi
+if [ "$took" -ge 8 ] && [ "$took" -le 25 ]; then
+  ok "SIGTERM to a run whose SUMO never answers: ended $took s after the signal (grace 10 s)"
 else
-  fail "SIGTERM to a run whose SUMO never answers" "ended $((t1 - t0)) s after the signal, want about 10"
+  fail "SIGTERM to a run whose SUMO never answers" "ended $took s after the signal, want about 10"
 fi
 for ((i = 0; i < 100; i++)); do
   pgrep -f -- "-c $TMP/kill/grid.sumocfg" >/dev/null || break

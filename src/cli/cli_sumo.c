@@ -22,9 +22,16 @@ static volatile sig_atomic_t stop_signal;
  * a socket read for ever, deaf to the signal. */
 #define STOP_GRACE_S 10
 
+/* What the end of the grace time says, one line per signal (SIGINT,
+ * SIGTERM), made before the handlers are installed: the handler may only
+ * write(2) it. The run's own message is not printed then. */
+static char grace_line[2][384];
+static size_t grace_len[2];
+
 /* First SIGINT/SIGTERM: finish the step, close the outputs (marked
- * incomplete), exit 128 + signal. A second one, or the end of the grace
- * time, ends the process at once, as the default action would. */
+ * incomplete), exit 128 + signal. A second one ends the process at once, as
+ * the default action would; so does the end of the grace time, after one
+ * line that says so (the run has not come back to print its own). */
 static void on_stop_signal(int sig) {
   if (stop_signal) {
     signal(sig, SIG_DFL);
@@ -38,8 +45,28 @@ static void on_stop_signal(int sig) {
 static void on_grace_over(int sig) {
   (void)sig;
   int s = stop_signal ? (int)stop_signal : SIGTERM;
+  int k = s == SIGTERM;
+  ssize_t n = write(STDERR_FILENO, grace_line[k], grace_len[k]);
+  (void)n; /* nothing to do if stderr is gone */
   signal(s, SIG_DFL);
   raise(s);
+}
+
+/* The grace line for each signal, after a progress bar's line if one is
+ * drawn. */
+static void make_grace_lines(const cli_command *cmd, int progress) {
+  static const char *const names[2] = {"SIGINT", "SIGTERM"};
+  for (int k = 0; k < 2; k++) {
+    int n = snprintf(grace_line[k], sizeof grace_line[k],
+                     "%saevsim %s: gave up waiting for SUMO %d s after %s "
+                     "(it does not answer): the outputs, if any, end at the "
+                     "last finished step; run.json says \"incomplete\" if "
+                     "they were closed, \"running\" if not\n",
+                     progress ? "\n" : "", cmd->name, STOP_GRACE_S, names[k]);
+    if (n < 0) n = 0;
+    if ((size_t)n >= sizeof grace_line[k]) n = (int)sizeof grace_line[k] - 1;
+    grace_len[k] = (size_t)n;
+  }
 }
 
 const char *cli_sumo_stop_name(void) {
@@ -229,9 +256,10 @@ int cli_sumo_prepare(cli_sumo_args *a) {
   /* A TraCI peer that went away must give an error, not kill the process:
    * libtraci still writes its close command to the dead socket. */
   signal(SIGPIPE, SIG_IGN);
-  catch_stop_signals(&a->o);
   if (!a->quiet && isatty(STDERR_FILENO))
     a->o.on_progress = cli_sumo_draw_progress;
+  make_grace_lines(a->cmd, a->o.on_progress != NULL);
+  catch_stop_signals(&a->o);
 
   return 0;
 }
