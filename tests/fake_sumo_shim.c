@@ -20,13 +20,23 @@
  *                     cannot make
  *   term_on_close=1   closing the simulation sends this process SIGTERM: a
  *                     signal that comes just after the SUMO run has ended
+ *   end=T             SUMO's end time (getEndTime) is T s (default: none)
+ *   stopped=T         SUMO stops answering in the step to T s (as a TraCI
+ *                     SUMO stopped with SIGSTOP): that step says so on
+ *                     stderr ("fake: the step to T s waits for SUMO"),
+ *                     waits until a signal interrupts it and fails as
+ *                     libtraci's interrupted read does; closing the
+ *                     simulation then waits for ever, as libtraci's close
+ *                     waits for SUMO's answer
  * A car told setSpeed(0) brakes at 2 m/s^2 to a halt and stays there.
  * One of each key. Time is the step number (dt = 1 s). */
+#define _POSIX_C_SOURCE 200809L /* pause */
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "sumo/sumo_shim.h"
 
@@ -41,6 +51,8 @@ typedef struct {
 struct aev_sumo {
   int cars, steps, step, fail_step, fail_call, calls_failed, refuse_stop;
   int term_on_close;
+  double end_s;     /* getEndTime; < 0: none */
+  int stopped_step; /* SUMO answers nothing from this step on; 0: never */
   int halted[MAX_CARS];
   fake_event speed, slope, teleport, vanish;
   double v[MAX_CARS];
@@ -74,6 +86,7 @@ static aev_sumo *fake_new(void) {
   s->cars = 3;
   s->steps = 60;
   s->fail_step = s->fail_call = -1;
+  s->end_s = -1.0;
   const char *env = getenv("AEV_FAKE_SUMO");
   char script[512];
   snprintf(script, sizeof script, "%s", env ? env : "");
@@ -88,6 +101,8 @@ static aev_sumo *fake_new(void) {
     if (strcmp(tok, "fail_call") == 0) s->fail_call = atoi(val);
     if (strcmp(tok, "refuse_stop") == 0) s->refuse_stop = atoi(val);
     if (strcmp(tok, "term_on_close") == 0) s->term_on_close = atoi(val);
+    if (strcmp(tok, "end") == 0) s->end_s = number(val);
+    if (strcmp(tok, "stopped") == 0) s->stopped_step = atoi(val);
     if (strcmp(tok, "speed") == 0) event(val, &s->speed);
     if (strcmp(tok, "slope") == 0) event(val, &s->slope);
     if (strcmp(tok, "teleport") == 0) event(val, &s->teleport);
@@ -118,7 +133,10 @@ static int fake_connect(const char *host, int port, int order, aev_sumo **out,
 
 static void fake_close(aev_sumo *s) {
   int term = s->term_on_close;
+  int stopped = s->stopped_step > 0 && s->step + 1 >= s->stopped_step;
   free(s);
+  while (stopped)
+    pause();
   if (term) raise(SIGTERM);
 }
 static const char *fake_last_error(const aev_sumo *s) {
@@ -127,6 +145,10 @@ static const char *fake_last_error(const aev_sumo *s) {
 static double fake_delta_t(aev_sumo *s) {
   (void)s;
   return 1.0;
+}
+static int fake_end_time(aev_sumo *s, double *end_s) {
+  *end_s = s->end_s;
+  return 0;
 }
 
 static int gone(const aev_sumo *s, int i) {
@@ -138,6 +160,14 @@ static int present(const aev_sumo *s, int i) {
 }
 
 static int fake_step(aev_sumo *s, double *time_s) {
+  if (s->stopped_step > 0 && s->step + 1 >= s->stopped_step) {
+    fprintf(stderr, "fake: the step to %d s waits for SUMO\n", s->step + 1);
+    pause();
+    snprintf(s->error, sizeof s->error,
+             "fake traci: the connection to the SUMO process broke: "
+             "recv: Interrupted system call");
+    return -1;
+  }
   if (s->step + 1 == s->fail_step) {
     snprintf(s->error, sizeof s->error,
              "fake libsumo: ProcessError thrown in simulationStep at %d s",
@@ -333,6 +363,7 @@ static const aev_sumo_api fake_api = {
     .close = fake_close,
     .last_error = fake_last_error,
     .delta_t_s = fake_delta_t,
+    .end_time_s = fake_end_time,
     .step = fake_step,
     .min_expected = fake_min_expected,
     .departed_count = fake_departed_count,

@@ -4,7 +4,8 @@
 # reach SUMO, an empty battery strands the vehicle, libsumo and TraCI give the
 # same files, the outputs are valid, the SoC reaches SUMO's battery device,
 # errors are reported properly, a vehicle another TraCI client removes is
-# taken as removed, and the --equip-* rules pick the right vehicles.
+# taken as removed, --connect ends at the running SUMO's end, and the
+# --equip-* rules pick the right vehicles.
 #
 # Usage: AEVSIM=/path/to/aevsim SUMO_HOME=/usr/share/sumo \
 #          bash tests/test_sumo.sh SOURCE_DIR SCRATCH_DIR
@@ -405,8 +406,16 @@ def same_vehicles(a_dir, b_dir, b_json, override):
     files = sorted({v["vehicle_file"] for v in b.values()})
     if run["sets"] != [override] or run["vehicle_files"] != files or not run["sumocfg"]:
         bad.append("run.json run %r (vehicles.csv files %r)" % (run, files))
+    # the paths are relative to aevsim's working directory (this one), which
+    # run.json names
+    cwd = run.get("cwd")
+    if cwd != os.getcwd():
+        bad.append("run.json cwd %r, aevsim ran in %r" % (cwd, os.getcwd()))
+    elif not all(os.path.isfile(os.path.join(cwd, p)) for p in [run["sumocfg"]] + files):
+        bad.append("run.json paths do not resolve against its cwd: %r" % (run,))
     verdict("--set %s gives the edited file's run (vehicles.csv, strandings.csv; "
-            "--json sets; run.json names the files and the override)" % override, bad,
+            "--json sets; run.json names the files, the override and the working "
+            "directory they are relative to)" % override, bad,
             "%d vehicles" % len(a))
 
 def event(label, outdir, name):
@@ -883,6 +892,31 @@ if sumo_run "tiny battery, --on-empty stop" "$D" -c "$STRAIGHT" --vehicle "$TINY
     pycheck "set = edited file" same_vehicles "$D" "$DS" "$DS.json" "battery.capacity_ah=0.3"
   fi
 fi
+# Relative paths in run.json and vehicles.csv are read against the run's
+# working directory, which run.json names ("cwd", absolute).
+DR=$TMP/relative
+(cd "$SC" && ${RUN_PREFIX[@]+"${RUN_PREFIX[@]}"} "$AEVSIM" sumo --quiet -c straight/straight.sumocfg \
+  --vehicle ../vehicles/paper-aev.xml --outdir "$DR" --end 20 >"$DR.out" 2>"$DR.err")
+got=$(python3 - "$DR" "$(cd "$SC" && pwd -P)" <<'PY'
+import csv, json, os, sys
+d, want = sys.argv[1], sys.argv[2]
+run = json.load(open(os.path.join(d, "run.json")))["run"]
+files = {r["vehicle_file"] for r in csv.DictReader(open(os.path.join(d, "vehicles.csv")))}
+bad = []
+if run.get("cwd") != want:
+    bad.append("cwd %r, want %r" % (run.get("cwd"), want))
+elif run["sumocfg"] != "straight/straight.sumocfg" or files != {"../vehicles/paper-aev.xml"}:
+    bad.append("paths %r, vehicles.csv %r" % (run, files))
+elif not all(os.path.isfile(os.path.join(run["cwd"], p)) for p in [run["sumocfg"]] + run["vehicle_files"]):
+    bad.append("paths do not resolve against cwd: %r" % (run,))
+print(" ".join(bad) if bad else "ok")
+PY
+)
+if [ "$got" = ok ]; then
+  ok "run.json names the working directory (absolute) that its relative sumocfg and vehicle file, and vehicles.csv's, resolve against"
+else
+  fail "run.json cwd" "$got; stderr: $(excerpt "$DR.err")"
+fi
 # SUMO's own removals: cars that wait too long behind the stranded one with
 # --time-to-teleport.remove, and collisions with --collision.action remove
 # (tests/fixtures/collisions: cars that ignore their foes at junctions) are
@@ -1298,21 +1332,29 @@ sys.exit(1)
 PY
 }
 
-# two_clients NAME VICTIM: SUMO, aevsim and the remover; outputs in $TMP/NAME,
-# aevsim's exit status in $arc, the remover's in $prc, SUMO's in $src.
-two_clients() {
-  local name=$1 victim=$2 port spid apid ppid i
+# sumo_server LOG ARGS...: `sumo ARGS...` serving TraCI on a free port, its
+# output in LOG; returns once it listens, with the port in $port and its
+# pid in $spid. (aevsim gives up on a port after 3 s: it connects once SUMO
+# listens, seen in /proc/net/tcp*, as a test connection would take a
+# client's place.)
+sumo_server() {
+  local log=$1 i
+  shift
   port=$(free_port)
-  sumo -c "$STRAIGHT" --remote-port "$port" --num-clients 2 --no-step-log \
-    >"$TMP/$name.sumo.log" 2>&1 &
+  sumo "$@" --remote-port "$port" --no-step-log >"$log" 2>&1 &
   spid=$!
-  # aevsim gives up on a port after 3 s: it connects once SUMO listens
-  # (seen in /proc/net/tcp*: a test connection would take a client's place).
   for ((i = 0; i < 100; i++)); do
     listening "$port" && break
     kill -0 "$spid" 2>/dev/null || break
     sleep 0.1
   done
+}
+
+# two_clients NAME VICTIM: SUMO, aevsim and the remover; outputs in $TMP/NAME,
+# aevsim's exit status in $arc, the remover's in $prc, SUMO's in $src.
+two_clients() {
+  local name=$1 victim=$2 port spid apid ppid
+  sumo_server "$TMP/$name.sumo.log" -c "$STRAIGHT" --num-clients 2
   "$AEVSIM" sumo --quiet --json --connect "localhost:$port" --client-order 1 \
     --vehicle "$VEH" --outdir "$TMP/$name" >"$TMP/$name.json" 2>"$TMP/$name.err" &
   apid=$!
@@ -1371,6 +1413,58 @@ PY
   else
     fail "second TraCI client removes flat0: --json" "$(excerpt "$TMP/two-flat0.json")"
   fi
+fi
+
+# ---- 7c. --connect ends where the running SUMO would ---------------------------
+# SUMO 1.15 under TraCI runs past its --end (a plain python traci loop does
+# too): aevsim asks the SUMO it connects to for its end (getEndTime) and
+# stops there as -c does, at the last step that starts before it. A SUMO
+# without an end (-1) runs until its traffic is done; aevsim's --end wins.
+
+# connect_end NAME SUMO_END [AEVSIM_ARGS...]: SUMO on straight with --end
+# SUMO_END, and aevsim connected to it; outputs in $TMP/NAME, --json in
+# $TMP/NAME.json, aevsim's exit status in $arc, SUMO's in $src.
+connect_end() {
+  local name=$1 end=$2 port spid apid
+  shift 2
+  sumo_server "$TMP/$name.sumo.log" -c "$STRAIGHT" --end "$end"
+  "$AEVSIM" sumo --quiet --json --connect "localhost:$port" --vehicle "$VEH" \
+    --outdir "$TMP/$name" "$@" >"$TMP/$name.json" 2>"$TMP/$name.err" &
+  apid=$!
+  wait_bounded "$apid" 120
+  arc=$wrc
+  wait_bounded "$spid" 20
+  src=$wrc
+}
+
+# json_time FILE: the summary's last step time, or "-".
+json_time() {
+  python3 -c 'import json, sys; print("%g" % json.load(open(sys.argv[1]))["time_s"])' "$1" 2>/dev/null || echo -
+}
+
+connect_end conn-end100 100
+t=$(json_time "$TMP/conn-end100.json")
+if [ "$arc" -eq 0 ] && [ "$src" -eq 0 ] && [ "$t" = 99 ] &&
+  grep -q '"last_step_s": 99.000' "$TMP/conn-end100/run.json"; then
+  ok "--connect to a SUMO started with --end 100: the run ends at its last step, 99 s (exit 0, SUMO too)"
+else
+  fail "--connect to a SUMO started with --end 100" "aevsim exit $arc, SUMO $src, last step $t s (want 99); stderr: $(excerpt "$TMP/conn-end100.err")"
+fi
+connect_end conn-end100-own 100 --end 50
+t=$(json_time "$TMP/conn-end100-own.json")
+if [ "$arc" -eq 0 ] && [ "$src" -eq 0 ] && [ "$t" = 49 ]; then
+  ok "--connect with --end 50 to a SUMO started with --end 100: aevsim's end wins, 49 s"
+else
+  fail "--connect with --end 50 to a SUMO with --end 100" "aevsim exit $arc, SUMO $src, last step $t s (want 49); stderr: $(excerpt "$TMP/conn-end100-own.err")"
+fi
+connect_end conn-noend -1
+t=$(json_time "$TMP/conn-noend.json")
+if [ "$arc" -eq 0 ] && [ "$src" -eq 0 ] && [ "$t" != - ] &&
+  python3 -c 'import json, sys; d = json.load(open(sys.argv[1])); sys.exit(not (d["time_s"] > 150 and d["vehicles_equipped"] > 0 and d["vehicles_arrived"] == d["vehicles_equipped"]))' \
+    "$TMP/conn-noend.json"; then
+  ok "--connect to a SUMO with no end (--end -1): the run goes on until every vehicle arrived ($t s)"
+else
+  fail "--connect to a SUMO with no end" "aevsim exit $arc, SUMO $src, last step $t s; stderr: $(excerpt "$TMP/conn-noend.err")"
 fi
 
 # ---- 8. equip rules (grid, --end 900) -------------------------------------------

@@ -22,6 +22,7 @@
 #include "aev/vehicle.h"
 #include "app/equip.h"
 #include "io/couple_out.h"
+#include "io/cycle_impl.h"
 #include "io/fsutil.h"
 #include "sumo/sumo_shim.h"
 
@@ -550,11 +551,8 @@ static void cycle_file_name(const char *dir, const char *id, char *buf,
   size_t k = 0;
   int changed = 0;
   for (const char *p = id; *p && k + 1 < sizeof safe; p++) {
-    unsigned char ch = (unsigned char)*p;
-    int ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') ||
-             (ch >= '0' && ch <= '9') || ch == '-' || ch == '_' ||
-             (ch == '.' && k > 0);
-    safe[k++] = ok ? (char)ch : '_';
+    int ok = aev__cycle_name_char((unsigned char)*p, k == 0);
+    safe[k++] = ok ? *p : '_';
     changed |= !ok;
   }
   safe[k] = '\0';
@@ -1164,6 +1162,26 @@ static aev_status read_sumo_options(run_ctx *c, aev_error *err) {
   return AEV_OK;
 }
 
+/* Where the run ends (c->end_s; -1: when no vehicle is left): --end, else
+ * the scenario's end (the sumocfg's, or --sumo-arg --end), else, with
+ * --connect, the end the running SUMO was given, which it does not keep by
+ * itself under TraCI (SUMO 1.15); SUMO says -1 when it has none. */
+static aev_status run_end(run_ctx *c, aev_error *err) {
+  const aev_couple_options *o = c->o;
+  double end;
+  c->end_s = -1.0;
+  if (o->end_s >= 0.0) {
+    c->end_s = o->end_s;
+  } else if (c->cfg_loaded && isfinite(c->cfg.end_s)) {
+    c->end_s = c->cfg.end_s;
+  } else if (o->connect_host) {
+    if (c->api->end_time_s(c->sim, &end) != 0)
+      return sumo_fail(c, "reading the end time", NULL, err);
+    if (isfinite(end) && end >= 0.0) c->end_s = end;
+  }
+  return AEV_OK;
+}
+
 static aev_status build_rules(run_ctx *c, aev_error *err) {
   const aev_couple_options *o = c->o;
   aev_status st = aev_equip_rules_create(o->seed, &c->rules, err);
@@ -1358,6 +1376,7 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
     st = start_sumo(&c, err);
   }
   if (st == AEV_OK) st = read_sumo_options(&c, err);
+  if (st == AEV_OK) st = run_end(&c, err);
   if (st == AEV_OK) st = aev_equip_check(c.rules, c.types, type_known, &c, err);
   if (st == AEV_OK) {
     const char *first;
@@ -1370,16 +1389,16 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
     st = make_export_dir(o->export_cycles_dir, err);
   if (st == AEV_OK) st = aev_couple_out_open(o->outdir, &c.out, err);
   if (st == AEV_OK) st = describe_run(&c, s->backend, err);
+  /* Once the run goes ahead: an earlier export's cycles would pass for
+   * this run's vehicles. */
+  if (st == AEV_OK && o->export_cycles_dir)
+    aev__cycle_remove_saved(o->export_cycles_dir);
   if (st == AEV_OK) {
     c.dt_s = s->step_s = c.api->delta_t_s(c.sim);
     c.trace_period_s = s->trace_period_s =
         sample_period(o->trace_period_s, c.dt_s);
     c.positions_every_step = c.trace_period_s <= c.dt_s + 1e-9;
     c.keep_history = o->keep_history || o->export_cycles_dir != NULL;
-    c.end_s =
-        o->end_s >= 0.0
-            ? o->end_s
-            : (c.cfg_loaded && isfinite(c.cfg.end_s) ? c.cfg.end_s : -1.0);
     c.next_sample_s = NAN;
     for (;;) {
       if (o->should_stop && o->should_stop(o->stop_user)) {
