@@ -1713,7 +1713,6 @@ static void test_standstill_uphill_hold(void **state) {
   assert_int_equal(o.flags, 0);
   /* with a loss model the motor's part costs fixed + copper at stall */
   stall_cost(&v, grade, t);
-  paper_vehicle(&v);
   /* 35 %: the pull, 1549 g (0.330 - 0.021 * 0.944) = 4717 N, exceeds
    * 800 N + 230 N m * 4.5 * 0.9 / 0.284 m = 4080 N: flagged, held at rest
    * with the friction brake and the motor's peak torque */

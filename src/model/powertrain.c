@@ -475,8 +475,8 @@ void aev_powertrain_step(const aev_powertrain_params *p,
       demand = u * p->body.mass_kg * p->brakes.full_pedal_decel_mps2;
     }
   } else if (c.v0 <= 0.0 && in->accel_mps2 <= 0.0) {
-    /* Standing and asked to stay: the road load is static; the brakes
-     * hold the vehicle against a downhill pull. */
+    /* Standing and asked to stay: the brakes hold the vehicle against a
+     * downhill pull (split_braking); an uphill one is held below. */
     demand = f_res < 0.0 ? f_res : 0.0;
   } else {
     demand = c.m_eff * in->accel_mps2 + f_res;
