@@ -879,6 +879,76 @@ static void test_csv_too_few_samples(void **state) {
   expect_csv_error("comments_only", "# nothing\n\n", AEV_ERR_PARSE, 0, NULL);
 }
 
+/* Times are seconds: epoch milliseconds (a first time beyond 1e11 s, or a
+ * span beyond 1e6 s) are refused as the file's fault, while Unix time in
+ * seconds is a start like any other. */
+static void test_csv_time_scale(void **state) {
+  (void)state;
+  aev_cycle *c = load_ok("epoch_s",
+                         "time,speed\n1766570000,0\n1766570010,5\n"
+                         "1766570020,0\n",
+                         AEV_UNIT_MPS);
+  assert_rel(aev_cycle_duration_s(c), 20.0, 1e-12);
+  aev_cycle_free(&c);
+  expect_csv_message("epoch_ms",
+                     "time,speed\n1766570000000,0\n1766570001000,5\n",
+                     AEV_UNIT_MPS, AEV_ERR_RANGE,
+                     ":2: column 'time': time 1766570000000 s would be 55979 "
+                     "years after 1970 (a first time is at most 1e+11 s)",
+                     "are the times in milliseconds?");
+  expect_csv_message("span", "time,speed\n0,0\n999999,1\n1000001,0\n",
+                     AEV_UNIT_MPS, AEV_ERR_RANGE,
+                     ":4: column 'time': time 1000001 s is 11.57 days after "
+                     "the first, 0 s (line 2): no drive cycle lasts more "
+                     "than 11.57 days (1000000 s)",
+                     "milliseconds");
+  /* sample arrays alike */
+  aev_error err = {0};
+  const double v[] = {0.0, 1.0};
+  const double late[] = {2e11, 2e11 + 1.0}, long_span[] = {5.0, 5.0 + 2e6};
+  assert_int_equal(
+      aev_cycle_from_samples("late", late, v, NULL, 2, 1.0, &c, &err),
+      AEV_ERR_RANGE);
+  assert_null(c);
+  assert_contains(err.message, "late: sample 0: column 'time_s': time "
+                               "200000000000 s would be 6338 years after "
+                               "1970");
+  assert_int_equal(
+      aev_cycle_from_samples("long", long_span, v, NULL, 2, 1.0, &c, &err),
+      AEV_ERR_RANGE);
+  assert_null(c);
+  assert_contains(err.message, "long: sample 1: column 'time_s': time "
+                               "2000005 s is 23.15 days after the first, 5 s "
+                               "(sample 0)");
+}
+
+/* UTF-16 ("Unicode text" from a spreadsheet) is named, with what to do. */
+static void test_csv_utf16(void **state) {
+  (void)state;
+  char path[512];
+  aev_cycle *c = NULL;
+  aev_error err = {0};
+  tmp_path(path, sizeof path, "utf16");
+  static const char le[] = UTF16LE_BOM UTF16LE_T "\0,\0";
+  write_bytes(path, le, sizeof le - 1);
+  assert_int_equal(aev_cycle_load_csv(path, AEV_UNIT_AUTO, 1.0, &c, &err),
+                   AEV_ERR_PARSE);
+  assert_null(c);
+  assert_contains(err.message, UTF16_BOM_MESSAGE);
+  static const char le_no_bom[] = UTF16LE_T "\0,\0";
+  write_bytes(path, le_no_bom, sizeof le_no_bom - 1);
+  assert_int_equal(aev_cycle_load_csv(path, AEV_UNIT_AUTO, 1.0, &c, &err),
+                   AEV_ERR_PARSE);
+  assert_contains(err.message, UTF16_NO_BOM_MESSAGE);
+  static const char far[] = "time\0,speed\n";
+  write_bytes(path, far, sizeof far - 1);
+  assert_int_equal(aev_cycle_load_csv(path, AEV_UNIT_AUTO, 1.0, &c, &err),
+                   AEV_ERR_PARSE);
+  assert_contains(err.message, ":1: not a text CSV file (byte 0x00)");
+  assert_null(strstr(err.message, "UTF-16"));
+  remove(path);
+}
+
 static void test_csv_bad_arguments(void **state) {
   (void)state;
   aev_cycle *c = NULL;
@@ -949,6 +1019,8 @@ int main(void) {
       cmocka_unit_test(test_csv_bad_speed),
       cmocka_unit_test(test_csv_grade_out_of_range),
       cmocka_unit_test(test_csv_too_few_samples),
+      cmocka_unit_test(test_csv_time_scale),
+      cmocka_unit_test(test_csv_utf16),
       cmocka_unit_test(test_csv_bad_arguments),
       cmocka_unit_test(test_free_null),
   };

@@ -39,13 +39,6 @@ static void tmp_path(char *buf, size_t size, const char *name) {
   snprintf(buf, size, "%s/test_epa_%s.csv", AEV_TEST_TMPDIR, name);
 }
 
-static void write_bytes(const char *path, const char *data, size_t len) {
-  FILE *fp = fopen(path, "wb");
-  assert_non_null(fp);
-  assert_int_equal(fwrite(data, 1, len, fp), len);
-  assert_int_equal(fclose(fp), 0);
-}
-
 static aev_status load_text(const char *name, const char *text,
                             aev_epa_row **rows, size_t *n, aev_error *err,
                             char *path, size_t path_size) {
@@ -364,6 +357,22 @@ static void test_error_not_csv(void **state) {
   assert_int_equal(aev_epa_load(path, &rows, &n, &err), AEV_ERR_PARSE);
   assert_contains(err.message, path);
   assert_contains(err.message, ":1: not a text CSV file (byte 0x1F)");
+  remove(path);
+  /* UTF-16 ("Unicode text" from a spreadsheet): named, with what to do */
+  static const char u16[] = UTF16LE_BOM "m\0a\0k\0e\0";
+  write_bytes(path, u16, sizeof u16 - 1);
+  assert_int_equal(aev_epa_load(path, &rows, &n, &err), AEV_ERR_PARSE);
+  assert_contains(err.message, UTF16_BOM_MESSAGE);
+  static const char u16be[] = "\0m\0a\0k\0e";
+  write_bytes(path, u16be, sizeof u16be - 1);
+  assert_int_equal(aev_epa_load(path, &rows, &n, &err), AEV_ERR_PARSE);
+  assert_contains(err.message, UTF16_NO_BOM_MESSAGE);
+  /* a NUL further into the line is not taken for UTF-16 */
+  static const char nul[] = "make\0model";
+  write_bytes(path, nul, sizeof nul - 1);
+  assert_int_equal(aev_epa_load(path, &rows, &n, &err), AEV_ERR_PARSE);
+  assert_contains(err.message, ":1: not a text CSV file (byte 0x00)");
+  assert_null(strstr(err.message, "UTF-16"));
   remove(path);
   /* a PNG: its first line is text-like, but no header */
   tmp_path(path, sizeof path, "png");

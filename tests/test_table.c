@@ -539,10 +539,36 @@ static void test_xml_is_not_csv(void **state) {
   assert_contains(err.message, ":1: not a CSV file: it starts with '<?xml");
 }
 
+/* UTF-16 ("Unicode text" from a spreadsheet) is named, with what to do;
+ * a NUL further into the first line is just binary. */
+static void test_utf16_is_named(void **state) {
+  (void)state;
+  char path[512];
+  aev_table *t = NULL;
+  aev_error err = {AEV_OK, ""};
+  tmp_path(path, sizeof path, "utf16");
+  static const char le[] = UTF16LE_BOM UTF16LE_T "\0,\0";
+  write_bytes(path, le, sizeof le - 1);
+  assert_int_equal(aev_table_open(path, &t, &err), AEV_ERR_PARSE);
+  assert_null(t);
+  assert_contains(err.message, UTF16_BOM_MESSAGE);
+  static const char be[] = UTF16BE_T "\0,";
+  write_bytes(path, be, sizeof be - 1);
+  assert_int_equal(aev_table_open(path, &t, &err), AEV_ERR_PARSE);
+  assert_contains(err.message, UTF16_NO_BOM_MESSAGE);
+  static const char later[] = "time_s,\0soc\n";
+  write_bytes(path, later, sizeof later - 1);
+  assert_int_equal(aev_table_open(path, &t, &err), AEV_ERR_PARSE);
+  assert_contains(err.message, ":1: not a text CSV file (byte 0x00)");
+  assert_null(strstr(err.message, "UTF-16"));
+  remove(path);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_header_and_rows),
       cmocka_unit_test(test_xml_is_not_csv),
+      cmocka_unit_test(test_utf16_is_named),
       cmocka_unit_test(test_request_out_of_range),
       cmocka_unit_test(test_name_unit_resolution),
       cmocka_unit_test(test_exact_name_wins),

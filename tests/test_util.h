@@ -28,6 +28,26 @@ static inline void assert_contains(const char *haystack, const char *needle) {
   }
 }
 
+static inline void write_bytes(const char *path, const char *data, size_t len) {
+  FILE *fp = fopen(path, "wb");
+  assert_non_null(fp);
+  assert_int_equal(fwrite(data, 1, len, fp), len);
+  assert_int_equal(fclose(fp), 0);
+}
+
+/* A UTF-16 byte order mark, FF FE */
+#define UTF16LE_BOM "\xff\xfe"
+/* "t" in UTF-16, little endian (LE) and big endian (BE) */
+#define UTF16LE_T "t\0"
+#define UTF16BE_T "\0t"
+/* what the CSV readers say of such a first line, with and without the mark */
+#define UTF16_BOM_MESSAGE                                                      \
+  ":1: not a text CSV file (byte 0x00): UTF-16 text (it opens with a UTF-16 "  \
+  "byte order mark); save it as UTF-8"
+#define UTF16_NO_BOM_MESSAGE                                                   \
+  ":1: not a text CSV file (byte 0x00): UTF-16 text without a byte order "     \
+  "mark? save it as UTF-8"
+
 static inline void write_file(const char *path, const char *text) {
   FILE *fp = fopen(path, "wb");
   assert_non_null(fp);

@@ -27,6 +27,9 @@
  * asking for one the name contradicts is an error. A control
  * byte (a binary file) or a '\r' inside a line is an error, and so is a row
  * with more non-empty fields than the first line (a decimal comma, say).
+ * Times are seconds: a first time above CYCLE_MAX_START_S or a span above
+ * CYCLE_MAX_SPAN_S is refused (milliseconds read as seconds), in sample
+ * arrays too. UTF-16 text is named as such (aev__utf16_hint).
  *
  * Errors name what the user must fix: "FILE:LINE: column 'speed': ..." for
  * CSV files (the column as named in the header, else its role) and "NAME:
@@ -67,6 +70,16 @@ struct aev_cycle {
  * dt_s is absurdly small, and a typo in a time from costing gigabytes (1e8
  * samples took 1.6 GB and 10 s for an 18-byte file, docs/fuzzing.md). */
 #define CYCLE_MAX_SAMPLES 1e7
+
+/* The longest a source may last, from its first time to its last: 1e6 s
+ * (11.6 days), beyond any drive trace (a day's SUMO run is 86,400 s). And
+ * the latest its first time may be: 1e11 s, 3,170 years, where Unix time
+ * in seconds (1.8e9 in 2026, which a logger's trace may start at) will not
+ * be for three thousand years, while in milliseconds it is 1.8e12. More is
+ * a file's fault, not the step's: times in milliseconds (epoch timestamps)
+ * in a column read as seconds. */
+#define CYCLE_MAX_SPAN_S 1e6
+#define CYCLE_MAX_START_S 1e11
 
 #define MPS_PER_MPH 0.44704 /* exact: 1609.344 m / 3600 s */
 #define KMH_PER_MPS 3.6
@@ -125,6 +138,30 @@ static aev_status check_sample(const char *where, const char *const col[3],
     return aev_error_set(err, AEV_ERR_RANGE,
                          "%s: column '%s': grade %.10g is outside [-1, 1]",
                          where, col[2], g);
+  return AEV_OK;
+}
+
+/* Checks that time t of the sample at `where` is at most CYCLE_MAX_SPAN_S
+ * after the first sample's, t0, which `first` locates ("line 2", "sample
+ * 0"), and the first time at most CYCLE_MAX_START_S. */
+static aev_status check_time_scale(const char *where, const char *col, double t,
+                                   double t0, const char *first,
+                                   aev_error *err) {
+  static const char hint[] = "are the times in milliseconds? (divide them "
+                             "by 1000)";
+  if (t0 > CYCLE_MAX_START_S)
+    return aev_error_set(err, AEV_ERR_RANGE,
+                         "%s: column '%s': time %.15g s would be %.0f years "
+                         "after 1970 (a first time is at most %.0e s); %s",
+                         where, col, t0, t0 / (365.25 * 86400.0),
+                         CYCLE_MAX_START_S, hint);
+  if (t - t0 > CYCLE_MAX_SPAN_S)
+    return aev_error_set(err, AEV_ERR_RANGE,
+                         "%s: column '%s': time %.10g s is %.4g days after "
+                         "the first, %.10g s (%s): no drive cycle lasts more "
+                         "than %.4g days (%.0f s); %s",
+                         where, col, t, (t - t0) / 86400.0, t0, first,
+                         CYCLE_MAX_SPAN_S / 86400.0, CYCLE_MAX_SPAN_S, hint);
   return AEV_OK;
 }
 
@@ -214,6 +251,9 @@ aev_status aev_cycle_from_samples(const char *name, const double *time_s,
     snprintf(where, sizeof where, "%s: sample %zu", label, i);
     st = check_sample(where, col, time_s[i], i > 0 ? &time_s[i - 1] : NULL,
                       speed_mps[i], grade != NULL ? grade[i] : 0.0, err);
+    if (st == AEV_OK)
+      st = check_time_scale(where, col[0], time_s[i], time_s[0], "sample 0",
+                            err);
     if (st != AEV_OK) return st;
   }
   return cycle_build(label, time_s, speed_mps, grade, n, dt_s, out, err);
@@ -428,9 +468,10 @@ static int csv_read_line(csv_reader *r, aev_error *err) {
       return -1;
     }
     if ((c < 0x20 && c != '\t') || c == 0x7f) {
-      r->status = aev_error_set(err, AEV_ERR_PARSE,
-                                "%s:%zu: not a text CSV file (byte 0x%02X)",
-                                r->path, r->line, (unsigned)c);
+      r->status = aev_error_set(
+          err, AEV_ERR_PARSE, "%s:%zu: not a text CSV file (byte 0x%02X)%s",
+          r->path, r->line, (unsigned)c,
+          c == 0 ? aev__utf16_hint(r->buf, i, r->line) : "");
       return -1;
     }
   }
@@ -1027,7 +1068,7 @@ static aev_status csv_read_samples(csv_reader *r, aev_speed_unit *unit,
                          unit_names[cols.speed_unit], unit_names[*unit],
                          unit_words[*unit], unit_words[cols.speed_unit]);
 
-  char first_id[128] = "";
+  char first_id[128] = "", first_row[32] = "";
   /* Without a header the first line, already split, is the first row. */
   int split = !header;
   for (rc = split ? 1 : csv_read_line(r, err); rc == 1;
@@ -1102,6 +1143,10 @@ static aev_status csv_read_samples(csv_reader *r, aev_speed_unit *unit,
       return st;
     st = check_sample(where, col_names, t, s->n > 0 ? &s->t[s->n - 1] : NULL, v,
                       g, err);
+    if (st != AEV_OK) return st;
+    if (s->n == 0) snprintf(first_row, sizeof first_row, "line %zu", r->line);
+    st = check_time_scale(where, cols.name[0], t, s->n > 0 ? s->t[0] : t,
+                          first_row, err);
     if (st != AEV_OK) return st;
     if (!samples_push(s, t, v, g))
       return aev_error_set(err, AEV_ERR_NOMEM, "%s:%zu: out of memory", r->path,

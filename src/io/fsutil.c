@@ -156,6 +156,20 @@ int aev__canonical_path(const char *path, char *out, size_t n) {
   return 0;
 }
 
+const char *aev__utf16_hint(const char *line, size_t pos, size_t lineno) {
+  if (lineno != 1) return "";
+  const unsigned char *b = (const unsigned char *)line;
+  if (pos >= 2 &&
+      ((b[0] == 0xFF && b[1] == 0xFE) || (b[0] == 0xFE && b[1] == 0xFF)))
+    return ": UTF-16 text (it opens with a UTF-16 byte order mark); save it "
+           "as UTF-8 (Excel: \"CSV UTF-8\")";
+  /* the NUL of the first character's two bytes, either order */
+  if (pos <= 1)
+    return ": UTF-16 text without a byte order mark? save it as UTF-8 "
+           "(Excel: \"CSV UTF-8\")";
+  return "";
+}
+
 void aev__csv_quoted(FILE *fp, const char *s) {
   fputc('"', fp);
   for (; *s; s++) {

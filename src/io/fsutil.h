@@ -47,6 +47,14 @@ int aev__same_file(const char *a, const char *b);
  * bytes or the working directory cannot be read. */
 int aev__canonical_path(const char *path, char *out, size_t n);
 
+/* What a NUL byte at offset pos of line lineno says about a file that
+ * should be text, given the bytes line[0, pos) before it: UTF-16 text (what
+ * spreadsheets save as "Unicode text") has a NUL beside each ASCII
+ * character, and may open with a byte order mark (FF FE or FE FF). A suffix
+ * for the "not a text CSV file (byte 0x00)" message, or "". line may be
+ * NULL when pos is 0. */
+const char *aev__utf16_hint(const char *line, size_t pos, size_t lineno);
+
 /* s as one CSV field in double quotes, inner quotes doubled. */
 void aev__csv_quoted(FILE *fp, const char *s);
 

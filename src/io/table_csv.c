@@ -8,6 +8,7 @@
 #define _POSIX_C_SOURCE 200809L
 
 #include "aev/table.h"
+#include "io/fsutil.h"
 #include "strutil.h"
 
 #include <errno.h>
@@ -71,23 +72,25 @@ static void chomp(char *line) {
     line[--n] = '\0';
 }
 
-/* The first byte of line[0, n) that text does not have (a control byte
- * other than tab, or a '\r' before the line end), or -1. */
+/* The offset of the first byte of line[0, n) that text does not have (a
+ * control byte other than tab, or a '\r' before the line end), or -1. */
 static long binary_byte(const char *line, size_t n) {
   while (n > 0 && (line[n - 1] == '\n' || line[n - 1] == '\r'))
     n--;
   for (size_t i = 0; i < n; i++) {
     const unsigned char c = (unsigned char)line[i];
-    if ((c < 0x20 && c != '\t') || c == 0x7f) return (long)c;
+    if ((c < 0x20 && c != '\t') || c == 0x7f) return (long)i;
   }
   return -1;
 }
 
-static aev_status not_text(const char *path, size_t lineno, long c,
-                           aev_error *err) {
+static aev_status not_text(const char *path, size_t lineno, const char *line,
+                           long at, aev_error *err) {
+  const unsigned char c = (unsigned char)line[at];
   return aev_error_set(err, AEV_ERR_PARSE,
-                       "%s:%zu: not a text CSV file (byte 0x%02X)", path,
-                       lineno, (unsigned)c);
+                       "%s:%zu: not a text CSV file (byte 0x%02X)%s", path,
+                       lineno, (unsigned)c,
+                       c == 0 ? aev__utf16_hint(line, (size_t)at, lineno) : "");
 }
 
 /* Splits line in place at commas; *fields grows as needed. Returns the
@@ -184,7 +187,7 @@ aev_status aev_table_open(const char *path, aev_table **out, aev_error *err) {
   ssize_t got = getline(&t->header, &cap, t->fp);
   long bad = got > 0 ? binary_byte(t->header, (size_t)got) : -1;
   if (bad >= 0) {
-    st = not_text(path, 1, bad, err);
+    st = not_text(path, 1, t->header, bad, err);
   } else if (got < 0) {
     if (ferror(t->fp))
       st = aev_error_set(err, AEV_ERR_IO, "%s: cannot read: %s", path,
@@ -504,7 +507,7 @@ aev_status aev_table_read(aev_table *t, const aev_table_request *req,
     t->lineno++;
     long bad = binary_byte(line, (size_t)got);
     if (bad >= 0) {
-      st = not_text(t->path, t->lineno, bad, err);
+      st = not_text(t->path, t->lineno, line, bad, err);
       break;
     }
     chomp(line);

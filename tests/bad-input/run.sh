@@ -70,8 +70,10 @@ TIME_LIMIT=${AEV_BAD_INPUT_TIMEOUT:-300}
 
 # A 50 MB cycle CSV of valid rows whose last row goes back in time.
 setup_huge_cycle() {
+  # at 0.2 s, so that 4e6 rows span 8e5 s, less than the longest cycle read
   awk 'BEGIN { print "time_s,speed_mps"
-               for (i = 0; i < 4000000; i++) printf "%d,%d.5\n", i, i % 30
+               for (i = 0; i < 4000000; i++)
+                 printf "%d.%d,%d.5\n", i / 5, 2 * (i % 5), i % 30
                print "1,0" }' >"$T/huge.csv"
 }
 
