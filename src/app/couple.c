@@ -19,6 +19,7 @@
 #include "aev/cycle.h"
 #include "aev/metrics.h"
 #include "aev/model.h"
+#include "aev/units.h"
 #include "aev/vehicle.h"
 #include "app/equip.h"
 #include "io/couple_out.h"
@@ -26,7 +27,6 @@
 #include "io/fsutil.h"
 #include "sumo/sumo_shim.h"
 
-#define DEG_RAD (3.14159265358979323846 / 180.0)
 #define STOPPED_MPS 0.1
 #define MIN_LIMIT_MPS2 0.01 /* SUMO wants positive accel/decel values */
 #define SOC_EPS 1e-9
@@ -706,7 +706,7 @@ static aev_status on_departed(run_ctx *c, const char *id, double t,
   info.slope_deg = e->slope_deg = checked_slope(c, e, info.slope_deg, 0.0);
   e->st.speed_mps = e->sumo_speed_mps = e->speed_first_mps = info.speed_mps;
   c->sum->departed_moving += info.speed_mps > AEV_COUPLE_MOVING_MPS;
-  e->grade = tan(info.slope_deg * DEG_RAD);
+  e->grade = tan(info.slope_deg * AEV_RAD_PER_DEG);
   e->st.battery.soc = d->v.pt.battery.soc_initial;
   e->soc_start = e->soc_min = e->st.battery.soc;
   if (e->soc_start < c->sum->soc_min) c->sum->soc_min = e->soc_start;
@@ -816,7 +816,7 @@ static aev_status on_teleport(run_ctx *c, fleet_entry *e, double t,
                               aev_error *err) {
   e->st.speed_mps = e->sumo_speed_mps = vs->speed_mps;
   e->accel_mps2 = 0.0;
-  e->grade = tan(vs->slope_deg * DEG_RAD);
+  e->grade = tan(vs->slope_deg * AEV_RAD_PER_DEG);
   e->teleported = 0;
   e->teleports++;
   aev_status st = hist_push(c, e, vs->speed_mps, err);
@@ -896,7 +896,7 @@ static aev_status on_state(run_ctx *c, fleet_entry *e, double t,
     c->limited_s += c->dt_s;
   }
   aev_drive_stats_add(&e->drive, c->dt_s, sumo_v0, vs->speed_mps, binding);
-  e->grade = tan(vs->slope_deg * DEG_RAD);
+  e->grade = tan(vs->slope_deg * AEV_RAD_PER_DEG);
   aev_status st = hist_push(c, e, vs->speed_mps, err);
   if (st == AEV_OK && sample) st = write_sample(c, e, t, vs, &po, err);
   if (st == AEV_OK) st = check_empty(c, e, t, vs, err);

@@ -4,8 +4,8 @@
 #include <string.h>
 
 #include "aev/sim.h"
+#include "aev/units.h"
 
-#define KMH_MPS (1.0 / 3.6)
 #define RANGE_MAX_REPEATS 1000
 #define ACCEL_MAX_TIME_S 120.0
 #define TOPSPEED_TIME_S 300.0
@@ -51,11 +51,11 @@ aev_status aev_paper_run(const aev_vehicle *v, double dt_s,
   }
   aev_cycle_free(&udds);
   if (st == AEV_OK)
-    st = aev_run_accel(v, 100.0 * KMH_MPS, dt_s, ACCEL_MAX_TIME_S, NULL, NULL,
-                       &r->accel, err);
+    st = aev_run_accel(v, 100.0 / AEV_KMH_PER_MPS, dt_s, ACCEL_MAX_TIME_S, NULL,
+                       NULL, &r->accel, err);
   if (st == AEV_OK)
-    st = aev_run_topspeed(v, 200.0 * KMH_MPS, dt_s, TOPSPEED_TIME_S, NULL, NULL,
-                          &r->topspeed, err);
+    st = aev_run_topspeed(v, 200.0 / AEV_KMH_PER_MPS, dt_s, TOPSPEED_TIME_S,
+                          NULL, NULL, &r->topspeed, err);
   if (st != AEV_OK) return st;
 
   const aev_run_summary *t = &r->tracking;

@@ -6,9 +6,9 @@
 #include <string.h>
 
 #include "aev/sim.h"
+#include "aev/units.h"
 
-#define MPH_MPS 0.44704
-#define EPA_SPEED_TOL_MPS (2.0 * MPH_MPS)
+#define EPA_SPEED_TOL_MPS (2.0 * AEV_MPS_PER_MPH)
 #define EPA_TIME_TOL_S 1.0
 
 void aev_run_options_init(aev_run_options *o) {

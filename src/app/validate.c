@@ -20,12 +20,11 @@
 #include "aev/metrics.h"
 #include "aev/plot.h"
 #include "aev/sim.h"
+#include "aev/units.h"
 #include "aev/validate.h"
 #include "aev/vehicle.h"
 #include "io/fsutil.h"
 
-#define MI_M 1609.344
-#define G_MPS2 9.80665
 /* The fitted pair: the generic loss model's scale (0.1 .. 4) and the regen
  * share of the braking force (0.40 .. 1). The coarse grid has scales a
  * factor 1.2 apart (21) and shares 0.05 apart (13); the lattice divides a
@@ -47,8 +46,8 @@
  * axle takes less braking than a front one before the car is unstable).
  * UDDS and HWFET never brake harder than 1.5 m/s^2, so on these cycles the
  * cap does not bind; it is there for other cycles. */
-#define REGEN_DECEL_FWD_MPS2 (0.3 * G_MPS2)
-#define REGEN_DECEL_RWD_MPS2 (0.2 * G_MPS2)
+#define REGEN_DECEL_FWD_MPS2 (0.3 * AEV_GRAVITY_MPS2)
+#define REGEN_DECEL_RWD_MPS2 (0.2 * AEV_GRAVITY_MPS2)
 
 static const char *const cycle_names[AEV_VAL_CYCLES] = {"udds", "hwfet"};
 
@@ -177,7 +176,8 @@ static aev_status simulate(const aev_vehicle *v, aev_cycle *const *cycles,
     aev_run_summary s;
     aev_status st = aev_run_cycle(v, cycles[k], &ro, &s, err);
     if (st != AEV_OK) return st;
-    dc_wh_per_mi[k] = s.energy.chemical_j / 3600.0 / (s.distance_m / MI_M);
+    dc_wh_per_mi[k] =
+        s.energy.chemical_j / 3600.0 / (s.distance_m / AEV_M_PER_MI);
   }
   return AEV_OK;
 }

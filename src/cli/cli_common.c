@@ -13,10 +13,10 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "aev/units.h"
 #include "cli.h"
 
 #define HELP_WIDTH 79
-#define KMH_PER_MPS 3.6
 #define J_PER_KWH 3.6e6
 
 /* ---- messages ---- */
@@ -595,7 +595,7 @@ static void limits_text(FILE *fp, const aev_run_summary *s) {
 }
 
 void cli_summary_text(FILE *fp, const aev_run_summary *s) {
-  double peak_kmh = s->cycle_max_speed_mps * KMH_PER_MPS;
+  double peak_kmh = s->cycle_max_speed_mps * AEV_KMH_PER_MPS;
   cli_line(fp, "battery energy out", "%.3f kWh",
            s->energy.terminal_out_j / J_PER_KWH);
   cli_line(fp, "regen energy in", "%.3f kWh",
@@ -609,9 +609,9 @@ void cli_summary_text(FILE *fp, const aev_run_summary *s) {
   cli_line(fp, "speed error",
            "max %.2f km/h (%.2f %% of %.1f km/h peak), RMS %.2f km/h "
            "(%.2f %%)",
-           s->max_error_mps * KMH_PER_MPS,
+           s->max_error_mps * AEV_KMH_PER_MPS,
            percent(s->max_error_mps, s->cycle_max_speed_mps), peak_kmh,
-           s->rms_error_mps * KMH_PER_MPS,
+           s->rms_error_mps * AEV_KMH_PER_MPS,
            percent(s->rms_error_mps, s->cycle_max_speed_mps));
   cli_line(fp, "EPA trace violations",
            "%d (%.1f s outside the +-2 mph / +-1 s band)", s->epa_violations,
@@ -704,12 +704,12 @@ json_t *cli_summary_json(const aev_run_summary *s) {
   set_real(o, "soc_start", s->soc_start);
   set_real(o, "soc_end", s->soc_end);
   set_real(o, "soc_min", s->soc_min);
-  set_real(o, "max_error_kmh", s->max_error_mps * KMH_PER_MPS);
+  set_real(o, "max_error_kmh", s->max_error_mps * AEV_KMH_PER_MPS);
   set_real(o, "max_error_pct", percent(s->max_error_mps, peak));
-  set_real(o, "rms_error_kmh", s->rms_error_mps * KMH_PER_MPS);
+  set_real(o, "rms_error_kmh", s->rms_error_mps * AEV_KMH_PER_MPS);
   set_real(o, "rms_error_pct", percent(s->rms_error_mps, peak));
-  set_real(o, "max_speed_kmh", s->max_speed_mps * KMH_PER_MPS);
-  set_real(o, "cycle_max_speed_kmh", peak * KMH_PER_MPS);
+  set_real(o, "max_speed_kmh", s->max_speed_mps * AEV_KMH_PER_MPS);
+  set_real(o, "cycle_max_speed_kmh", peak * AEV_KMH_PER_MPS);
   json_object_set_new(o, "epa_violations", json_integer(s->epa_violations));
   set_real(o, "epa_time_outside_s", s->epa_time_outside_s);
   set_real(o, "limited_time_s", s->limited_time_s);
@@ -735,7 +735,7 @@ json_t *cli_flags_json(uint32_t flags) {
 
 json_t *cli_accel_json(const aev_accel_result *r, double to_speed_mps) {
   json_t *o = json_object();
-  set_real(o, "to_kmh", to_speed_mps * KMH_PER_MPS);
+  set_real(o, "to_kmh", to_speed_mps * AEV_KMH_PER_MPS);
   json_object_set_new(o, "reached", json_boolean(r->reached));
   json_object_set_new(o, "time_s",
                       r->reached ? cli_json_real(r->time_s) : json_null());
@@ -748,8 +748,8 @@ json_t *cli_accel_json(const aev_accel_result *r, double to_speed_mps) {
 json_t *cli_topspeed_json(const aev_topspeed_result *r, double target_mps) {
   json_t *o = json_object();
   int reached = r->time_to_target_s >= 0.0;
-  set_real(o, "target_kmh", target_mps * KMH_PER_MPS);
-  set_real(o, "top_speed_kmh", r->top_speed_mps * KMH_PER_MPS);
+  set_real(o, "target_kmh", target_mps * AEV_KMH_PER_MPS);
+  set_real(o, "top_speed_kmh", r->top_speed_mps * AEV_KMH_PER_MPS);
   json_object_set_new(o, "time_to_top_s",
                       r->time_to_top_s >= 0.0 ? cli_json_real(r->time_to_top_s)
                                               : json_null());
@@ -758,9 +758,10 @@ json_t *cli_topspeed_json(const aev_topspeed_result *r, double target_mps) {
                       reached ? cli_json_real(r->time_to_target_s)
                               : json_null());
   set_real(o, "analytic_top_speed_kmh",
-           r->analytic_top_speed_mps * KMH_PER_MPS);
+           r->analytic_top_speed_mps * AEV_KMH_PER_MPS);
   json_object_set_new(o, "settled", json_boolean(r->settled));
-  set_real(o, "last_second_gain_kmh", r->last_second_gain_mps * KMH_PER_MPS);
+  set_real(o, "last_second_gain_kmh",
+           r->last_second_gain_mps * AEV_KMH_PER_MPS);
   json_object_set_new(o, "limits_seen", cli_flags_json(r->flags_seen));
   return o;
 }

@@ -3,13 +3,13 @@
 #include <math.h>
 #include <string.h>
 
+#include "aev/units.h"
 #include "cli.h"
 
 #ifndef AEV_DEFAULT_VEHICLE
 #define AEV_DEFAULT_VEHICLE "vehicles/paper-aev.xml"
 #endif
 
-#define KMH_PER_MPS 3.6
 #define PAPER_SOC_START 0.9
 #define PAPER_SOC_FLOOR 0.1
 
@@ -128,9 +128,10 @@ static int paper_main(const cli_command *cmd, int argc, char **argv) {
     json_object_set_new(o, "range_noregen",
                         cli_summary_json(&res.range_noregen));
     json_object_set_new(o, "accel",
-                        cli_accel_json(&res.accel, 100.0 / KMH_PER_MPS));
-    json_object_set_new(o, "topspeed",
-                        cli_topspeed_json(&res.topspeed, 200.0 / KMH_PER_MPS));
+                        cli_accel_json(&res.accel, 100.0 / AEV_KMH_PER_MPS));
+    json_object_set_new(
+        o, "topspeed",
+        cli_topspeed_json(&res.topspeed, 200.0 / AEV_KMH_PER_MPS));
     return cli_json_print(cmd, o, NULL);
   }
   printf("aevsim paper: %s (%s) at dt %g s, UDDS\n\n", v.id, a.vehicle, a.dt_s);

@@ -2,9 +2,9 @@
  * `aevsim topspeed` (the PI driver asked for a speed it may not reach). */
 #include <string.h>
 
+#include "aev/units.h"
 #include "cli.h"
 
-#define KMH_PER_MPS 3.6
 #define SPEED_MAX_KMH 1000.0
 #define TIME_MAX_S 86400.0
 
@@ -100,7 +100,7 @@ static void time_to_line(FILE *out, double kmh, double t_s, double within_s) {
 static int accel_body(const cli_command *cmd, const perf_args *a, perf_run *r) {
   aev_accel_result res;
   aev_error err = {AEV_OK, ""};
-  double to_mps = a->speed_kmh / KMH_PER_MPS;
+  double to_mps = a->speed_kmh / AEV_KMH_PER_MPS;
   aev_status st = aev_run_accel(&r->vehicle, to_mps, a->common.dt_s, a->time_s,
                                 cli_trace_fn(r->trace), r->trace, &res, &err);
   int rc = finish(cmd, r, st, &err);
@@ -151,7 +151,7 @@ static int topspeed_body(const cli_command *cmd, const perf_args *a,
                          perf_run *r) {
   aev_topspeed_result res;
   aev_error err = {AEV_OK, ""};
-  double target_mps = a->speed_kmh / KMH_PER_MPS;
+  double target_mps = a->speed_kmh / AEV_KMH_PER_MPS;
   cli_warn_pi_dt(cmd, &r->vehicle, a->common.dt_s);
   aev_status st =
       aev_run_topspeed(&r->vehicle, target_mps, a->common.dt_s, a->time_s,
@@ -162,8 +162,8 @@ static int topspeed_body(const cli_command *cmd, const perf_args *a,
               "warning: the speed still rose by %.2f km/h in the last second "
               "of the %g s run: %.2f km/h is where it got to, not the top "
               "speed (give a longer --time)",
-              res.last_second_gain_mps * KMH_PER_MPS, a->time_s,
-              res.top_speed_mps * KMH_PER_MPS);
+              res.last_second_gain_mps * AEV_KMH_PER_MPS, a->time_s,
+              res.top_speed_mps * AEV_KMH_PER_MPS);
   if (a->common.json)
     return print_json(cmd, r, a, "time_s", cli_topspeed_json(&res, target_mps),
                       rc);
@@ -173,8 +173,8 @@ static int topspeed_body(const cli_command *cmd, const perf_args *a,
           "%g s\n",
           r->vehicle.id, a->speed_kmh, a->time_s, a->common.dt_s);
   cli_line(out, "top speed", "%.2f km/h (analytic %.2f km/h)%s",
-           res.top_speed_mps * KMH_PER_MPS,
-           res.analytic_top_speed_mps * KMH_PER_MPS,
+           res.top_speed_mps * AEV_KMH_PER_MPS,
+           res.analytic_top_speed_mps * AEV_KMH_PER_MPS,
            res.settled ? "" : ", NOT SETTLED");
   if (res.time_to_top_s >= 0.0)
     cli_line(out, "time to top speed", "%.2f s (first within 1 %%)",

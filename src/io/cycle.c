@@ -51,6 +51,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "aev/units.h"
 #include "cycle_impl.h"
 #include "io/fsutil.h"
 
@@ -81,8 +82,6 @@ struct aev_cycle {
 #define CYCLE_MAX_SPAN_S 1e6
 #define CYCLE_MAX_START_S 1e11
 
-#define MPS_PER_MPH 0.44704 /* exact: 1609.344 m / 3600 s */
-#define KMH_PER_MPS 3.6
 /* The fastest a cycle file's speed may be: 200 m/s (720 km/h), beyond any
  * road vehicle; more is a unit error or garbage. */
 #define CSV_MAX_SPEED_MPS 200.0
@@ -363,7 +362,7 @@ static aev_status nedc_build(double dt_s, aev_cycle **out, aev_error *err) {
                          NEDC_DURATION_S);
   for (size_t i = 0; i < N; i++) {
     t[i] = (double)i;
-    v[i] /= KMH_PER_MPS;
+    v[i] /= AEV_KMH_PER_MPS;
   }
   return aev_cycle_from_samples("nedc", t, v, NULL, N, dt_s, out, err);
 }
@@ -945,10 +944,7 @@ static aev_status grade_from_unit(const char *where, const char *col,
                            "%s: column '%s': slope %.10g degrees is outside "
                            "[-45, 45] (a grade of 1 at most)",
                            where, col, *g);
-    *g =
-        *g == 45.0
-            ? 1.0
-            : (*g == -45.0 ? -1.0 : tan(*g * (3.14159265358979323846 / 180.0)));
+    *g = *g == 45.0 ? 1.0 : (*g == -45.0 ? -1.0 : tan(*g * AEV_RAD_PER_DEG));
   }
   return AEV_OK;
 }
@@ -1128,8 +1124,8 @@ static aev_status csv_read_samples(csv_reader *r, aev_speed_unit *unit,
     }
     /* Beyond any road vehicle: a speed in another unit than its column
      * says (km/h read as m/s reaches 131 m/s on WLTC; this is more). */
-    const double v_mps = *unit == AEV_UNIT_KMH   ? v / KMH_PER_MPS
-                         : *unit == AEV_UNIT_MPH ? v * MPS_PER_MPH
+    const double v_mps = *unit == AEV_UNIT_KMH   ? v / AEV_KMH_PER_MPS
+                         : *unit == AEV_UNIT_MPH ? v * AEV_MPS_PER_MPH
                                                  : v;
     if (isfinite(v_mps) && v_mps > CSV_MAX_SPEED_MPS)
       return aev_error_set(err, AEV_ERR_RANGE,
@@ -1137,7 +1133,8 @@ static aev_status csv_read_samples(csv_reader *r, aev_speed_unit *unit,
                            "vehicle's (at most %.0f m/s, %.0f km/h): is the "
                            "column in another unit?",
                            where, cols.name[1], v, unit_names[*unit],
-                           CSV_MAX_SPEED_MPS, CSV_MAX_SPEED_MPS * KMH_PER_MPS);
+                           CSV_MAX_SPEED_MPS,
+                           CSV_MAX_SPEED_MPS * AEV_KMH_PER_MPS);
     if ((st = grade_from_unit(where, cols.name[2], cols.grade_unit, &g, err)) !=
         AEV_OK)
       return st;
@@ -1191,9 +1188,9 @@ aev_status aev_cycle_load_csv(const char *path, aev_speed_unit unit,
   if (st == AEV_OK) {
     for (size_t i = 0; i < s.n; i++) {
       if (unit == AEV_UNIT_KMH)
-        s.v[i] /= KMH_PER_MPS;
+        s.v[i] /= AEV_KMH_PER_MPS;
       else if (unit == AEV_UNIT_MPH)
-        s.v[i] *= MPS_PER_MPH;
+        s.v[i] *= AEV_MPS_PER_MPH;
     }
     st = cycle_build(path, s.t, s.v, s.g, s.n, dt_s, out, err);
   }

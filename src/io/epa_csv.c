@@ -20,6 +20,7 @@
  * so that the user can find the cell. Numbers are read with strtod (C locale
  * decimal point) and must use the whole field. */
 #include "aev/epa.h"
+#include "aev/units.h"
 #include "io/fsutil.h"
 #include "strutil.h"
 
@@ -31,32 +32,28 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define N_PER_LBF 4.4482216152605 /* exact: 0.45359237 kg x 9.80665 m/s2 */
-#define MPS_PER_MPH 0.44704       /* exact: 1609.344 m / 3600 s */
-#define M_PER_MI 1609.344         /* exact */
-#define KG_PER_LB 0.45359237      /* exact */
-
 /* The road load must stay positive over the speeds of the test cycles (US06
  * peaks at 80.3 mph), with a margin. */
 #define ROAD_LOAD_CHECK_MPH 100.0
 
 double aev_lbf_to_n(double lbf) {
-  return lbf * N_PER_LBF;
+  return lbf * AEV_N_PER_LBF;
 }
 double aev_mph_to_mps(double mph) {
-  return mph * MPS_PER_MPH;
+  return mph * AEV_MPS_PER_MPH;
 }
 double aev_lb_to_kg(double lb) {
-  return lb * KG_PER_LB;
+  return lb * AEV_KG_PER_LB;
 }
 
 void aev_epa_road_load_si(const aev_epa_row *r, double *a_n,
                           double *b_n_per_mps, double *c_n_per_mps2) {
-  if (a_n != NULL) *a_n = r->a_lbf * N_PER_LBF;
+  if (a_n != NULL) *a_n = r->a_lbf * AEV_N_PER_LBF;
   if (b_n_per_mps != NULL)
-    *b_n_per_mps = r->b_lbf_per_mph * N_PER_LBF / MPS_PER_MPH;
+    *b_n_per_mps = r->b_lbf_per_mph * AEV_N_PER_LBF / AEV_MPS_PER_MPH;
   if (c_n_per_mps2 != NULL)
-    *c_n_per_mps2 = r->c_lbf_per_mph2 * N_PER_LBF / (MPS_PER_MPH * MPS_PER_MPH);
+    *c_n_per_mps2 =
+        r->c_lbf_per_mph2 * AEV_N_PER_LBF / (AEV_MPS_PER_MPH * AEV_MPS_PER_MPH);
 }
 
 aev_cycle_wheel_energy aev_epa_wheel_energy(const aev_epa_row *row,
@@ -77,7 +74,7 @@ aev_cycle_wheel_energy aev_epa_wheel_energy(const aev_epa_row *row,
     else
       neg -= w;
   }
-  double mi = aev_cycle_distance_m(c) / M_PER_MI;
+  double mi = aev_cycle_distance_m(c) / AEV_M_PER_MI;
   aev_cycle_wheel_energy e = {pos / 3600.0 / mi, neg / 3600.0 / mi, peak};
   return e;
 }

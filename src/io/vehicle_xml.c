@@ -11,6 +11,7 @@
  * aev_vehicle_set parses one value by the same tables, so an override from
  * the command line is held to the rules of the file.
  * The format is documented in docs/vehicle-format.md. */
+#include "aev/units.h"
 #include "aev/vehicle.h"
 #include "strutil.h"
 
@@ -33,7 +34,6 @@
 #include <libxml/xmlversion.h>
 
 #define COUNT_OF(a) (sizeof(a) / sizeof((a)[0]))
-#define RPM_TO_RADPS (3.14159265358979323846 / 30.0)
 #define MAX_CHILDREN 8
 /* A vehicle file is a few kilobytes; a file this big is the wrong file. */
 #define MAX_FILE_BYTES (16L * 1024 * 1024)
@@ -646,7 +646,8 @@ static aev_status check_motor(const report *r, long line,
   aev_status st = check_motor_losses(r, line, v);
   if (st == AEV_OK)
     st = check_order(r, line, "motor", "rated_speed_rpm", m->rated_speed_radps,
-                     "max_speed_rpm", m->max_speed_radps, 1, 1 / RPM_TO_RADPS);
+                     "max_speed_rpm", m->max_speed_radps, 1,
+                     1 / AEV_RADPS_PER_RPM);
   if (st == AEV_OK)
     st = check_order(r, line, "motor", "rated_torque_nm", m->rated_torque_nm,
                      "max_torque_nm", m->max_torque_nm, 0, 1);
@@ -662,7 +663,7 @@ static aev_status check_map(const report *r, long line, const aev_vehicle *v) {
   int i, j;
   if (m->n_speed == 0 && m->n_torque == 0) return AEV_OK;
   st = check_axis(r, line, "efficiency_map", "speeds_rpm", m->speed_radps,
-                  m->n_speed, AEV_MAP_MAX, 0, INFINITY, 1 / RPM_TO_RADPS);
+                  m->n_speed, AEV_MAP_MAX, 0, INFINITY, 1 / AEV_RADPS_PER_RPM);
   if (st == AEV_OK)
     st = check_axis(r, line, "efficiency_map", "torques_nm", m->torque_nm,
                     m->n_torque, AEV_MAP_MAX, 0, INFINITY, 1);
@@ -859,7 +860,7 @@ static aev_status load_map(const report *r, const xmlNode *el, aev_vehicle *v) {
                             AEV_MAP_MAX, &m->n_speed);
   if (st != AEV_OK) return st;
   for (i = 0; i < m->n_speed; i++)
-    m->speed_radps[i] *= RPM_TO_RADPS;
+    m->speed_radps[i] *= AEV_RADPS_PER_RPM;
   st = load_list(r, el, "torques_nm", RULE_NONNEG, m->torque_nm, AEV_MAP_MAX,
                  &m->n_torque);
   if (st != AEV_OK) return st;
@@ -894,12 +895,13 @@ static aev_status load_loss_map(const report *r, const xmlNode *el,
                             AEV_MAP_MAX, &m->n_speed);
   if (st != AEV_OK) return st;
   for (int i = 0; i < m->n_speed; i++)
-    m->speed_radps[i] *= RPM_TO_RADPS;
+    m->speed_radps[i] *= AEV_RADPS_PER_RPM;
   st = load_list(r, el, "torques_nm", RULE_FINITE, m->torque_nm, AEV_MAP_MAX,
                  &m->n_torque);
   if (st == AEV_OK)
-    st = check_axis(r, line, "loss_map", "speeds_rpm", m->speed_radps,
-                    m->n_speed, AEV_MAP_MAX, 0, INFINITY, 1 / RPM_TO_RADPS);
+    st =
+        check_axis(r, line, "loss_map", "speeds_rpm", m->speed_radps,
+                   m->n_speed, AEV_MAP_MAX, 0, INFINITY, 1 / AEV_RADPS_PER_RPM);
   if (st == AEV_OK)
     st = check_axis(r, line, "loss_map", "torques_nm", m->torque_nm,
                     m->n_torque, AEV_MAP_MAX, -INFINITY, INFINITY, 1);
@@ -937,7 +939,7 @@ static aev_status load_ocv(const report *r, const xmlNode *el, aev_vehicle *v) {
 #define OPT(attr, member, rule, def)                                           \
   { attr, AT(member), rule, 1.0, OPTIONAL, def, 0 }
 #define RPM(attr, member)                                                      \
-  { attr, AT(member), RULE_POSITIVE, RPM_TO_RADPS, REQUIRED, 0.0, 0 }
+  { attr, AT(member), RULE_POSITIVE, AEV_RADPS_PER_RPM, REQUIRED, 0.0, 0 }
 #define SAME(attr, member, rule, other)                                        \
   { attr, AT(member), rule, 1.0, SAME_AS, 0.0, AT(other) }
 
@@ -1033,10 +1035,6 @@ static const text_spec BRAKE_TEXTS[] = {{"regen", parse_regen}};
 
 /* ---- <road_load> and <loss_model>: alternatives to other attributes ---- */
 
-#define LBF_N 4.4482216152605
-#define MPH_MPS 0.44704
-#define LB_KG 0.45359237
-
 /* An optional number attribute of el into *out (unchanged when absent);
  * *given says whether it was there. */
 static aev_status opt_number(const report *r, const xmlNode *el,
@@ -1063,7 +1061,8 @@ static aev_status load_road_load(const report *r, const xmlNode *el,
                                  aev_vehicle *v) {
   aev_body_params *b = &v->pt.body;
   const double si[3] = {1.0, 1.0, 1.0};
-  const double us[3] = {LBF_N, LBF_N / MPH_MPS, LBF_N / (MPH_MPS * MPH_MPS)};
+  const double us[3] = {AEV_N_PER_LBF, AEV_N_PER_LBF / AEV_MPS_PER_MPH,
+                        AEV_N_PER_LBF / (AEV_MPS_PER_MPH * AEV_MPS_PER_MPH)};
   const range_rule rules[3] = {RULE_NONNEG, RULE_FINITE, RULE_NONNEG};
   double *dst[3] = {&b->coast_a_n, &b->coast_b_n_per_mps,
                     &b->coast_c_n_per_mps2};
@@ -1099,7 +1098,7 @@ static aev_status load_road_load(const report *r, const xmlNode *el,
       return fail_attr(r, line, AEV_ERR_MISSING, "road_load", names[i],
                        " is missing");
   double mass = NAN;
-  st = opt_number(r, el, "etw_lb", RULE_POSITIVE, LB_KG, &mass, &etw);
+  st = opt_number(r, el, "etw_lb", RULE_POSITIVE, AEV_KG_PER_LB, &mass, &etw);
   if (st != AEV_OK) return st;
   if (etw && n_si)
     return fail_attr(r, line, AEV_ERR_RANGE, "road_load", "etw_lb",
