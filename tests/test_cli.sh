@@ -908,7 +908,7 @@ fi
 # A car that cannot follow the cycle: a wheel radius of 284 m (mm typed as m).
 expect "cycle: a car that drives under half the cycle is warned about" 0 \
   "warning: the vehicle drove 0.00 of the cycle's 11.99 km (0 %)" \
-  "check its values and their units" -- \
+  "it cannot follow cycle 'udds'; check its values and their units" -- \
   cycle --vehicle "$VEH" --cycle udds --set body.wheel_radius_m=284
 run cycle --vehicle "$VEH" --cycle udds
 if grep -q "warning" "$ERR"; then

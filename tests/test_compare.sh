@@ -653,6 +653,11 @@ if compare_run "grid: full aevsim compare" "$D" --vehicle "$VEH" -c "$GRID"; the
   else
     ok "grid: no trip-start warning for trips that start at rest"
   fi
+  if grep -qE "warning: (cycle '|the last|'udds' is a built-in|the vehicle drove)" "$D.err"; then
+    fail "grid: no cycle warning for udds and hwfet" "$(excerpt "$D.err")"
+  else
+    ok "grid: no cycle warning for udds and hwfet with the paper car"
+  fi
 fi
 
 # The same town with its vehicles inserted at speed and leaving the net
@@ -843,6 +848,70 @@ if compare_run "fast CSV cycle" "$DT" --vehicle "$VEH" -c "$SRC/scenarios/straig
   else
     fail "fast CSV cycle compare" "$(excerpt "$DT.err")"
   fi
+fi
+
+# The other warnings aevsim cycle gives about a cycle come in compare too
+# (the same code, cli_warn_cycle), each naming the cycle whole however long
+# its path: run in a folder with a file named udds, the built-in is used and
+# said so; a CSV that starts at 25 m/s is not from rest to rest; one whose
+# last 0.05 s is shorter than --cycle-dt loses it. The CSVs' folder makes
+# their paths over 200 bytes (compare once cut a name at 63), and the path
+# is whole in the text, compare.csv, --json and the report. UDDS gets none
+# of the CSV warnings.
+LONGDIR=$TMP/$(printf 'a%.0s' $(seq 1 100))/$(printf 'b%.0s' $(seq 1 100))
+mkdir -p "$LONGDIR" "$TMP/named"
+python3 -c "
+import sys
+open(sys.argv[1], 'w').write('time_s,speed_mps\n' + ''.join('%d,%g\n' % (t, max(0, 25 - t)) for t in range(40)))
+open(sys.argv[2], 'w').write('time_s,speed_mps\n' + ''.join('%g,%g\n' % (t, min(t, 10, 40 - t)) for t in list(range(40)) + [39.95]))
+" "$LONGDIR/starts-moving.csv" "$LONGDIR/tail.csv"
+cp "$LONGDIR/starts-moving.csv" "$TMP/named/udds"
+DW=$TMP/cycle-warnings
+(cd "$TMP/named" && ${RUN_PREFIX[@]+"${RUN_PREFIX[@]}"} "$AEVSIM" compare --quiet --outdir "$DW" --vehicle "$VEH" \
+  -c "$SRC/scenarios/straight/straight.sumocfg" --cycles "udds,$LONGDIR/starts-moving.csv,$LONGDIR/tail.csv" \
+  --end 200 --no-plots --bootstrap 0 >"$DW.txt" 2>"$DW.err")
+rc=$?
+if [ "$rc" -eq 0 ] &&
+  grep -qF "warning: 'udds' is a built-in cycle name, and it is used, not the file of that name here: give ./udds for the file" "$DW.err" &&
+  grep -qF "warning: cycle '$LONGDIR/starts-moving.csv' does not run from rest to rest (it starts at 25.00 m/s and ends at 0.00 m/s)" "$DW.err" &&
+  grep -qF "warning: the last 0.05 s of cycle '$LONGDIR/tail.csv' (from 39.9 to 39.95 s) are shorter than --cycle-dt 0.1 and are not driven" "$DW.err" &&
+  ! grep -qF "cycle 'udds'" "$DW.err" && ! grep -qF "tail.csv' does not run from rest" "$DW.err"; then
+  ok "compare warns about a cycle as aevsim cycle does: a built-in name that is a file here, not rest to rest, a tail shorter than --cycle-dt"
+else
+  fail "compare: cycle warnings" "exit $rc: $(excerpt "$DW.err")"
+fi
+if [ "$rc" -eq 0 ] && grep -qE "^  $LONGDIR/starts-moving.csv +-?[0-9.]+ Wh/km" "$DW.txt" &&
+  grep -qF "Wh/km traffic/$LONGDIR/tail.csv" "$DW.txt" &&
+  grep -qF "<th>$LONGDIR/starts-moving.csv</th>" "$DW/report.html" &&
+  grep -qF "| $LONGDIR/tail.csv |" "$DW/report.md"; then
+  ok "compare: a ${#LONGDIR}+ byte cycle path is whole in the text output and both reports"
+else
+  fail "compare: long cycle path in text and reports" "exit $rc: $(excerpt "$DW.txt")"
+fi
+run compare --quiet --json --outdir "$DW-json" --vehicle "$VEH" -c "$SRC/scenarios/straight/straight.sumocfg" \
+  --cycles "$LONGDIR/starts-moving.csv,udds" --end 200 --no-plots --bootstrap 0
+if [ "$rc" -eq 0 ] && python3 - "$OUT" "$DW-json/compare.csv" "$LONGDIR/starts-moving.csv" <<'PY'; then
+import csv, json, sys
+j, path = json.load(open(sys.argv[1])), sys.argv[3]
+assert [c["name"] for c in j["cycles"]] == [path, "udds"], [c["name"] for c in j["cycles"]]
+src = [r["source"] for r in csv.DictReader(open(sys.argv[2]))]
+assert src.count(path) == 11 and src.count("traffic/" + path) == 4, sorted(set(src))
+PY
+  ok "compare: a ${#LONGDIR}+ byte cycle path is whole in --json and compare.csv"
+else
+  fail "compare: long cycle path in --json and compare.csv" "exit $rc: $(excerpt "$ERR") $(excerpt "$OUT")"
+fi
+
+# A car that cannot follow the cycles (a wheel radius of 284 m, mm typed as
+# m): compare warns for each, as aevsim cycle does.
+run compare --quiet --outdir "$TMP/cannot-follow" --vehicle "$VEH" -c "$SRC/scenarios/straight/straight.sumocfg" \
+  --cycles hwfet --set body.wheel_radius_m=284 --end 100 --no-plots --bootstrap 0
+if [ "$rc" -eq 0 ] &&
+  grep -qF "warning: the vehicle drove 0.00 of the cycle's 16.51 km (0 %)" "$ERR" &&
+  grep -qF "it cannot follow cycle 'hwfet'; check its values and their units" "$ERR"; then
+  ok "compare: a car that drives under half a cycle is warned about"
+else
+  fail "compare: a car that cannot follow the cycle" "exit $rc: $(excerpt "$ERR")"
 fi
 
 # ---- 4. hilly through aevsim sumo --export-cycles ------------------------------

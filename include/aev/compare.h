@@ -34,10 +34,14 @@ extern "C" {
 #endif
 
 #define AEV_COMPARE_MAX_CYCLES 8
+/* A cycle's name or path, with its NUL: a path the system can open
+ * (PATH_MAX). aev_compare_run refuses a longer one (AEV_ERR_ARGUMENT). */
+#define AEV_COMPARE_NAME_SIZE 4096
 
 typedef struct {
   const char *vehicle;       /* the vehicle file (required) */
-  const char *const *cycles; /* built-in names or CSV files (m/s) */
+  const char *const *cycles; /* built-in names or CSV files (m/s), each
+                                shorter than AEV_COMPARE_NAME_SIZE */
   int n_cycles;              /* 1..AEV_COMPARE_MAX_CYCLES */
   double cycle_dt_s;         /* step of the cycle runs (default 0.1) */
   /* The scenario. vehicle is set to the vehicle above when no rule and no
@@ -87,12 +91,20 @@ enum {
 };
 
 typedef struct {
-  char name[64];
-  double distance_m, duration_s;
+  char name[AEV_COMPARE_NAME_SIZE]; /* a built-in's, or the CSV's path */
+  int builtin;                      /* a built-in cycle, not a CSV file */
+  double distance_m, duration_s;    /* what the car drove */
   double energy[AEV_CMP_ENERGY_FIGURES];
   double pattern[AEV_CMP_PATTERN_FIGURES];
   double max_speed_error_pct; /* tracking: of the cycle's peak speed */
-  double cycle_max_speed_mps; /* the schedule's peak speed */
+  /* The schedule as resampled at cycle_dt_s (aev/cycle.h): what the
+   * warnings of aevsim cycle look at. Its peak, first and last speed (a
+   * cycle not from rest to rest), distance, duration, and the duration of
+   * the samples it came from (longer by a tail shorter than the step,
+   * which is not driven). */
+  double cycle_max_speed_mps;
+  double cycle_first_speed_mps, cycle_last_speed_mps;
+  double cycle_distance_m, cycle_duration_s, cycle_source_duration_s;
   /* The run reached the SoC floor: from there on the car had no traction
    * and did not drive the schedule, so the figures are not the cycle's
    * (a battery window too small for one cycle). */

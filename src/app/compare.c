@@ -181,10 +181,12 @@ static int observe_step(void *user, const aev_step_record *rec) {
   return bad; /* stops the run: out of memory */
 }
 
+/* *builtin: 1 when name is a built-in cycle's. */
 static aev_status load_cycle(const char *name, double dt_s, aev_cycle **out,
-                             aev_error *err) {
+                             int *builtin, aev_error *err) {
   aev_error builtin_err;
   aev_status st = aev_cycle_builtin(name, dt_s, out, &builtin_err);
+  *builtin = st != AEV_ERR_UNKNOWN_CYCLE;
   if (st != AEV_ERR_UNKNOWN_CYCLE) {
     if (st != AEV_OK && err) *err = builtin_err;
     return st;
@@ -204,7 +206,8 @@ static aev_status run_cycle(cmp_ctx *c, int index, aev_error *err) {
   const aev_compare_options *o = c->o;
   aev_compare_cycle *cy = &c->r->cycles[index];
   aev_cycle *cycle = NULL;
-  aev_status st = load_cycle(o->cycles[index], o->cycle_dt_s, &cycle, err);
+  aev_status st =
+      load_cycle(o->cycles[index], o->cycle_dt_s, &cycle, &cy->builtin, err);
   if (st != AEV_OK) return st;
   /* A cycle that stands still has no Wh/km to compare traffic with. */
   if (!(aev_cycle_distance_m(cycle) > 0.0)) {
@@ -215,8 +218,15 @@ static aev_status run_cycle(cmp_ctx *c, int index, aev_error *err) {
     aev_cycle_free(&cycle);
     return st;
   }
+  /* check_options saw that the name fits (a CSV's is its path). */
   snprintf(cy->name, sizeof cy->name, "%s", aev_cycle_name(cycle));
   const double *sched = aev_cycle_speed_mps(cycle);
+  cy->cycle_max_speed_mps = aev_cycle_max_speed_mps(cycle);
+  cy->cycle_first_speed_mps = sched[0];
+  cy->cycle_last_speed_mps = sched[aev_cycle_length(cycle) - 1];
+  cy->cycle_distance_m = aev_cycle_distance_m(cycle);
+  cy->cycle_duration_s = aev_cycle_duration_s(cycle);
+  cy->cycle_source_duration_s = aev_cycle_source_duration_s(cycle);
   cycle_obs ob;
   memset(&ob, 0, sizeof ob);
   ob.dt_s = aev_cycle_dt_s(cycle);
@@ -248,7 +258,6 @@ static aev_status run_cycle(cmp_ctx *c, int index, aev_error *err) {
     aev_drive_stats_metrics(&ob.stats, &m);
     pattern_figures(&m, cy->pattern);
     cy->reached_floor = sum.soc_min <= b->soc_min + 1e-9;
-    cy->cycle_max_speed_mps = sum.cycle_max_speed_mps;
     cy->max_speed_error_pct =
         sum.cycle_max_speed_mps > 0.0
             ? 100.0 * sum.max_error_mps / sum.cycle_max_speed_mps
@@ -616,6 +625,17 @@ static aev_status check_options(const aev_compare_options *o, aev_error *err) {
     return aev_error_set(err, AEV_ERR_ARGUMENT,
                          "compare: %d cycles (1 to %d can be compared)",
                          o->n_cycles, AEV_COMPARE_MAX_CYCLES);
+  /* A name is written whole into every output, or refused. */
+  for (int j = 0; j < o->n_cycles; j++) {
+    const char *name = o->cycles && o->cycles[j] ? o->cycles[j] : "";
+    size_t len = strlen(name);
+    if (len == 0 || len >= AEV_COMPARE_NAME_SIZE)
+      return aev_error_set(err, AEV_ERR_ARGUMENT,
+                           "compare: cycle %d's name is %zu bytes long (1 to "
+                           "%d allowed): '%.40s%s'",
+                           j + 1, len, AEV_COMPARE_NAME_SIZE - 1, name,
+                           len > 40 ? "..." : "");
+  }
   if (!o->outdir || !o->outdir[0])
     return aev_error_set(err, AEV_ERR_ARGUMENT, "compare: no output folder");
   if (!(o->cycle_dt_s > 0.0 && o->cycle_dt_s <= 1.0))

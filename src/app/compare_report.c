@@ -89,7 +89,7 @@ static aev_status write_compare_csv(const cmp_ctx *c, aev_error *err) {
     }
     csv_dist(f.fp, name, unit, "traffic", &r->energy[k]);
     for (int j = 0; j < r->n_cycles; j++) {
-      char src[96];
+      char src[sizeof r->cycles[j].name + 8];
       snprintf(src, sizeof src, "traffic/%s", r->cycles[j].name);
       csv_dist(f.fp, name, "ratio", src, &r->cycles[j].ratio[k]);
     }
@@ -563,7 +563,7 @@ static void table_end(doc *d) {
 }
 
 #define MAX_COLS (AEV_COMPARE_MAX_CYCLES + 3)
-#define CELL 128
+#define CELL (AEV_COMPARE_NAME_SIZE + 64) /* a cycle's name and a caption */
 
 static void dist_cell(char *buf, size_t size, const show *s,
                       const aev_compare_dist *q) {

@@ -357,9 +357,29 @@ int cli_load_vehicle(const cli_command *cmd, const cli_common_args *a,
 /* Warns on stderr when dt_s is above the PI driver's stability limit. */
 void cli_warn_pi_dt(const cli_command *cmd, const aev_vehicle *v, double dt_s);
 
-/* Warns about a CSV cycle named name whose peak speed v (m/s) is above
- * 200 km/h: a speed column in km/h or mph read as m/s. */
-void cli_warn_fast_cycle(const cli_command *cmd, const char *name, double v);
+/* What the warnings about a loaded cycle look at: taken from the aev_cycle
+ * by cli_load_cycle, or from what aev_compare_run reports of each cycle
+ * (aev_compare_cycle), so that both commands warn alike. */
+typedef struct {
+  const char *given;     /* the name or path as given */
+  const char *name;      /* the cycle's: a built-in's, or the path */
+  int builtin;           /* a built-in cycle, not a CSV file */
+  const char *dt_option; /* the option that set dt_s ("--dt") */
+  double dt_s, duration_s, source_duration_s;
+  double first_speed_mps, last_speed_mps, max_speed_mps;
+} cli_cycle_facts;
+
+/* Warns on stderr about a cycle as loaded: a built-in name that is also a
+ * file here; a tail shorter than dt that resampling dropped; for a CSV
+ * file, one not from rest to rest, or one faster than road cycles go (a
+ * speed column in km/h or mph read as m/s). */
+void cli_warn_cycle(const cli_command *cmd, const cli_cycle_facts *f);
+/* Warns when a run that did not reach the SoC floor drove less than half
+ * the scheduled_m of cycle name: the vehicle cannot follow it (too weak,
+ * or a value in the wrong unit). limited_share: of the time, 0 to 1. */
+void cli_warn_cycle_not_followed(const cli_command *cmd, const char *name,
+                                 double driven_m, double scheduled_m,
+                                 double limited_share);
 
 /* Where the text summary goes: stderr when the trace is written to stdout
  * (--trace -), so that stdout stays one CSV; else stdout. */

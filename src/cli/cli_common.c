@@ -373,49 +373,97 @@ int cli_check_vehicle(const cli_command *cmd, const aev_vehicle *v,
   return cli_usage_error(cmd, "with these options: %s", err.message);
 }
 
+/* Is there a file (not a folder) named path? */
+static int is_file(const char *path) {
+  struct stat sb;
+  return stat(path, &sb) == 0 && !S_ISDIR(sb.st_mode);
+}
+
 /* Resampling at dt keeps whole steps: a tail shorter than dt is lost. */
-static void warn_dropped_tail(const cli_command *cmd, const aev_cycle *c) {
-  double src = aev_cycle_source_duration_s(c), kept = aev_cycle_duration_s(c);
+static void warn_dropped_tail(const cli_command *cmd,
+                              const cli_cycle_facts *f) {
+  double src = f->source_duration_s, kept = f->duration_s;
   if (src - kept > 1e-9 * (src > 1.0 ? src : 1.0))
     cli_error(cmd,
               "warning: the last %.3g s of cycle '%s' (from %.10g to %.10g s) "
-              "are shorter than --dt %g and are not driven: use a --dt that "
+              "are shorter than %s %g and are not driven: use a %s that "
               "divides the cycle's duration",
-              src - kept, aev_cycle_name(c), kept, src, aev_cycle_dt_s(c));
+              src - kept, f->name, kept, src, f->dt_option, f->dt_s,
+              f->dt_option);
 }
 
 /* A cycle that does not run from rest to rest: its energy holds the change
  * of the car's kinetic energy, and repeated, its speed jumps at each seam
  * (from the last speed to the first). Above 1 m/s, a walking pace. */
-static void warn_not_at_rest(const cli_command *cmd, const aev_cycle *c) {
-  const double *v = aev_cycle_speed_mps(c);
-  size_t n = aev_cycle_length(c);
-  if (n < 2 || (v[0] <= 1.0 && v[n - 1] <= 1.0)) return;
+static void warn_not_at_rest(const cli_command *cmd, const cli_cycle_facts *f) {
+  double v0 = f->first_speed_mps, v1 = f->last_speed_mps;
+  if (v0 <= 1.0 && v1 <= 1.0) return;
   cli_error(cmd,
             "warning: cycle '%s' does not run from rest to rest (it starts "
             "at %.2f m/s and ends at %.2f m/s): its energy includes the "
-            "change of the vehicle's kinetic energy, and with --repeat the "
-            "speed jumps from %.2f to %.2f m/s at each seam",
-            aev_cycle_name(c), v[0], v[n - 1], v[n - 1], v[0]);
+            "change of the vehicle's kinetic energy, and where it is "
+            "repeated (cycle --repeat, range, compare's range of its first "
+            "cycle) the speed jumps from %.2f to %.2f m/s at each seam",
+            f->name, v0, v1, v1, v0);
 }
 
 /* A cycle faster than road cycles go: a speed column in km/h or mph read
  * as m/s (UDDS in mph reaches 204 km/h so, WLTC in km/h 472 km/h). The
  * fastest standard cycles peak at 129 km/h (US06) and 131 km/h (WLTC). */
-void cli_warn_fast_cycle(const cli_command *cmd, const char *name, double v) {
+static void warn_fast_cycle(const cli_command *cmd, const cli_cycle_facts *f) {
+  double v = f->max_speed_mps;
   if (v * 3.6 <= 200.0) return;
   cli_error(cmd,
             "warning: cycle '%s' reaches %.0f km/h (%.1f m/s), faster than "
             "road cycles go (US06 and WLTC peak at 129 and 131 km/h): if its "
             "speed column is in km/h or mph, name it speed_kmh or speed_mph, "
             "or give --unit kmh or mph",
-            name, v * 3.6, v);
+            f->name, v * 3.6, v);
 }
 
-/* Is there a file (not a folder) named path? */
-static int is_file(const char *path) {
-  struct stat sb;
-  return stat(path, &sb) == 0 && !S_ISDIR(sb.st_mode);
+void cli_warn_cycle(const cli_command *cmd, const cli_cycle_facts *f) {
+  if (f->builtin && is_file(f->given))
+    cli_error(cmd,
+              "warning: '%s' is a built-in cycle name, and it is used, not "
+              "the file of that name here: give ./%s for the file",
+              f->given, f->given);
+  warn_dropped_tail(cmd, f);
+  if (f->builtin) return; /* no built-in one starts moving or is that fast */
+  warn_not_at_rest(cmd, f);
+  warn_fast_cycle(cmd, f);
+}
+
+/* A car that covers much less than the cycle could not follow it: too
+ * weak, or a value in the wrong unit (a wheel radius in mm), which no
+ * range check of its own can tell from an odd vehicle. */
+void cli_warn_cycle_not_followed(const cli_command *cmd, const char *name,
+                                 double driven_m, double scheduled_m,
+                                 double limited_share) {
+  if (!(scheduled_m > 0.0) || !(driven_m < 0.5 * scheduled_m)) return;
+  cli_error(cmd,
+            "warning: the vehicle drove %.2f of the cycle's %.2f km (%.0f "
+            "%%), limited %.1f %% of the time: it cannot follow cycle '%s'; "
+            "check its values and their units (a wheel radius in m, a "
+            "gear ratio, the motor's torque and power)",
+            driven_m / 1000.0, scheduled_m / 1000.0,
+            100.0 * driven_m / scheduled_m, 100.0 * limited_share, name);
+}
+
+/* The facts of a loaded cycle; given is the name it was loaded by. */
+static cli_cycle_facts cycle_facts(const char *given, int builtin,
+                                   const aev_cycle *c) {
+  const double *v = aev_cycle_speed_mps(c);
+  cli_cycle_facts f = {given,
+                       aev_cycle_name(c),
+                       builtin,
+                       "--dt",
+                       aev_cycle_dt_s(c),
+                       aev_cycle_duration_s(c),
+                       aev_cycle_source_duration_s(c),
+                       v[0],
+                       v[aev_cycle_length(c) - 1],
+                       aev_cycle_max_speed_mps(c)};
+  return f;
 }
 
 int cli_load_cycle(const cli_command *cmd, const char *name,
@@ -427,13 +475,9 @@ int cli_load_cycle(const cli_command *cmd, const char *name,
               "warning: --unit applies to CSV cycle files; the built-in cycle "
               "'%s' is used as it is",
               name);
-  if (st == AEV_OK && is_file(name))
-    cli_error(cmd,
-              "warning: '%s' is a built-in cycle name, and it is used, not "
-              "the file of that name here: give ./%s for the file",
-              name, name);
   if (st == AEV_OK) {
-    warn_dropped_tail(cmd, *out);
+    cli_cycle_facts f = cycle_facts(name, 1, *out);
+    cli_warn_cycle(cmd, &f);
     return 0;
   }
   if (st != AEV_ERR_UNKNOWN_CYCLE) {
@@ -445,10 +489,8 @@ int cli_load_cycle(const cli_command *cmd, const char *name,
   }
   st = aev_cycle_load_csv(name, unit, dt_s, out, &err);
   if (st == AEV_OK) {
-    warn_dropped_tail(cmd, *out);
-    warn_not_at_rest(cmd, *out);
-    cli_warn_fast_cycle(cmd, aev_cycle_name(*out),
-                        aev_cycle_max_speed_mps(*out));
+    cli_cycle_facts f = cycle_facts(name, 0, *out);
+    cli_warn_cycle(cmd, &f);
     return 0;
   }
   if (st == AEV_ERR_ARGUMENT)

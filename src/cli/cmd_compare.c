@@ -12,28 +12,36 @@
 typedef struct {
   cli_sumo_args s;
   aev_compare_options c;
-  char cycles_buf[1024];
+  /* the names, each with its NUL: every one that aev_compare_run takes */
+  char cycles_buf[AEV_COMPARE_MAX_CYCLES * AEV_COMPARE_NAME_SIZE];
   const char *cycles[AEV_COMPARE_MAX_CYCLES];
 } compare_args;
 
-/* "udds,hwfet,my.csv" into the cycle list (in place, in a copy). */
+/* "udds,hwfet,my.csv" into the cycle list (copied into cycles_buf). */
 static int parse_cycles(compare_args *a, const cli_command *cmd,
                         const char *arg) {
-  if (strlen(arg) >= sizeof a->cycles_buf)
-    return cli_usage_error(cmd, "--cycles: list too long");
-  strcpy(a->cycles_buf, arg);
+  char *to = a->cycles_buf;
   a->c.n_cycles = 0;
-  for (char *p = a->cycles_buf; p;) {
-    char *comma = strchr(p, ',');
-    if (comma) *comma = '\0';
-    if (!*p) return cli_usage_error(cmd, "--cycles %s: empty name", arg);
+  for (const char *p = arg;; p++) {
+    size_t len = strcspn(p, ",");
+    if (len == 0) return cli_usage_error(cmd, "--cycles %s: empty name", arg);
     if (a->c.n_cycles == AEV_COMPARE_MAX_CYCLES)
       return cli_usage_error(cmd, "--cycles: at most %d cycles",
                              AEV_COMPARE_MAX_CYCLES);
-    a->cycles[a->c.n_cycles++] = p;
-    p = comma ? comma + 1 : NULL;
+    if (len >= AEV_COMPARE_NAME_SIZE)
+      return cli_usage_error(cmd,
+                             "--cycles: cycle %d's name is %zu bytes long, "
+                             "longer than a path can be (at most %d): "
+                             "'%.40s...'",
+                             a->c.n_cycles + 1, len, AEV_COMPARE_NAME_SIZE - 1,
+                             p);
+    memcpy(to, p, len);
+    to[len] = '\0';
+    a->cycles[a->c.n_cycles++] = to;
+    to += len + 1;
+    p += len;
+    if (*p == '\0') return 0;
   }
-  return 0;
 }
 
 static int on_option(void *ctx, const cli_command *cmd, const cli_option *opt,
@@ -83,10 +91,8 @@ static void print_dist_line(const char *label, double scale, const char *unit,
 static void print_cycle_lines(const aev_compare_result *r) {
   for (int j = 0; j < r->n_cycles; j++) {
     const aev_compare_cycle *cy = &r->cycles[j];
-    char label[96];
-    snprintf(label, sizeof label, "%s", cy->name);
     cli_line(
-        stdout, label,
+        stdout, cy->name,
         "%.1f Wh/km, regen share %.1f %%, range %.0f km, mean speed "
         "%.1f km/h",
         cy->energy[AEV_CMP_WH_PER_KM], 100.0 * cy->energy[AEV_CMP_REGEN_SHARE],
@@ -124,7 +130,7 @@ static void print_text(const compare_args *a, const aev_compare_result *r) {
                   &r->pattern[AEV_CMP_MEAN_SPEED]);
   for (int j = 0; j < r->n_cycles; j++) {
     const aev_compare_dist *q = &r->cycles[j].ratio[AEV_CMP_WH_PER_KM];
-    char label[96];
+    char label[sizeof r->cycles[j].name + 16];
     snprintf(label, sizeof label, "Wh/km traffic/%s", r->cycles[j].name);
     if (isfinite(q->mean) && isfinite(q->ci_lo) && isfinite(q->ci_hi))
       cli_line(stdout, label,
@@ -310,11 +316,24 @@ static void warn_trip_ends(const cli_command *cmd,
               100.0 * r->end_kinetic_share);
 }
 
-/* A cycle the car could not finish: its figures are not the cycle's. */
-static void warn_cycle_floor(const cli_command *cmd,
-                             const aev_compare_result *r) {
+/* The warnings aevsim cycle gives about each cycle that was driven, as
+ * loaded (cli_warn_cycle) and as driven: one the car could not finish (the
+ * SoC floor) or could not follow has figures that are not the cycle's. */
+static void warn_cycles(const cli_command *cmd, const compare_args *a,
+                        const aev_compare_result *r) {
   for (int j = 0; j < r->n_cycles; j++) {
     const aev_compare_cycle *cy = &r->cycles[j];
+    cli_cycle_facts f = {a->cycles[j],
+                         cy->name,
+                         cy->builtin,
+                         "--cycle-dt",
+                         a->c.cycle_dt_s,
+                         cy->cycle_duration_s,
+                         cy->cycle_source_duration_s,
+                         cy->cycle_first_speed_mps,
+                         cy->cycle_last_speed_mps,
+                         cy->cycle_max_speed_mps};
+    cli_warn_cycle(cmd, &f);
     if (cy->reached_floor)
       cli_error(cmd,
                 "warning: the %s run reached the SoC floor, and from there "
@@ -324,6 +343,10 @@ static void warn_cycle_floor(const cli_command *cmd,
                 "is too small for one cycle)",
                 cy->name, cy->distance_m / 1000.0, cy->duration_s,
                 cy->max_speed_error_pct);
+    else
+      cli_warn_cycle_not_followed(cmd, cy->name, cy->distance_m,
+                                  cy->cycle_distance_m,
+                                  cy->pattern[AEV_CMP_LIMITED_SHARE]);
   }
 }
 
@@ -395,6 +418,7 @@ static int compare_main(const cli_command *cmd, int argc, char **argv) {
   cli_sumo_run_returned();
   if (a.s.o.on_progress) fprintf(stderr, "\r%*s\r", 100, "");
   if (st != AEV_OK) {
+    warn_cycles(cmd, &a, r); /* those that ran, before why the run failed */
     /* Every cycle ran, and then the SUMO part failed or was stopped. */
     int sumo_failed = r->n_cycles == a.c.n_cycles && !r->sumo.completed &&
                       st != AEV_ERR_ARGUMENT && st != AEV_ERR_PARSE &&
@@ -426,10 +450,7 @@ static int compare_main(const cli_command *cmd, int argc, char **argv) {
                    "vehicles-counted.csv for the reasons)");
   warn_trip_ends(cmd, r);
   cli_sumo_warn_options(cmd, &a.s.o, &r->sumo);
-  warn_cycle_floor(cmd, r);
-  for (int j = 0; j < r->n_cycles; j++) /* no built-in one is that fast */
-    cli_warn_fast_cycle(cmd, r->cycles[j].name,
-                        r->cycles[j].cycle_max_speed_mps);
+  warn_cycles(cmd, &a, r);
   free(r);
   return rc;
 }

@@ -192,20 +192,11 @@ static int cycle_report(const cli_command *cmd, const cycle_args *a,
               "battery, --soc-start, or 'aevsim range' for the distance "
               "to the floor)",
               floor_soc, s->distance_m / 1000.0, cycle_km * a->repeat);
-  /* A car that covers much less than the cycle could not follow it: too
-   * weak, or a value in the wrong unit (a wheel radius in mm), which no
-   * range check of its own can tell from an odd vehicle. */
-  double driven_km = s->distance_m / 1000.0,
-         cycle_all_km = cycle_km * a->repeat;
-  if (!at_floor && cycle_all_km > 0.0 && driven_km < 0.5 * cycle_all_km)
-    cli_error(cmd,
-              "warning: the vehicle drove %.2f of the cycle's %.2f km (%.0f "
-              "%%), limited %.1f %% of the time: it cannot follow this cycle; "
-              "check its values and their units (a wheel radius in m, a "
-              "gear ratio, the motor's torque and power)",
-              driven_km, cycle_all_km, 100.0 * driven_km / cycle_all_km,
-              s->duration_s > 0.0 ? 100.0 * s->limited_time_s / s->duration_s
-                                  : 0.0);
+  if (!at_floor)
+    cli_warn_cycle_not_followed(
+        cmd, aev_cycle_name(r->cycle), s->distance_m,
+        aev_cycle_distance_m(r->cycle) * a->repeat,
+        s->duration_s > 0.0 ? s->limited_time_s / s->duration_s : 0.0);
   if (a->common.json) {
     json_t *head = run_json(r, a->common.dt_s);
     json_object_set_new(head, "repeat", json_integer(a->repeat));

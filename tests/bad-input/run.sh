@@ -27,7 +27,8 @@
 #   command   aevsim's arguments, split at spaces; @NOARGS@ for none
 # In keywords, outputs and command, @F@ is tests/bad-input/files, @SRC@ the
 # source tree, @T@ the case's scratch folder (the working directory of the
-# run) and @VEH@ vehicles/paper-aev.xml.
+# run), @VEH@ vehicles/paper-aev.xml and @X4096@ 4096 x's (a name longer
+# than a path can be).
 #
 # Each case runs in SCRATCH_DIR/ID (emptied first), with a time limit. Prints
 # "ok - ID", "FAIL - ID: why" or "skip - ID: why" per case, then a summary;
@@ -59,6 +60,7 @@ HERE=$SRC/tests/bad-input
 CASES=$HERE/cases.tsv
 F=$HERE/files
 VEH=$SRC/vehicles/paper-aev.xml
+X4096=$(printf 'x%.0s' $(seq 1 4096))
 TIME_LIMIT=${AEV_BAD_INPUT_TIMEOUT:-300}
 
 [ -r "$CASES" ] || {
@@ -159,6 +161,7 @@ subst() {
   s=${s//@F@/"$F"}
   s=${s//@T@/"$T"}
   s=${s//@VEH@/"$VEH"}
+  s=${s//@X4096@/"$X4096"}
   printf '%s' "$s"
 }
 
