@@ -903,12 +903,15 @@ else
 fi
 
 # A car that cannot follow the cycles (a wheel radius of 284 m, mm typed as
-# m): compare warns for each, as aevsim cycle does.
+# m): compare warns for each, as aevsim cycle does, and the cycle's line
+# shows '-' for the figures a car that drove nowhere has not (never "nan").
 run compare --quiet --outdir "$TMP/cannot-follow" --vehicle "$VEH" -c "$SRC/scenarios/straight/straight.sumocfg" \
   --cycles hwfet --set body.wheel_radius_m=284 --end 100 --no-plots --bootstrap 0
 if [ "$rc" -eq 0 ] &&
   grep -qF "warning: the vehicle drove 0.00 of the cycle's 16.51 km (0 %)" "$ERR" &&
-  grep -qF "it cannot follow cycle 'hwfet'; check its values and their units" "$ERR"; then
+  grep -qF "it cannot follow cycle 'hwfet'; check its values and their units" "$ERR" &&
+  grep -qE "^  hwfet +- Wh/km, regen share - %, range - km, mean speed 0.0 km/h$" "$OUT" &&
+  ! grep -qiw "nan" "$OUT"; then
   ok "compare: a car that drives under half a cycle is warned about"
 else
   fail "compare: a car that cannot follow the cycle" "exit $rc: $(excerpt "$ERR")"

@@ -88,15 +88,29 @@ static void print_dist_line(const char *label, double scale, const char *unit,
            d->p90 * scale);
 }
 
+/* x with the printf format fmt into buf, or "-" when it is not a number
+ * (a car that drove no distance has no Wh/km). */
+static const char *shown_or_dash(char *buf, size_t size, const char *fmt,
+                                 double x) {
+  if (!isfinite(x)) return "-";
+  snprintf(buf, size, fmt, x);
+  return buf;
+}
+
 static void print_cycle_lines(const aev_compare_result *r) {
   for (int j = 0; j < r->n_cycles; j++) {
     const aev_compare_cycle *cy = &r->cycles[j];
+    char wh[32], regen[32], range[32], speed[32];
     cli_line(
         stdout, cy->name,
-        "%.1f Wh/km, regen share %.1f %%, range %.0f km, mean speed "
-        "%.1f km/h",
-        cy->energy[AEV_CMP_WH_PER_KM], 100.0 * cy->energy[AEV_CMP_REGEN_SHARE],
-        cy->energy[AEV_CMP_RANGE_KM], 3.6 * cy->pattern[AEV_CMP_MEAN_SPEED]);
+        "%s Wh/km, regen share %s %%, range %s km, mean speed %s km/h",
+        shown_or_dash(wh, sizeof wh, "%.1f", cy->energy[AEV_CMP_WH_PER_KM]),
+        shown_or_dash(regen, sizeof regen, "%.1f",
+                      100.0 * cy->energy[AEV_CMP_REGEN_SHARE]),
+        shown_or_dash(range, sizeof range, "%.0f",
+                      cy->energy[AEV_CMP_RANGE_KM]),
+        shown_or_dash(speed, sizeof speed, "%.1f",
+                      3.6 * cy->pattern[AEV_CMP_MEAN_SPEED]));
   }
 }
 
