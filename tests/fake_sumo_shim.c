@@ -13,7 +13,8 @@
  *   vanish=I@T        car I (departed before T) leaves in step T without
  *                     arriving, as when another TraCI client removes it:
  *                     from then on no state and in no arrived list; listed
- *                     by vanished() in step T
+ *                     by vanished() in step T, equipped or not (as the
+ *                     TraCI shim lists it with --connect)
  *   fail=T            the step to time T fails as libsumo's throw does
  *   fail_call=T       at time T, the first command (setAccel...) fails
  *   refuse_stop=1     every setStop fails, as SUMO's does for a stop it

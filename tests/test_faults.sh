@@ -208,6 +208,19 @@ if grep -q '^20.000,car1,removed,' "$TMP/vanish/strandings.csv"; then
   ok "vehicle removed by another client: a removed event in strandings.csv"
 else fail "vehicle removed by another client" "no removed event: $(excerpt "$TMP/vanish/strandings.csv")"; fi
 
+# The same for a car aevsim did not equip (car0; --equip-ids equips the two
+# others): its departure was counted, so the vehicles running drop when it
+# goes: 2 at most (car1 departs as car0 leaves, then car2), not 3; nobody
+# equipped was removed.
+AEV_FAKE_SUMO="vanish=0@2" AEVSIM_SUMO_SHIM=$FAKE_SHIM run sumo --connect \
+  localhost:1 --equip-ids "car1,car2=$VEH" --outdir "$TMP/vanishfree" --quiet --json
+status "unequipped vehicle removed by another client" 0
+pycheck vanishfree outputs "$TMP/vanishfree" complete
+pycheck vanishfree json "$OUT" max_running 2
+pycheck vanishfree json "$OUT" vehicles_departed 3
+pycheck vanishfree json "$OUT" vehicles_equipped 2
+pycheck vanishfree json "$OUT" removed 0
+
 # A stranded car whose parking stop SUMO refuses: the refusal is recorded
 # after the stranding, and is not a SoC-floor event of its own.
 FAKE_VEH=$SRC/tests/fixtures/tiny-battery-aev.xml fake parkrefused \

@@ -1350,13 +1350,16 @@ sumo_server() {
   done
 }
 
-# two_clients NAME VICTIM: SUMO, aevsim and the remover; outputs in $TMP/NAME,
-# aevsim's exit status in $arc, the remover's in $prc, SUMO's in $src.
+# two_clients NAME VICTIM [EQUIP...]: SUMO, aevsim (equipping by EQUIP, by
+# default --vehicle) and the remover; outputs in $TMP/NAME, aevsim's exit
+# status in $arc, the remover's in $prc, SUMO's in $src.
 two_clients() {
   local name=$1 victim=$2 port spid apid ppid
+  shift 2
+  [ $# -gt 0 ] || set -- --vehicle "$VEH"
   sumo_server "$TMP/$name.sumo.log" -c "$STRAIGHT" --num-clients 2
   "$AEVSIM" sumo --quiet --json --connect "localhost:$port" --client-order 1 \
-    --vehicle "$VEH" --outdir "$TMP/$name" >"$TMP/$name.json" 2>"$TMP/$name.err" &
+    "$@" --outdir "$TMP/$name" >"$TMP/$name.json" 2>"$TMP/$name.err" &
   apid=$!
   python3 "$REMOVER" "$port" "$victim" 30 >"$TMP/$name.py.log" 2>&1 &
   ppid=$!
@@ -1412,6 +1415,37 @@ PY
     ok "second TraCI client removes flat0: --json removed 1, one equipped vehicle fewer arrived"
   else
     fail "second TraCI client removes flat0: --json" "$(excerpt "$TMP/two-flat0.json")"
+  fi
+fi
+
+# The same with a vehicle aevsim did not equip (hill0; flat0, flat1 and flat2
+# are): SUMO's simulation subscription lists it in no arrived list, but its
+# departure was counted, so the vehicles running must drop when it goes.
+# Four run at once from 60 s (flat0 and hill0 are still on the road) when
+# nothing is removed, three when hill0 is removed at 30 s. (Before: 4 both
+# times, the removal unseen.)
+if python3 -c "import sys; sys.path.insert(0, '${SUMO_HOME:-/usr/share/sumo}/tools'); import traci" 2>/dev/null; then
+  two_clients two-hill0 hill0 --equip-ids "flat0,flat1,flat2=$VEH"
+  got=$(python3 - "$TMP/two-hill0.json" "$TMP/two-none.json" "$TMP/two-hill0" <<'PY'
+import csv, json, os, sys
+cut, ref = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+with open(os.path.join(sys.argv[3], "vehicles.csv"), newline="") as f:
+    rows = {r["id"]: r for r in csv.DictReader(f)}
+bad = []
+if (ref["max_running"], cut["max_running"]) != (4, 3):
+    bad.append("max_running %s, and %s with nothing removed; want 3 and 4" % (cut["max_running"], ref["max_running"]))
+if cut["removed"] != 0 or cut["vehicles_equipped"] != 3 or cut["vehicles_arrived"] != 3:
+    bad.append("removed %s, equipped %s, arrived %s; want 0, 3, 3" % (cut["removed"], cut["vehicles_equipped"], cut["vehicles_arrived"]))
+if sorted(rows) != ["flat0", "flat1", "flat2"] or any(r["completed"] != "1" for r in rows.values()):
+    bad.append("vehicles.csv %s" % {i: r["completed"] for i, r in rows.items()})
+print(" ".join(bad) if bad else "ok")
+PY
+)
+  if [ "$arc" -eq 0 ] && [ "$prc" -eq 0 ] && [ "$src" -eq 0 ] && [ "$got" = ok ] &&
+    grep -q "^removed hill0 at 30" "$TMP/two-hill0.py.log"; then
+    ok "second TraCI client removes hill0, not equipped, at 30 s: exit 0, --json max_running 3 (4 without the removal), the equipped flat* complete"
+  else
+    fail "second TraCI client removes hill0, not equipped" "aevsim exit $arc, remover $prc, SUMO $src; $got; stderr: $(excerpt "$TMP/two-hill0.err")"
   fi
 fi
 

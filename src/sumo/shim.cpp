@@ -49,7 +49,7 @@ public:
 struct aev_sumo {
   std::string error;
   std::vector<std::string> departed, arrived, teleported, collided;
-  std::vector<std::string> vanished; // subscribed, gone without arriving
+  std::vector<std::string> vanished; // gone without arriving (removed)
   // The vehicles subscribed and not arrived yet, with their subscribe()
   // flags: to read them by getters in a step whose subscription results
   // were cut short (step_recover).
@@ -63,7 +63,8 @@ struct aev_sumo {
   int min_expected = 0;
   double dt = 1.0;
   bool open = false;
-  pid_t child = -1; // traci: the SUMO this shim started
+  bool shared = false; // connected to (--connect): other clients may be there
+  pid_t child = -1;    // traci: the SUMO this shim started
 };
 
 namespace {
@@ -407,6 +408,7 @@ int shim_connect(const char *host, int port, int order, aev_sumo **out,
                : ": " + why));
     }
     s->open = true;
+    s->shared = true;
     if (order > 0) api::Simulation::setOrder(order);
     subscribe_simulation();
     s->dt = api::Simulation::getDeltaT();
@@ -521,6 +523,21 @@ void step_recover(aev_sumo *s, libsumo::SubscriptionResults &all) {
   }
 }
 
+// A vehicle that another TraCI client removed is in no arrived list of the
+// simulation subscription (SUMO 1.15); Simulation::getArrivedIDList lists
+// it, in the step after the removal. One that was subscribed is found by
+// step_recover; any other only here, and is listed as vanished too, so that
+// the count of vehicles running drops. Only a SUMO connected to has other
+// clients: the getter, one round trip more per step, is asked only then.
+void find_removed_by_others(aev_sumo *s) {
+  for (const std::string &id : api::Simulation::getArrivedIDList())
+    if (std::find(s->arrived.begin(), s->arrived.end(), id) ==
+            s->arrived.end() &&
+        std::find(s->vanished.begin(), s->vanished.end(), id) ==
+            s->vanished.end())
+      s->vanished.push_back(id);
+}
+
 int shim_step(aev_sumo *s, double *time_s) {
   return sguard(s, [&] {
     bool cut_short = false;
@@ -557,6 +574,7 @@ int shim_step(aev_sumo *s, double *time_s) {
     libsumo::SubscriptionResults all =
         api::Vehicle::getAllSubscriptionResults();
     if (cut_short) step_recover(s, all);
+    if (s->shared) find_removed_by_others(s);
     size_t n = all.size();
     s->ids.resize(n);
     s->lanes.resize(n);

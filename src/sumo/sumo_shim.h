@@ -112,9 +112,9 @@ typedef struct aev_sumo_api {
   /* Subscribed vehicles present after the step. */
   size_t (*state_count)(const aev_sumo *s);
   const aev_sumo_vehicle_state *(*state)(const aev_sumo *s, size_t i);
-  /* Subscribed vehicles that left the simulation in the step without
-   * arriving (removed by another TraCI client): they have no state and are
-   * in no arrived list. */
+  /* Vehicles that left the simulation in the step without arriving
+   * (removed by another TraCI client): they have no state and are in no
+   * arrived list. Subscribed ones always; with connect, any vehicle. */
   size_t (*vanished_count)(const aev_sumo *s);
   const char *(*vanished)(const aev_sumo *s, size_t i);
 
