@@ -75,6 +75,11 @@ endif()
 add_library(fake_sumo_shim MODULE fake_sumo_shim.c)
 target_include_directories(fake_sumo_shim PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(fake_sumo_shim PRIVATE m)
+# aev_couple_run's contract on a stop, on the fake shim.
+aev_add_test(test_couple_run)
+target_compile_definitions(test_couple_run PRIVATE
+  AEV_FAKE_SHIM="$<TARGET_FILE:fake_sumo_shim>")
+add_dependencies(test_couple_run fake_sumo_shim)
 add_test(NAME test_faults
   COMMAND ${CMAKE_COMMAND} -E env AEVSIM=$<TARGET_FILE:aevsim>
           FAKE_SHIM=$<TARGET_FILE:fake_sumo_shim> SUMO_HOME=/usr/share/sumo

@@ -21,6 +21,9 @@
  *                     cannot make
  *   term_on_close=1   closing the simulation sends this process SIGTERM: a
  *                     signal that comes just after the SUMO run has ended
+ *   start_fail=1      starting or connecting fails, as the TraCI shim's
+ *                     does when a stop signal cut its wait for SUMO's
+ *                     first answer short
  *   end=T             SUMO's end time (getEndTime) is T s (default: none)
  *   at=T              SUMO is at T s when aevsim connects (other clients ran
  *                     it there; the cars departing before T never appear)
@@ -139,6 +142,12 @@ static int fake_start(const char *const *argv, int argc, aev_sumo **out,
                       char *msg, size_t msg_size) {
   (void)argv;
   (void)argc;
+  const char *env = getenv("AEV_FAKE_SUMO");
+  *out = NULL;
+  if (env && strstr(env, "start_fail=1")) {
+    snprintf(msg, msg_size, "fake: a signal came before SUMO had answered");
+    return -1;
+  }
   *out = fake_new();
   if (!*out) snprintf(msg, msg_size, "out of memory");
   return *out ? 0 : -1;

@@ -121,7 +121,12 @@ typedef struct {
   void *user;
   /* Polled before every step (NULL: never): a non-zero return ends the run
    * after the last finished step with AEV_ERR_INTERRUPTED, the outputs
-   * closed and marked incomplete (aevsim: SIGINT, SIGTERM). */
+   * closed and marked incomplete (aevsim: SIGINT, SIGTERM). Also asked
+   * when a call to SUMO fails, in a step or while SUMO is started and set
+   * up: a stop signal cuts a TraCI wait for SUMO short (the caller's
+   * handlers should not restart system calls), so a failure while a stop
+   * is asked for is the interruption too (AEV_ERR_INTERRUPTED, not
+   * AEV_ERR_SUMO; the summary's setup_interrupted says which). */
   int (*should_stop)(void *stop_user);
   void *stop_user;
 } aev_couple_options;
@@ -135,7 +140,14 @@ void aev_couple_options_init(aev_couple_options *o);
 #define AEV_SUMO_MAX_SLOPE_DEG 45.0
 
 typedef struct {
-  int completed;  /* 1: ran to its end; 0: stopped by an error */
+  int completed; /* 1: ran to its end; 0: stopped by an error */
+  /* With AEV_ERR_INTERRUPTED: 1 when the stop came before the first step,
+   * while the shim was loaded or SUMO started and set up, and made a call
+   * fail (err is that call's failure, e.g. "SUMO (traci) could not load
+   * ...: a signal came before SUMO had answered: the SUMO started was
+   * killed"); 0 when it came between steps or cut a step short (err:
+   * "interrupted at t = ... s (after N steps)"). */
+  int setup_interrupted;
   double time_s;  /* simulated time reached (that of the last step) */
   double begin_s; /* that of the first step (NAN: no step) */
   double wall_s;

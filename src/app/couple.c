@@ -1338,6 +1338,10 @@ static double sample_period(double period_s, double dt_s) {
   return (n < 1.0 ? 1.0 : n) * dt_s;
 }
 
+static int stop_asked(const aev_couple_options *o) {
+  return o->should_stop && o->should_stop(o->stop_user);
+}
+
 void aev_couple_options_init(aev_couple_options *o) {
   memset(o, 0, sizeof *o);
   o->backend = AEV_BACKEND_LIBSUMO;
@@ -1399,6 +1403,13 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
         (long)aev_equip_undeclared_ids(c.rules, c.types, &first);
     if (first) snprintf(s->undeclared_id, sizeof s->undeclared_id, "%s", first);
   }
+  /* A stop that made a call of the set-up fail (a signal cuts short the
+   * wait for SUMO's first answer, as it does in a step) is the
+   * interruption, not a SUMO failure. */
+  if (st == AEV_ERR_SUMO && stop_asked(o)) {
+    st = err->status = AEV_ERR_INTERRUPTED;
+    s->setup_interrupted = 1;
+  }
   /* Before the outputs: a folder that cannot be made leaves nothing. */
   if (st == AEV_OK && o->export_cycles_dir)
     st = make_export_dir(o->export_cycles_dir, err);
@@ -1416,7 +1427,7 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
     c.keep_history = o->keep_history || o->export_cycles_dir != NULL;
     c.next_sample_s = NAN;
     for (;;) {
-      if (o->should_stop && o->should_stop(o->stop_user)) {
+      if (stop_asked(o)) {
         st = aev_error_set(err, AEV_ERR_INTERRUPTED,
                            "interrupted at t = %.2f s (after %ld steps)",
                            s->time_s, s->steps);
@@ -1425,7 +1436,7 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
       st = one_step(&c, err);
       /* A signal that also reached a TraCI SUMO (Ctrl-C goes to the whole
        * process group) ends its connection: that is the interruption. */
-      if (st != AEV_OK && o->should_stop && o->should_stop(o->stop_user)) {
+      if (st != AEV_OK && stop_asked(o)) {
         /* The step it cut short is dropped (the outputs end before it). */
         st = aev_error_set(err, AEV_ERR_INTERRUPTED,
                            "interrupted at t = %.2f s (after %ld steps)",

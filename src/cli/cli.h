@@ -149,11 +149,11 @@ int cli_sumo_option(cli_sumo_args *a, const cli_command *cmd,
  * progress bar. 0 or an exit status. */
 int cli_sumo_prepare(cli_sumo_args *a);
 void cli_sumo_draw_progress(void *user, const aev_couple_progress *p);
-/* The exit status for an aev_couple_run status. */
 /* Prints a failed run's message (and, for a run that got going, where its
- * incomplete outputs are). */
+ * incomplete outputs are); s is the run's summary. */
 void cli_sumo_report_failure(const cli_sumo_args *a, aev_status st,
-                             const aev_error *err, long steps);
+                             const aev_error *err, const aev_couple_summary *s);
+/* The exit status for an aev_couple_run status. */
 int cli_sumo_exit_code(aev_status st);
 /* Call once the coupled run has returned: a stop signal's grace time (the
  * run must end within it or the process is ended) no longer applies. */

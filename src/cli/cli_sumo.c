@@ -330,9 +330,6 @@ int cli_sumo_exit_code(aev_status st) {
     return CLI_EXIT_INPUT;
   case AEV_ERR_INTERRUPTED:
     return 128 + (stop_signal ? (int)stop_signal : SIGINT);
-  case AEV_ERR_SUMO: /* after a stop signal: it cut SUMO's start short (in
-                        a step, that is AEV_ERR_INTERRUPTED) */
-    return stop_signal ? 128 + (int)stop_signal : CLI_EXIT_RUN;
   case AEV_ERR_NOMEM:
     return CLI_EXIT_INTERNAL;
   default:
@@ -341,11 +338,13 @@ int cli_sumo_exit_code(aev_status st) {
 }
 
 void cli_sumo_report_failure(const cli_sumo_args *a, aev_status st,
-                             const aev_error *err, long steps) {
-  if (st == AEV_ERR_INTERRUPTED)
-    cli_error(a->cmd, "%s by %s", err->message, cli_sumo_stop_name());
-  else if (st == AEV_ERR_SUMO && stop_signal) /* it cut SUMO's start short */
+                             const aev_error *err,
+                             const aev_couple_summary *s) {
+  long steps = s->steps;
+  if (st == AEV_ERR_INTERRUPTED && s->setup_interrupted) /* the call it cut */
     cli_error(a->cmd, "stopped by %s: %s", cli_sumo_stop_name(), err->message);
+  else if (st == AEV_ERR_INTERRUPTED)
+    cli_error(a->cmd, "%s by %s", err->message, cli_sumo_stop_name());
   else if (st == AEV_ERR_ARGUMENT) /* an option's value: a usage error */
     cli_usage_error(a->cmd, "%s", err->message);
   else

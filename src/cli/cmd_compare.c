@@ -412,7 +412,7 @@ static int compare_main(const cli_command *cmd, int argc, char **argv) {
       print_incomplete(&a, r, sumo_dir);
       cli_sumo_args sa = a.s;
       sa.o.outdir = sumo_dir;
-      cli_sumo_report_failure(&sa, st, &err, r->sumo.steps);
+      cli_sumo_report_failure(&sa, st, &err, &r->sumo);
     } else if (st == AEV_ERR_ARGUMENT) /* an option's value: a usage error */
       cli_usage_error(cmd, "%s", err.message);
     else

@@ -130,7 +130,7 @@ static int sumo_main(const cli_command *cmd, int argc, char **argv) {
   aev_status st = aev_couple_run(&a.o, &s, &err);
   cli_sumo_run_returned();
   if (a.o.on_progress) fprintf(stderr, "\r%*s\r", 100, "");
-  if (st != AEV_OK) cli_sumo_report_failure(&a, st, &err, s.steps);
+  if (st != AEV_OK) cli_sumo_report_failure(&a, st, &err, &s);
   int out_rc = 0;
   /* The summary is printed whenever the run got going. */
   if (s.steps > 0 || st == AEV_OK) {
