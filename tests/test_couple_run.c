@@ -3,7 +3,9 @@
  * of SUMO: a SUMO call of the set-up that fails while a stop is asked for is
  * the interruption (AEV_ERR_INTERRUPTED, setup_interrupted), not a SUMO
  * failure, for any caller of the library; without a stop it is a SUMO
- * failure; a stop between steps is an interruption of the run. */
+ * failure; a stop between steps is an interruption of the run. Either
+ * stop leaves the outputs, saying that the run was stopped (with no step
+ * here). */
 #define _POSIX_C_SOURCE 200809L /* setenv */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -60,6 +62,18 @@ static aev_status run_fake(const char *name, const char *script, int stop,
   return aev_couple_run(&o, s, err);
 }
 
+/* dir/name's text (static storage), or "" when it cannot be read. */
+static const char *text_of(const char *dir, const char *name) {
+  static char text[8192];
+  char path[512];
+  snprintf(path, sizeof path, "%s/%s", dir, name);
+  FILE *f = fopen(path, "rb");
+  size_t n = f ? fread(text, 1, sizeof text - 1, f) : 0;
+  if (f) fclose(f);
+  text[n] = '\0';
+  return text;
+}
+
 static int exists(const char *dir, const char *name) {
   char path[512];
   struct stat sb;
@@ -93,11 +107,26 @@ static void test_start_fails(void **state) {
 }
 
 /* A stop asked for (a stop signal cut the wait for SUMO's first answer
- * short): the interruption, with the call's message. */
+ * short): the interruption, with the call's message, and the outputs say
+ * so: no step, and every file there, with its header only. */
 static void test_start_cut_short(void **state) {
   (void)state;
   char dir[256];
   start_failure("start-cut", 1, AEV_ERR_INTERRUPTED, dir, sizeof dir);
+  const char *run = text_of(dir, "run.json");
+  assert_contains(run, "\"status\": \"incomplete\"");
+  assert_contains(run, "\"backend\": \"fake\"");
+  assert_contains(run, "\"last_step_s\": null,\n  \"steps\": 0,");
+  assert_contains(run, "\"reason\": \"interrupted before the first step: "
+                       "cannot connect to SUMO at localhost:1: fake: a "
+                       "signal came before SUMO had answered\"");
+  assert_contains(text_of(dir, "battery.xml"),
+                  "SUMO had answered. No step was finished; see run.json "
+                  "-->\n</battery-export>\n");
+  assert_string_equal(text_of(dir, "strandings.csv"),
+                      "time_s,id,event,edge,pos_m,soc\n");
+  assert_non_null(strchr(text_of(dir, "vehicles.csv"), '\n'));
+  assert_non_null(strchr(text_of(dir, "soc-trace.csv"), '\n'));
 }
 
 /* SUMO answered, and the stop was asked for before the first step: the run
@@ -114,7 +143,8 @@ static void test_stop_before_first_step(void **state) {
   assert_int_equal(s.steps, 0);
   assert_contains(err.message, "interrupted at t = ");
   assert_contains(err.message, "(after 0 steps)");
-  assert_true(exists(dir, "run.json"));
+  assert_contains(text_of(dir, "run.json"),
+                  "\"last_step_s\": null,\n  \"steps\": 0,");
 }
 
 /* No stop: the run goes to its end. */

@@ -71,6 +71,20 @@ wait_for() {
   return 1
 }
 
+# no_step LABEL DIR REASON: the outputs in DIR are whole and say the run was
+# stopped before its first step (run.json: incomplete, 0 steps, no last
+# step, a reason that starts with REASON).
+no_step() {
+  pycheck "$1" outputs "$2" incomplete
+  if python3 -c '
+import json, sys
+r = json.load(open(sys.argv[1] + "/run.json"))
+sys.exit(not (r["steps"] == 0 and r["last_step_s"] is None and r["reason"].startswith(sys.argv[2])))
+' "$2" "$3" 2>/dev/null; then
+    ok "$1: run.json says the run was stopped with no step ($3...)"
+  else fail "$1" "run.json: $(excerpt "$2/run.json")"; fi
+}
+
 # signal_and_wait PID SIG: sends SIG to PID and waits for it to end; its exit
 # status in $rc, the seconds that took in $took.
 signal_and_wait() {
@@ -591,8 +605,9 @@ ERR=$TMP/err.txt
 
 # A --connect peer that accepts the connection and never answers (a hung
 # server): SIGINT cuts the wait for its first answer short, and aevsim ends
-# at once, exit 130, saying so; no output was opened. (Before: exit 1,
-# "no SUMO accepted the connection".)
+# at once, exit 130, saying so; the outputs say the run was stopped with no
+# step. (Before: exit 1, "no SUMO accepted the connection"; until
+# 2026-12-24 no output was opened.)
 python3 - "$TMP/hung" <<'PY' &
 import os, socket, sys, time
 s = socket.socket()
@@ -623,8 +638,8 @@ if ended hungpeer; then
   took_within "$label" 0 2
   says "$label" \
     "aevsim sumo: stopped by SIGINT: cannot connect to SUMO at localhost:$hport: a signal came before SUMO had answered"
-  if [ -e "$TMP/hungpeer/run.json" ]; then fail "$label" "outputs were opened"; else
-    ok "$label: no outputs (SUMO never answered)"; fi
+  no_step "$label" "$TMP/hungpeer" \
+    "interrupted before the first step: cannot connect to SUMO at localhost:$hport: a signal came before SUMO had answered"
 else fail "$label" "the run did not end"; fi
 kill "$peer" 2>/dev/null
 wait "$peer" 2>/dev/null
@@ -635,10 +650,11 @@ ERR=$TMP/err.txt
 # comes): SIGTERM cuts aevsim's wait for SUMO's first answer short (or its
 # wait for SUMO to accept the connection); the SUMO it started, which has
 # simulated nothing and would wait for ever (SIGTERM does not end it
-# there), is killed at once, and aevsim exits 143 at once, saying so; no
-# output was opened. (Before: stuck in the socket read until the 10 s grace
-# ran out, then its grace line; its SUMO quit later, on the closed
-# connection.)
+# there), is killed at once, and aevsim exits 143 at once, saying so; the
+# outputs say the run was stopped with no step. (Before: stuck in the
+# socket read until the 10 s grace ran out, then its grace line; its SUMO
+# quit later, on the closed connection. Until 2026-12-24 no output was
+# opened.)
 "$AEVSIM" sumo -c "$TMP/kill/grid.sumocfg" --vehicle "$VEH" --backend traci \
   --sumo-arg --num-clients --sumo-arg 2 --outdir "$TMP/hang" --quiet \
   >"$OUT" 2>"$ERR" &
@@ -651,9 +667,8 @@ says "$label" \
   "aevsim sumo: stopped by SIGTERM: SUMO (traci) could not load $TMP/kill/grid.sumocfg: a signal came before SUMO had answered: the SUMO started was killed"
 if grep -q "gave up" "$ERR"; then fail "$label" "the grace line: $(excerpt "$ERR")"; else
   ok "$label: no grace line"; fi
-if [ -e "$TMP/hang/run.json" ]; then
-  fail "$label" "outputs were opened before SUMO answered"
-else ok "$label: no outputs (SUMO never answered)"; fi
+no_step "$label" "$TMP/hang" \
+  "interrupted before the first step: SUMO (traci) could not load $TMP/kill/grid.sumocfg: a signal came before SUMO had answered"
 if [ "$took" -le 2 ]; then
   ok "$label: ended $took s after the signal (at once)"
 else

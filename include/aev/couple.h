@@ -146,7 +146,9 @@ typedef struct {
    * fail (err is that call's failure, e.g. "SUMO (traci) could not load
    * ...: a signal came before SUMO had answered: the SUMO started was
    * killed"); 0 when it came between steps or cut a step short (err:
-   * "interrupted at t = ... s (after N steps)"). */
+   * "interrupted at t = ... s (after N steps)"). Either way the outputs
+   * are written and closed, saying the run was stopped (with no step in
+   * the first case, unless the shim itself could not be loaded). */
   int setup_interrupted;
   double time_s;  /* simulated time reached (that of the last step) */
   double begin_s; /* that of the first step (NAN: no step) */

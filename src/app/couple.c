@@ -1410,6 +1410,18 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
     st = err->status = AEV_ERR_INTERRUPTED;
     s->setup_interrupted = 1;
   }
+  /* Such a stop, once SUMO was being started, still leaves the outputs,
+   * saying that the run was stopped with no step: a script that reads
+   * run.json finds this run's end, not an earlier run's (as with libsumo,
+   * whose start no signal cuts short: its stop is seen before the first
+   * step). The inputs were checked before SUMO's start, so the folder
+   * holds none of them. That the outputs cannot be opened is not reported
+   * over the interruption, as a failed close is not over a failure. */
+  if (s->setup_interrupted && c.api) {
+    aev_error out_err;
+    if (aev_couple_out_open(o->outdir, &c.out, &out_err) == AEV_OK)
+      describe_run(&c, s->backend, &out_err);
+  }
   /* Before the outputs: a folder that cannot be made leaves nothing. */
   if (st == AEV_OK && o->export_cycles_dir)
     st = make_export_dir(o->export_cycles_dir, err);
@@ -1470,9 +1482,12 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
     }
   }
   if (c.out) {
+    char reason[sizeof err->message + 48];
+    snprintf(reason, sizeof reason, "%s%s",
+             s->setup_interrupted ? "interrupted before the first step: " : "",
+             st == AEV_OK ? "" : err->message);
     aev_couple_out_set_end(
-        c.out, st == AEV_OK, st == AEV_OK ? "" : err->message,
-        c.step_started ? c.last_done_s : s->time_s,
+        c.out, st == AEV_OK, reason, c.step_started ? c.last_done_s : s->time_s,
         c.step_started ? s->steps - 1 : s->steps, c.step_started);
     aev_status w = aev_couple_out_close(&c.out, &close_err);
     if (st == AEV_OK && w != AEV_OK) st = w, *err = close_err;

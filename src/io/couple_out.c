@@ -332,8 +332,12 @@ static aev_status write_run_json(aev_couple_out *o, const char *status) {
   fprintf(fp, "{\n  \"status\": \"%s\",\n", status);
   if (o->run_info) fprintf(fp, "  \"run\": %s,\n", o->run_info);
   if (o->end_set) {
-    fprintf(fp, "  \"last_step_s\": %.3f,\n  \"steps\": %ld,\n",
-            isfinite(o->end_time_s) ? o->end_time_s : 0.0, o->end_steps);
+    /* no step finished: none was last */
+    if (o->end_steps > 0 && isfinite(o->end_time_s))
+      fprintf(fp, "  \"last_step_s\": %.3f,\n", o->end_time_s);
+    else
+      fputs("  \"last_step_s\": null,\n", fp);
+    fprintf(fp, "  \"steps\": %ld,\n", o->end_steps);
     fputs("  \"reason\": ", fp);
     json_string(fp, o->end_completed ? "" : o->end_reason);
     fputs(",\n", fp);
@@ -729,11 +733,14 @@ aev_status aev_couple_out_close(aev_couple_out **op, aev_error *err) {
     if (!o->end_completed) {
       row_puts(o, "    <!-- aevsim: INCOMPLETE run: ");
       row_comment_text(o, o->end_reason);
-      row_printf(o,
-                 "%s The samples end at the last finished step (t = %.2f s); "
-                 "see run.json -->\n",
-                 ends_sentence(o->end_reason) ? "" : ".",
-                 isfinite(o->end_time_s) ? o->end_time_s : 0.0);
+      row_puts(o, ends_sentence(o->end_reason) ? "" : ".");
+      if (o->end_steps > 0)
+        row_printf(o,
+                   " The samples end at the last finished step (t = %.2f s); "
+                   "see run.json -->\n",
+                   isfinite(o->end_time_s) ? o->end_time_s : 0.0);
+      else
+        row_puts(o, " No step was finished; see run.json -->\n");
     }
     row_puts(o, "</battery-export>\n");
     if (o->row_nomem) o->len = 0; /* cannot happen: the buffer is >= 1 KiB */

@@ -127,7 +127,8 @@ aev_status aev_couple_out_stranding(aev_couple_out *o,
 aev_status aev_couple_out_mark(aev_couple_out *o, aev_error *err);
 
 /* Says how the run ended (completed 0: reason says why, last_step_s is the
- * last finished step; step_unfinished: a step failed half-way, so close
+ * last finished step, steps how many finished: with none, run.json's
+ * last_step_s is null; step_unfinished: a step failed half-way, so close
  * cuts soc-trace.csv and battery.xml back to the last mark, and the traces
  * end at the last finished step). vehicles.csv and strandings.csv keep
  * every row: they are records of vehicles and events, not of steps.
