@@ -1686,6 +1686,42 @@ static void test_standstill_downhill_hold(void **state) {
  * stay and for any brake or zero pedal; the holding force is reported. A
  * pull beyond both is flagged (the vehicle would roll back; the model keeps
  * it at rest). Before, the slope was held by nothing and nothing showed. */
+/* A step asked to end at rest ends at rest (speed exactly 0), whatever
+ * rounding does to v0 + a dt: a speed left a few ulp above 0 (1.7e-18 m/s
+ * after 0.008 m/s in 1 s) was a vehicle still rolling, and on the flat the
+ * motor then held its rolling resistance at stall for the whole stop (22.4
+ * N m for the paper car; 252 W of losses for a loss-model car), depending
+ * on the last bits of the speeds before the stop (found by comparing
+ * coupled runs with their replays). Over 2000 start speeds, two steps
+ * and a loss model: after the stop no torque, no loss, no battery power
+ * but the auxiliaries'. */
+static void test_stop_ends_at_rest(void **state) {
+  (void)state;
+  aev_vehicle v;
+  aev_powertrain_state s;
+  aev_powertrain_output o;
+  paper_vehicle(&v);
+  aev_motor_params lm; /* the paper motor with loss_motor's losses */
+  loss_motor(&lm);
+  v.pt.motor.losses = lm.losses;
+  const double dts[] = {1.0, 0.1};
+  for (int j = 0; j < 2; j++)
+    for (int i = 1; i <= 1000; i++) {
+      const double v0 = 0.0002 * i + 0.0001 * j; /* 0.0002 .. 0.2 m/s */
+      state_at(&v, v0, &s);
+      aev_powertrain_input stop = accel_input(-v0 / dts[j]);
+      aev_powertrain_step(&v.pt, &s, &stop, dts[j], &o);
+      assert_true(s.speed_mps == 0.0);
+      aev_powertrain_input stay = accel_input(0.0);
+      aev_powertrain_step(&v.pt, &s, &stay, dts[j], &o);
+      assert_true(s.speed_mps == 0.0);
+      assert_true(o.motor_torque_nm == 0.0);
+      assert_true(o.motor_loss_w == 0.0);
+      assert_true(o.wheel_force_n == 0.0);
+      ASSERT_REL(o.battery.power_w, v.pt.auxiliary_power_w, ROUNDING);
+    }
+}
+
 static void test_standstill_uphill_hold(void **state) {
   (void)state;
   aev_vehicle v;
@@ -2080,6 +2116,7 @@ int main(void) {
       cmocka_unit_test(test_standstill),
       cmocka_unit_test(test_standstill_downhill_hold),
       cmocka_unit_test(test_standstill_uphill_hold),
+      cmocka_unit_test(test_stop_ends_at_rest),
       cmocka_unit_test(test_overspeed_still_brakes),
       cmocka_unit_test(test_aux_at_floor_use_regen),
       cmocka_unit_test(test_regen_efficiency_with_loss_model),

@@ -829,6 +829,15 @@ D=$TMP/hilly
 if sumo_run "hilly, paper vehicle, every step" "$D" -c "$HILLY" --vehicle "$VEH" --trace-period 0; then
   pycheck "hilly: coupled vs offline" offline hilly "$D" "$VEH" "$TMP/cycles-hilly" 5
 fi
+# A loss-model car in the grid's stop-and-go: standing costs it energy
+# wherever the motor holds a torque, so a stop left a few ulp above 0 m/s
+# (which then held the rolling resistance at stall, 252 W) showed here as
+# coupled and offline differing by up to 2.1 % (83 of 225 vehicles > 0.5 %).
+D=$TMP/grid-loss
+EPA_VEH=$SRC/vehicles/epa-generic.xml
+if sumo_run "grid, loss-model vehicle, every step" "$D" -c "$GRID" --vehicle "$EPA_VEH" --trace-period 0 --end 900; then
+  pycheck "grid, loss model: coupled vs offline" offline grid-loss "$D" "$EPA_VEH" "$TMP/cycles-grid-loss" 100
+fi
 
 # ---- 2. limits bite ----------------------------------------------------------
 

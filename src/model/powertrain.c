@@ -60,6 +60,11 @@ static double regen_fade(const aev_brake_params *b, double speed_mps) {
          (b->regen_fade_high_mps - b->regen_fade_low_mps);
 }
 
+/* The end speed, relative to the start speed, below which a step that
+ * slows the vehicle ends at rest: what rounding leaves of a deceleration
+ * to 0 is a few ulp (1e-16 of v0). */
+#define STOP_REL_TOL 1e-9
+
 /* The motion of a step with these forces held: a vehicle that would
  * reverse stops within the step and is held, the brakes, then the regen,
  * then the (static) road load giving back what would reverse it. */
@@ -90,6 +95,15 @@ static void motion_of(const step_ctx *c, double drive_n, double friction_n,
       road.aero_n *= s;
       road.grade_n *= s;
     }
+    v1 = 0.0;
+    a = -c->v0 / c->dt_s;
+  } else if (v1 > 0.0 && v1 <= STOP_REL_TOL * c->v0) {
+    /* A stop that rounding leaves a few ulp short (a deceleration to rest
+     * from 0.008 m/s in 1 s ended at 1.7e-18 m/s) is a stop: a speed left
+     * above 0 is a vehicle still rolling, and the motor then held its
+     * rolling resistance at stall, with the losses of that torque, for as
+     * long as it stood (the standstill hold is for v0 <= 0). The force
+     * this drops is 1e-9 of m v0 / dt at most. */
     v1 = 0.0;
     a = -c->v0 / c->dt_s;
   }
