@@ -1722,6 +1722,48 @@ static void test_stop_ends_at_rest(void **state) {
     }
 }
 
+/* With a loss model and the battery's current limit binding, the traction
+ * limit is the largest force the battery allows: the step asked for the
+ * acceleration limit SUMO is given delivers it, at the battery's full
+ * discharge power, and full pedal or a larger ask gets the same, not
+ * less. Before, the efficiency fixed point could stop below that force
+ * (it takes the efficiency at the force before it): full pedal and the
+ * limit fell 1-5 % short in 0-100 km/h, and asking more gave less. */
+static void test_battery_bound_traction_is_the_largest(void **state) {
+  (void)state;
+  aev_vehicle v;
+  paper_vehicle(&v);
+  aev_motor_losses_generic(v.pt.motor.max_torque_nm, v.pt.motor.max_power_w,
+                           1.0, 0.0, 1, &v.pt.motor.losses);
+  v.pt.battery.max_discharge_current_a = 150.0; /* 54 kW of its 75 kW */
+  const double dt = 0.1, speeds[] = {15.0, 20.0, 25.0, 30.0};
+  for (int i = 0; i < 4; i++) {
+    aev_powertrain_state s;
+    state_at(&v, speeds[i], &s);
+    double amax, dmax, max_dis, max_chg;
+    uint32_t fd, fc;
+    aev_powertrain_accel_limits(&v.pt, &s, 0.0, dt, 0, &amax, &dmax);
+    aev_battery_power_limits(&v.pt.battery, &s.battery, dt, &max_dis, &max_chg,
+                             &fd, &fc);
+    aev_powertrain_state s1 = s;
+    aev_powertrain_input ask = accel_input(amax);
+    aev_powertrain_output o;
+    aev_powertrain_step(&v.pt, &s1, &ask, dt, &o);
+    ASSERT_REL(o.accel_mps2, amax, 1e-9);
+    ASSERT_FLAGS_CLEAR(o.flags, AEV_LIMIT_TRACKING);
+    /* the battery gives all it can: the current limit is what binds */
+    ASSERT_REL(o.battery.power_w, max_dis, 1e-6);
+    const aev_powertrain_input more[2] = {accel_input(amax + 1.0),
+                                          pedal_input(1.0)};
+    for (int j = 0; j < 2; j++) {
+      s1 = s;
+      aev_powertrain_step(&v.pt, &s1, &more[j], dt, &o);
+      ASSERT_REL(o.accel_mps2, amax, 1e-9);
+      ASSERT_FLAGS_SET(o.flags, AEV_LIMIT_CURRENT);
+    }
+  }
+}
+
 static void test_standstill_uphill_hold(void **state) {
   (void)state;
   aev_vehicle v;
@@ -2117,6 +2159,7 @@ int main(void) {
       cmocka_unit_test(test_standstill_downhill_hold),
       cmocka_unit_test(test_standstill_uphill_hold),
       cmocka_unit_test(test_stop_ends_at_rest),
+      cmocka_unit_test(test_battery_bound_traction_is_the_largest),
       cmocka_unit_test(test_overspeed_still_brakes),
       cmocka_unit_test(test_aux_at_floor_use_regen),
       cmocka_unit_test(test_regen_efficiency_with_loss_model),

@@ -133,13 +133,15 @@ static double traction_bus_w(const aev_powertrain_params *p, const step_ctx *c,
   return motor_bus_w(p, k.drive_n, k.v_avg_mps);
 }
 
-/* Largest F in [0, f_hi] whose bus power is within bus_w, by bisection:
- * the closed forms take the efficiency at one point and the predicted
- * average speed, which a loss model, a map or a step that stops the
- * vehicle (averaged at v0 / 2) make inexact. F = 0 takes nothing. */
+/* Largest F in [f_lo, f_hi] whose bus power is within bus_w, by bisection
+ * (f_lo within it, f_hi not): the closed forms take the efficiency at one
+ * point and the predicted average speed, which a loss model, a map or a
+ * step that stops the vehicle (averaged at v0 / 2) make inexact. F = 0
+ * takes nothing. The bus power rises with F. */
 static double traction_within(const aev_powertrain_params *p, const step_ctx *c,
-                              aev_road_load road, double f_hi, double bus_w) {
-  double lo = 0.0, hi = f_hi;
+                              aev_road_load road, double f_lo, double f_hi,
+                              double bus_w) {
+  double lo = f_lo, hi = f_hi;
   for (int it = 0; it < 100 && hi - lo > 1e-12 * hi; it++) {
     double mid = 0.5 * (lo + hi);
     if (traction_bus_w(p, c, road, mid) <= bus_w)
@@ -198,6 +200,7 @@ static double traction_limit(const aev_powertrain_params *p, const step_ctx *c,
    * point; a map makes it a fixed point, which converges in a few steps. */
   int constant_eta =
       m->map.n_speed < 2 && !m->losses.enabled && m->loss_map.n_torque < 2;
+  const double f_motor = f; /* what the motor alone allows */
   for (int it = 0; it < 4; it++) {
     double v_avg = avg_speed(c, f - f_res);
     double torque = f / c->wheel_per_motor_torque;
@@ -213,8 +216,17 @@ static double traction_limit(const aev_powertrain_params *p, const step_ctx *c,
   /* The limit, made sure of with the motion and the losses the step will
    * have (a loss model also loses at stall, where eta_m says 1). */
   if (isfinite(f) && traction_bus_w(p, c, road, f) > bus_w * (1.0 + 1e-12)) {
-    f = traction_within(p, c, road, f, bus_w);
+    f = traction_within(p, c, road, 0.0, f, bus_w);
     *flag = c->discharge_flag;
+  } else if (*flag == c->discharge_flag && !constant_eta && f < f_motor &&
+             isfinite(f_motor)) {
+    /* Within the budget but maybe short of it: the fixed point takes the
+     * efficiency of the force before it, which at a higher torque is
+     * lower, so it can land below the largest force the battery allows
+     * (full pedal, and the acceleration limit SUMO is given, fell 1-5 %
+     * short in 0-100 km/h with a current limit binding). That force lies
+     * between f and what the motor alone allows. */
+    f = traction_within(p, c, road, f, f_motor, bus_w);
   }
   return f;
 }
