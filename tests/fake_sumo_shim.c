@@ -41,6 +41,11 @@
  *                     (it came between two reads), and fails at the next
  *   hang=T            the step to T waits for ever, whatever signal comes
  *                     (as a libsumo step that does not end)
+ *   battery=W         every car has SUMO's battery device, its
+ *                     maximumBatteryCapacity W Wh, full unless charges
+ *                     says otherwise
+ *   charges=A/B/...   car 0's actualBatteryCapacity is A Wh, car 1's B, ...
+ *                     ("x": car i has no battery device)
  * A car told setSpeed(0) brakes at 2 m/s^2 to a halt and stays there.
  * One of each key, and one of stopped, between and hang. Time is the step
  * number (dt = 1 s). */
@@ -72,6 +77,8 @@ struct aev_sumo {
   int stopped_step; /* SUMO answers nothing from this step on; 0: never */
   int stop_mode;    /* how: STOPPED, BETWEEN or HANG */
   int halted[MAX_CARS];
+  double battery_wh;          /* maximumBatteryCapacity; 0: no device */
+  double charge_wh[MAX_CARS]; /* actualBatteryCapacity; NAN: no device */
   fake_event speed, slope, teleport, vanish;
   double v[MAX_CARS];
   char ids[MAX_CARS][16];
@@ -105,6 +112,8 @@ static aev_sumo *fake_new(void) {
   s->steps = 60;
   s->fail_step = s->fail_call = -1;
   s->end_s = -1.0;
+  for (int i = 0; i < MAX_CARS; i++)
+    s->charge_wh[i] = INFINITY; /* full */
   const char *env = getenv("AEV_FAKE_SUMO");
   char script[512];
   snprintf(script, sizeof script, "%s", env ? env : "");
@@ -131,6 +140,13 @@ static aev_sumo *fake_new(void) {
     if (strcmp(tok, "slope") == 0) event(val, &s->slope);
     if (strcmp(tok, "teleport") == 0) event(val, &s->teleport);
     if (strcmp(tok, "vanish") == 0) event(val, &s->vanish);
+    if (strcmp(tok, "battery") == 0) s->battery_wh = number(val);
+    if (strcmp(tok, "charges") == 0)
+      for (int i = 0; i < MAX_CARS && *val; i++) {
+        s->charge_wh[i] = *val == 'x' ? NAN : number(val);
+        const char *slash = strchr(val, '/');
+        val = slash ? slash + 1 : "";
+      }
   }
   if (s->cars > MAX_CARS) s->cars = MAX_CARS;
   for (int i = 0; i < s->cars; i++)
@@ -288,8 +304,7 @@ static int fake_vtype_exists(aev_sumo *s, const char *type_id, int *exists) {
 
 static int fake_vehicle_info(aev_sumo *s, const char *id,
                              aev_sumo_vehicle_info *out) {
-  (void)s;
-  (void)id;
+  int car = atoi(id + 3); /* "carI" */
   int probe = out->probe_battery;
   memset(out, 0, sizeof *out);
   out->probe_battery = probe;
@@ -299,6 +314,14 @@ static int fake_vehicle_info(aev_sumo *s, const char *id,
   out->accel_mps2 = 2.6;
   out->decel_mps2 = 4.5;
   out->max_speed_mps = 50.0;
+  out->battery_actual_wh = NAN;
+  if (s->battery_wh > 0.0 && car >= 0 && car < MAX_CARS &&
+      !isnan(s->charge_wh[car])) {
+    out->has_battery = 1;
+    out->battery_max_wh = s->battery_wh;
+    out->battery_actual_wh =
+        isinf(s->charge_wh[car]) ? s->battery_wh : s->charge_wh[car];
+  }
   return 0;
 }
 

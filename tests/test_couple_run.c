@@ -34,12 +34,10 @@ static int stop_now(void *user) {
   return 1;
 }
 
-/* A run on the fake shim's SCRIPT, connected (no sumocfg), its outputs in a
- * folder of its own, emptied first (path in outdir); a stop asked for from
- * the start when stop is set. */
-static aev_status run_fake(const char *name, const char *script, int stop,
-                           char *outdir, size_t size, aev_couple_summary *s,
-                           aev_error *err) {
+/* The options of a run on the fake shim's SCRIPT, connected (no sumocfg),
+ * its outputs in a folder of its own, emptied first (path in outdir). */
+static void fake_options(const char *name, const char *script, char *outdir,
+                         size_t size, aev_couple_options *o) {
   static const char *const files[] = {"soc-trace.csv", "battery.xml",
                                       "vehicles.csv", "strandings.csv",
                                       "run.json"};
@@ -50,14 +48,21 @@ static aev_status run_fake(const char *name, const char *script, int stop,
     unlink(path);
   }
   assert_int_equal(setenv("AEV_FAKE_SUMO", script, 1), 0);
+  aev_couple_options_init(o);
+  o->backend = AEV_BACKEND_TRACI;
+  o->connect_host = "localhost";
+  o->connect_port = 1;
+  o->vehicle = VEHICLE;
+  o->outdir = outdir;
+  o->shim_path = AEV_FAKE_SHIM;
+}
+
+/* Such a run; a stop asked for from the start when stop is set. */
+static aev_status run_fake(const char *name, const char *script, int stop,
+                           char *outdir, size_t size, aev_couple_summary *s,
+                           aev_error *err) {
   aev_couple_options o;
-  aev_couple_options_init(&o);
-  o.backend = AEV_BACKEND_TRACI;
-  o.connect_host = "localhost";
-  o.connect_port = 1;
-  o.vehicle = VEHICLE;
-  o.outdir = outdir;
-  o.shim_path = AEV_FAKE_SHIM;
+  fake_options(name, script, outdir, size, &o);
   if (stop) o.should_stop = stop_now;
   return aev_couple_run(&o, s, err);
 }
@@ -161,12 +166,147 @@ static void test_no_stop(void **state) {
   assert_int_equal(s.steps, 10);
 }
 
+/* Each vehicle's start SoC, by its number (carI). */
+typedef struct {
+  double soc_start[8];
+} start_socs;
+
+static int record_start(void *user, const aev_couple_vehicle *v) {
+  start_socs *r = user;
+  int car = atoi(v->id + 3);
+  if (car >= 0 && car < 8) r->soc_start[car] = v->soc_start;
+  return 0;
+}
+
+/* A run whose cars carry SUMO's battery device at the charges of SCRIPT,
+ * with the options' sets (n of them): each car's start SoC in r. */
+static aev_status run_charges(const char *name, const char *script,
+                              const char *const *sets, int n, start_socs *r,
+                              aev_couple_summary *s, aev_error *err) {
+  char dir[256];
+  aev_couple_options o;
+  fake_options(name, script, dir, sizeof dir, &o);
+  o.sets = sets;
+  o.n_sets = n;
+  o.on_vehicle = record_start;
+  o.user = r;
+  for (int i = 0; i < 8; i++)
+    r->soc_start[i] = -1.0;
+  aev_status st = aev_couple_run(&o, s, err);
+  if (st == AEV_OK) {
+    const char *run = text_of(dir, "run.json");
+    char want[160];
+    snprintf(want, sizeof want,
+             "\"start_soc\": {\"from_battery_device\": %ld, "
+             "\"from_soc_initial\": %ld, \"battery_device_overridden\": %ld, "
+             "\"pack_mismatches\": %ld}",
+             s->soc_from_device, s->vehicles_equipped - s->soc_from_device,
+             s->soc_device_overridden, s->pack_mismatches);
+    assert_contains(run, want);
+  }
+  return st;
+}
+
+/* A run of SCRIPT with the options' sets that ends well, the cars' start
+ * SoCs want[0..n_want), and the counts of the summary (s). */
+static void expect_starts(const char *name, const char *script,
+                          const char *const *sets, int n_sets,
+                          const double *want, int n_want, long from_device,
+                          long overridden, long mismatches,
+                          aev_couple_summary *s) {
+  start_socs r;
+  aev_error err;
+  assert_int_equal(run_charges(name, script, sets, n_sets, &r, s, &err),
+                   AEV_OK);
+  for (int i = 0; i < n_want; i++)
+    assert_float_equal(r.soc_start[i], want[i], 1e-12);
+  assert_int_equal(s->vehicles_equipped, n_want);
+  assert_int_equal(s->soc_from_device, from_device);
+  assert_int_equal(s->soc_device_overridden, overridden);
+  assert_int_equal(s->pack_mismatches, mismatches);
+}
+
+/* Two cars whose SUMO battery devices hold different charges start from
+ * them; a car without the device starts from the vehicle file's
+ * soc_initial (0.9). The device's 40 kWh is not the paper car's pack
+ * (77.76 kWh): counted, the first named. */
+static void test_start_soc_from_device(void **state) {
+  (void)state;
+  static const double want[] = {0.5, 0.75, 0.9};
+  aev_couple_summary s;
+  expect_starts("soc-device",
+                "vehicles=3,steps=10,battery=40000,charges=20000/30000/x", NULL,
+                0, want, 3, 2, 0, 2, &s);
+  assert_string_equal(s.pack_mismatch_id, "car0");
+  assert_float_equal(s.pack_mismatch_device_wh, 40000.0, 1e-9);
+  assert_float_equal(s.pack_mismatch_pack_wh, 77760.0, 1e-6);
+}
+
+/* A device of the pack's own size (within 5 %) is no mismatch; a car
+ * without a charge of its own is full. */
+static void test_start_soc_same_pack(void **state) {
+  (void)state;
+  static const double want[] = {0.8, 1.0};
+  aev_couple_summary s;
+  expect_starts("soc-same-pack",
+                "vehicles=2,steps=10,battery=75000,charges=60000", NULL, 0,
+                want, 2, 2, 0, 0, &s);
+}
+
+/* --set battery.soc_initial wins over the device's charge, and says so. */
+static void test_start_soc_set_wins(void **state) {
+  (void)state;
+  static const char *const sets[] = {"battery.soc_initial=0.7"};
+  static const double want[] = {0.7, 0.7};
+  aev_couple_summary s;
+  expect_starts("soc-set", "vehicles=2,steps=10,battery=40000,charges=20000/x",
+                sets, 1, want, 2, 0, 1, 1, &s);
+}
+
+/* A charge that is no start SoC of the vehicle's window (at or below its
+ * floor soc_min 0.1, negative, above its soc_max) stops the run when the
+ * vehicle departs, naming it, the figures and the window. */
+static void test_start_soc_outside_window(void **state) {
+  (void)state;
+  static const char *const charges[] = {"4000", "-5", "2000"};
+  static const char *const sets[] = {"battery.soc_max=0.95"};
+  for (int i = 0; i < 3; i++) {
+    char script[128];
+    start_socs r;
+    aev_couple_summary s;
+    aev_error err;
+    snprintf(script, sizeof script,
+             "vehicles=2,steps=10,battery=40000,charges=20000/%s", charges[i]);
+    /* the last: car 1 is full (40000 Wh), above soc_max 0.95 */
+    aev_status st =
+        i < 2 ? run_charges("soc-outside", script, NULL, 0, &r, &s, &err)
+              : run_charges("soc-outside",
+                            "vehicles=2,steps=10,battery=40000,"
+                            "charges=20000",
+                            sets, 1, &r, &s, &err);
+    assert_int_equal(st, AEV_ERR_RANGE);
+    assert_int_equal(s.completed, 0);
+    assert_contains(err.message, "vehicle 'car1' (vType 'car', t = 2.00 s): "
+                                 "SUMO's battery device holds "
+                                 "actualBatteryCapacity ");
+    assert_contains(err.message, "of maximumBatteryCapacity 40000.00 Wh");
+    assert_contains(err.message, i < 2 ? "soc_min 0.1 and at most soc_max 1 of"
+                                       : "soc_max 0.95 of");
+    assert_contains(err.message, "paper-aev.xml");
+    assert_float_equal(r.soc_start[0], 0.5, 1e-12); /* its row was written */
+  }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_start_fails),
       cmocka_unit_test(test_start_cut_short),
       cmocka_unit_test(test_stop_before_first_step),
       cmocka_unit_test(test_no_stop),
+      cmocka_unit_test(test_start_soc_from_device),
+      cmocka_unit_test(test_start_soc_same_pack),
+      cmocka_unit_test(test_start_soc_set_wins),
+      cmocka_unit_test(test_start_soc_outside_window),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -24,7 +24,7 @@ interleaves, a pipe does not keep):
 Two lines match when their words are equal and their numbers agree within
 one unit of the last digit the document prints (173.2 matches 173.1 to
 173.3; an integer must be equal). Wall-clock figures are not compared: the
-"simulated in X s (Y steps/s)" part of the sumo header. A trailing shell
+"in X s (Y steps/s)" part of the sumo header. A trailing shell
 comment ("   # ...") on a command line is not part of the command.
 
 A command that exits non-zero fails its example. Each example prints
@@ -39,7 +39,7 @@ import sys
 
 NUM = re.compile(r"[-+]?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?")
 # Wall time and its rate: not a property of the model.
-WALL = [re.compile(r"simulated in [0-9.]+ s \([0-9.]+ steps/s\)")]
+WALL = [re.compile(r"\) in [0-9.]+ s \([0-9.]+ steps/s\)")]
 
 
 def split_tokens(line):
@@ -62,7 +62,7 @@ def unit_of_last_digit(s):
 
 def mask(line):
     for w in WALL:
-        line = w.sub("simulated in (wall time)", line)
+        line = w.sub(") in (wall time)", line)
     return line.rstrip()
 
 

@@ -1143,6 +1143,92 @@ if sumo_run "straight-batt with SUMO's battery output" "$D" -c "$SC/straight/str
   pycheck "tripinfo times" tripinfo "$D"
 fi
 
+# The start SoC from SUMO's battery device: two cars at different charges
+# (the vehicle's own actualBatteryCapacity, and the vType's), one car of a
+# vType without the device; SUMO's 40 kWh is not the paper car's 77.76 kWh.
+D=$TMP/batt-start
+mkdir -p "$D-sc"
+cat >"$D-sc/start.rou.xml" <<'XML'
+<routes>
+  <vType id="batt" vClass="passenger" sigma="0" emissionClass="Energy/unknown">
+    <param key="has.battery.device" value="true"/>
+    <param key="maximumBatteryCapacity" value="40000"/>
+    <param key="actualBatteryCapacity" value="20000"/>
+  </vType>
+  <vType id="plain" vClass="passenger" sigma="0"/>
+  <route id="r" edges="flat"/>
+  <vehicle id="half" type="batt" route="r" depart="0"/>
+  <vehicle id="quarter" type="batt" route="r" depart="5">
+    <param key="actualBatteryCapacity" value="10000"/>
+  </vehicle>
+  <vehicle id="nodevice" type="plain" route="r" depart="10"/>
+</routes>
+XML
+cat >"$D-sc/start.sumocfg" <<XML
+<configuration>
+  <input><net-file value="$SRC/nets/straight/straight.net.xml"/><route-files value="start.rou.xml"/></input>
+  <report><no-step-log value="true"/></report>
+</configuration>
+XML
+for backend in libsumo traci; do
+  mkdir -p "$D-$backend"
+  if sumo_run "start SoC from the battery device ($backend)" "$D-$backend" -c "$D-sc/start.sumocfg" \
+    --vehicle "$VEH" --backend "$backend" --end 60 \
+    --sumo-arg=--battery-output --sumo-arg="$D-$backend/sumo-battery.xml"; then
+    if python3 - "$D-$backend" <<'PYEOF'; then
+import csv, json, sys
+import xml.etree.ElementTree as ET
+d = sys.argv[1]
+start = {r["id"]: float(r["soc_start"]) for r in csv.DictReader(open(d + "/vehicles.csv"))}
+want = {"half": 0.5, "quarter": 0.25, "nodevice": 0.9}
+assert all(abs(start[k] - v) < 1e-9 for k, v in want.items()), start
+summary = json.load(open(d + ".json"))["start_soc"]
+assert summary == {"from_battery_device": 2, "from_soc_initial": 1,
+                   "battery_device_overridden": 0, "pack_mismatches": 2}, summary
+assert json.load(open(d + "/run.json"))["start_soc"] == summary
+err = open(d + ".err").read()
+assert "warning: SUMO's battery device capacity differs from the vehicle file's pack by more than 5 % for 2 equipped vehicles, e.g. 'half': maximumBatteryCapacity 40000 Wh, pack (capacity_ah x nominal_voltage_v) 77760 Wh" in err, err
+# SUMO's own device starts where aevsim does: no jump to 0.9 x 40000 Wh.
+first = {}
+for ts in ET.parse(d + "/sumo-battery.xml").getroot():
+    for v in ts:
+        first.setdefault(v.get("id"), float(v.get("actualBatteryCapacity")))
+assert abs(first["half"] - 20000) < 50 and abs(first["quarter"] - 10000) < 50, first
+PYEOF
+      ok "start SoC from the battery device ($backend): 0.5, 0.25 and soc_initial 0.9 without it; counted, pack mismatch warned; SUMO's device starts there"
+    else
+      fail "start SoC from the battery device ($backend)" "see above"
+    fi
+  fi
+done
+
+# The summary's span is what run.json says: every step counted at its
+# length, the first and last step times (run.json's last_step_s) as they
+# are, not rounded (at 0.5 s steps and --end 100: 99.5 s, not "100 s"; at
+# 1 s, 60 steps are 60 s, not "59 s").
+# Above 1 s (the longest --dt of cycle) a warning says the step is beyond
+# what cycle takes, and how to replay.
+for spec in "0.5 100 100 200 99.5" "1 60 60 60 59" "2 20 20 10 18"; do
+  read -r dt end span n last <<<"$spec"
+  run sumo --quiet -c "$STRAIGHT" --vehicle "$VEH" --end "$end" --outdir "$TMP/span-$dt" \
+    --sumo-arg=--step-length --sumo-arg="$dt"
+  want="$span s simulated ($n steps of $dt s, t = 0 to $last s) in "
+  if [ "$rc" -eq 0 ] && grep -qF "$want" "$OUT" &&
+    python3 -c 'import json,sys; r = json.load(open(sys.argv[1])); sys.exit(not (r["last_step_s"] == float(sys.argv[2]) and r["steps"] == int(sys.argv[3])))' \
+      "$TMP/span-$dt/run.json" "$last" "$n"; then
+    ok "summary span at $dt s steps, --end $end: '$want' as run.json"
+  else
+    fail "summary span at $dt s steps, --end $end" "want '$want'; got $(head -1 "$OUT"); $(excerpt "$ERR")"
+  fi
+  warned=0
+  grep -qF "warning: SUMO's step, $dt s, is longer than 1 s, the longest --dt that cycle, paper and validate take" "$ERR" && warned=1
+  if [ "$warned" -eq "$([ "$dt" = 2 ] && echo 1 || echo 0)" ]; then
+    ok "step $dt s: the long-step warning $([ "$warned" = 1 ] && echo given || echo not given)"
+  else
+    fail "step $dt s: long-step warning" "$(excerpt "$ERR")"
+  fi
+done
+
 # ---- 7. errors ----------------------------------------------------------------
 
 # no_partial NAME DIR: a run that failed left DIR absent, or valid.

@@ -179,6 +179,19 @@ typedef struct {
    * AEV_SUMO_MAX_SLOPE_DEG. */
   long sumo_speeds_rejected;
   long sumo_slopes_rejected;
+  /* Where equipped vehicles' start SoC came from (docs/coupling.md, "Start
+   * SoC"): SUMO's battery device (actualBatteryCapacity over
+   * maximumBatteryCapacity), or the vehicle file's soc_initial; of the
+   * latter, soc_device_overridden had a device charge that the options'
+   * sets left unused (a battery.soc_initial=X among them wins). */
+  long soc_from_device, soc_device_overridden;
+  /* Equipped vehicles whose battery device's maximumBatteryCapacity is more
+   * than AEV_COUPLE_PACK_TOLERANCE off their vehicle file's pack energy
+   * (capacity_ah x nominal_voltage_v), the first of them and both figures:
+   * the pack is what counts, the device only shows SoC x its capacity. */
+  long pack_mismatches;
+  char pack_mismatch_id[64];
+  double pack_mismatch_device_wh, pack_mismatch_pack_wh;
   /* The sampling period used: --trace-period rounded to a whole number of
    * SUMO steps (at least one) when it is not one; 0: every step. */
   double trace_period_s;
@@ -195,6 +208,11 @@ typedef struct {
 /* A trip whose first or last SUMO speed is above this does not start or
  * end at rest. */
 #define AEV_COUPLE_MOVING_MPS 5.0
+
+/* A battery device's capacity within this share of the pack's energy is
+ * taken as the same pack (SUMO prints capacities to 0.01 Wh; files often
+ * round the pack to a whole kWh). */
+#define AEV_COUPLE_PACK_TOLERANCE 0.05
 
 /* Runs the scenario to its end (or o->end_s). With TraCI, a SUMO that dies
  * makes libtraci write to a closed socket: a caller that wants the error

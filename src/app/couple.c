@@ -327,6 +327,7 @@ typedef struct {
   int stranded_now;
   int cfg_loaded;
   int probe_battery; /* SUMO options may give vehicles a battery device */
+  int soc_set;       /* the options' sets fix battery.soc_initial */
   /* vehicles on the road: departed minus arrived, and minus the equipped
    * ones that vanished (another TraCI client's removals of others are not
    * seen) */
@@ -672,6 +673,49 @@ static double checked_slope(run_ctx *c, fleet_entry *e, double deg,
   return last_good;
 }
 
+/* The start SoC: that of SUMO's battery device, when the vehicle has one
+ * with a charge and no battery.soc_initial among the options' sets fixes
+ * it, else the vehicle file's soc_initial. A device charge must be one the
+ * file's soc_initial could be (above soc_min, up to soc_max): a vehicle
+ * that starts at its floor cannot drive. A device capacity off the pack's
+ * energy is counted, for the warning. */
+static aev_status start_soc(run_ctx *c, const vdef *d, const char *id,
+                            const aev_sumo_vehicle_info *info, double t,
+                            double *soc, aev_error *err) {
+  const aev_battery_params *b = &d->v.pt.battery;
+  double max_wh = info->battery_max_wh, now_wh = info->battery_actual_wh;
+  *soc = b->soc_initial;
+  if (!info->has_battery || !(max_wh > 0.0)) return AEV_OK;
+  if (fabs(max_wh - d->capacity_wh) >
+          AEV_COUPLE_PACK_TOLERANCE * d->capacity_wh &&
+      c->sum->pack_mismatches++ == 0) {
+    snprintf(c->sum->pack_mismatch_id, sizeof c->sum->pack_mismatch_id, "%s",
+             id);
+    c->sum->pack_mismatch_device_wh = max_wh;
+    c->sum->pack_mismatch_pack_wh = d->capacity_wh;
+  }
+  if (isnan(now_wh)) return AEV_OK;
+  if (c->soc_set) {
+    c->sum->soc_device_overridden++;
+    return AEV_OK;
+  }
+  double x = now_wh / max_wh;
+  if (!(x > b->soc_min && x <= b->soc_max))
+    return aev_error_set(
+        err, AEV_ERR_RANGE,
+        "vehicle '%s' (vType '%s', t = %.2f s): SUMO's battery device "
+        "holds actualBatteryCapacity %.2f Wh of maximumBatteryCapacity "
+        "%.2f Wh, SoC %.4f: a start SoC must be above soc_min %g and at "
+        "most soc_max %g of %s (give the vehicle or its vType another "
+        "actualBatteryCapacity, or start every vehicle from one SoC with "
+        "--set battery.soc_initial=X)",
+        id, info->type_id, t, now_wh, max_wh, x, b->soc_min, b->soc_max,
+        d->path);
+  *soc = x;
+  c->sum->soc_from_device++;
+  return AEV_OK;
+}
+
 static aev_status on_departed(run_ctx *c, const char *id, double t,
                               aev_error *err) {
   aev_sumo_vehicle_info info;
@@ -693,6 +737,9 @@ static aev_status on_departed(run_ctx *c, const char *id, double t,
     return aev_error_set(err, inner.status,
                          "vehicle '%s' (vType '%s', t = %.2f s): %s", id,
                          info.type_id, t, inner.message);
+  double soc0;
+  aev_status st = start_soc(c, d, id, &info, t, &soc0, err);
+  if (st != AEV_OK) return st;
   fleet_entry *e = fleet_add(&c->fleet, id);
   if (!e) return aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
   e->def = d;
@@ -707,7 +754,7 @@ static aev_status on_departed(run_ctx *c, const char *id, double t,
   e->st.speed_mps = e->sumo_speed_mps = e->speed_first_mps = info.speed_mps;
   c->sum->departed_moving += info.speed_mps > AEV_COUPLE_MOVING_MPS;
   e->grade = tan(info.slope_deg * AEV_RAD_PER_DEG);
-  e->st.battery.soc = d->v.pt.battery.soc_initial;
+  e->st.battery.soc = soc0;
   e->soc_start = e->soc_min = e->st.battery.soc;
   if (e->soc_start < c->sum->soc_min) c->sum->soc_min = e->soc_start;
   e->vtype_accel = info.accel_mps2;
@@ -730,7 +777,7 @@ static aev_status on_departed(run_ctx *c, const char *id, double t,
   if (d->top_speed_mps < info.max_speed_mps &&
       c->api->set_max_speed(c->sim, id, d->top_speed_mps) != 0)
     return sumo_fail(c, "setMaxSpeed for ", id, err);
-  aev_status st = send_limits(c, e, info.speed_mps, err);
+  st = send_limits(c, e, info.speed_mps, err);
   if (st == AEV_OK) st = publish_soc(c, e, err);
   /* The departure sample starts the vehicle's trace: where it was inserted,
    * at what speed. */
@@ -1363,6 +1410,9 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
   c.o = o;
   c.defs.sets = o->sets;
   c.defs.n_sets = o->n_sets;
+  for (int i = 0; i < o->n_sets; i++)
+    if (o->sets[i] && strncmp(o->sets[i], "battery.soc_initial=", 20) == 0)
+      c.soc_set = 1;
   c.sum = s;
   s->soc_min = 1.0;
   s->begin_s = s->step_s = NAN;
@@ -1486,6 +1536,10 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
     snprintf(reason, sizeof reason, "%s%s",
              s->setup_interrupted ? "interrupted before the first step: " : "",
              st == AEV_OK ? "" : err->message);
+    aev_couple_start_socs socs = {s->soc_from_device,
+                                  s->vehicles_equipped - s->soc_from_device,
+                                  s->soc_device_overridden, s->pack_mismatches};
+    aev_couple_out_set_start_soc(c.out, &socs);
     aev_couple_out_set_end(
         c.out, st == AEV_OK, reason, c.step_started ? c.last_done_s : s->time_s,
         c.step_started ? s->steps - 1 : s->steps, c.step_started);

@@ -372,6 +372,28 @@ void cli_sumo_warn_options(const cli_command *cmd, const aev_couple_options *o,
               s->undeclared_id,
               s->undeclared_ids == 1 ? "it equips" : "they equip",
               s->undeclared_ids == 1 ? "it" : "them");
+  if (s->steps > 0 && s->step_s > CLI_DT_MAX_S)
+    cli_error(cmd,
+              "warning: SUMO's step, %g s, is longer than %g s, the longest "
+              "--dt that cycle, paper and validate take: the powertrain ran "
+              "at %g s steps, coarser than it is checked at (on "
+              "scenarios/straight, 2 s steps move a trip's energy by up to "
+              "2 %% from 0.1 s steps). Replay an exported cycle with --dt %g "
+              "or less: "
+              "SUMO's speed is linear within its step, so it drives the same "
+              "speeds",
+              s->step_s, CLI_DT_MAX_S, s->step_s, CLI_DT_MAX_S);
+  if (s->pack_mismatches > 0)
+    cli_error(cmd,
+              "warning: SUMO's battery device capacity differs from the "
+              "vehicle file's pack by more than %g %% for %ld equipped "
+              "vehicle%s, e.g. '%s': maximumBatteryCapacity %.0f Wh, pack "
+              "(capacity_ah x nominal_voltage_v) %.0f Wh. The pack counts "
+              "(SoC, energy, stranding); the device is kept at SoC x its own "
+              "capacity",
+              100.0 * AEV_COUPLE_PACK_TOLERANCE, s->pack_mismatches,
+              s->pack_mismatches == 1 ? "" : "s", s->pack_mismatch_id,
+              s->pack_mismatch_device_wh, s->pack_mismatch_pack_wh);
 }
 
 void cli_sumo_print_sets(FILE *fp, const aev_couple_options *o) {

@@ -30,20 +30,55 @@ static int on_option(void *ctx, const cli_command *cmd, const cli_option *opt,
   }
 }
 
+/* A time as run.json has it (to the millisecond), without trailing zeros:
+ * 399.5, 599, 0.25. */
+static const char *time_text(double t_s, char *buf, size_t size) {
+  snprintf(buf, size, "%.3f", t_s);
+  char *end = buf + strlen(buf);
+  while (end > buf && end[-1] == '0')
+    *--end = '\0';
+  if (end > buf && end[-1] == '.') *--end = '\0';
+  if (strcmp(buf, "-0") == 0) strcpy(buf, "0");
+  return buf;
+}
+
+/* What was simulated: the steps, each step_s long, stamped with the time
+ * they start at (run.json's last_step_s is the last of them). */
+static void print_span(const aev_couple_summary *s) {
+  char span[32], dt[32], first[32], last[32];
+  if (s->steps <= 0 || !isfinite(s->begin_s)) {
+    printf("no step simulated");
+    return;
+  }
+  printf("%s s simulated (%ld step%s of %s s, t = %s to %s s)",
+         time_text((double)s->steps * s->step_s, span, sizeof span), s->steps,
+         s->steps == 1 ? "" : "s", time_text(s->step_s, dt, sizeof dt),
+         time_text(s->begin_s, first, sizeof first),
+         time_text(s->time_s, last, sizeof last));
+}
+
 static void print_text(const cli_sumo_args *a, const aev_couple_summary *s) {
   const aev_couple_options *o = &a->o;
   double rate = s->wall_s > 0.0 ? (double)s->steps / s->wall_s : 0.0;
-  printf("aevsim sumo: %s with %s%s, %.0f s simulated in %.1f s (%.0f "
-         "steps/s)%s\n",
+  printf("aevsim sumo: %s with %s%s, ",
          o->connect_host ? "a running SUMO" : o->sumocfg,
-         s->backend[0] ? s->backend : "-", o->gui ? " (sumo-gui)" : "",
-         isfinite(s->begin_s) ? s->time_s - s->begin_s : 0.0, s->wall_s, rate,
+         s->backend[0] ? s->backend : "-", o->gui ? " (sumo-gui)" : "");
+  print_span(s);
+  printf(" in %.1f s (%.0f steps/s)%s\n", s->wall_s, rate,
          s->completed ? "" : " - INCOMPLETE");
   cli_sumo_print_sets(stdout, o);
   cli_line(stdout, "vehicles",
            "%ld departed, %ld equipped, %ld of them "
            "arrived",
            s->vehicles_seen, s->vehicles_equipped, s->vehicles_arrived);
+  cli_line(stdout, "start SoC",
+           "%ld from SUMO's battery device charge, %ld from the vehicle "
+           "file's soc_initial%s",
+           s->soc_from_device, s->vehicles_equipped - s->soc_from_device,
+           s->soc_device_overridden > 0
+               ? " (--set battery.soc_initial: the battery device's charge "
+                 "of every vehicle left unused)"
+               : "");
   cli_line(stdout, "trip ends",
            "%ld of %ld equipped departed and %ld of %ld arrived above %g m/s "
            "(a drive cycle starts and ends at rest)",
@@ -109,6 +144,14 @@ static int print_json(const cli_sumo_args *a, const aev_couple_summary *s) {
   json_object_set_new(j, "collisions", json_integer(s->collisions));
   json_object_set_new(j, "removed", json_integer(s->removed));
   json_object_set_new(j, "undeclared_ids", json_integer(s->undeclared_ids));
+  json_object_set_new(
+      j, "start_soc",
+      json_pack("{s:I, s:I, s:I, s:I}", "from_battery_device",
+                (json_int_t)s->soc_from_device, "from_soc_initial",
+                (json_int_t)(s->vehicles_equipped - s->soc_from_device),
+                "battery_device_overridden",
+                (json_int_t)s->soc_device_overridden, "pack_mismatches",
+                (json_int_t)s->pack_mismatches));
   json_object_set_new(j, "sumo_speeds_rejected",
                       json_integer(s->sumo_speeds_rejected));
   json_object_set_new(j, "sumo_slopes_rejected",

@@ -82,6 +82,9 @@ struct aev_couple_out {
   double end_time_s;
   long end_steps;
   char end_reason[AEV_ERROR_MESSAGE_SIZE];
+  /* where the start SoCs came from (aev_couple_out_set_start_soc) */
+  int soc_set;
+  aev_couple_start_socs socs;
   /* the mark: where the traces stood before the step in progress */
   int marked, mark_in_timestep, mark_time_pending;
   double mark_time_s;
@@ -342,6 +345,13 @@ static aev_status write_run_json(aev_couple_out *o, const char *status) {
     json_string(fp, o->end_completed ? "" : o->end_reason);
     fputs(",\n", fp);
   }
+  if (o->soc_set)
+    fprintf(fp,
+            "  \"start_soc\": {\"from_battery_device\": %ld, "
+            "\"from_soc_initial\": %ld, \"battery_device_overridden\": %ld, "
+            "\"pack_mismatches\": %ld},\n",
+            o->socs.from_device, o->socs.from_file, o->socs.device_overridden,
+            o->socs.pack_mismatches);
   fputs("  \"files\": [", fp);
   for (int f_ = 0; f_ < F_COUNT; f_++)
     fprintf(fp, "%s\"%s\"", f_ ? ", " : "", file_names[f_]);
@@ -697,6 +707,13 @@ void aev_couple_out_set_end(aev_couple_out *o, int completed,
   o->end_steps = steps;
   snprintf(o->end_reason, sizeof o->end_reason, "%s",
            reason && *reason ? reason : "the run stopped early");
+}
+
+void aev_couple_out_set_start_soc(aev_couple_out *o,
+                                  const aev_couple_start_socs *counts) {
+  if (!o || !counts) return;
+  o->soc_set = 1;
+  o->socs = *counts;
 }
 
 /* The reason in an XML comment: no "--" inside, no end of comment. */

@@ -137,6 +137,19 @@ void aev_couple_out_set_end(aev_couple_out *o, int completed,
                             const char *reason, double last_step_s, long steps,
                             int step_unfinished);
 
+/* Where the equipped vehicles' start SoC came from, for run.json's
+ * "start_soc" (written with the end): from SUMO's battery device, or from
+ * the vehicle file's soc_initial (of those, device_overridden had a device
+ * charge that --set battery.soc_initial left unused); pack_mismatches:
+ * devices whose capacity is off the pack's energy. */
+typedef struct {
+  long from_device, from_file, device_overridden, pack_mismatches;
+} aev_couple_start_socs;
+
+/* Without this call run.json has no "start_soc". */
+void aev_couple_out_set_start_soc(aev_couple_out *o,
+                                  const aev_couple_start_socs *counts);
+
 /* Ends battery.xml (an incomplete run gets a comment before its end tag),
  * writes run.json ("running" since open; now "complete" or "incomplete"
  * with the reason), flushes and closes everything, frees and nulls *o.

@@ -676,6 +676,7 @@ int shim_vehicle_info(aev_sumo *s, const char *id, aev_sumo_vehicle_info *o) {
     o->aev_vehicle = s->info_param.c_str();
     o->has_battery = 0;
     o->battery_max_wh = 0.0;
+    o->battery_actual_wh = std::nan("");
     // Only vehicles with the battery device answer this key, and asking one
     // without it makes libtraci print an error: ask only when the vehicle or
     // its type says it has one, or the caller knows devices may be present.
@@ -691,6 +692,9 @@ int shim_vehicle_info(aev_sumo *s, const char *id, aev_sumo_vehicle_info *o) {
         o->battery_max_wh = std::stod(cap);
         o->has_battery = 1;
       }
+      std::string now = api::Vehicle::getParameter(
+          id, "device.battery.actualBatteryCapacity");
+      if (!now.empty()) o->battery_actual_wh = std::stod(now);
     });
   });
 }

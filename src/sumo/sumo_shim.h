@@ -22,7 +22,7 @@
 extern "C" {
 #endif
 
-#define AEV_SUMO_SHIM_ABI 12
+#define AEV_SUMO_SHIM_ABI 13
 
 /* subscribe() flags */
 #define AEV_SUMO_SUB_POSITION 1
@@ -41,7 +41,10 @@ typedef struct {
   const char *aev_vehicle; /* vType parameter "aev.vehicle", "" if none */
   int has_battery;         /* carries SUMO's battery device */
   double battery_max_wh;   /* its maximumBatteryCapacity, 0 if none */
-  double accel_mps2;       /* the vType's accel, decel and maxSpeed */
+  /* its actualBatteryCapacity at departure (the vType's or the vehicle's
+   * parameter actualBatteryCapacity, as SUMO's device took it); NAN if none */
+  double battery_actual_wh;
+  double accel_mps2; /* the vType's accel, decel and maxSpeed */
   double decel_mps2;
   double max_speed_mps;
   double speed_mps;  /* at departure */
