@@ -1764,6 +1764,52 @@ static void test_battery_bound_traction_is_the_largest(void **state) {
   }
 }
 
+/* On a downhill that would carry the vehicle past the motor's maximum
+ * speed, the acceleration limit is what the step's overspeed hold lets it
+ * gain: asked for, it is delivered and flagged motor_speed, not tracking.
+ * Before, the limit gave the road's pull (0.554 m/s2 at the hold speed,
+ * where the step gives 0), so SUMO's every step there was a tracking miss;
+ * and above the maximum speed it gave the road's pull where the step
+ * brakes. */
+static void test_accel_limit_at_the_hold_speed(void **state) {
+  (void)state;
+  aev_vehicle v;
+  paper_vehicle(&v);
+  v.pt.transmission.gear_ratio = 9.0;
+  const double grade = -0.10, dt = 0.1;
+  const double v_max = v.pt.motor.max_speed_radps * v.pt.body.wheel_radius_m /
+                       v.pt.transmission.gear_ratio;
+  const double offsets[] = {-0.05, -1e-6, 0.0}; /* v0 - v_max */
+  for (int i = 0; i < 3; i++) {
+    aev_powertrain_state s;
+    state_at(&v, v_max + offsets[i], &s);
+    double amax, dmax;
+    aev_powertrain_accel_limits(&v.pt, &s, grade, dt, 0, &amax, &dmax);
+    aev_powertrain_input ask = accel_input(amax);
+    ask.grade = grade;
+    aev_powertrain_output o;
+    aev_powertrain_step(&v.pt, &s, &ask, dt, &o);
+    ASSERT_NEAR(o.accel_mps2, amax, 1e-9);
+    ASSERT_NEAR(amax, -offsets[i] / dt, 1e-6); /* to the hold speed */
+    ASSERT_FLAGS_SET(o.flags, AEV_LIMIT_MOTOR_SPEED);
+    ASSERT_FLAGS_CLEAR(o.flags, AEV_LIMIT_TRACKING);
+    assert_true(s.speed_mps <= v_max);
+  }
+  /* 1 m/s above it (a start there), more than the brakes take off in a
+   * step: the limit is the brakes' rating at v0, which the step meets to
+   * 0.01 m/s2 (its regen is at the step's mean speed) */
+  aev_powertrain_state s;
+  state_at(&v, v_max + 1.0, &s);
+  double amax, dmax;
+  aev_powertrain_accel_limits(&v.pt, &s, grade, dt, 0, &amax, &dmax);
+  aev_powertrain_input ask = accel_input(amax);
+  ask.grade = grade;
+  aev_powertrain_output o;
+  aev_powertrain_step(&v.pt, &s, &ask, dt, &o);
+  assert_true(amax < -1.0);
+  ASSERT_NEAR(o.accel_mps2, amax, 0.01);
+}
+
 static void test_standstill_uphill_hold(void **state) {
   (void)state;
   aev_vehicle v;
@@ -2160,6 +2206,7 @@ int main(void) {
       cmocka_unit_test(test_standstill_uphill_hold),
       cmocka_unit_test(test_stop_ends_at_rest),
       cmocka_unit_test(test_battery_bound_traction_is_the_largest),
+      cmocka_unit_test(test_accel_limit_at_the_hold_speed),
       cmocka_unit_test(test_overspeed_still_brakes),
       cmocka_unit_test(test_aux_at_floor_use_regen),
       cmocka_unit_test(test_regen_efficiency_with_loss_model),

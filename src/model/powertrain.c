@@ -514,7 +514,13 @@ void aev_powertrain_step(const aev_powertrain_params *p,
    * protection does (what the brakes cannot hold they flag). Traction
    * below that speed is capped in traction_limit. */
   double f_cap = f_res + c.m_eff * (hold_speed_mps(p) - c.v0) / dt_s;
-  if (f_cap <= 0.0 && demand > f_cap) {
+  /* A demand of the hold itself, as the acceleration limit gives it, is at
+   * the limit but met (whatever rounding does to it): flagged, not a
+   * tracking miss. */
+  const double hold_tol_n = 1e-9 * fabs(f_cap);
+  int hold_met = 0;
+  if (f_cap <= 0.0 && demand > f_cap - hold_tol_n) {
+    hold_met = demand <= f_cap + hold_tol_n;
     demand = f_cap;
     flags |= AEV_LIMIT_MOTOR_SPEED;
   }
@@ -559,6 +565,9 @@ void aev_powertrain_step(const aev_powertrain_params *p,
    * brake made up the rest met the motion; any other limit did not. */
   uint32_t met = AEV_LIMIT_REGEN;
   if (demand < 0.0 && (flags & AEV_LIMIT_REGEN)) met |= c.charge_flag;
+  if (hold_met &&
+      !(out->flags & AEV_LIMIT_ANY & ~(AEV_LIMIT_MOTOR_SPEED | met)))
+    met |= AEV_LIMIT_MOTOR_SPEED;
   if (in->mode == AEV_DEMAND_ACCEL && (flags & AEV_LIMIT_ANY & ~met))
     out->flags |= AEV_LIMIT_TRACKING;
 }
@@ -593,6 +602,15 @@ void aev_powertrain_accel_limits(const aev_powertrain_params *p,
   double drive =
       traction_cut ? 0.0 : traction_limit(p, &c, road, INFINITY, &flag);
   *max_accel_mps2 = (drive - f_res) / c.m_eff; /* < 0: cannot hold speed */
+  /* A downhill that would carry the vehicle past the motor's maximum speed
+   * within the step: the step's overspeed hold brakes it to that speed, so
+   * that is the most it gains (the traction limit, 0 there, leaves the
+   * road's pull), or, above it, what the brakes can take off. */
+  double a_hold = (hold_speed_mps(p) - c.v0) / dt_s;
+  if (*max_accel_mps2 > a_hold) {
+    double a_brakes = -brake_capability(p, &c, c.v0, f_res);
+    *max_accel_mps2 = a_hold > a_brakes ? a_hold : a_brakes;
+  }
   /* Braking is asked of a moving vehicle: from standstill (or crawling),
    * rate it at the speed it is about to move at, not at 0 where regen has
    * nothing to brake. Otherwise a stopped car would report only its
