@@ -1771,6 +1771,20 @@ static void test_battery_bound_traction_is_the_largest(void **state) {
  * where the step gives 0), so SUMO's every step there was a tracking miss;
  * and above the maximum speed it gave the road's pull where the step
  * brakes. */
+/* One step from speed v0 asked for the acceleration limit it reports
+ * there; the limit is returned, the step's output in *o. */
+static double step_at_accel_limit(const aev_vehicle *v, double v0, double grade,
+                                  double dt, aev_powertrain_state *s,
+                                  aev_powertrain_output *o) {
+  state_at(v, v0, s);
+  double amax, dmax;
+  aev_powertrain_accel_limits(&v->pt, s, grade, dt, 0, &amax, &dmax);
+  aev_powertrain_input ask = accel_input(amax);
+  ask.grade = grade;
+  aev_powertrain_step(&v->pt, s, &ask, dt, o);
+  return amax;
+}
+
 static void test_accel_limit_at_the_hold_speed(void **state) {
   (void)state;
   aev_vehicle v;
@@ -1780,15 +1794,11 @@ static void test_accel_limit_at_the_hold_speed(void **state) {
   const double v_max = v.pt.motor.max_speed_radps * v.pt.body.wheel_radius_m /
                        v.pt.transmission.gear_ratio;
   const double offsets[] = {-0.05, -1e-6, 0.0}; /* v0 - v_max */
+  aev_powertrain_state s;
+  aev_powertrain_output o;
   for (int i = 0; i < 3; i++) {
-    aev_powertrain_state s;
-    state_at(&v, v_max + offsets[i], &s);
-    double amax, dmax;
-    aev_powertrain_accel_limits(&v.pt, &s, grade, dt, 0, &amax, &dmax);
-    aev_powertrain_input ask = accel_input(amax);
-    ask.grade = grade;
-    aev_powertrain_output o;
-    aev_powertrain_step(&v.pt, &s, &ask, dt, &o);
+    double amax =
+        step_at_accel_limit(&v, v_max + offsets[i], grade, dt, &s, &o);
     ASSERT_NEAR(o.accel_mps2, amax, 1e-9);
     ASSERT_NEAR(amax, -offsets[i] / dt, 1e-6); /* to the hold speed */
     ASSERT_FLAGS_SET(o.flags, AEV_LIMIT_MOTOR_SPEED);
@@ -1798,14 +1808,7 @@ static void test_accel_limit_at_the_hold_speed(void **state) {
   /* 1 m/s above it (a start there), more than the brakes take off in a
    * step: the limit is the brakes' rating at v0, which the step meets to
    * 0.01 m/s2 (its regen is at the step's mean speed) */
-  aev_powertrain_state s;
-  state_at(&v, v_max + 1.0, &s);
-  double amax, dmax;
-  aev_powertrain_accel_limits(&v.pt, &s, grade, dt, 0, &amax, &dmax);
-  aev_powertrain_input ask = accel_input(amax);
-  ask.grade = grade;
-  aev_powertrain_output o;
-  aev_powertrain_step(&v.pt, &s, &ask, dt, &o);
+  double amax = step_at_accel_limit(&v, v_max + 1.0, grade, dt, &s, &o);
   assert_true(amax < -1.0);
   ASSERT_NEAR(o.accel_mps2, amax, 0.01);
 }
