@@ -1771,6 +1771,40 @@ static void test_battery_bound_traction_is_the_largest(void **state) {
  * where the step gives 0), so SUMO's every step there was a tracking miss;
  * and above the maximum speed it gave the road's pull where the step
  * brakes. */
+/* A braking step whose motor would draw from the bus (a loss model at low
+ * speed, the friction brake saturated on a steep downhill) at or just above
+ * the SoC floor: the battery cannot give that draw, so the motor does not
+ * brake, and the books close (terminal = motor + auxiliaries). Before, the
+ * battery cut its current while the motor kept its force: 6.7 kW out of
+ * nothing in the probe that found it. Mid-window the motor still brakes. */
+static void test_braking_draw_at_the_floor(void **state) {
+  (void)state;
+  aev_vehicle v;
+  paper_vehicle(&v);
+  aev_motor_losses_generic(v.pt.motor.max_torque_nm, v.pt.motor.max_power_w,
+                           1.0, 0.0, 1, &v.pt.motor.losses);
+  const double floor = v.pt.battery.soc_min;
+  const double socs[] = {0.5, floor + 1e-7, floor};
+  for (int i = 0; i < 3; i++) {
+    aev_powertrain_state s;
+    state_at(&v, 1.2, &s);
+    s.battery.soc = socs[i];
+    aev_powertrain_input in = accel_input(-9.5);
+    in.grade = -0.25;
+    aev_powertrain_output o;
+    aev_powertrain_step(&v.pt, &s, &in, 0.1, &o);
+    ASSERT_NEAR(o.battery.power_w, o.motor_elec_power_w + o.aux_power_w,
+                1e-9 * (1.0 + fabs(o.battery.power_w)));
+    if (i == 0) {
+      assert_true(o.motor_elec_power_w > 0.0); /* brakes at a net draw */
+      assert_true(o.wheel_force_n < 0.0);
+    } else {
+      assert_true(o.wheel_force_n == 0.0);
+      ASSERT_FLAGS_SET(o.flags, AEV_LIMIT_SOC | AEV_LIMIT_FRICTION);
+    }
+  }
+}
+
 /* One step from speed v0 asked for the acceleration limit it reports
  * there; the limit is returned, the step's output in *o. */
 static double step_at_accel_limit(const aev_vehicle *v, double v0, double grade,
@@ -2210,6 +2244,7 @@ int main(void) {
       cmocka_unit_test(test_stop_ends_at_rest),
       cmocka_unit_test(test_battery_bound_traction_is_the_largest),
       cmocka_unit_test(test_accel_limit_at_the_hold_speed),
+      cmocka_unit_test(test_braking_draw_at_the_floor),
       cmocka_unit_test(test_overspeed_still_brakes),
       cmocka_unit_test(test_aux_at_floor_use_regen),
       cmocka_unit_test(test_regen_efficiency_with_loss_model),

@@ -447,6 +447,17 @@ static void split_braking(const aev_powertrain_params *p, const step_ctx *c,
     f = brake_n - r;
     if (f > f_max) f = f_max;
   }
+  /* What the motor then draws must be there: at the SoC floor the battery
+   * gives nothing, and a draw beyond what it gives was braking paid for by
+   * no one (the battery cut its current, the motor kept its force: 6.7 kW
+   * out of nothing in a probe). Then the motor does not brake; what the
+   * friction brake cannot take is flagged with the battery's limit. */
+  if (r > 0.0 && -regen_bus_w(p, c, road, brake_n, r) >
+                     c->max_discharge_w + 1e-12 * fabs(c->max_discharge_w)) {
+    r = 0.0;
+    f = brake_n < f_max ? brake_n : f_max;
+    *flags |= c->discharge_flag;
+  }
   /* The battery's limit was taken at the average speed of the pass before:
    * make sure of it with the motion the step will have. Regen handed to
    * the friction brake leaves the motion as it is while the brake has
