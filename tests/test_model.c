@@ -1805,6 +1805,36 @@ static void test_braking_draw_at_the_floor(void **state) {
   }
 }
 
+/* At the SoC floor (no traction) the acceleration limit is the road's own
+ * pull; asked for, it is delivered and not a tracking miss. Before, the
+ * demand came out a few 1e-13 N above 0 and 6.8 % of such steps were
+ * flagged tracking, inflating the time at a limit of SUMO runs that drive
+ * on an empty battery. */
+static void test_accel_limit_at_the_floor_is_met(void **state) {
+  (void)state;
+  aev_vehicle v;
+  paper_vehicle(&v);
+  int n = 0;
+  for (int i = 0; i < 40; i++)
+    for (int j = -3; j <= 3; j++) {
+      aev_powertrain_state s;
+      state_at(&v, 2.0 + 1.2 * i, &s);
+      s.battery.soc = v.pt.battery.soc_min;
+      const double grade = 0.1 * j + 0.013 * i / 40.0;
+      double amax, dmax;
+      aev_powertrain_accel_limits(&v.pt, &s, grade, 0.1, 0, &amax, &dmax);
+      aev_powertrain_input ask = accel_input(amax);
+      ask.grade = grade;
+      aev_powertrain_output o;
+      aev_powertrain_step(&v.pt, &s, &ask, 0.1, &o);
+      if (s.speed_mps <= 0.0) continue; /* stopped within the step */
+      n++;
+      ASSERT_NEAR(o.accel_mps2, amax, 1e-9);
+      ASSERT_FLAGS_CLEAR(o.flags, AEV_LIMIT_TRACKING);
+    }
+  assert_true(n > 200);
+}
+
 /* One step from speed v0 asked for the acceleration limit it reports
  * there; the limit is returned, the step's output in *o. */
 static double step_at_accel_limit(const aev_vehicle *v, double v0, double grade,
@@ -2245,6 +2275,7 @@ int main(void) {
       cmocka_unit_test(test_battery_bound_traction_is_the_largest),
       cmocka_unit_test(test_accel_limit_at_the_hold_speed),
       cmocka_unit_test(test_braking_draw_at_the_floor),
+      cmocka_unit_test(test_accel_limit_at_the_floor_is_met),
       cmocka_unit_test(test_overspeed_still_brakes),
       cmocka_unit_test(test_aux_at_floor_use_regen),
       cmocka_unit_test(test_regen_efficiency_with_loss_model),

@@ -560,7 +560,11 @@ void aev_powertrain_step(const aev_powertrain_params *p,
     } else {
       drive = traction_limit(p, &c, road, traction_n, &flag);
     }
-    if (drive < traction_n * (1.0 - 1e-9)) flags |= flag | short_flag;
+    /* short of it beyond rounding: a demand of the road load itself, as
+     * the acceleration limit gives it with no traction (the SoC floor),
+     * comes out a few 1e-13 N above 0 */
+    if (drive < traction_n * (1.0 - 1e-9) - 1e-9 * c.m_eff)
+      flags |= flag | short_flag;
     if (isinf(demand)) demand = drive; /* full pedal: report what it got */
   } else if (demand < 0.0 && hold_friction_n < 0.0) {
     double regen;
