@@ -193,7 +193,7 @@ static aev_status fig_tracking(const cmp_ctx *c, scratch *s, aev_error *err) {
                             {t, va, ac->n, "vehicle", AEV_PLOT_LINE, 1}};
   aev_plot_series bottom[1] = {{t, ve, er->n, NULL, AEV_PLOT_LINE, 3}};
   char title[160];
-  snprintf(title, sizeof title, "Speed tracking on %s (PI driver)",
+  snprintf(title, sizeof title, "Speed tracking on %.100s (PI driver)",
            c->r->cycles[0].name);
   aev_plot_panel p[2];
   p[0] = xy_panel(title, "time (s)", "speed (km/h)");
@@ -219,7 +219,7 @@ static aev_status fig_soc_distance(const cmp_ctx *c, scratch *s,
   aev_plot_series ser[2] = {{a->x, ya, a->n, la, AEV_PLOT_LINE, 1},
                             {b->x, yb, b->n, lb, AEV_PLOT_DASHED, 0}};
   snprintf(title, sizeof title,
-           "SoC over distance, %s repeated down to the SoC floor",
+           "SoC over distance, %.100s repeated down to the SoC floor",
            c->r->cycles[0].name);
   aev_plot_panel p = xy_panel(title, "distance (km)", "state of charge (%)");
   p.series = ser;
@@ -256,7 +256,7 @@ static aev_status fig_soc_time(const cmp_ctx *c, scratch *s, aev_error *err) {
   char labels[MAX_SAMPLE + 1][96];
   int ns = 0;
   const cmp_series *cs = &c->cycle_soc;
-  snprintf(labels[0], sizeof labels[0], "%s (cycle)", c->r->cycles[0].name);
+  snprintf(labels[0], sizeof labels[0], "%.80s (cycle)", c->r->cycles[0].name);
   double *y0 = keep(s, scaled(cs->y, cs->n, 100.0));
   ser[ns++] = (aev_plot_series){cs->x, y0, cs->n, labels[0], AEV_PLOT_LINE, 0};
   int want = c->o->soc_sample < MAX_SAMPLE ? c->o->soc_sample : MAX_SAMPLE;
@@ -326,7 +326,7 @@ static aev_status fig_histogram(const cmp_ctx *c, scratch *s, aev_error *err) {
   char labels[AEV_COMPARE_MAX_CYCLES + 1][96];
   int nv = 0;
   for (int j = 0; j < c->r->n_cycles; j++, nv++) {
-    snprintf(labels[nv], sizeof labels[nv], "%s %.0f", c->r->cycles[j].name,
+    snprintf(labels[nv], sizeof labels[nv], "%.60s %.0f", c->r->cycles[j].name,
              c->r->cycles[j].energy[AEV_CMP_WH_PER_KM]);
     vl[nv] = (aev_plot_vline){c->r->cycles[j].energy[AEV_CMP_WH_PER_KM],
                               labels[nv], j + 1};
@@ -369,7 +369,8 @@ static aev_status fig_density(const cmp_ctx *c, scratch *s, aev_error *err) {
   double *b = keep(s, density_share(&c->traffic_density));
   if (s->nomem) return aev_error_set(err, AEV_ERR_NOMEM, "out of memory");
   char t1[160], t2[160];
-  snprintf(t1, sizeof t1, "%s (vehicle on the cycle)", c->r->cycles[0].name);
+  snprintf(t1, sizeof t1, "%.120s (vehicle on the cycle)",
+           c->r->cycles[0].name);
   snprintf(t2, sizeof t2, "SUMO traffic (%ld vehicles)", c->r->counted);
   aev_plot_panel p[2];
   for (int i = 0; i < 2; i++) {
