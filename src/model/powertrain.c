@@ -95,15 +95,14 @@ static void motion_of(const step_ctx *c, double drive_n, double friction_n,
       road.aero_n *= s;
       road.grade_n *= s;
     }
-    v1 = 0.0;
-    a = -c->v0 / c->dt_s;
-  } else if (v1 > 0.0 && v1 <= STOP_REL_TOL * c->v0) {
-    /* A stop that rounding leaves a few ulp short (a deceleration to rest
-     * from 0.008 m/s in 1 s ended at 1.7e-18 m/s) is a stop: a speed left
-     * above 0 is a vehicle still rolling, and the motor then held its
-     * rolling resistance at stall, with the losses of that torque, for as
-     * long as it stood (the standstill hold is for v0 <= 0). The force
-     * this drops is 1e-9 of m v0 / dt at most. */
+  }
+  /* Ends at rest: one that would reverse, and a stop that rounding leaves
+   * a few ulp short (a deceleration to rest from 0.008 m/s in 1 s ended at
+   * 1.7e-18 m/s). A speed left above 0 is a vehicle still rolling, and the
+   * motor then held its rolling resistance at stall, with the losses of
+   * that torque, for as long as it stood (the standstill hold is for v0 <=
+   * 0). The force the second drops is 1e-9 of m v0 / dt at most. */
+  if (v1 < 0.0 || (v1 > 0.0 && v1 <= STOP_REL_TOL * c->v0)) {
     v1 = 0.0;
     a = -c->v0 / c->dt_s;
   }
