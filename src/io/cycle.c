@@ -29,7 +29,7 @@
  * with more non-empty fields than the first line (a decimal comma, say).
  * Times are seconds: a first time above CYCLE_MAX_START_S or a span above
  * CYCLE_MAX_SPAN_S is refused (milliseconds read as seconds), in sample
- * arrays too. UTF-16 text is named as such (aev__utf16_hint).
+ * arrays too. UTF-16 text is named as such (aev__not_text).
  *
  * Errors name what the user must fix: "FILE:LINE: column 'speed': ..." for
  * CSV files (the column as named in the header, else its role) and "NAME:
@@ -467,10 +467,7 @@ static int csv_read_line(csv_reader *r, aev_error *err) {
       return -1;
     }
     if ((c < 0x20 && c != '\t') || c == 0x7f) {
-      r->status = aev_error_set(
-          err, AEV_ERR_PARSE, "%s:%zu: not a text CSV file (byte 0x%02X)%s",
-          r->path, r->line, (unsigned)c,
-          c == 0 ? aev__utf16_hint(r->buf, i, r->line) : "");
+      r->status = aev__not_text(err, r->path, r->line, c, r->buf, i);
       return -1;
     }
   }

@@ -148,10 +148,8 @@ static int read_line_at(epa_reader *r, size_t len, aev_status *st,
     /* Control bytes other than tab (and the '\r' of "\r\n", checked
      * below) do not occur in text: binary data, or '\r'-only line ends. */
     if ((c < 0x20 && c != '\t' && c != '\r') || c == 0x7f) {
-      *st = aev_error_set(
-          err, AEV_ERR_PARSE, "%s:%zu: not a text CSV file (byte 0x%02X)%s",
-          r->path, r->line + 1, (unsigned)c,
-          c == 0 ? aev__utf16_hint(r->buf, len, r->line + 1) : "");
+      *st = aev__not_text(err, r->path, r->line + 1, (unsigned char)c, r->buf,
+                          len);
       return -1;
     }
     if (len > 0 && r->buf[len - 1] == '\r') {

@@ -156,7 +156,8 @@ int aev__canonical_path(const char *path, char *out, size_t n) {
   return 0;
 }
 
-const char *aev__utf16_hint(const char *line, size_t pos, size_t lineno) {
+/* What a NUL at offset pos of line lineno says (aev__not_text), or "". */
+static const char *utf16_hint(const char *line, size_t pos, size_t lineno) {
   if (lineno != 1) return "";
   const unsigned char *b = (const unsigned char *)line;
   if (pos >= 2 &&
@@ -168,6 +169,13 @@ const char *aev__utf16_hint(const char *line, size_t pos, size_t lineno) {
     return ": UTF-16 text without a byte order mark? save it as UTF-8 "
            "(Excel: \"CSV UTF-8\")";
   return "";
+}
+
+aev_status aev__not_text(aev_error *err, const char *path, size_t lineno,
+                         unsigned char byte, const char *line, size_t pos) {
+  return aev_error_set(
+      err, AEV_ERR_PARSE, "%s:%zu: not a text CSV file (byte 0x%02X)%s", path,
+      lineno, (unsigned)byte, byte == 0 ? utf16_hint(line, pos, lineno) : "");
 }
 
 void aev__csv_quoted(FILE *fp, const char *s) {

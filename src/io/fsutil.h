@@ -47,13 +47,14 @@ int aev__same_file(const char *a, const char *b);
  * bytes or the working directory cannot be read. */
 int aev__canonical_path(const char *path, char *out, size_t n);
 
-/* What a NUL byte at offset pos of line lineno says about a file that
- * should be text, given the bytes line[0, pos) before it: UTF-16 text (what
- * spreadsheets save as "Unicode text") has a NUL beside each ASCII
- * character, and may open with a byte order mark (FF FE or FE FF). A suffix
- * for the "not a text CSV file (byte 0x00)" message, or "". line may be
- * NULL when pos is 0. */
-const char *aev__utf16_hint(const char *line, size_t pos, size_t lineno);
+/* AEV_ERR_PARSE "PATH:LINE: not a text CSV file (byte 0xXX)" for the byte
+ * that no text has (a control byte other than tab) at offset pos of line
+ * lineno, after the bytes line[0, pos) (line may be NULL when pos is 0).
+ * A NUL at the start of the first line, after a UTF-16 byte order mark (FF
+ * FE or FE FF) or beside the first character, is named as UTF-16 text
+ * (what spreadsheets save as "Unicode text"), with what to do. */
+aev_status aev__not_text(aev_error *err, const char *path, size_t lineno,
+                         unsigned char byte, const char *line, size_t pos);
 
 /* s as one CSV field in double quotes, inner quotes doubled. */
 void aev__csv_quoted(FILE *fp, const char *s);

@@ -84,15 +84,6 @@ static long binary_byte(const char *line, size_t n) {
   return -1;
 }
 
-static aev_status not_text(const char *path, size_t lineno, const char *line,
-                           long at, aev_error *err) {
-  const unsigned char c = (unsigned char)line[at];
-  return aev_error_set(err, AEV_ERR_PARSE,
-                       "%s:%zu: not a text CSV file (byte 0x%02X)%s", path,
-                       lineno, (unsigned)c,
-                       c == 0 ? aev__utf16_hint(line, (size_t)at, lineno) : "");
-}
-
 /* Splits line in place at commas; *fields grows as needed. Returns the
  * number of fields, or 0 when out of memory (a line has at least one). */
 static size_t split_fields(char *line, char ***fields, size_t *cap) {
@@ -187,7 +178,8 @@ aev_status aev_table_open(const char *path, aev_table **out, aev_error *err) {
   ssize_t got = getline(&t->header, &cap, t->fp);
   long bad = got > 0 ? binary_byte(t->header, (size_t)got) : -1;
   if (bad >= 0) {
-    st = not_text(path, 1, t->header, bad, err);
+    st = aev__not_text(err, path, 1, (unsigned char)t->header[bad], t->header,
+                       (size_t)bad);
   } else if (got < 0) {
     if (ferror(t->fp))
       st = aev_error_set(err, AEV_ERR_IO, "%s: cannot read: %s", path,
@@ -507,7 +499,8 @@ aev_status aev_table_read(aev_table *t, const aev_table_request *req,
     t->lineno++;
     long bad = binary_byte(line, (size_t)got);
     if (bad >= 0) {
-      st = not_text(t->path, t->lineno, line, bad, err);
+      st = aev__not_text(err, t->path, t->lineno, (unsigned char)line[bad],
+                         line, (size_t)bad);
       break;
     }
     chomp(line);
