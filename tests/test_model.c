@@ -352,6 +352,14 @@ static void test_efficiency_map(void **state) {
 
 /* ==== 3a. loss model ===================================================== */
 
+/* The paper vehicle with the generic loss model of its own envelope (230
+ * N m, 75 kW) at nominal scale in place of its constant efficiency. */
+static void paper_loss_vehicle(aev_vehicle *v) {
+  paper_vehicle(v);
+  aev_motor_losses_generic(v->pt.motor.max_torque_nm, v->pt.motor.max_power_w,
+                           1.0, 0.0, 1, &v->pt.motor.losses);
+}
+
 /* Explicit coefficients with round numbers: 100 W fixed, 0.1 W/(N m)^2
  * copper, 0.05 W/(rad/s)^1.5 iron. At 100 N m and 400 rad/s (40 kW):
  * copper 0.1 * 100^2 = 1000 W, iron 0.05 * 400^1.5 = 0.05 * 8000 = 400 W,
@@ -1196,8 +1204,7 @@ static void test_regen_share(void **state) {
              1e-9);
   /* a loss model: the return is the regen power less the loss at the
    * generating point (T = regen force x eta_t / G r) */
-  paper_vehicle(&v);
-  aev_motor_losses_generic(230.0, 75000.0, 1.0, 0.0, 1, &v.pt.motor.losses);
+  paper_loss_vehicle(&v);
   v.pt.brakes.regen_share = 1.0;
   state_at(&v, 50.0 * KMH, &s);
   in = accel_input(-1.0);
@@ -1732,9 +1739,7 @@ static void test_stop_ends_at_rest(void **state) {
 static void test_battery_bound_traction_is_the_largest(void **state) {
   (void)state;
   aev_vehicle v;
-  paper_vehicle(&v);
-  aev_motor_losses_generic(v.pt.motor.max_torque_nm, v.pt.motor.max_power_w,
-                           1.0, 0.0, 1, &v.pt.motor.losses);
+  paper_loss_vehicle(&v);
   v.pt.battery.max_discharge_current_a = 150.0; /* 54 kW of its 75 kW */
   const double dt = 0.1, speeds[] = {15.0, 20.0, 25.0, 30.0};
   for (int i = 0; i < 4; i++) {
@@ -1780,9 +1785,7 @@ static void test_battery_bound_traction_is_the_largest(void **state) {
 static void test_braking_draw_at_the_floor(void **state) {
   (void)state;
   aev_vehicle v;
-  paper_vehicle(&v);
-  aev_motor_losses_generic(v.pt.motor.max_torque_nm, v.pt.motor.max_power_w,
-                           1.0, 0.0, 1, &v.pt.motor.losses);
+  paper_loss_vehicle(&v);
   const double floor = v.pt.battery.soc_min;
   const double socs[] = {0.5, floor + 1e-7, floor};
   for (int i = 0; i < 3; i++) {
