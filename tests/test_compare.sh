@@ -773,6 +773,28 @@ PYEOF
 else
   fail "compare --set reaches the cycles" "$(cat "$TMP/zero-trip-set.json" | head -c 300)"
 fi
+# --cycles may be repeated (each adds to the list), and a value that names an
+# existing file is one cycle even with a comma in its path.
+mkdir -p "$TMP/comma,dir"
+python3 -c '
+import sys
+with open(sys.argv[1], "w") as f:
+    f.write("time_s,speed_mps\n")
+    for t in range(61):
+        f.write("%d,%.3f\n" % (t, 10.0 * min(t, 60 - t) / 30.0))
+' "$TMP/comma,dir/a,b.csv"
+run compare --quiet --json --outdir "$TMP/zero-trip-comma" --vehicle "$VEH" -c "$ZT" --min-trip-km 0 \
+  --no-plots --cycles udds --cycles "$TMP/comma,dir/a,b.csv" --cycles hwfet,us06
+if [ "$rc" -eq 0 ] && python3 - "$OUT" "$TMP/comma,dir/a,b.csv" <<'PYEOF'; then
+import json, sys
+d = json.load(open(sys.argv[1]))
+names = [c["name"] for c in d["cycles"]]
+sys.exit(0 if names == ["udds", sys.argv[2], "hwfet", "us06"] else 1)
+PYEOF
+  ok "compare: --cycles repeated adds to the list; an existing file's path with commas is one cycle"
+else
+  fail "compare --cycles repeated / comma path" "exit $rc: $(excerpt "$ERR") $(head -c 300 "$OUT")"
+fi
 # The cycles' PI driver above its stability limit: a warning.
 run compare --quiet --outdir "$TMP/zero-trip-dt" --vehicle "$VEH" -c "$ZT" --cycles udds --cycle-dt 0.5 --no-plots
 if [ "$rc" -eq 0 ] && grep -q "warning: dt 0.5 s is above the PI driver's stability limit" "$ERR"; then

@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "aev/compare.h"
 #include "cli.h"
@@ -15,30 +16,49 @@ typedef struct {
   /* the names, each with its NUL: every one that aev_compare_run takes */
   char cycles_buf[AEV_COMPARE_MAX_CYCLES * AEV_COMPARE_NAME_SIZE];
   const char *cycles[AEV_COMPARE_MAX_CYCLES];
+  size_t cycles_used; /* bytes of cycles_buf taken */
+  int cycles_given;   /* a --cycles has replaced the default list */
 } compare_args;
 
-/* "udds,hwfet,my.csv" into the cycle list (copied into cycles_buf). */
+/* One cycle name into the list (copied into cycles_buf). */
+static int add_cycle(compare_args *a, const cli_command *cmd, const char *name,
+                     size_t len) {
+  if (a->c.n_cycles == AEV_COMPARE_MAX_CYCLES)
+    return cli_usage_error(cmd, "--cycles: at most %d cycles",
+                           AEV_COMPARE_MAX_CYCLES);
+  if (len >= AEV_COMPARE_NAME_SIZE)
+    return cli_usage_error(cmd,
+                           "--cycles: cycle %d's name is %zu bytes long, "
+                           "longer than a path can be (at most %d): "
+                           "'%.40s...'",
+                           a->c.n_cycles + 1, len, AEV_COMPARE_NAME_SIZE - 1,
+                           name);
+  char *to = a->cycles_buf + a->cycles_used;
+  memcpy(to, name, len);
+  to[len] = '\0';
+  a->cycles[a->c.n_cycles++] = to;
+  a->cycles_used += len + 1;
+  return 0;
+}
+
+/* "udds,hwfet,my.csv" into the cycle list. The first --cycles replaces the
+ * default list, each further one adds to it. An argument that names an
+ * existing file is one cycle, commas and all ("runs/a,b.csv"). */
 static int parse_cycles(compare_args *a, const cli_command *cmd,
                         const char *arg) {
-  char *to = a->cycles_buf;
-  a->c.n_cycles = 0;
+  if (!a->cycles_given) {
+    a->c.n_cycles = 0;
+    a->cycles_used = 0;
+    a->cycles_given = 1;
+  }
+  struct stat st;
+  if (strchr(arg, ',') && stat(arg, &st) == 0 && !S_ISDIR(st.st_mode))
+    return add_cycle(a, cmd, arg, strlen(arg));
   for (const char *p = arg;; p++) {
     size_t len = strcspn(p, ",");
     if (len == 0) return cli_usage_error(cmd, "--cycles %s: empty name", arg);
-    if (a->c.n_cycles == AEV_COMPARE_MAX_CYCLES)
-      return cli_usage_error(cmd, "--cycles: at most %d cycles",
-                             AEV_COMPARE_MAX_CYCLES);
-    if (len >= AEV_COMPARE_NAME_SIZE)
-      return cli_usage_error(cmd,
-                             "--cycles: cycle %d's name is %zu bytes long, "
-                             "longer than a path can be (at most %d): "
-                             "'%.40s...'",
-                             a->c.n_cycles + 1, len, AEV_COMPARE_NAME_SIZE - 1,
-                             p);
-    memcpy(to, p, len);
-    to[len] = '\0';
-    a->cycles[a->c.n_cycles++] = to;
-    to += len + 1;
+    int rc = add_cycle(a, cmd, p, len);
+    if (rc != 0) return rc;
     p += len;
     if (*p == '\0') return 0;
   }
@@ -474,7 +494,8 @@ static const cli_option compare_options[] = {
      "comma-separated built-in cycles (udds, hwfet, us06, wltc3b, nedc, ...) "
      "or CSV files (time_s and a speed column, m/s unless its name says "
      "km/h or mph: speed_kmh, kph, 'Speed (km/h)', mph, ...; optional "
-     "grade)",
+     "grade); repeatable, each adding to the list; a value that names an "
+     "existing file is one cycle, commas included",
      "udds,hwfet"},
     CLI_SUMO_OPTIONS_WITH("the vehicle compared: driven over the cycles, and "
                           "equipping every passenger-class SUMO vehicle that "
