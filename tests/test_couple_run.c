@@ -141,13 +141,15 @@ static void test_stop_before_first_step(void **state) {
   char dir[256];
   aev_couple_summary s;
   aev_error err;
-  aev_status st = run_fake("stop-first", "vehicles=2,steps=10", 1, dir,
-                           sizeof dir, &s, &err);
+  /* SUMO stands at its begin, 3600 s (the fake's at=): the message says
+   * so, where it used to give the summary's unset 0.00 s. */
+  aev_status st = run_fake("stop-first", "vehicles=2,steps=3610,at=3600", 1,
+                           dir, sizeof dir, &s, &err);
   assert_int_equal(st, AEV_ERR_INTERRUPTED);
   assert_int_equal(s.setup_interrupted, 0);
   assert_int_equal(s.steps, 0);
-  assert_contains(err.message, "interrupted at t = ");
-  assert_contains(err.message, "(after 0 steps)");
+  assert_string_equal(err.message, "interrupted before the first step, at "
+                                   "t = 3600.00 s (after 0 steps)");
   assert_contains(text_of(dir, "run.json"),
                   "\"last_step_s\": null,\n  \"steps\": 0,");
 }

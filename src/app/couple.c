@@ -1490,9 +1490,18 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
     c.next_sample_s = NAN;
     for (;;) {
       if (stop_asked(o)) {
-        st = aev_error_set(err, AEV_ERR_INTERRUPTED,
-                           "interrupted at t = %.2f s (after %ld steps)",
-                           s->time_s, s->steps);
+        /* Before the first step the summary holds no time yet: SUMO's
+         * own (its begin, say 25200 s) is where the run stood. */
+        double t0 = 0.0;
+        if (s->steps == 0 && c.api->time_s(c.sim, &t0) == 0)
+          st = aev_error_set(err, AEV_ERR_INTERRUPTED,
+                             "interrupted before the first step, at t = "
+                             "%.2f s (after 0 steps)",
+                             t0);
+        else
+          st = aev_error_set(err, AEV_ERR_INTERRUPTED,
+                             "interrupted at t = %.2f s (after %ld steps)",
+                             s->time_s, s->steps);
         break;
       }
       st = one_step(&c, err);
