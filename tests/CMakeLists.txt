@@ -23,6 +23,7 @@ aev_add_test(test_couple_out)
 aev_add_test(test_plot)
 aev_add_test(test_epa)
 aev_add_test(test_table)
+aev_add_test(test_status)
 target_link_libraries(test_couple_out PRIVATE PkgConfig::LIBXML2)
 
 # The CLI end to end: exit codes, messages, JSON, traces.

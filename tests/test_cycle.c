@@ -1,6 +1,7 @@
 /* test_cycle.c - drive cycles: the built-in schedules against their published
  * durations and distances, NEDC against its regulation, resampling, the CSV
  * loader (units, separators, headers) and one test per input error. */
+#define _POSIX_C_SOURCE 200809L /* mkdir, rmdir (deep_dir.h) */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -8,6 +9,7 @@
 
 #include <cmocka.h> /* after the four above, which it needs */
 
+#include "deep_dir.h"
 #include "test_util.h"
 
 #include <math.h>
@@ -949,6 +951,58 @@ static void test_csv_utf16(void **state) {
   remove(path);
 }
 
+/* A file in a folder nested 1000 and 4000 bytes deep (PATH_MAX is 4096):
+ * the message gives the whole path, then the line, column and reason. A path
+ * longer than PATH_MAX cannot be opened, and the message says so whole, the
+ * path cut in its middle; so does one about a cycle with a name that long. */
+static void test_csv_long_paths(void **state) {
+  (void)state;
+  static const char reason[] =
+      ":4: column 'time_s': time 5 is not after the previous 10";
+  const size_t lengths[] = {1000, 4000};
+  for (size_t i = 0; i < 2; i++) {
+    deep_dir d;
+    char want[4300];
+    const char *path =
+        deep_dir_file(&d, AEV_TEST_TMPDIR, lengths[i], "back.csv",
+                      "time_s,speed_mps\n0,0\n10,1\n5,2\n");
+    aev_cycle *c = NULL;
+    aev_error err = {0};
+    aev_status st = aev_cycle_load_csv(path, AEV_UNIT_MPS, 1.0, &c, &err);
+    snprintf(want, sizeof want, "%s%s", path, reason);
+    deep_dir_remove(&d);
+    assert_int_equal(st, AEV_ERR_RANGE);
+    assert_null(c);
+    assert_string_equal(err.message, want);
+  }
+
+  char *name = malloc(10001);
+  assert_non_null(name);
+  memset(name, 'n', 10000);
+  memcpy(name + 10000 - 8, "/end.csv", 9);
+  aev_cycle *c = NULL;
+  aev_error err = {0};
+  assert_int_equal(aev_cycle_load_csv(name, AEV_UNIT_MPS, 1.0, &c, &err),
+                   AEV_ERR_IO);
+  assert_true(strlen(err.message) < sizeof err.message);
+  assert_non_null(strstr(err.message, "nnn...nnn"));
+  static const char too_long[] =
+      "nn/end.csv: cannot open cycle file: File name too long";
+  assert_string_equal(err.message + strlen(err.message) - strlen(too_long),
+                      too_long);
+
+  const double t[] = {0, 10, 5}, v[] = {0, 1, 2};
+  assert_int_equal(aev_cycle_from_samples(name, t, v, NULL, 3, 1.0, &c, &err),
+                   AEV_ERR_RANGE);
+  static const char sample[] = "nn/end.csv: sample 2: column 'time_s': time 5 "
+                               "is not after the previous 10";
+  assert_true(strlen(err.message) < sizeof err.message);
+  assert_non_null(strstr(err.message, "nnn...nnn"));
+  assert_string_equal(err.message + strlen(err.message) - strlen(sample),
+                      sample);
+  free(name);
+}
+
 static void test_csv_bad_arguments(void **state) {
   (void)state;
   aev_cycle *c = NULL;
@@ -1021,6 +1075,7 @@ int main(void) {
       cmocka_unit_test(test_csv_too_few_samples),
       cmocka_unit_test(test_csv_time_scale),
       cmocka_unit_test(test_csv_utf16),
+      cmocka_unit_test(test_csv_long_paths),
       cmocka_unit_test(test_csv_bad_arguments),
       cmocka_unit_test(test_free_null),
   };

@@ -502,15 +502,6 @@ static void test_load_spreadsheet_forms(void **state) {
   expect_error("sep_quote", "sep=\"\n", AEV_ERR_PARSE, 1, NULL, "no header");
 }
 
-static int valid_utf8(const char *s) {
-  while (*s) {
-    size_t k = aev_utf8_sequence(s);
-    if (k == 0) return 0;
-    s += k;
-  }
-  return 1;
-}
-
 /* A text too long for its field is quoted in the message cut at a whole
  * UTF-8 character, and its length is given in bytes. */
 static void test_error_long_text_utf8(void **state) {

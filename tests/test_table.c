@@ -201,15 +201,16 @@ static void test_missing_column_lists_columns(void **state) {
 
 static void test_long_column_list_is_cut(void **state) {
   (void)state;
-  char header[8192] = "";
-  for (int i = 0; i < 300; i++) {
+  /* 800 names of 10 or 11 bytes: more than the record holds */
+  char header[16384] = "";
+  for (int i = 0; i < 800; i++) {
     char name[32];
     snprintf(name, sizeof name, "%scolumn_%03d", i ? "," : "", i);
     strcat(header, name);
   }
   strcat(header, "\n");
   aev_table *t = open_ok("wide", header);
-  assert_int_equal(aev_table_column_count(t), 300);
+  assert_int_equal(aev_table_column_count(t), 800);
   size_t col = 0;
   aev_error err = {AEV_OK, ""};
   assert_int_equal(aev_table_find_column(t, "nope", &col, &err),

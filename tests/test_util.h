@@ -12,6 +12,8 @@
 
 #include <cmocka.h>
 
+#include "aev/status.h"
+
 /* |got - want| <= rel |want|. */
 static inline void assert_rel(double got, double want, double rel) {
   if (!(fabs(got - want) <= rel * fabs(want))) {
@@ -26,6 +28,16 @@ static inline void assert_contains(const char *haystack, const char *needle) {
     print_error("message \"%s\" does not contain \"%s\"\n", haystack, needle);
     fail();
   }
+}
+
+/* Whether s is valid UTF-8 (as JSON and messages must be). */
+static inline int valid_utf8(const char *s) {
+  while (*s) {
+    size_t k = aev_utf8_sequence(s);
+    if (k == 0) return 0;
+    s += k;
+  }
+  return 1;
 }
 
 static inline void write_bytes(const char *path, const char *data, size_t len) {

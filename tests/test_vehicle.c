@@ -7,6 +7,7 @@
  *
  * Most documents are the seven-line BASE below with one line replaced or one
  * inserted, so that each test knows the line its error is on. */
+#define _POSIX_C_SOURCE 200809L /* mkdir, rmdir (deep_dir.h) */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -19,6 +20,7 @@
 #include <string.h>
 
 #include "aev/vehicle.h"
+#include "deep_dir.h"
 
 #ifndef AEV_TEST_TMPDIR
 #define AEV_TEST_TMPDIR "/tmp"
@@ -415,6 +417,47 @@ static void test_file_error_names_path(void **state) {
   expect_error(st, AEV_ERR_RANGE, &err,
                AEV_TEST_TMPDIR "/test_vehicle_bad.xml:3:", "<transmission>",
                "'gear_ratio'");
+}
+
+/* A file in a folder nested 1000 and 4000 bytes deep (PATH_MAX is 4096):
+ * the message gives the whole path, then the line, element, attribute and
+ * reason. One longer than PATH_MAX cannot be opened and says so whole, the
+ * path cut in its middle. */
+static void test_long_paths(void **state) {
+  (void)state;
+  static const char reason[] =
+      ":3: <transmission> attribute 'gear_ratio': expected a number, got "
+      "'high'";
+  char xml[8192];
+  build(xml, sizeof xml, 3,
+        "  <transmission gear_ratio=\"high\" efficiency=\"0.9\"/>", 0);
+  const size_t lengths[] = {1000, 4000};
+  for (size_t i = 0; i < 2; i++) {
+    deep_dir d;
+    char want[4300];
+    const char *path =
+        deep_dir_file(&d, AEV_TEST_TMPDIR, lengths[i], "car.xml", xml);
+    aev_vehicle v;
+    aev_error err;
+    aev_status st = aev_vehicle_load(path, &v, &err);
+    snprintf(want, sizeof want, "%s%s", path, reason);
+    deep_dir_remove(&d);
+    expect_error(st, AEV_ERR_PARSE, &err, want);
+    assert_string_equal(err.message, want);
+  }
+
+  static char name[10001];
+  memset(name, 'n', 10000);
+  memcpy(name + 10000 - 8, "/car.xml", 9);
+  aev_vehicle v;
+  aev_error err;
+  static const char too_long[] =
+      "nn/car.xml: cannot open vehicle file: File name too long";
+  expect_error(aev_vehicle_load(name, &v, &err), AEV_ERR_IO, &err, "nnn...nnn",
+               too_long);
+  assert_true(strlen(err.message) < sizeof err.message);
+  assert_string_equal(err.message + strlen(err.message) - strlen(too_long),
+                      too_long);
 }
 
 static void test_malformed_unclosed_tag(void **state) {
@@ -2260,6 +2303,7 @@ int main(void) {
       cmocka_unit_test(test_missing_file),
       cmocka_unit_test(test_directory_is_not_a_file),
       cmocka_unit_test(test_file_error_names_path),
+      cmocka_unit_test(test_long_paths),
       cmocka_unit_test(test_malformed_unclosed_tag),
       cmocka_unit_test(test_malformed_attribute),
       cmocka_unit_test(test_empty_document),

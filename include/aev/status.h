@@ -33,7 +33,11 @@ typedef enum {
       AEV_STATUS_COUNT_
 } aev_status;
 
-#define AEV_ERROR_MESSAGE_SIZE 512
+/* Room for a path of PATH_MAX (4096 bytes on Linux) with its line, field
+ * and reason, and for a second path or a wrapped message beside it. A
+ * message longer still is cut in its longest texts (its paths), in their
+ * middle with "...", never at its end: the reason stays whole. */
+#define AEV_ERROR_MESSAGE_SIZE 8192
 
 /* The caller owns this record; functions only write into it. */
 typedef struct {

@@ -24,6 +24,7 @@
 #include "aev/validate.h"
 #include "aev/vehicle.h"
 #include "io/fsutil.h"
+#include "status_impl.h"
 
 /* The fitted pair: the generic loss model's scale (0.1 .. 4) and the regen
  * share of the braking force (0.40 .. 1). The coarse grid has scales a
@@ -242,7 +243,7 @@ static void refuse(aev_validate_row *w, const char *fmt, ...)
 static void refuse(aev_validate_row *w, const char *fmt, ...) {
   va_list ap;
   va_start(ap, fmt);
-  vsnprintf(w->reason, sizeof w->reason, fmt, ap);
+  aev__vformat_cut(w->reason, sizeof w->reason, fmt, ap);
   va_end(ap);
   w->input_error = 1;
   w->data_error = 0;

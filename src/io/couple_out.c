@@ -19,6 +19,7 @@
 
 #include "couple_out.h"
 #include "io/fsutil.h"
+#include "status_impl.h"
 #include "strutil.h"
 
 #include <errno.h>
@@ -114,7 +115,7 @@ static aev_status fail(aev_couple_out *o, aev_status st, const char *fmt, ...) {
   if (o->status == AEV_OK) {
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(o->message, sizeof o->message, fmt, ap);
+    aev__vformat_cut(o->message, sizeof o->message, fmt, ap);
     va_end(ap);
     o->status = st;
   }

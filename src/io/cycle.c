@@ -54,6 +54,7 @@
 #include "aev/units.h"
 #include "cycle_impl.h"
 #include "io/fsutil.h"
+#include "status_impl.h"
 
 struct aev_cycle {
   char *name;
@@ -101,6 +102,10 @@ static aev_status check_dt(const char *who, double dt_s, aev_error *err) {
                          "%s: dt_s must be finite and > 0, got %g", who, dt_s);
   return AEV_OK;
 }
+
+/* A `where`: a path of PATH_MAX (4096) bytes and its line number, which a
+ * longer name keeps too (aev__format_cut cuts the name in its middle). */
+#define WHERE_SIZE (4096 + 32)
 
 /* Checks one source sample. `where` locates it ("FILE:LINE" or "NAME: sample
  * I"), col[] names the time, speed and grade columns, prev_t is NULL for the
@@ -246,8 +251,8 @@ aev_status aev_cycle_from_samples(const char *name, const double *time_s,
                          "%s: a cycle needs at least 2 samples, got %zu", label,
                          n);
   for (size_t i = 0; i < n; i++) {
-    char where[256];
-    snprintf(where, sizeof where, "%s: sample %zu", label, i);
+    char where[WHERE_SIZE];
+    aev__format_cut(where, sizeof where, "%s: sample %zu", label, i);
     st = check_sample(where, col, time_s[i], i > 0 ? &time_s[i - 1] : NULL,
                       speed_mps[i], grade != NULL ? grade[i] : 0.0, err);
     if (st == AEV_OK)
@@ -1103,8 +1108,8 @@ static aev_status csv_read_samples(csv_reader *r, aev_speed_unit *unit,
       }
       return st;
     }
-    char where[300];
-    snprintf(where, sizeof where, "%s:%zu", r->path, r->line);
+    char where[WHERE_SIZE];
+    aev__format_cut(where, sizeof where, "%s:%zu", r->path, r->line);
     /* One vehicle's rows: the id stays the same (times that go on rising
      * across vehicles would join their trips into one cycle). */
     if (cols.has_id && cols.id_index < r->nfields) {

@@ -10,6 +10,7 @@
  * is for SUMO. The root must be <configuration> or <sumoConfiguration>: other
  * tools' configurations (<duarouterConfiguration>, ...) are not for sumo. */
 #include "app/equip.h"
+#include "status_impl.h"
 #include "strutil.h"
 
 #include <ctype.h>
@@ -106,7 +107,7 @@ fail(const reading *rd, long line, aev_status status, const char *fmt, ...) {
   char msg[AEV_ERROR_MESSAGE_SIZE];
   va_list ap;
   va_start(ap, fmt);
-  vsnprintf(msg, sizeof msg, fmt, ap);
+  aev__vformat_cut(msg, sizeof msg, fmt, ap);
   va_end(ap);
   if (line > 0)
     return aev_error_set(rd->err, status, "%s:%ld: %s", rd->path, line, msg);

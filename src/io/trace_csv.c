@@ -20,8 +20,8 @@ struct aev_trace {
   FILE *fp;
   int owns_fp;
   int failed;
-  int time_digits; /* decimals of time_s */
-  char path[256];
+  int time_digits;    /* decimals of time_s */
+  char path[4096];    /* for messages: PATH_MAX */
   aev__out_file file; /* when owns_fp */
 };
 

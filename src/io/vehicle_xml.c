@@ -13,6 +13,7 @@
  * The format is documented in docs/vehicle-format.md. */
 #include "aev/units.h"
 #include "aev/vehicle.h"
+#include "status_impl.h"
 #include "strutil.h"
 
 #include <ctype.h>
@@ -136,7 +137,7 @@ vfail(const report *r, long line, aev_status status, const char *el,
   char msg[AEV_ERROR_MESSAGE_SIZE], subject[160] = "";
   int len;
   const char *shown;
-  vsnprintf(msg, sizeof msg, fmt, ap);
+  aev__vformat_cut(msg, sizeof msg, fmt, ap);
   if (r->set_attr) {
     if (el && is_set_key(r, el, attr))
       return aev_error_set(r->err, status, "parameter '%s.%s'%s", el, attr,

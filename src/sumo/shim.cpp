@@ -96,12 +96,28 @@ template <typename F> int guard(char *msg, size_t size, F &&f) {
   if (msg && size) {
     const char *src = what ? what : text.c_str();
     size_t n = std::strlen(src);
-    if (n >= size) n = size - 1; // cut to fit
-    std::memcpy(msg, src, n);
-    msg[n] = '\0';
     // SUMO's messages often end in a newline.
-    while (n && (msg[n - 1] == '\n' || msg[n - 1] == '\r'))
-      msg[--n] = '\0';
+    while (n && (src[n - 1] == '\n' || src[n - 1] == '\r'))
+      n--;
+    if (n < size) {
+      std::memcpy(msg, src, n);
+      msg[n] = '\0';
+    } else if (size < 8) {
+      std::memcpy(msg, src, size - 1);
+      msg[size - 1] = '\0';
+    } else {
+      // Too long (a path of thousands of bytes): cut in its middle, as
+      // aev_error_set cuts, so that the reason at its end stays.
+      size_t keep = size - 4, head = keep / 3, tail = n - (keep - head);
+      while (head > 0 && (static_cast<unsigned char>(src[head]) & 0xC0) == 0x80)
+        head--;
+      while (tail < n && (static_cast<unsigned char>(src[tail]) & 0xC0) == 0x80)
+        tail++;
+      std::memcpy(msg, src, head);
+      std::memcpy(msg + head, "...", 3);
+      std::memcpy(msg + head + 3, src + tail, n - tail);
+      msg[head + 3 + n - tail] = '\0';
+    }
     // and some have one inside: one line, for logs and run.json.
     for (char *c = msg; *c; c++)
       if (*c == '\n' || *c == '\r') *c = ' ';

@@ -22,13 +22,15 @@
 extern "C" {
 #endif
 
-#define AEV_SUMO_SHIM_ABI 13
+#define AEV_SUMO_SHIM_ABI 14
 
 /* subscribe() flags */
 #define AEV_SUMO_SUB_POSITION 1
 #define AEV_SUMO_SUB_NO_SLOPE 2
 #define AEV_SUMO_SUB_WAITING 4 /* SUMO's waiting time too (waiting_s) */
-#define AEV_SUMO_MSG_SIZE 512
+/* A message of the shim: SUMO's own may name a file of PATH_MAX (4096)
+ * bytes (ABI 14: was 512). A longer one is cut in its middle. */
+#define AEV_SUMO_MSG_SIZE 8192
 
 typedef struct aev_sumo aev_sumo;
 

@@ -27,8 +27,9 @@
 #   command   aevsim's arguments, split at spaces; @NOARGS@ for none
 # In keywords, outputs and command, @F@ is tests/bad-input/files, @SRC@ the
 # source tree, @T@ the case's scratch folder (the working directory of the
-# run), @VEH@ vehicles/paper-aev.xml and @X4096@ 4096 x's (a name longer
-# than a path can be).
+# run), @VEH@ vehicles/paper-aev.xml, @X4096@ 4096 x's (a name longer
+# than a path can be), and @D1K@ and @D4K@ folders under @T@ nested 1004 and
+# 4019 bytes deep, as relative paths (setup deep_folders makes them).
 #
 # Each case runs in SCRATCH_DIR/ID (emptied first), with a time limit. Prints
 # "ok - ID", "FAIL - ID: why" or "skip - ID: why" per case, then a summary;
@@ -61,6 +62,16 @@ CASES=$HERE/cases.tsv
 F=$HERE/files
 VEH=$SRC/vehicles/paper-aev.xml
 X4096=$(printf 'x%.0s' $(seq 1 4096))
+# deep N: N nested folder names of 200 bytes (a name may have 255).
+deep() {
+  local i d=
+  for i in $(seq 1 "$1"); do
+    d=$d${d:+/}deep-$(printf %02d "$i")-$(printf 'x%.0s' $(seq 1 192))
+  done
+  printf '%s' "$d"
+}
+D1K=$(deep 5)
+D4K=$(deep 20)
 TIME_LIMIT=${AEV_BAD_INPUT_TIMEOUT:-300}
 
 [ -r "$CASES" ] || {
@@ -114,6 +125,15 @@ setup_huge_epa() {
   } >"$T/huge-epa.csv"
 }
 
+# Bad cycle and vehicle files in folders nested 1004 and 4019 bytes deep:
+# their paths, as given (relative), are 1031 and 4046 bytes long, and 1028
+# and 4043.
+setup_deep_folders() {
+  mkdir -p "$T/$D4K" &&
+    cp "$F/cyc-time-backwards.csv" "$F/veh-mass-text.xml" "$T/$D1K/" &&
+    cp "$F/cyc-time-backwards.csv" "$F/veh-mass-text.xml" "$T/$D4K/"
+}
+
 # Files nobody may read (the case is skipped for root).
 setup_unreadable() {
   cp "$F/veh-ok.xml" "$T/locked.xml" && chmod 000 "$T/locked.xml"
@@ -164,6 +184,8 @@ subst() {
   s=${s//@T@/"$T"}
   s=${s//@VEH@/"$VEH"}
   s=${s//@X4096@/"$X4096"}
+  s=${s//@D1K@/"$D1K"}
+  s=${s//@D4K@/"$D4K"}
   printf '%s' "$s"
 }
 
