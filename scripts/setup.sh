@@ -6,7 +6,11 @@
 #   scripts/setup.sh test   install what is missing, build, run the tests
 #   scripts/setup.sh sanitize  the same with AddressSanitizer and UBSan (own
 #                           build folder): any report fails a test
-# .ci/run is `test`, then `sanitize`, then scripts/fuzz.sh (bounded).
+#   scripts/setup.sh clang  every target built with clang-14 (own build
+#                           folder; -Werror sees warnings gcc has not), then
+#                           the unit tests (ctest label unit, about 2 s)
+# .ci/run is `test`, then `clang`, then `sanitize`, then scripts/fuzz.sh
+# (bounded).
 # Works as root or through sudo; never asks questions (CI has no stdin).
 set -euo pipefail
 
@@ -18,8 +22,8 @@ packages=(build-essential cmake pkg-config libxml2-dev libjansson-dev
           sumo-tools xvfb xauth valgrind clang-14 llvm-14)
 
 case "$mode" in
-  run | test | sanitize) ;;
-  *) echo "usage: scripts/setup.sh run|test|sanitize" >&2; exit 2 ;;
+  run | test | sanitize | clang) ;;
+  *) echo "usage: scripts/setup.sh run|test|sanitize|clang" >&2; exit 2 ;;
 esac
 
 . "$here/scripts/install-missing.sh"
@@ -35,6 +39,19 @@ if [ "$mode" = sanitize ]; then
   cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Debug -DAEV_SANITIZE=ON >/dev/null
   cmake --build "$build" -j"$(nproc)"
   ctest --test-dir "$build" --output-on-failure
+  exit
+fi
+
+if [ "$mode" = clang ]; then
+  # clang-14 warns where gcc does not (-Wmissing-field-initializers on
+  # positional initializers, -Wstring-concatenation), and CI builds with gcc
+  # otherwise. The whole suite under clang would add minutes for little: its
+  # unit tests check the code clang generated.
+  build=${AEV_CLANG_BUILD_DIR:-$here/build-clang}
+  cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release \
+    -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 >/dev/null
+  cmake --build "$build" -j"$(nproc)"
+  ctest --test-dir "$build" -L unit --output-on-failure
   exit
 fi
 

@@ -10,7 +10,10 @@ function(aev_add_test name)
     AEV_SOURCE_DIR="${AEV_SOURCE_DIR}"
     AEV_TEST_TMPDIR="${CMAKE_CURRENT_BINARY_DIR}")
   add_test(NAME ${name} COMMAND ${name})
-  set_tests_properties(${name} PROPERTIES ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout")
+  # label unit: the cmocka tests, a few seconds in all (scripts/setup.sh
+  # clang runs them alone)
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout"
+                       LABELS unit)
 endfunction()
 
 aev_add_test(test_model)

@@ -630,13 +630,14 @@ static void test_incomplete_reason_period(void **state) {
   const char *want[] = {"can not be build. The samples end at",
                         "stopped, really?  The samples end at",
                         "(after 5 steps). The samples end at"};
-  const char *json[] = {"\"reason\": \"SUMO (libsumo) failed in the step "
-                        "after t = 4.0 s: The edge 'x' within the route for "
-                        "vehicle 'bad' is not known.  The route can not be "
-                        "build.\",",
+  /* (parenthesised: one element split for width, not a missing comma) */
+  const char *json[] = {("\"reason\": \"SUMO (libsumo) failed in the step "
+                         "after t = 4.0 s: The edge 'x' within the route for "
+                         "vehicle 'bad' is not known.  The route can not be "
+                         "build.\","),
                         "\"reason\": \"stopped, really? \",",
-                        "\"reason\": \"interrupted at t = 4.00 s (after 5 "
-                        "steps)\","};
+                        ("\"reason\": \"interrupted at t = 4.00 s (after 5 "
+                         "steps)\",")};
   for (int i = 0; i < 3; i++) {
     aev_couple_out *o = open_ok(dir);
     aev_error err = {0};

@@ -171,7 +171,7 @@ static int drive(const cli_command *cmd, int argc, char **argv, int range,
 
 #define CYCLE_ARGS_DEFAULT(cycle_name)                                         \
   {                                                                            \
-    .common = {NULL, CLI_DT_DEFAULT_S, NULL, 0}, .cycle = (cycle_name),        \
+    .common = {.dt_s = CLI_DT_DEFAULT_S}, .cycle = (cycle_name),               \
     .driver = AEV_DRIVER_PI, .repeat = 1, .unit = AEV_UNIT_AUTO,               \
     .soc_start = -1.0, .soc_end = -1.0                                         \
   }
