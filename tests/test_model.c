@@ -1729,6 +1729,60 @@ static void test_stop_ends_at_rest(void **state) {
     }
 }
 
+/* A stop step (the vehicle reaches rest within it and would reverse) splits
+ * the braking that stops it, not the larger demand: the excess is not
+ * applied at all. Before, the split was of the whole demand and the
+ * friction brake gave its force back first, so the motor took more than
+ * the share rule gives it: with a constant efficiency the step returned
+ * 0.81 of the braking work instead of r = 0.5, and with a loss model, where
+ * the share rule leaves the motor out (its losses exceed what it brakes),
+ * the motor braked at a net draw from the bus (146 J over a UDDS, PI
+ * driver, the paper car with the generic loss model). */
+static void test_stop_step_split(void **state) {
+  (void)state;
+  aev_vehicle v;
+  aev_powertrain_state s;
+  aev_powertrain_output o;
+  const double dt = 0.1;
+  /* constant efficiency: 0.1 m/s, full brake pedal (4647 N); stopping takes
+   * m v0 / dt - road = 1549 - 319 = 1230 N, of which the share 0.617 is
+   * regen and the rest friction, within its 800 N: the return is r */
+  paper_vehicle(&v);
+  state_at(&v, 0.1, &s);
+  aev_powertrain_input in = pedal_input(-1.0);
+  aev_powertrain_step(&v.pt, &s, &in, dt, &o);
+  assert_true(s.speed_mps == 0.0);
+  assert_true(o.friction_force_n > 0.0 && o.friction_force_n < 800.0);
+  double braking_w = (-o.wheel_force_n + o.friction_force_n) * o.avg_speed_mps;
+  ASSERT_REL(-o.motor_elec_power_w / braking_w, 0.5, 1e-9);
+  /* a loss model, regen by efficiency and by share: over stop steps the
+   * friction brake alone can end (stopping force <= 800 N), the motor
+   * draws nothing to brake, and the books close */
+  for (int k = 0; k < 2; k++) {
+    paper_loss_vehicle(&v);
+    if (k) {
+      v.pt.brakes.regen_efficiency = 0.0;
+      v.pt.brakes.regen_share = 1.0;
+    }
+    const double pedals[] = {-0.3, -0.6, -1.0};
+    int n = 0;
+    for (int i = 1; i <= 60; i++)
+      for (size_t j = 0; j < sizeof pedals / sizeof pedals[0]; j++) {
+        const double v0 = 0.001 * i; /* 0.001 .. 0.06 m/s */
+        state_at(&v, v0, &s);
+        in = pedal_input(pedals[j]);
+        aev_powertrain_step(&v.pt, &s, &in, dt, &o);
+        assert_true(s.speed_mps == 0.0);
+        n++;
+        assert_true(o.motor_elec_power_w <= 0.0);
+        ASSERT_NEAR(o.battery.power_w, o.motor_elec_power_w + o.aux_power_w,
+                    1e-9);
+        ASSERT_FLAGS_CLEAR(o.flags, AEV_LIMIT_ANY);
+      }
+    assert_int_equal(n, 180);
+  }
+}
+
 /* With a loss model and the battery's current limit binding, the traction
  * limit is the largest force the battery allows: the step asked for the
  * acceleration limit SUMO is given delivers it, at the battery's full
@@ -2275,6 +2329,7 @@ int main(void) {
       cmocka_unit_test(test_standstill_downhill_hold),
       cmocka_unit_test(test_standstill_uphill_hold),
       cmocka_unit_test(test_stop_ends_at_rest),
+      cmocka_unit_test(test_stop_step_split),
       cmocka_unit_test(test_battery_bound_traction_is_the_largest),
       cmocka_unit_test(test_accel_limit_at_the_hold_speed),
       cmocka_unit_test(test_braking_draw_at_the_floor),

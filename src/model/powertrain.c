@@ -67,7 +67,9 @@ static double regen_fade(const aev_brake_params *b, double speed_mps) {
 
 /* The motion of a step with these forces held: a vehicle that would
  * reverse stops within the step and is held, the brakes, then the regen,
- * then the (static) road load giving back what would reverse it. */
+ * then the (static) road load giving back what would reverse it. (A
+ * braking demand comes cut to the force that stops the vehicle, in
+ * split_braking: there the brakes give back only rounding.) */
 typedef struct {
   double drive_n, friction_n, accel_mps2, v1_mps, v_avg_mps;
   aev_road_load road;
@@ -408,6 +410,13 @@ static void split_braking(const aev_powertrain_params *p, const step_ctx *c,
     *friction_n = f;
     return;
   }
+  /* A stop step: braking beyond what ends the step at rest would reverse
+   * the vehicle and is not applied, so the split below is of the braking
+   * that acts. Splitting the whole demand and giving the excess back after
+   * (friction first) let the motor take more than its share, and brake at
+   * a net draw where the share rule leaves it out (docs/model.md §6). */
+  double stop_n = c->m_eff * c->v0 / c->dt_s - f_res;
+  if (brake_n > stop_n) brake_n = stop_n > 0.0 ? stop_n : 0.0;
   double fade = b->regen_enabled ? regen_fade(b, c->v0) : 0.0;
   double v_avg = c->v0 - c->slope * (brake_n + f_res);
   for (int it = 0; it < 60; it++) {
