@@ -1121,11 +1121,16 @@ static void test_exact_driver(void **state) {
 
 /* ==== 10. regen split ==================================================== */
 
+/* Regen fading out from high_mps to low_mps. */
+static void set_regen_fade(aev_vehicle *v, double low_mps, double high_mps) {
+  v->pt.brakes.regen_fade_low_mps = low_mps;
+  v->pt.brakes.regen_fade_high_mps = high_mps;
+}
+
 /* The paper's vehicle with regen fading out between 3 and 1 m/s. */
 static void regen_fade_vehicle(aev_vehicle *v) {
   paper_vehicle(v);
-  v->pt.brakes.regen_fade_low_mps = 1.0;
-  v->pt.brakes.regen_fade_high_mps = 3.0;
+  set_regen_fade(v, 1.0, 3.0);
 }
 
 static void test_regen_split(void **state) {
@@ -2130,6 +2135,40 @@ static void loss_share_vehicle(aev_vehicle *v) {
   v->pt.brakes.regen_share = 1.0;
 }
 
+/* In the regen fade the motor brakes a share of the demand, and whether it
+ * brakes at all (its losses may eat the power) is judged at the force that
+ * share gives, so what reaches the bus is continuous in the speed: where
+ * the motor's efficiency reaches 0 the regen power has fallen to 0. Before,
+ * the first pass took the efficiency at the whole braking torque (here
+ * 1.9 times the faded share's), which reaches 0 at a higher speed, and
+ * the regen power jumped from 0 to 649 W at 1.2767 m/s (-2 m/s^2, the
+ * paper car with the generic loss model, regen_share 1, fade 0.5-2 m/s,
+ * a 15 kN friction brake). Neighbouring speeds 0.1 mm/s apart here differ
+ * by at most 0.4 W. */
+static void test_regen_share_continuous_in_fade(void **state) {
+  (void)state;
+  aev_vehicle v;
+  loss_share_vehicle(&v);
+  set_regen_fade(&v, 0.5, 2.0); /* as vehicles/epa-generic.xml's */
+  v.pt.brakes.max_friction_force_n = 15000.0;
+  const double decels[] = {1.5, 2.0, 3.0};
+  for (size_t k = 0; k < sizeof decels / sizeof decels[0]; k++) {
+    double prev = 0.0, worst = 0.0;
+    for (int i = 0; i <= 15000; i++) {
+      aev_powertrain_state s;
+      state_at(&v, 0.5 + 1e-4 * i, &s);
+      aev_powertrain_input in = accel_input(-decels[k]);
+      aev_powertrain_output o;
+      aev_powertrain_step(&v.pt, &s, &in, 0.1, &o);
+      ASSERT_NEAR(o.accel_mps2, -decels[k], 1e-9);
+      double bus_w = -o.motor_elec_power_w;
+      if (i > 0 && fabs(bus_w - prev) > worst) worst = fabs(bus_w - prev);
+      prev = bus_w;
+    }
+    assert_true(worst < 2.0);
+  }
+}
+
 /* The battery's limits bind with the loss model: the step keeps what the
  * motor and auxiliaries ask of the battery within what it can give and
  * take, so the battery never has to cut the current (which would lose
@@ -2257,8 +2296,7 @@ static void test_decel_limit_in_fade(void **state) {
   (void)state;
   aev_vehicle v;
   loss_share_vehicle(&v);
-  v.pt.brakes.regen_fade_low_mps = 0.5;
-  v.pt.brakes.regen_fade_high_mps = 2.0;
+  set_regen_fade(&v, 0.5, 2.0); /* as vehicles/epa-generic.xml's */
   const double dt = 0.01;
   const double speeds[] = {0.8, 1.0, 1.5, 3.0};
   for (size_t i = 0; i < sizeof speeds / sizeof speeds[0]; i++) {
@@ -2321,6 +2359,7 @@ int main(void) {
       cmocka_unit_test(test_battery_limit_stopping_step),
       cmocka_unit_test(test_regen_limit_not_tracking),
       cmocka_unit_test(test_decel_limit_in_fade),
+      cmocka_unit_test(test_regen_share_continuous_in_fade),
       cmocka_unit_test(test_regen_full_battery_flags),
       cmocka_unit_test(test_motor_overspeed_downhill),
       cmocka_unit_test(test_top_speed),

@@ -419,24 +419,36 @@ static void split_braking(const aev_powertrain_params *p, const step_ctx *c,
   if (brake_n > stop_n) brake_n = stop_n > 0.0 ? stop_n : 0.0;
   double fade = b->regen_enabled ? regen_fade(b, c->v0) : 0.0;
   double v_avg = c->v0 - c->slope * (brake_n + f_res);
+  /* The share the motor's efficiency is taken at: regen_share, or the
+   * last pass's (at first the most, 1). */
+  double share_at = b->regen_share > 0.0 ? b->regen_share : 1.0;
   for (int it = 0; it < 60; it++) {
     double r_prev = r;
     if (v_avg < 0.0) v_avg = 0.5 * c->v0; /* stops within the step */
     if (fade > 0.0) {
-      /* The share that returns regen_efficiency of the braking work to the
-       * bus, with the motor efficiency at the regen operating point. */
-      double torque = (r > 0.0 ? r : brake_n) * eta_t / gr;
-      double eta_m = aev_motor_efficiency(&p->motor, -torque, v_avg * gr);
+      double lim = regen_limit(p, c, v_avg, &by_battery);
+      /* The motor efficiency at the force that share gives (within the
+       * limits): the regen operating point. Taken at the whole braking
+       * torque instead, the motor was let out where its losses eat the
+       * whole demand's power but not its share's: 0 -> 649 W of regen
+       * across 0.1 mm/s of speed in the fade. */
+      double at = share_at * fade * brake_n;
+      if (brake_n - at > f_max) at = brake_n - f_max;
+      if (at > lim) at = lim;
+      double eta_m =
+          aev_motor_efficiency(&p->motor, -at * eta_t / gr, v_avg * gr);
       /* Where the motor's losses eat the whole regen power (a loss model
-       * at low speed) regen returns nothing: friction brakes instead. */
+       * at low speed) regen returns nothing: friction brakes instead. The
+       * share that returns regen_efficiency of the braking work to the
+       * bus is taken at the next pass's operating point. */
       double share = eta_m <= 0.0 ? 0.0
                      : b->regen_share > 0.0
                          ? b->regen_share
                          : b->regen_efficiency / (eta_t * eta_m);
-      share = (share > 1.0 ? 1.0 : share) * fade;
-      double want = share * brake_n;
+      share = share > 1.0 ? 1.0 : share;
+      if (share > 0.0) share_at = share;
+      double want = share * fade * brake_n;
       if (brake_n - want > f_max) want = brake_n - f_max;
-      double lim = regen_limit(p, c, v_avg, &by_battery);
       regen_limited = want > lim;
       r = regen_limited ? lim : want;
     }
