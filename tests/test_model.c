@@ -2316,6 +2316,37 @@ static void test_decel_limit_in_fade(void **state) {
   }
 }
 
+/* Below the fade's low end the motor does not brake, so the deceleration
+ * limit a moving vehicle reports there is the friction brake's and the
+ * road's, unless they stop it within the step (then any deceleration
+ * beyond is met by the stop): asked for, a step delivers it. Before, the
+ * limit counted the regen of the 1 m/s rating: the paper car with the
+ * generic loss model and a 0.5-2 m/s fade reported 3.3 m/s^2 at 0.05-0.5
+ * m/s with dt 0.01 and got 0.72 (800 N of friction and the rolling load);
+ * vehicles/epa-generic.xml 13.1 against 8.2 m/s^2 below dt 0.061 s. */
+static void test_decel_limit_below_fade(void **state) {
+  (void)state;
+  aev_vehicle v;
+  loss_share_vehicle(&v);
+  set_regen_fade(&v, 0.5, 2.0); /* as vehicles/epa-generic.xml's */
+  const double dts[] = {0.01, 0.03, 0.1, 1.0};
+  for (size_t j = 0; j < sizeof dts / sizeof dts[0]; j++)
+    for (int i = 1; i <= 50; i++) {
+      aev_powertrain_state s;
+      state_at(&v, 0.01 * i, &s); /* 0.01 .. 0.5 m/s */
+      double amax, dmax;
+      aev_powertrain_accel_limits(&v.pt, &s, 0.0, dts[j], 0, &amax, &dmax);
+      aev_powertrain_input in = accel_input(-dmax);
+      aev_powertrain_output o;
+      aev_powertrain_step(&v.pt, &s, &in, dts[j], &o);
+      if (s.speed_mps == 0.0)
+        assert_true(0.01 * i / dts[j] <= dmax * (1.0 + 1e-12)); /* a stop */
+      else
+        ASSERT_REL(o.accel_mps2, -dmax, 1e-9);
+      ASSERT_FLAGS_CLEAR(o.flags, AEV_LIMIT_TRACKING);
+    }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_driver_proportional),
@@ -2359,6 +2390,7 @@ int main(void) {
       cmocka_unit_test(test_battery_limit_stopping_step),
       cmocka_unit_test(test_regen_limit_not_tracking),
       cmocka_unit_test(test_decel_limit_in_fade),
+      cmocka_unit_test(test_decel_limit_below_fade),
       cmocka_unit_test(test_regen_share_continuous_in_fade),
       cmocka_unit_test(test_regen_full_battery_flags),
       cmocka_unit_test(test_motor_overspeed_downhill),

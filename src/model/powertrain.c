@@ -665,6 +665,15 @@ void aev_powertrain_accel_limits(const aev_powertrain_params *p,
                                   end.rolling_n + end.aero_n + end.grade_n);
     if (low < d) d = low;
   }
+  /* Moving below the fade's low end the motor does not brake (§6): a step
+   * gives the friction brake and the road load, or a stop where those end
+   * it at rest, which also meets any larger deceleration. Where they do
+   * not, the rating's regen is not there to give (it was reported below
+   * dt 0.061 s for vehicles/epa-generic.xml, 13.1 m/s^2 for 8.2). */
+  if (c.v0 > 0.0 && regen_fade(&p->brakes, c.v0) <= 0.0) {
+    double d_fric = brake_capability(p, &c, 0.0, f_res);
+    if (c.v0 / dt_s > d_fric && d > d_fric) d = d_fric;
+  }
   *max_decel_mps2 = d > 0.0 ? d : 0.0;
 }
 
