@@ -1692,6 +1692,43 @@ static void test_standstill_downhill_hold(void **state) {
   ASSERT_FLAGS_SET(o.flags, AEV_LIMIT_FRICTION);
 }
 
+/* With regen off the battery gains nothing, also where the standing hold's
+ * torque turns: a pull beyond the friction brake and the motor at stall
+ * (-40 %: 5345 N against 800 + 4049 N), or a brake pedal asking for less
+ * than the pull (full pedal, 4647 N, on -35 %: 4717 N), sets the paper car
+ * rolling within the step, and the held torque, generating, returned its
+ * power to the battery: 525 W and 70 W in 1 s steps from rest. The drive
+ * dissipates it (a loss, so the books close); with regen on it is regen. */
+static void test_hold_no_charge_without_regen(void **state) {
+  (void)state;
+  aev_vehicle v;
+  paper_vehicle(&v);
+  const double grades[] = {-0.40, -0.35};
+  aev_powertrain_input ins[2] = {accel_input(0.0), pedal_input(-1.0)};
+  for (int regen = 0; regen < 2; regen++)
+    for (int i = 0; i < 2; i++) {
+      v.pt.brakes.regen_enabled = regen;
+      aev_powertrain_state s;
+      aev_powertrain_output o;
+      state_at(&v, 0.0, &s);
+      ins[i].grade = grades[i];
+      aev_powertrain_step(&v.pt, &s, &ins[i], 1.0, &o);
+      assert_true(s.speed_mps > 0.0);     /* it rolls */
+      assert_true(o.wheel_force_n < 0.0); /* the motor holds its part */
+      assert_true(o.motor_mech_power_w < 0.0);
+      ASSERT_REL(o.motor_elec_power_w, o.motor_mech_power_w + o.motor_loss_w,
+                 ROUNDING);
+      assert_true(o.motor_loss_w >= 0.0);
+      if (regen) {
+        assert_true(o.battery.power_w < 0.0); /* regen, as before */
+      } else {
+        assert_true(o.battery.power_w >= 0.0);
+        assert_true(o.regen_power_w == 0.0);
+        assert_true(s.battery.soc <= v.pt.battery.soc_initial);
+      }
+    }
+}
+
 /* Standing on an uphill: the slope pulls back by its grade force less the
  * static rolling load. The friction brake holds up to its 800 N and the
  * motor the rest, a forward torque at stall, for the exact driver asked to
@@ -2398,6 +2435,7 @@ int main(void) {
       cmocka_unit_test(test_limit_format),
       cmocka_unit_test(test_standstill),
       cmocka_unit_test(test_standstill_downhill_hold),
+      cmocka_unit_test(test_hold_no_charge_without_regen),
       cmocka_unit_test(test_standstill_uphill_hold),
       cmocka_unit_test(test_stop_ends_at_rest),
       cmocka_unit_test(test_stop_step_split),

@@ -303,6 +303,14 @@ static void finish_step(const aev_powertrain_params *p, aev_powertrain_state *s,
   double p_mech = torque * w_avg;
   double eta_m = aev_motor_efficiency(m, torque, w_avg);
   double p_elec = aev_motor_electrical_power_w(m, torque, w_avg, p_mech);
+  /* With regen off the drive feeds nothing to the bus. Its one braking
+   * torque then is the standing hold's (§6), which turns, generating, where
+   * a pull beyond the brakes sets the vehicle rolling within the step: the
+   * drive dissipates that power (a loss), the battery gains nothing. */
+  if (!p->brakes.regen_enabled && p_elec < 0.0) {
+    p_elec = 0.0;
+    eta_m = 0.0;
+  }
   /* Auxiliaries get what the battery can still give beside the motor, and
    * what regen gives them: at the SoC floor they run on regen first. A cut
    * is flagged with the battery limit that made it. */
