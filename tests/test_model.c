@@ -1121,11 +1121,16 @@ static void test_exact_driver(void **state) {
 
 /* ==== 10. regen split ==================================================== */
 
+/* Regen fading out from high_mps to low_mps. */
+static void set_regen_fade(aev_vehicle *v, double low_mps, double high_mps) {
+  v->pt.brakes.regen_fade_low_mps = low_mps;
+  v->pt.brakes.regen_fade_high_mps = high_mps;
+}
+
 /* The paper's vehicle with regen fading out between 3 and 1 m/s. */
 static void regen_fade_vehicle(aev_vehicle *v) {
   paper_vehicle(v);
-  v->pt.brakes.regen_fade_low_mps = 1.0;
-  v->pt.brakes.regen_fade_high_mps = 3.0;
+  set_regen_fade(v, 1.0, 3.0);
 }
 
 static void test_regen_split(void **state) {
@@ -1687,6 +1692,43 @@ static void test_standstill_downhill_hold(void **state) {
   ASSERT_FLAGS_SET(o.flags, AEV_LIMIT_FRICTION);
 }
 
+/* With regen off the battery gains nothing, also where the standing hold's
+ * torque turns: a pull beyond the friction brake and the motor at stall
+ * (-40 %: 5345 N against 800 + 4049 N), or a brake pedal asking for less
+ * than the pull (full pedal, 4647 N, on -35 %: 4717 N), sets the paper car
+ * rolling within the step, and the held torque, generating, returned its
+ * power to the battery: 525 W and 70 W in 1 s steps from rest. The drive
+ * dissipates it (a loss, so the books close); with regen on it is regen. */
+static void test_hold_no_charge_without_regen(void **state) {
+  (void)state;
+  aev_vehicle v;
+  paper_vehicle(&v);
+  const double grades[] = {-0.40, -0.35};
+  aev_powertrain_input ins[2] = {accel_input(0.0), pedal_input(-1.0)};
+  for (int regen = 0; regen < 2; regen++)
+    for (int i = 0; i < 2; i++) {
+      v.pt.brakes.regen_enabled = regen;
+      aev_powertrain_state s;
+      aev_powertrain_output o;
+      state_at(&v, 0.0, &s);
+      ins[i].grade = grades[i];
+      aev_powertrain_step(&v.pt, &s, &ins[i], 1.0, &o);
+      assert_true(s.speed_mps > 0.0);     /* it rolls */
+      assert_true(o.wheel_force_n < 0.0); /* the motor holds its part */
+      assert_true(o.motor_mech_power_w < 0.0);
+      ASSERT_REL(o.motor_elec_power_w, o.motor_mech_power_w + o.motor_loss_w,
+                 ROUNDING);
+      assert_true(o.motor_loss_w >= 0.0);
+      if (regen) {
+        assert_true(o.battery.power_w < 0.0); /* regen, as before */
+      } else {
+        assert_true(o.battery.power_w >= 0.0);
+        assert_true(o.regen_power_w == 0.0);
+        assert_true(s.battery.soc <= v.pt.battery.soc_initial);
+      }
+    }
+}
+
 /* Standing on an uphill: the slope pulls back by its grade force less the
  * static rolling load. The friction brake holds up to its 800 N and the
  * motor the rest, a forward torque at stall, for the exact driver asked to
@@ -1727,6 +1769,60 @@ static void test_stop_ends_at_rest(void **state) {
       assert_true(o.wheel_force_n == 0.0);
       ASSERT_REL(o.battery.power_w, v.pt.auxiliary_power_w, ROUNDING);
     }
+}
+
+/* A stop step (the vehicle reaches rest within it and would reverse) splits
+ * the braking that stops it, not the larger demand: the excess is not
+ * applied at all. Before, the split was of the whole demand and the
+ * friction brake gave its force back first, so the motor took more than
+ * the share rule gives it: with a constant efficiency the step returned
+ * 0.81 of the braking work instead of r = 0.5, and with a loss model, where
+ * the share rule leaves the motor out (its losses exceed what it brakes),
+ * the motor braked at a net draw from the bus (146 J over a UDDS, PI
+ * driver, the paper car with the generic loss model). */
+static void test_stop_step_split(void **state) {
+  (void)state;
+  aev_vehicle v;
+  aev_powertrain_state s;
+  aev_powertrain_output o;
+  const double dt = 0.1;
+  /* constant efficiency: 0.1 m/s, full brake pedal (4647 N); stopping takes
+   * m v0 / dt - road = 1549 - 319 = 1230 N, of which the share 0.617 is
+   * regen and the rest friction, within its 800 N: the return is r */
+  paper_vehicle(&v);
+  state_at(&v, 0.1, &s);
+  aev_powertrain_input in = pedal_input(-1.0);
+  aev_powertrain_step(&v.pt, &s, &in, dt, &o);
+  assert_true(s.speed_mps == 0.0);
+  assert_true(o.friction_force_n > 0.0 && o.friction_force_n < 800.0);
+  double braking_w = (-o.wheel_force_n + o.friction_force_n) * o.avg_speed_mps;
+  ASSERT_REL(-o.motor_elec_power_w / braking_w, 0.5, 1e-9);
+  /* a loss model, regen by efficiency and by share: over stop steps the
+   * friction brake alone can end (stopping force <= 800 N), the motor
+   * draws nothing to brake, and the books close */
+  for (int k = 0; k < 2; k++) {
+    paper_loss_vehicle(&v);
+    if (k) {
+      v.pt.brakes.regen_efficiency = 0.0;
+      v.pt.brakes.regen_share = 1.0;
+    }
+    const double pedals[] = {-0.3, -0.6, -1.0};
+    int n = 0;
+    for (int i = 1; i <= 60; i++)
+      for (size_t j = 0; j < sizeof pedals / sizeof pedals[0]; j++) {
+        const double v0 = 0.001 * i; /* 0.001 .. 0.06 m/s */
+        state_at(&v, v0, &s);
+        in = pedal_input(pedals[j]);
+        aev_powertrain_step(&v.pt, &s, &in, dt, &o);
+        assert_true(s.speed_mps == 0.0);
+        n++;
+        assert_true(o.motor_elec_power_w <= 0.0);
+        ASSERT_NEAR(o.battery.power_w, o.motor_elec_power_w + o.aux_power_w,
+                    1e-9);
+        ASSERT_FLAGS_CLEAR(o.flags, AEV_LIMIT_ANY);
+      }
+    assert_int_equal(n, 180);
+  }
 }
 
 /* With a loss model and the battery's current limit binding, the traction
@@ -2076,6 +2172,40 @@ static void loss_share_vehicle(aev_vehicle *v) {
   v->pt.brakes.regen_share = 1.0;
 }
 
+/* In the regen fade the motor brakes a share of the demand, and whether it
+ * brakes at all (its losses may eat the power) is judged at the force that
+ * share gives, so what reaches the bus is continuous in the speed: where
+ * the motor's efficiency reaches 0 the regen power has fallen to 0. Before,
+ * the first pass took the efficiency at the whole braking torque (here
+ * 1.9 times the faded share's), which reaches 0 at a higher speed, and
+ * the regen power jumped from 0 to 649 W at 1.2767 m/s (-2 m/s^2, the
+ * paper car with the generic loss model, regen_share 1, fade 0.5-2 m/s,
+ * a 15 kN friction brake). Neighbouring speeds 0.1 mm/s apart here differ
+ * by at most 0.4 W. */
+static void test_regen_share_continuous_in_fade(void **state) {
+  (void)state;
+  aev_vehicle v;
+  loss_share_vehicle(&v);
+  set_regen_fade(&v, 0.5, 2.0); /* as vehicles/epa-generic.xml's */
+  v.pt.brakes.max_friction_force_n = 15000.0;
+  const double decels[] = {1.5, 2.0, 3.0};
+  for (size_t k = 0; k < sizeof decels / sizeof decels[0]; k++) {
+    double prev = 0.0, worst = 0.0;
+    for (int i = 0; i <= 15000; i++) {
+      aev_powertrain_state s;
+      state_at(&v, 0.5 + 1e-4 * i, &s);
+      aev_powertrain_input in = accel_input(-decels[k]);
+      aev_powertrain_output o;
+      aev_powertrain_step(&v.pt, &s, &in, 0.1, &o);
+      ASSERT_NEAR(o.accel_mps2, -decels[k], 1e-9);
+      double bus_w = -o.motor_elec_power_w;
+      if (i > 0 && fabs(bus_w - prev) > worst) worst = fabs(bus_w - prev);
+      prev = bus_w;
+    }
+    assert_true(worst < 2.0);
+  }
+}
+
 /* The battery's limits bind with the loss model: the step keeps what the
  * motor and auxiliaries ask of the battery within what it can give and
  * take, so the battery never has to cut the current (which would lose
@@ -2203,8 +2333,7 @@ static void test_decel_limit_in_fade(void **state) {
   (void)state;
   aev_vehicle v;
   loss_share_vehicle(&v);
-  v.pt.brakes.regen_fade_low_mps = 0.5;
-  v.pt.brakes.regen_fade_high_mps = 2.0;
+  set_regen_fade(&v, 0.5, 2.0); /* as vehicles/epa-generic.xml's */
   const double dt = 0.01;
   const double speeds[] = {0.8, 1.0, 1.5, 3.0};
   for (size_t i = 0; i < sizeof speeds / sizeof speeds[0]; i++) {
@@ -2222,6 +2351,37 @@ static void test_decel_limit_in_fade(void **state) {
     ASSERT_REL(o.accel_mps2, -dmax, 1e-6);
     assert_false(o.flags & AEV_LIMIT_TRACKING);
   }
+}
+
+/* Below the fade's low end the motor does not brake, so the deceleration
+ * limit a moving vehicle reports there is the friction brake's and the
+ * road's, unless they stop it within the step (then any deceleration
+ * beyond is met by the stop): asked for, a step delivers it. Before, the
+ * limit counted the regen of the 1 m/s rating: the paper car with the
+ * generic loss model and a 0.5-2 m/s fade reported 3.3 m/s^2 at 0.05-0.5
+ * m/s with dt 0.01 and got 0.72 (800 N of friction and the rolling load);
+ * vehicles/epa-generic.xml 13.1 against 8.2 m/s^2 below dt 0.061 s. */
+static void test_decel_limit_below_fade(void **state) {
+  (void)state;
+  aev_vehicle v;
+  loss_share_vehicle(&v);
+  set_regen_fade(&v, 0.5, 2.0); /* as vehicles/epa-generic.xml's */
+  const double dts[] = {0.01, 0.03, 0.1, 1.0};
+  for (size_t j = 0; j < sizeof dts / sizeof dts[0]; j++)
+    for (int i = 1; i <= 50; i++) {
+      aev_powertrain_state s;
+      state_at(&v, 0.01 * i, &s); /* 0.01 .. 0.5 m/s */
+      double amax, dmax;
+      aev_powertrain_accel_limits(&v.pt, &s, 0.0, dts[j], 0, &amax, &dmax);
+      aev_powertrain_input in = accel_input(-dmax);
+      aev_powertrain_output o;
+      aev_powertrain_step(&v.pt, &s, &in, dts[j], &o);
+      if (s.speed_mps == 0.0)
+        assert_true(0.01 * i / dts[j] <= dmax * (1.0 + 1e-12)); /* a stop */
+      else
+        ASSERT_REL(o.accel_mps2, -dmax, 1e-9);
+      ASSERT_FLAGS_CLEAR(o.flags, AEV_LIMIT_TRACKING);
+    }
 }
 
 int main(void) {
@@ -2267,14 +2427,18 @@ int main(void) {
       cmocka_unit_test(test_battery_limit_stopping_step),
       cmocka_unit_test(test_regen_limit_not_tracking),
       cmocka_unit_test(test_decel_limit_in_fade),
+      cmocka_unit_test(test_decel_limit_below_fade),
+      cmocka_unit_test(test_regen_share_continuous_in_fade),
       cmocka_unit_test(test_regen_full_battery_flags),
       cmocka_unit_test(test_motor_overspeed_downhill),
       cmocka_unit_test(test_top_speed),
       cmocka_unit_test(test_limit_format),
       cmocka_unit_test(test_standstill),
       cmocka_unit_test(test_standstill_downhill_hold),
+      cmocka_unit_test(test_hold_no_charge_without_regen),
       cmocka_unit_test(test_standstill_uphill_hold),
       cmocka_unit_test(test_stop_ends_at_rest),
+      cmocka_unit_test(test_stop_step_split),
       cmocka_unit_test(test_battery_bound_traction_is_the_largest),
       cmocka_unit_test(test_accel_limit_at_the_hold_speed),
       cmocka_unit_test(test_braking_draw_at_the_floor),

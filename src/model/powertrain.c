@@ -67,7 +67,9 @@ static double regen_fade(const aev_brake_params *b, double speed_mps) {
 
 /* The motion of a step with these forces held: a vehicle that would
  * reverse stops within the step and is held, the brakes, then the regen,
- * then the (static) road load giving back what would reverse it. */
+ * then the (static) road load giving back what would reverse it. (A
+ * braking demand comes cut to the force that stops the vehicle, in
+ * split_braking: there the brakes give back only rounding.) */
 typedef struct {
   double drive_n, friction_n, accel_mps2, v1_mps, v_avg_mps;
   aev_road_load road;
@@ -301,6 +303,14 @@ static void finish_step(const aev_powertrain_params *p, aev_powertrain_state *s,
   double p_mech = torque * w_avg;
   double eta_m = aev_motor_efficiency(m, torque, w_avg);
   double p_elec = aev_motor_electrical_power_w(m, torque, w_avg, p_mech);
+  /* With regen off the drive feeds nothing to the bus. Its one braking
+   * torque then is the standing hold's (§6), which turns, generating, where
+   * a pull beyond the brakes sets the vehicle rolling within the step: the
+   * drive dissipates that power (a loss), the battery gains nothing. */
+  if (!p->brakes.regen_enabled && p_elec < 0.0) {
+    p_elec = 0.0;
+    eta_m = 0.0;
+  }
   /* Auxiliaries get what the battery can still give beside the motor, and
    * what regen gives them: at the SoC floor they run on regen first. A cut
    * is flagged with the battery limit that made it. */
@@ -408,26 +418,45 @@ static void split_braking(const aev_powertrain_params *p, const step_ctx *c,
     *friction_n = f;
     return;
   }
+  /* A stop step: braking beyond what ends the step at rest would reverse
+   * the vehicle and is not applied, so the split below is of the braking
+   * that acts. Splitting the whole demand and giving the excess back after
+   * (friction first) let the motor take more than its share, and brake at
+   * a net draw where the share rule leaves it out (docs/model.md §6). */
+  double stop_n = c->m_eff * c->v0 / c->dt_s - f_res;
+  if (brake_n > stop_n) brake_n = stop_n > 0.0 ? stop_n : 0.0;
   double fade = b->regen_enabled ? regen_fade(b, c->v0) : 0.0;
   double v_avg = c->v0 - c->slope * (brake_n + f_res);
+  /* The share the motor's efficiency is taken at: regen_share, or the
+   * last pass's (at first the most, 1). */
+  double share_at = b->regen_share > 0.0 ? b->regen_share : 1.0;
   for (int it = 0; it < 60; it++) {
     double r_prev = r;
     if (v_avg < 0.0) v_avg = 0.5 * c->v0; /* stops within the step */
     if (fade > 0.0) {
-      /* The share that returns regen_efficiency of the braking work to the
-       * bus, with the motor efficiency at the regen operating point. */
-      double torque = (r > 0.0 ? r : brake_n) * eta_t / gr;
-      double eta_m = aev_motor_efficiency(&p->motor, -torque, v_avg * gr);
+      double lim = regen_limit(p, c, v_avg, &by_battery);
+      /* The motor efficiency at the force that share gives (within the
+       * limits): the regen operating point. Taken at the whole braking
+       * torque instead, the motor was let out where its losses eat the
+       * whole demand's power but not its share's: 0 -> 649 W of regen
+       * across 0.1 mm/s of speed in the fade. */
+      double at = share_at * fade * brake_n;
+      if (brake_n - at > f_max) at = brake_n - f_max;
+      if (at > lim) at = lim;
+      double eta_m =
+          aev_motor_efficiency(&p->motor, -at * eta_t / gr, v_avg * gr);
       /* Where the motor's losses eat the whole regen power (a loss model
-       * at low speed) regen returns nothing: friction brakes instead. */
+       * at low speed) regen returns nothing: friction brakes instead. The
+       * share that returns regen_efficiency of the braking work to the
+       * bus is taken at the next pass's operating point. */
       double share = eta_m <= 0.0 ? 0.0
                      : b->regen_share > 0.0
                          ? b->regen_share
                          : b->regen_efficiency / (eta_t * eta_m);
-      share = (share > 1.0 ? 1.0 : share) * fade;
-      double want = share * brake_n;
+      share = share > 1.0 ? 1.0 : share;
+      if (share > 0.0) share_at = share;
+      double want = share * fade * brake_n;
       if (brake_n - want > f_max) want = brake_n - f_max;
-      double lim = regen_limit(p, c, v_avg, &by_battery);
       regen_limited = want > lim;
       r = regen_limited ? lim : want;
     }
@@ -643,6 +672,15 @@ void aev_powertrain_accel_limits(const aev_powertrain_params *p,
     double low = brake_capability(p, &c, BRAKE_RATING_MPS,
                                   end.rolling_n + end.aero_n + end.grade_n);
     if (low < d) d = low;
+  }
+  /* Moving below the fade's low end the motor does not brake (§6): a step
+   * gives the friction brake and the road load, or a stop where those end
+   * it at rest, which also meets any larger deceleration. Where they do
+   * not, the rating's regen is not there to give (it was reported below
+   * dt 0.061 s for vehicles/epa-generic.xml, 13.1 m/s^2 for 8.2). */
+  if (c.v0 > 0.0 && regen_fade(&p->brakes, c.v0) <= 0.0) {
+    double d_fric = brake_capability(p, &c, 0.0, f_res);
+    if (c.v0 / dt_s > d_fric && d > d_fric) d = d_fric;
   }
   *max_decel_mps2 = d > 0.0 ? d : 0.0;
 }
