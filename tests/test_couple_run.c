@@ -168,45 +168,63 @@ static void test_no_stop(void **state) {
   assert_int_equal(s.steps, 10);
 }
 
-/* Each vehicle's start SoC, by its number (carI). */
+/* Each vehicle's start and end SoC and distance, by its number (carI). */
 typedef struct {
-  double soc_start[8];
+  double soc_start[8], soc_end[8], distance_m[8];
 } start_socs;
 
 static int record_start(void *user, const aev_couple_vehicle *v) {
   start_socs *r = user;
   int car = atoi(v->id + 3);
-  if (car >= 0 && car < 8) r->soc_start[car] = v->soc_start;
+  if (car >= 0 && car < 8) {
+    r->soc_start[car] = v->soc_start;
+    r->soc_end[car] = v->soc_end;
+    r->distance_m[car] = v->distance_m;
+  }
   return 0;
 }
 
 /* A run whose cars carry SUMO's battery device at the charges of SCRIPT,
- * with the options' sets (n of them): each car's start SoC in r. */
-static aev_status run_charges(const char *name, const char *script,
-                              const char *const *sets, int n, start_socs *r,
-                              aev_couple_summary *s, aev_error *err) {
+ * with the options' sets (n of them) and --on-empty policy: each car's
+ * start SoC in r; dir (when not NULL) gets the outdir. */
+static aev_status run_charges_policy(const char *name, const char *script,
+                                     const char *const *sets, int n,
+                                     aev_empty_policy policy, start_socs *r,
+                                     aev_couple_summary *s, aev_error *err,
+                                     char *dir_out) {
   char dir[256];
   aev_couple_options o;
   fake_options(name, script, dir, sizeof dir, &o);
   o.sets = sets;
   o.n_sets = n;
+  o.on_empty = policy;
   o.on_vehicle = record_start;
   o.user = r;
   for (int i = 0; i < 8; i++)
-    r->soc_start[i] = -1.0;
+    r->soc_start[i] = r->soc_end[i] = r->distance_m[i] = -1.0;
   aev_status st = aev_couple_run(&o, s, err);
   if (st == AEV_OK) {
     const char *run = text_of(dir, "run.json");
-    char want[160];
+    char want[256];
     snprintf(want, sizeof want,
              "\"start_soc\": {\"from_battery_device\": %ld, "
              "\"from_soc_initial\": %ld, \"battery_device_overridden\": %ld, "
-             "\"pack_mismatches\": %ld}",
+             "\"pack_mismatches\": %ld, \"below_floor\": %ld, "
+             "\"above_soc_max\": %ld}",
              s->soc_from_device, s->vehicles_equipped - s->soc_from_device,
-             s->soc_device_overridden, s->pack_mismatches);
+             s->soc_device_overridden, s->pack_mismatches, s->soc_below_floor.n,
+             s->soc_above_max.n);
     assert_contains(run, want);
   }
+  if (dir_out) snprintf(dir_out, 256, "%s", dir);
   return st;
+}
+
+static aev_status run_charges(const char *name, const char *script,
+                              const char *const *sets, int n, start_socs *r,
+                              aev_couple_summary *s, aev_error *err) {
+  return run_charges_policy(name, script, sets, n, AEV_EMPTY_STOP, r, s, err,
+                            NULL);
 }
 
 /* A run of SCRIPT with the options' sets that ends well, the cars' start
@@ -265,38 +283,134 @@ static void test_start_soc_set_wins(void **state) {
                 sets, 1, want, 2, 0, 1, 1, &s);
 }
 
-/* A charge that is no start SoC of the vehicle's window (at or below its
- * floor soc_min 0.1, negative, above its soc_max) stops the run when the
- * vehicle departs, naming it, the figures and the window. */
-static void test_start_soc_outside_window(void **state) {
+/* A device charge at or below the floor soc_min 0.1 (car 1 at it, car 2
+ * below it) is taken as it is: with --on-empty stop such a car has no
+ * traction from its departure, is halted and stranded where it departs
+ * (the fake's car stands at its departure), and draws nothing; the normal
+ * car 0 drives. Counted, the first named. (Until 2026-12-24 such a charge
+ * stopped the run, exit 3.) */
+static void test_start_soc_below_floor_stop(void **state) {
   (void)state;
-  static const char *const charges[] = {"4000", "-5", "2000"};
-  static const char *const sets[] = {"battery.soc_max=0.95"};
-  for (int i = 0; i < 3; i++) {
-    char script[128];
+  start_socs r;
+  aev_couple_summary s;
+  aev_error err;
+  char dir[256];
+  assert_int_equal(run_charges_policy("soc-below-stop",
+                                      "vehicles=3,steps=10,battery=40000,"
+                                      "charges=20000/4000/2000",
+                                      NULL, 0, AEV_EMPTY_STOP, &r, &s, &err,
+                                      dir),
+                   AEV_OK);
+  assert_float_equal(r.soc_start[0], 0.5, 1e-12);
+  assert_float_equal(r.soc_start[1], 0.1, 1e-12);
+  assert_float_equal(r.soc_start[2], 0.05, 1e-12);
+  assert_true(r.distance_m[0] > 20.0);
+  assert_float_equal(r.distance_m[1], 0.0, 1e-12);
+  assert_float_equal(r.distance_m[2], 0.0, 1e-12);
+  assert_float_equal(r.soc_end[1], 0.1, 1e-12); /* no draw at the floor */
+  assert_float_equal(r.soc_end[2], 0.05, 1e-12);
+  assert_true(r.soc_end[0] < 0.5);
+  assert_int_equal(s.soc_from_device, 3);
+  assert_int_equal(s.soc_below_floor.n, 2);
+  assert_int_equal(s.soc_above_max.n, 0);
+  assert_string_equal(s.soc_below_floor.id, "car1");
+  assert_string_equal(s.soc_below_floor.type_id, "car");
+  assert_float_equal(s.soc_below_floor.soc, 0.1, 1e-12);
+  assert_float_equal(s.soc_below_floor.limit, 0.1, 1e-12);
+  assert_int_equal(s.strandings, 2);
+  assert_float_equal(s.soc_min, 0.05, 1e-12);
+  /* stranded the step after departure (car i departs at step i + 1), at
+   * its start SoC */
+  const char *strand = text_of(dir, "strandings.csv");
+  assert_contains(strand, "3.000,car1,stranded,");
+  assert_contains(strand, "4.000,car2,stranded,");
+  assert_contains(strand, ",0.100000");
+  assert_contains(strand, ",0.050000");
+}
+
+/* With --on-empty limp the car below the floor drives on its reserve,
+ * down from its start SoC; with ignore it drives on below the floor. */
+static void test_start_soc_below_floor_limp_ignore(void **state) {
+  (void)state;
+  static const aev_empty_policy policies[] = {AEV_EMPTY_LIMP, AEV_EMPTY_IGNORE};
+  static const char *const events[] = {"2.000,car1,limp,",
+                                       "2.000,car1,floor-ignored,"};
+  for (int i = 0; i < 2; i++) {
     start_socs r;
     aev_couple_summary s;
     aev_error err;
-    snprintf(script, sizeof script,
-             "vehicles=2,steps=10,battery=40000,charges=20000/%s", charges[i]);
-    /* the last: car 1 is full (40000 Wh), above soc_max 0.95 */
-    aev_status st =
-        i < 2 ? run_charges("soc-outside", script, NULL, 0, &r, &s, &err)
-              : run_charges("soc-outside",
-                            "vehicles=2,steps=10,battery=40000,"
-                            "charges=20000",
-                            sets, 1, &r, &s, &err);
+    char dir[256];
+    assert_int_equal(run_charges_policy("soc-below-limp",
+                                        "vehicles=2,steps=10,battery=40000,"
+                                        "charges=20000/2000",
+                                        NULL, 0, policies[i], &r, &s, &err,
+                                        dir),
+                     AEV_OK);
+    assert_float_equal(r.soc_start[1], 0.05, 1e-12);
+    assert_true(r.distance_m[1] > 20.0);
+    assert_true(r.soc_end[1] < 0.05);
+    assert_true(r.soc_end[1] > 0.0);
+    assert_int_equal(s.soc_below_floor.n, 1);
+    /* at its departure (step 2) */
+    assert_contains(text_of(dir, "strandings.csv"), events[i]);
+  }
+}
+
+/* A charge above soc_max (SUMO holds at most its maximum, so only with
+ * soc_max < 1: car 1 is full, 40000 Wh, soc_max 0.95) starts at soc_max,
+ * counted. (Until 2026-12-24 it stopped the run, exit 3.) */
+static void test_start_soc_above_max(void **state) {
+  (void)state;
+  static const char *const sets[] = {"battery.soc_max=0.95"};
+  start_socs r;
+  aev_couple_summary s;
+  aev_error err;
+  assert_int_equal(run_charges("soc-above",
+                               "vehicles=2,steps=10,battery=40000,"
+                               "charges=20000",
+                               sets, 1, &r, &s, &err),
+                   AEV_OK);
+  assert_float_equal(r.soc_start[0], 0.5, 1e-12);
+  assert_float_equal(r.soc_start[1], 0.95, 1e-12);
+  assert_int_equal(s.soc_above_max.n, 1);
+  assert_int_equal(s.soc_below_floor.n, 0);
+  assert_string_equal(s.soc_above_max.id, "car1");
+  assert_float_equal(s.soc_above_max.soc, 1.0, 1e-12);
+  assert_float_equal(s.soc_above_max.limit, 0.95, 1e-12);
+}
+
+/* A negative charge is no charge a battery holds: the run stops when the
+ * vehicle departs, naming it and the figures; --set battery.soc_initial
+ * still wins over it. (The fake's "inf" is a full device, so the check of
+ * a non-finite charge is not driven from here.) */
+static void test_start_soc_negative(void **state) {
+  (void)state;
+  {
+    start_socs r;
+    aev_couple_summary s;
+    aev_error err;
+    aev_status st = run_charges("soc-negative",
+                                "vehicles=2,steps=10,battery=40000,"
+                                "charges=20000/-5",
+                                NULL, 0, &r, &s, &err);
     assert_int_equal(st, AEV_ERR_RANGE);
     assert_int_equal(s.completed, 0);
-    assert_contains(err.message, "vehicle 'car1' (vType 'car', t = 2.00 s): "
-                                 "SUMO's battery device holds "
-                                 "actualBatteryCapacity ");
-    assert_contains(err.message, "of maximumBatteryCapacity 40000.00 Wh");
-    assert_contains(err.message, i < 2 ? "soc_min 0.1 and at most soc_max 1 of"
-                                       : "soc_max 0.95 of");
-    assert_contains(err.message, "paper-aev.xml");
+    assert_string_equal(
+        err.message,
+        "vehicle 'car1' (vType 'car', t = 2.00 s): SUMO's battery device "
+        "holds actualBatteryCapacity -5.00 Wh of maximumBatteryCapacity "
+        "40000.00 Wh: a charge must be finite and not negative (give the "
+        "vehicle or its vType an actualBatteryCapacity from 0 to its "
+        "maximumBatteryCapacity, or start every vehicle from one SoC with "
+        "--set battery.soc_initial=X)");
     assert_float_equal(r.soc_start[0], 0.5, 1e-12); /* its row was written */
   }
+  static const char *const sets[] = {"battery.soc_initial=0.7"};
+  static const double want[] = {0.7, 0.7};
+  aev_couple_summary s;
+  expect_starts("soc-negative-set",
+                "vehicles=2,steps=10,battery=40000,charges=20000/-5", sets, 1,
+                want, 2, 0, 2, 2, &s);
 }
 
 int main(void) {
@@ -308,7 +422,10 @@ int main(void) {
       cmocka_unit_test(test_start_soc_from_device),
       cmocka_unit_test(test_start_soc_same_pack),
       cmocka_unit_test(test_start_soc_set_wins),
-      cmocka_unit_test(test_start_soc_outside_window),
+      cmocka_unit_test(test_start_soc_below_floor_stop),
+      cmocka_unit_test(test_start_soc_below_floor_limp_ignore),
+      cmocka_unit_test(test_start_soc_above_max),
+      cmocka_unit_test(test_start_soc_negative),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

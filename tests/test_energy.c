@@ -13,6 +13,7 @@
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include <cmocka.h>
 
@@ -324,6 +325,61 @@ static void test_balance_to_soc_floor(void **state) {
   aev_cycle_free(&c);
 }
 
+/* A vehicle that starts below its floor (a SUMO battery device's charge,
+ * docs/coupling.md "Start SoC"): the battery gives no traction power and
+ * no auxiliaries below soc_min, SoC never falls below its start, regen
+ * still charges, and the books close step by step: what leaves the cells
+ * equals the losses plus the wheel work, and the charge counted equals the
+ * change of SoC. Traction cut or not, the same. */
+static void test_start_below_floor(void **state) {
+  (void)state;
+  for (int cut = 0; cut < 2; cut++) {
+    aev_vehicle v;
+    paper_vehicle(&v);
+    v.pt.auxiliary_power_w = 300.0;
+    const aev_battery_params *b = &v.pt.battery;
+    aev_powertrain_state st;
+    memset(&st, 0, sizeof st);
+    st.speed_mps = 20.0;
+    st.battery.soc = 0.5 * b->soc_min; /* 0.05 under a floor of 0.1 */
+    double soc0 = st.battery.soc, dt = 0.1, chem = 0.0, other = 0.0;
+    double ah = 0.0, regen_soc = 0.0;
+    for (int k = 0; k < 300; k++) {
+      /* 2 s asking to speed up, 25 s braking (to a stop), 3 s asking again */
+      int drive = k < 20 || k >= 270;
+      aev_powertrain_input in = {0};
+      aev_powertrain_output o;
+      in.mode = AEV_DEMAND_ACCEL;
+      in.accel_mps2 = drive ? 1.0 : -2.0;
+      in.traction_cut = cut;
+      double before = st.battery.soc;
+      aev_powertrain_step(&v.pt, &st, &in, dt, &o);
+      if (k < 20) {
+        /* below the floor: nothing drawn, not even for the auxiliaries */
+        assert_true(o.battery.current_a <= 0.0);
+        assert_true(o.accel_mps2 < 0.0);
+        assert_true(st.battery.soc >= before);
+      }
+      if (!drive && st.battery.soc > before) regen_soc = 1.0;
+      assert_true(st.battery.soc >= soc0 - 1e-15);
+      assert_true(st.battery.soc < b->soc_min || k >= 20);
+      chem += o.battery.chemical_power_w * dt;
+      other += (o.battery.loss_w + o.aux_power_w + o.motor_loss_w +
+                o.transmission_loss_w + o.wheel_power_w) *
+               dt;
+      double eta = o.battery.current_a < 0.0 ? b->coulombic_efficiency : 1.0;
+      ah += eta * o.battery.current_a * dt / 3600.0;
+    }
+    printf("  traction cut %d: SoC %.6f -> %.6f (floor %g), chemical %.1f J, "
+           "residual %.2e J\n",
+           cut, soc0, st.battery.soc, b->soc_min, chem, chem - other);
+    assert_true(regen_soc > 0.0);       /* regen charged */
+    assert_true(st.battery.soc > soc0); /* and kept */
+    assert_true(fabs(chem - other) < 1e-9 * fabs(chem) + 1e-9);
+    assert_true(fabs((soc0 - st.battery.soc) * b->capacity_ah - ah) < 1e-12);
+  }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_balance_paper_udds_pi),
@@ -334,6 +390,7 @@ int main(void) {
       cmocka_unit_test(test_balance_battery_limits_bind),
       cmocka_unit_test(test_balance_to_soc_floor),
       cmocka_unit_test(test_pi_holds_at_a_stop),
+      cmocka_unit_test(test_start_below_floor),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

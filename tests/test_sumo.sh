@@ -1184,7 +1184,8 @@ want = {"half": 0.5, "quarter": 0.25, "nodevice": 0.9}
 assert all(abs(start[k] - v) < 1e-9 for k, v in want.items()), start
 summary = json.load(open(d + ".json"))["start_soc"]
 assert summary == {"from_battery_device": 2, "from_soc_initial": 1,
-                   "battery_device_overridden": 0, "pack_mismatches": 2}, summary
+                   "battery_device_overridden": 0, "pack_mismatches": 2,
+                   "below_floor": 0, "above_soc_max": 0}, summary
 assert json.load(open(d + "/run.json"))["start_soc"] == summary
 err = open(d + ".err").read()
 assert "warning: SUMO's battery device capacity differs from the vehicle file's pack by more than 5 % for 2 equipped vehicles, e.g. 'half': maximumBatteryCapacity 40000 Wh, pack (capacity_ah x nominal_voltage_v) 77760 Wh" in err, err
@@ -1198,6 +1199,90 @@ PYEOF
       ok "start SoC from the battery device ($backend): 0.5, 0.25 and soc_initial 0.9 without it; counted, pack mismatch warned; SUMO's device starts there"
     else
       fail "start SoC from the battery device ($backend)" "see above"
+    fi
+  fi
+done
+
+# A fleet whose charges are spread through SUMO's parameters, one car at
+# SoC 0.05 under the paper car's floor soc_min 0.1 (until 2026-12-24 that
+# car stopped the whole run, exit 3): the run goes on. With --on-empty stop
+# the low car is empty from its departure, halted and stranded where it
+# departs, at its start SoC; the normal car drives its route. With limp the
+# low car drives on its reserve, at most --limp-kmh. Counted and warned
+# once. The devices are of the pack's size (77760 Wh): no pack warning.
+D=$TMP/batt-low
+mkdir -p "$D-sc"
+cat >"$D-sc/low.rou.xml" <<'XML'
+<routes>
+  <vType id="batt" vClass="passenger" sigma="0" emissionClass="Energy/unknown">
+    <param key="has.battery.device" value="true"/>
+    <param key="maximumBatteryCapacity" value="77760"/>
+    <param key="actualBatteryCapacity" value="38880"/>
+  </vType>
+  <route id="r" edges="flat"/>
+  <vehicle id="normal" type="batt" route="r" depart="0" departPos="0" departSpeed="0"/>
+  <vehicle id="low" type="batt" route="r" depart="5" departPos="0" departSpeed="0">
+    <param key="actualBatteryCapacity" value="3888"/>
+  </vehicle>
+</routes>
+XML
+cat >"$D-sc/low.sumocfg" <<XML
+<configuration>
+  <input><net-file value="$SRC/nets/straight/straight.net.xml"/><route-files value="low.rou.xml"/></input>
+  <report><no-step-log value="true"/></report>
+</configuration>
+XML
+for spec in "stop libsumo" "stop traci" "limp libsumo"; do
+  read -r policy backend <<<"$spec"
+  mkdir -p "$D-$policy-$backend"
+  if sumo_run "a device charge below the floor ($policy, $backend)" "$D-$policy-$backend" \
+    -c "$D-sc/low.sumocfg" --vehicle "$VEH" --backend "$backend" --end 120 --trace-period 0 \
+    --on-empty "$policy"; then
+    if got=$(python3 - "$D-$policy-$backend" "$policy" 2>&1 <<'PYEOF'
+import csv, json, sys
+d, policy = sys.argv[1:3]
+veh = {r["id"]: r for r in csv.DictReader(open(d + "/vehicles.csv"))}
+low, normal = veh["low"], veh["normal"]
+assert abs(float(low["soc_start"]) - 0.05) < 1e-9, low
+assert abs(float(normal["soc_start"]) - 0.5) < 1e-9, normal
+assert float(normal["distance_m"]) > 1000 and normal["completed"] == "1", normal
+events = [r for r in csv.DictReader(open(d + "/strandings.csv")) if r["id"] == "low"]
+trace = [r for r in csv.DictReader(open(d + "/soc-trace.csv")) if r["id"] == "low"]
+vmax = max(float(r["speed_mps"]) for r in trace)
+if policy == "stop":
+    # stranded at its departure (pos 0), at its start SoC, drawing nothing
+    assert [e["event"] for e in events] == ["stranded"], events
+    e = events[0]
+    assert float(e["pos_m"]) < 1.0 and abs(float(e["soc"]) - 0.05) < 1e-6, e
+    assert float(e["time_s"]) <= 7.0, e
+    assert float(low["distance_m"]) < 1.0, low
+    assert float(low["energy_out_wh"]) < 1e-6, low
+    assert abs(float(low["soc_end"]) - 0.05) < 1e-9, low
+else:
+    assert events[0]["event"] == "limp" and float(events[0]["time_s"]) == 5.0, events
+    assert vmax <= 20 / 3.6 + 0.01, vmax
+    assert float(low["distance_m"]) > 300, low
+    assert float(low["soc_end"]) < 0.05, low
+summary = json.load(open(d + ".json"))["start_soc"]
+assert summary == {"from_battery_device": 2, "from_soc_initial": 0,
+                   "battery_device_overridden": 0, "pack_mismatches": 0,
+                   "below_floor": 1, "above_soc_max": 0}, summary
+assert json.load(open(d + "/run.json"))["start_soc"] == summary
+err = open(d + ".err").read()
+warn = ("warning: SUMO's battery device charge is at or below the vehicle file's "
+        "floor soc_min for 1 equipped vehicle, e.g. 'low' (vType 'batt'): SoC "
+        "0.0500, soc_min 0.1. Such a vehicle starts at that SoC, empty, and "
+        "--on-empty applies from its departure: " + policy + ":")
+assert err.count("warning: SUMO's battery device charge") == 1 and warn in err, err
+assert "capacity differs" not in err, err
+print("low car: %s, %.1f m, SoC %s -> %s, top %.2f m/s; normal car %.0f m" % (
+    events[0]["event"], float(low["distance_m"]), low["soc_start"], low["soc_end"],
+    vmax, float(normal["distance_m"])))
+PYEOF
+    ); then
+      ok "a device charge below the floor ($policy, $backend): exit 0, $got; counted, warned once"
+    else
+      fail "a device charge below the floor ($policy, $backend)" "$got"
     fi
   fi
 done

@@ -139,6 +139,16 @@ void aev_couple_options_init(aev_couple_options *o);
 #define AEV_SUMO_MAX_SPEED_MPS 150.0
 #define AEV_SUMO_MAX_SLOPE_DEG 45.0
 
+/* Vehicles whose SUMO battery device charge is outside their vehicle
+ * file's SoC window (docs/coupling.md, "Start SoC"): how many, and the
+ * first of them: its SoC (the device's charge over its capacity) and the
+ * bound it is beyond (soc_min or soc_max). */
+typedef struct {
+  long n;
+  char id[64], type_id[64];
+  double soc, limit;
+} aev_couple_soc_outside;
+
 typedef struct {
   int completed; /* 1: ran to its end; 0: stopped by an error */
   /* With AEV_ERR_INTERRUPTED: 1 when the stop came before the first step,
@@ -192,6 +202,11 @@ typedef struct {
   long pack_mismatches;
   char pack_mismatch_id[64];
   double pack_mismatch_device_wh, pack_mismatch_pack_wh;
+  /* Device charges outside the vehicle file's SoC window: at or below its
+   * floor soc_min (the vehicle starts there, empty from its departure, and
+   * --on-empty applies at once), and above its soc_max (it starts at
+   * soc_max); each with the first such vehicle. */
+  aev_couple_soc_outside soc_below_floor, soc_above_max;
   /* The sampling period used: --trace-period rounded to a whole number of
    * SUMO steps (at least one) when it is not one; 0: every step. */
   double trace_period_s;

@@ -675,44 +675,120 @@ static double checked_slope(run_ctx *c, fleet_entry *e, double deg,
 
 /* The start SoC: that of SUMO's battery device, when the vehicle has one
  * with a charge and no battery.soc_initial among the options' sets fixes
- * it, else the vehicle file's soc_initial. A device charge must be one the
- * file's soc_initial could be (above soc_min, up to soc_max): a vehicle
- * that starts at its floor cannot drive. A device capacity off the pack's
- * energy is counted, for the warning. */
+ * it, else the vehicle file's soc_initial. A device charge at or below the
+ * file's floor soc_min is taken as it is: the vehicle is empty from its
+ * departure and the --on-empty policy applies at once. One above soc_max
+ * (SUMO's charge is at most its maximum, so only with soc_max < 1) starts
+ * at soc_max. Both are counted, for the warnings, and so is a device
+ * capacity off the pack's energy. A negative or non-finite charge is an
+ * input error. */
 static aev_status start_soc(run_ctx *c, const vdef *d, const char *id,
                             const aev_sumo_vehicle_info *info, double t,
                             double *soc, aev_error *err) {
   const aev_battery_params *b = &d->v.pt.battery;
+  aev_couple_summary *s = c->sum;
   double max_wh = info->battery_max_wh, now_wh = info->battery_actual_wh;
   *soc = b->soc_initial;
   if (!info->has_battery || !(max_wh > 0.0)) return AEV_OK;
   if (fabs(max_wh - d->capacity_wh) >
           AEV_COUPLE_PACK_TOLERANCE * d->capacity_wh &&
-      c->sum->pack_mismatches++ == 0) {
-    snprintf(c->sum->pack_mismatch_id, sizeof c->sum->pack_mismatch_id, "%s",
-             id);
-    c->sum->pack_mismatch_device_wh = max_wh;
-    c->sum->pack_mismatch_pack_wh = d->capacity_wh;
+      s->pack_mismatches++ == 0) {
+    snprintf(s->pack_mismatch_id, sizeof s->pack_mismatch_id, "%s", id);
+    s->pack_mismatch_device_wh = max_wh;
+    s->pack_mismatch_pack_wh = d->capacity_wh;
   }
   if (isnan(now_wh)) return AEV_OK;
   if (c->soc_set) {
-    c->sum->soc_device_overridden++;
+    s->soc_device_overridden++;
     return AEV_OK;
   }
-  double x = now_wh / max_wh;
-  if (!(x > b->soc_min && x <= b->soc_max))
+  if (!isfinite(now_wh) || !isfinite(max_wh) || now_wh < 0.0)
     return aev_error_set(
         err, AEV_ERR_RANGE,
         "vehicle '%s' (vType '%s', t = %.2f s): SUMO's battery device "
         "holds actualBatteryCapacity %.2f Wh of maximumBatteryCapacity "
-        "%.2f Wh, SoC %.4f: a start SoC must be above soc_min %g and at "
-        "most soc_max %g of %s (give the vehicle or its vType another "
-        "actualBatteryCapacity, or start every vehicle from one SoC with "
+        "%.2f Wh: a charge must be finite and not negative (give the "
+        "vehicle or its vType an actualBatteryCapacity from 0 to its "
+        "maximumBatteryCapacity, or start every vehicle from one SoC with "
         "--set battery.soc_initial=X)",
-        id, info->type_id, t, now_wh, max_wh, x, b->soc_min, b->soc_max,
-        d->path);
-  *soc = x;
-  c->sum->soc_from_device++;
+        id, info->type_id, t, now_wh, max_wh);
+  double x = now_wh / max_wh;
+  aev_couple_soc_outside *out = NULL;
+  if (x <= b->soc_min)
+    out = &s->soc_below_floor;
+  else if (x > b->soc_max)
+    out = &s->soc_above_max;
+  if (out && out->n++ == 0) {
+    snprintf(out->id, sizeof out->id, "%s", id);
+    snprintf(out->type_id, sizeof out->type_id, "%s", info->type_id);
+    out->soc = x;
+    out->limit = x <= b->soc_min ? b->soc_min : b->soc_max;
+  }
+  *soc = x > b->soc_max ? b->soc_max : x;
+  s->soc_from_device++;
+  return AEV_OK;
+}
+
+/* A stranded vehicle is parked where it stands with a SUMO stop, so that
+ * SUMO does not teleport it for waiting too long. Junction lanes take no
+ * stops: there it stays held by its zero speed alone. When SUMO refuses the
+ * stop, the vehicle is held the same way and the refusal is recorded (event
+ * park-refused): SUMO may then teleport it after --time-to-teleport. */
+static aev_status park(run_ctx *c, fleet_entry *e, double t,
+                       const aev_sumo_vehicle_state *vs, aev_error *err) {
+  const char *lane = vs->lane_id;
+  const char *us = strrchr(lane, '_');
+  if (lane[0] == ':' || !us) return AEV_OK;
+  if (c->api->set_stop(c->sim, e->id, vs->road_id, vs->lane_pos_m + 0.01,
+                       atoi(us + 1), STRANDED_FOR_S) == 0)
+    return AEV_OK;
+  return record_event(c, e, t, "park-refused", vs->road_id, vs->lane_pos_m,
+                      err);
+}
+
+/* The SoC floor: what the vehicle does next depends on the policy. */
+static aev_status check_empty(run_ctx *c, fleet_entry *e, double t,
+                              const aev_sumo_vehicle_state *vs,
+                              aev_error *err) {
+  const aev_couple_options *o = c->o;
+  double floor = e->active->pt.battery.soc_min;
+  if (e->empty == EMPTY_HALTING && vs->speed_mps < STOPPED_MPS) {
+    e->empty = EMPTY_STRANDED;
+    aev_status st =
+        record_event(c, e, t, "stranded", vs->road_id, vs->lane_pos_m, err);
+    return st == AEV_OK ? park(c, e, t, vs, err) : st;
+  }
+  if (e->limp_cap_pending) {
+    aev_status st = lower_limp_cap(c, e, err);
+    if (st != AEV_OK) return st;
+  }
+  if (e->st.battery.soc > floor + SOC_EPS) return AEV_OK;
+  if (e->empty == EMPTY_NO && o->on_empty == AEV_EMPTY_LIMP) {
+    e->empty = EMPTY_LIMP;
+    e->active = &e->def->limp;
+    /* from the speed it drives at now, down by LIMP_DECEL_MPS2 a second */
+    e->limp_cap_mps = vs->speed_mps > o->limp_speed_mps
+                          ? vs->speed_mps + LIMP_DECEL_MPS2 * c->dt_s
+                          : o->limp_speed_mps + LIMP_DECEL_MPS2 * c->dt_s;
+    e->limp_cap_pending = 1;
+    aev_status st = lower_limp_cap(c, e, err);
+    if (st != AEV_OK) return st;
+    return record_event(c, e, t, "limp", vs->road_id, vs->lane_pos_m, err);
+  }
+  if (e->empty == EMPTY_NO && o->on_empty == AEV_EMPTY_IGNORE) {
+    e->empty = EMPTY_IGNORED;
+    e->active = &e->def->ignore;
+    return record_event(c, e, t, "floor-ignored", vs->road_id, vs->lane_pos_m,
+                        err);
+  }
+  if (e->empty == EMPTY_NO || e->empty == EMPTY_LIMP) {
+    /* No traction any more: brake to a halt (at the braking limit) and
+     * stay there. */
+    e->empty = EMPTY_HALTING;
+    e->limp_cap_pending = 0;
+    if (c->api->set_speed(c->sim, e->id, 0.0) != 0)
+      return sumo_fail(c, "setSpeed for ", e->id, err);
+  }
   return AEV_OK;
 }
 
@@ -777,81 +853,21 @@ static aev_status on_departed(run_ctx *c, const char *id, double t,
   if (d->top_speed_mps < info.max_speed_mps &&
       c->api->set_max_speed(c->sim, id, d->top_speed_mps) != 0)
     return sumo_fail(c, "setMaxSpeed for ", id, err);
-  st = send_limits(c, e, info.speed_mps, err);
-  if (st == AEV_OK) st = publish_soc(c, e, err);
-  /* The departure sample starts the vehicle's trace: where it was inserted,
-   * at what speed. */
+  /* Where it was inserted, at what speed: for the departure sample, which
+   * starts the vehicle's trace, and for the floor's event of a vehicle
+   * that departs at its floor (a device charge there), to which the
+   * --on-empty policy applies at once, before the first limits. */
   aev_sumo_vehicle_state here;
   memset(&here, 0, sizeof here);
   here.id = e->id;
   here.speed_mps = info.speed_mps;
-  if (st == AEV_OK && c->api->position(c->sim, id, &here) != 0)
-    st = sumo_fail(c, "reading the position of ", id, err);
+  if (c->api->position(c->sim, id, &here) != 0)
+    return sumo_fail(c, "reading the position of ", id, err);
+  st = check_empty(c, e, t, &here, err);
+  if (st == AEV_OK) st = send_limits(c, e, info.speed_mps, err);
+  if (st == AEV_OK) st = publish_soc(c, e, err);
   if (st == AEV_OK) st = write_sample(c, e, t, &here, NULL, err);
   return st;
-}
-
-/* A stranded vehicle is parked where it stands with a SUMO stop, so that
- * SUMO does not teleport it for waiting too long. Junction lanes take no
- * stops: there it stays held by its zero speed alone. When SUMO refuses the
- * stop, the vehicle is held the same way and the refusal is recorded (event
- * park-refused): SUMO may then teleport it after --time-to-teleport. */
-static aev_status park(run_ctx *c, fleet_entry *e, double t,
-                       const aev_sumo_vehicle_state *vs, aev_error *err) {
-  const char *lane = vs->lane_id;
-  const char *us = strrchr(lane, '_');
-  if (lane[0] == ':' || !us) return AEV_OK;
-  if (c->api->set_stop(c->sim, e->id, vs->road_id, vs->lane_pos_m + 0.01,
-                       atoi(us + 1), STRANDED_FOR_S) == 0)
-    return AEV_OK;
-  return record_event(c, e, t, "park-refused", vs->road_id, vs->lane_pos_m,
-                      err);
-}
-
-/* The SoC floor: what the vehicle does next depends on the policy. */
-static aev_status check_empty(run_ctx *c, fleet_entry *e, double t,
-                              const aev_sumo_vehicle_state *vs,
-                              aev_error *err) {
-  const aev_couple_options *o = c->o;
-  double floor = e->active->pt.battery.soc_min;
-  if (e->empty == EMPTY_HALTING && vs->speed_mps < STOPPED_MPS) {
-    e->empty = EMPTY_STRANDED;
-    aev_status st =
-        record_event(c, e, t, "stranded", vs->road_id, vs->lane_pos_m, err);
-    return st == AEV_OK ? park(c, e, t, vs, err) : st;
-  }
-  if (e->limp_cap_pending) {
-    aev_status st = lower_limp_cap(c, e, err);
-    if (st != AEV_OK) return st;
-  }
-  if (e->st.battery.soc > floor + SOC_EPS) return AEV_OK;
-  if (e->empty == EMPTY_NO && o->on_empty == AEV_EMPTY_LIMP) {
-    e->empty = EMPTY_LIMP;
-    e->active = &e->def->limp;
-    /* from the speed it drives at now, down by LIMP_DECEL_MPS2 a second */
-    e->limp_cap_mps = vs->speed_mps > o->limp_speed_mps
-                          ? vs->speed_mps + LIMP_DECEL_MPS2 * c->dt_s
-                          : o->limp_speed_mps + LIMP_DECEL_MPS2 * c->dt_s;
-    e->limp_cap_pending = 1;
-    aev_status st = lower_limp_cap(c, e, err);
-    if (st != AEV_OK) return st;
-    return record_event(c, e, t, "limp", vs->road_id, vs->lane_pos_m, err);
-  }
-  if (e->empty == EMPTY_NO && o->on_empty == AEV_EMPTY_IGNORE) {
-    e->empty = EMPTY_IGNORED;
-    e->active = &e->def->ignore;
-    return record_event(c, e, t, "floor-ignored", vs->road_id, vs->lane_pos_m,
-                        err);
-  }
-  if (e->empty == EMPTY_NO || e->empty == EMPTY_LIMP) {
-    /* No traction any more: brake to a halt (at the braking limit) and
-     * stay there. */
-    e->empty = EMPTY_HALTING;
-    e->limp_cap_pending = 0;
-    if (c->api->set_speed(c->sim, e->id, 0.0) != 0)
-      return sumo_fail(c, "setSpeed for ", e->id, err);
-  }
-  return AEV_OK;
 }
 
 /* SUMO teleported the vehicle: it did not drive there. Its powertrain
@@ -1545,9 +1561,10 @@ aev_status aev_couple_run(const aev_couple_options *o, aev_couple_summary *s,
     snprintf(reason, sizeof reason, "%s%s",
              s->setup_interrupted ? "interrupted before the first step: " : "",
              st == AEV_OK ? "" : err->message);
-    aev_couple_start_socs socs = {s->soc_from_device,
-                                  s->vehicles_equipped - s->soc_from_device,
-                                  s->soc_device_overridden, s->pack_mismatches};
+    aev_couple_start_socs socs = {
+        s->soc_from_device,       s->vehicles_equipped - s->soc_from_device,
+        s->soc_device_overridden, s->pack_mismatches,
+        s->soc_below_floor.n,     s->soc_above_max.n};
     aev_couple_out_set_start_soc(c.out, &socs);
     aev_couple_out_set_end(
         c.out, st == AEV_OK, reason, c.step_started ? c.last_done_s : s->time_s,

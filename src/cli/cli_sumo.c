@@ -394,6 +394,31 @@ void cli_sumo_warn_options(const cli_command *cmd, const aev_couple_options *o,
               100.0 * AEV_COUPLE_PACK_TOLERANCE, s->pack_mismatches,
               s->pack_mismatches == 1 ? "" : "s", s->pack_mismatch_id,
               s->pack_mismatch_device_wh, s->pack_mismatch_pack_wh);
+  const aev_couple_soc_outside *low = &s->soc_below_floor;
+  if (low->n > 0) {
+    static const char *const then[] = {
+        [AEV_EMPTY_STOP] = "stop: no traction, halted and stranded where it "
+                           "departs (strandings.csv)",
+        [AEV_EMPTY_LIMP] = "limp: it limps on the reserve below the floor, "
+                           "down to SoC 0",
+        [AEV_EMPTY_IGNORE] = "ignore: it drives on below the floor"};
+    cli_error(cmd,
+              "warning: SUMO's battery device charge is at or below the "
+              "vehicle file's floor soc_min for %ld equipped vehicle%s, e.g. "
+              "'%s' (vType '%s'): SoC %.4f, soc_min %g. Such a vehicle "
+              "starts at that SoC, empty, and --on-empty applies from its "
+              "departure: %s",
+              low->n, low->n == 1 ? "" : "s", low->id, low->type_id, low->soc,
+              low->limit, then[o->on_empty]);
+  }
+  const aev_couple_soc_outside *high = &s->soc_above_max;
+  if (high->n > 0)
+    cli_error(cmd,
+              "warning: SUMO's battery device charge is above the vehicle "
+              "file's soc_max for %ld equipped vehicle%s, e.g. '%s' (vType "
+              "'%s'): SoC %.4f, soc_max %g. Such a vehicle starts at soc_max",
+              high->n, high->n == 1 ? "" : "s", high->id, high->type_id,
+              high->soc, high->limit);
 }
 
 void cli_sumo_print_sets(FILE *fp, const aev_couple_options *o) {

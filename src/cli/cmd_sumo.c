@@ -79,6 +79,11 @@ static void print_text(const cli_sumo_args *a, const aev_couple_summary *s) {
                ? " (--set battery.soc_initial: the battery device's charge "
                  "of every vehicle left unused)"
                : "");
+  if (s->soc_below_floor.n > 0 || s->soc_above_max.n > 0)
+    cli_line(stdout, "start SoC outside",
+             "at or below the floor soc_min %ld (empty from departure), "
+             "above soc_max %ld (started at soc_max)",
+             s->soc_below_floor.n, s->soc_above_max.n);
   cli_line(stdout, "trip ends",
            "%ld of %ld equipped departed and %ld of %ld arrived above %g m/s "
            "(a drive cycle starts and ends at rest)",
@@ -146,12 +151,14 @@ static int print_json(const cli_sumo_args *a, const aev_couple_summary *s) {
   json_object_set_new(j, "undeclared_ids", json_integer(s->undeclared_ids));
   json_object_set_new(
       j, "start_soc",
-      json_pack("{s:I, s:I, s:I, s:I}", "from_battery_device",
+      json_pack("{s:I, s:I, s:I, s:I, s:I, s:I}", "from_battery_device",
                 (json_int_t)s->soc_from_device, "from_soc_initial",
                 (json_int_t)(s->vehicles_equipped - s->soc_from_device),
                 "battery_device_overridden",
                 (json_int_t)s->soc_device_overridden, "pack_mismatches",
-                (json_int_t)s->pack_mismatches));
+                (json_int_t)s->pack_mismatches, "below_floor",
+                (json_int_t)s->soc_below_floor.n, "above_soc_max",
+                (json_int_t)s->soc_above_max.n));
   json_object_set_new(j, "sumo_speeds_rejected",
                       json_integer(s->sumo_speeds_rejected));
   json_object_set_new(j, "sumo_slopes_rejected",

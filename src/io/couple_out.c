@@ -350,9 +350,11 @@ static aev_status write_run_json(aev_couple_out *o, const char *status) {
     fprintf(fp,
             "  \"start_soc\": {\"from_battery_device\": %ld, "
             "\"from_soc_initial\": %ld, \"battery_device_overridden\": %ld, "
-            "\"pack_mismatches\": %ld},\n",
+            "\"pack_mismatches\": %ld, \"below_floor\": %ld, "
+            "\"above_soc_max\": %ld},\n",
             o->socs.from_device, o->socs.from_file, o->socs.device_overridden,
-            o->socs.pack_mismatches);
+            o->socs.pack_mismatches, o->socs.below_floor,
+            o->socs.above_soc_max);
   fputs("  \"files\": [", fp);
   for (int f_ = 0; f_ < F_COUNT; f_++)
     fprintf(fp, "%s\"%s\"", f_ ? ", " : "", file_names[f_]);

@@ -141,9 +141,12 @@ void aev_couple_out_set_end(aev_couple_out *o, int completed,
  * "start_soc" (written with the end): from SUMO's battery device, or from
  * the vehicle file's soc_initial (of those, device_overridden had a device
  * charge that --set battery.soc_initial left unused); pack_mismatches:
- * devices whose capacity is off the pack's energy. */
+ * devices whose capacity is off the pack's energy; below_floor and
+ * above_soc_max: device charges at or below the floor soc_min, and above
+ * soc_max. */
 typedef struct {
   long from_device, from_file, device_overridden, pack_mismatches;
+  long below_floor, above_soc_max; /* device charges outside the window */
 } aev_couple_start_socs;
 
 /* Without this call run.json has no "start_soc". */
