@@ -386,6 +386,13 @@ static double regen_bus_w(const aev_powertrain_params *p, const step_ctx *c,
   return -motor_bus_w(p, k.drive_n, k.v_avg_mps);
 }
 
+/* The regen force a share of the braking force asks of the motor: at least
+ * what the friction brake, at most f_max, leaves of brake_n. */
+static double regen_want_n(double share, double brake_n, double f_max) {
+  double want = share * brake_n;
+  return brake_n - want > f_max ? brake_n - f_max : want;
+}
+
 static void split_braking(const aev_powertrain_params *p, const step_ctx *c,
                           double brake_n, aev_road_load road, double *regen_n,
                           double *friction_n, uint32_t *flags) {
@@ -440,8 +447,7 @@ static void split_braking(const aev_powertrain_params *p, const step_ctx *c,
        * torque instead, the motor was let out where its losses eat the
        * whole demand's power but not its share's: 0 -> 649 W of regen
        * across 0.1 mm/s of speed in the fade. */
-      double at = share_at * fade * brake_n;
-      if (brake_n - at > f_max) at = brake_n - f_max;
+      double at = regen_want_n(share_at * fade, brake_n, f_max);
       if (at > lim) at = lim;
       double eta_m =
           aev_motor_efficiency(&p->motor, -at * eta_t / gr, v_avg * gr);
@@ -455,8 +461,7 @@ static void split_braking(const aev_powertrain_params *p, const step_ctx *c,
                          : b->regen_efficiency / (eta_t * eta_m);
       share = share > 1.0 ? 1.0 : share;
       if (share > 0.0) share_at = share;
-      double want = share * fade * brake_n;
-      if (brake_n - want > f_max) want = brake_n - f_max;
+      double want = regen_want_n(share * fade, brake_n, f_max);
       regen_limited = want > lim;
       r = regen_limited ? lim : want;
     }
