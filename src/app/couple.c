@@ -713,16 +713,14 @@ static aev_status start_soc(run_ctx *c, const vdef *d, const char *id,
         "--set battery.soc_initial=X)",
         id, info->type_id, t, now_wh, max_wh);
   double x = now_wh / max_wh;
-  aev_couple_soc_outside *out = NULL;
-  if (x <= b->soc_min)
-    out = &s->soc_below_floor;
-  else if (x > b->soc_max)
-    out = &s->soc_above_max;
+  aev_couple_soc_outside *out = x <= b->soc_min  ? &s->soc_below_floor
+                                : x > b->soc_max ? &s->soc_above_max
+                                                 : NULL;
   if (out && out->n++ == 0) {
     snprintf(out->id, sizeof out->id, "%s", id);
     snprintf(out->type_id, sizeof out->type_id, "%s", info->type_id);
     out->soc = x;
-    out->limit = x <= b->soc_min ? b->soc_min : b->soc_max;
+    out->limit = out == &s->soc_below_floor ? b->soc_min : b->soc_max;
   }
   *soc = x > b->soc_max ? b->soc_max : x;
   s->soc_from_device++;
