@@ -1143,6 +1143,17 @@ if sumo_run "straight-batt with SUMO's battery output" "$D" -c "$SC/straight/str
   pycheck "tripinfo times" tripinfo "$D"
 fi
 
+# straight_sumocfg FILE ROUTES: a configuration of nets/straight's net with
+# the route file ROUTES (beside FILE), no step log.
+straight_sumocfg() {
+  cat >"$1" <<XML
+<configuration>
+  <input><net-file value="$SRC/nets/straight/straight.net.xml"/><route-files value="$2"/></input>
+  <report><no-step-log value="true"/></report>
+</configuration>
+XML
+}
+
 # The start SoC from SUMO's battery device: two cars at different charges
 # (the vehicle's own actualBatteryCapacity, and the vType's), one car of a
 # vType without the device; SUMO's 40 kWh is not the paper car's 77.76 kWh.
@@ -1164,12 +1175,7 @@ cat >"$D-sc/start.rou.xml" <<'XML'
   <vehicle id="nodevice" type="plain" route="r" depart="10"/>
 </routes>
 XML
-cat >"$D-sc/start.sumocfg" <<XML
-<configuration>
-  <input><net-file value="$SRC/nets/straight/straight.net.xml"/><route-files value="start.rou.xml"/></input>
-  <report><no-step-log value="true"/></report>
-</configuration>
-XML
+straight_sumocfg "$D-sc/start.sumocfg" start.rou.xml
 for backend in libsumo traci; do
   mkdir -p "$D-$backend"
   if sumo_run "start SoC from the battery device ($backend)" "$D-$backend" -c "$D-sc/start.sumocfg" \
@@ -1226,12 +1232,7 @@ cat >"$D-sc/low.rou.xml" <<'XML'
   </vehicle>
 </routes>
 XML
-cat >"$D-sc/low.sumocfg" <<XML
-<configuration>
-  <input><net-file value="$SRC/nets/straight/straight.net.xml"/><route-files value="low.rou.xml"/></input>
-  <report><no-step-log value="true"/></report>
-</configuration>
-XML
+straight_sumocfg "$D-sc/low.sumocfg" low.rou.xml
 for spec in "stop libsumo" "stop traci" "limp libsumo"; do
   read -r policy backend <<<"$spec"
   mkdir -p "$D-$policy-$backend"
