@@ -122,11 +122,13 @@ if(SUMO_FOUND OR TARGET SUMO::libsumocpp)
   target_compile_definitions(aev_shim_traci PRIVATE AEV_SHIM_TRACI=1)
   target_link_libraries(aev_shim_libsumo PRIVATE SUMO::libsumocpp)
   target_link_libraries(aev_shim_traci PRIVATE SUMO::libtracicpp)
-  add_library(aev_sumo SHARED src/sumo/shim_entry.cpp
+  # status.c: the shim cuts a message too long for its buffer as
+  # aev_error_set cuts one (aev__format_cut), hidden inside the library.
+  add_library(aev_sumo SHARED src/sumo/shim_entry.cpp src/status.c
     $<TARGET_OBJECTS:aev_shim_libsumo> $<TARGET_OBJECTS:aev_shim_traci>)
-  target_include_directories(aev_sumo PRIVATE src)
-  set_target_properties(aev_sumo PROPERTIES CXX_STANDARD 17
-    CXX_VISIBILITY_PRESET hidden)
+  target_include_directories(aev_sumo PRIVATE src include)
+  set_target_properties(aev_sumo PROPERTIES CXX_STANDARD 17 C_STANDARD 11
+    CXX_VISIBILITY_PRESET hidden C_VISIBILITY_PRESET hidden)
   target_link_libraries(aev_sumo PRIVATE SUMO::libsumocpp SUMO::libtracicpp)
   add_dependencies(aevsim aev_sumo)
 else()

@@ -6,6 +6,10 @@
 #include <stdarg.h>
 #include <stddef.h>
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* vsnprintf into buf (size > 0 bytes), except that a text too long is cut in
  * its longest %s arguments, each in its middle ("/home/a/b...y/z.csv"), not
  * at its end: the fixed text and the other arguments (a line number, a field,
@@ -21,4 +25,7 @@ int aev__format_cut(char *buf, size_t size, const char *fmt, ...)
 #endif
     ;
 
+#ifdef __cplusplus
+}
+#endif
 #endif

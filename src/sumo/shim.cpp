@@ -34,6 +34,7 @@ namespace api = libsumo;
 #define AEV_SHIM_TABLE aev_sumo_api_libsumo
 #endif
 
+#include "status_impl.h"
 #include "sumo/sumo_shim.h"
 
 // SUMO's TCP layer throws tcpip::SocketException, whose header
@@ -99,25 +100,9 @@ template <typename F> int guard(char *msg, size_t size, F &&f) {
     // SUMO's messages often end in a newline.
     while (n && (src[n - 1] == '\n' || src[n - 1] == '\r'))
       n--;
-    if (n < size) {
-      std::memcpy(msg, src, n);
-      msg[n] = '\0';
-    } else if (size < 8) {
-      std::memcpy(msg, src, size - 1);
-      msg[size - 1] = '\0';
-    } else {
-      // Too long (a path of thousands of bytes): cut in its middle, as
-      // aev_error_set cuts, so that the reason at its end stays.
-      size_t keep = size - 4, head = keep / 3, tail = n - (keep - head);
-      while (head > 0 && (static_cast<unsigned char>(src[head]) & 0xC0) == 0x80)
-        head--;
-      while (tail < n && (static_cast<unsigned char>(src[tail]) & 0xC0) == 0x80)
-        tail++;
-      std::memcpy(msg, src, head);
-      std::memcpy(msg + head, "...", 3);
-      std::memcpy(msg + head + 3, src + tail, n - tail);
-      msg[head + 3 + n - tail] = '\0';
-    }
+    // One too long (a path of thousands of bytes) is cut in its middle,
+    // as aev_error_set cuts, so that the reason at its end stays.
+    aev__format_cut(msg, size, "%.*s", static_cast<int>(n), src);
     // and some have one inside: one line, for logs and run.json.
     for (char *c = msg; *c; c++)
       if (*c == '\n' || *c == '\r') *c = ' ';
