@@ -8,7 +8,8 @@ VALIDATION_CSV is the validation.csv that `aevsim validate --outdir DIR`
 writes; EPA_CSV is the list it read (for rated_hp, test weight, A/B/C and
 drive). Only the clean rows (data_error 0) are used.
 
-Part 1 takes, per row and cycle, the measured AC wall energy over the
+Part 0 prints the ratio below for every clean row. Part 1 takes, per row
+and cycle, the measured AC wall energy over the
 positive wheel work of the cycle (both per mile; the wheel work is the one
 validate computes from the row's test weight and road load, column
 *_wheel_pos_wh_per_mi). Every model of these inputs, ours and the
@@ -125,6 +126,13 @@ def main():
     for cyc in CYCLES:
         print("clean rows, %s: %d, of %d makes" %
               (cyc.upper(), sum(1 for r in rows if r["cycle"] == cyc), len(makes)))
+    print("Part 0: every clean row's wall energy / positive wheel work")
+    for r in rows:
+        if r["cycle"] == "udds":
+            hw = [h["ratio"] for h in rows
+                  if h["line"] == r["line"] and h["cycle"] == "hwfet"]
+            print("  line %2d %-10s %-40s UDDS %.3f  HWFET %.3f" %
+                  (r["line"], r["make"], r["model"][:40], r["ratio"], hw[0]))
     print("Part 1: wall energy / positive wheel work; rows a prediction within "
           "%.0f %% reaches only by exceeding every other make's ratio" % args.tol)
     for make in makes:
